@@ -1,7 +1,9 @@
 """The exception tree of partfeeder.
 
 All errors raised on purpose derive from :class:`PartfeederError`; the CLI
-turns each into a one-line message and exit status 2.
+turns each into a one-line message on stderr: exit status 2 for bad input and
+infeasible requests, exit status 1 for :class:`InternalCheckFailed` (a design
+that fails its own verification: a bug, never the user's fault).
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ __all__ = [
     "InvalidInput",
     "InvalidDesign",
     "NoDesignExists",
+    "InternalCheckFailed",
 ]
 
 
@@ -35,3 +38,16 @@ class InvalidDesign(PartfeederError, ValueError):
 class NoDesignExists(PartfeederError):
     """No design of the requested kind orients the part (for example fences with
     too much friction, or a modular fence set that cannot orient the part)."""
+
+
+class InternalCheckFailed(PartfeederError, RuntimeError):
+    """A design the planner produced failed its verification in the exact
+    model (a planner bug): the design is never returned or printed.  The CLI
+    exits with status 1 (not 2: the input was fine).
+
+    Examples
+    --------
+    >>> err = InternalCheckFailed("internal check failed: the push plan did not verify")
+    >>> isinstance(err, PartfeederError), isinstance(err, NoDesignExists)
+    (True, False)
+    """

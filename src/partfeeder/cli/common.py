@@ -13,7 +13,9 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from partfeeder.errors import PartfeederError
+from partfeeder.devices.record import unverified
+from partfeeder.errors import InternalCheckFailed, PartfeederError
+from partfeeder.io.jsonable import jsonable as _clean
 
 __all__ = [
     "console", "err_console", "guarded", "emit_json", "fail", "deg", "unverified", "plan_table",
@@ -34,8 +36,9 @@ def fail(message: str, code: int = 2) -> None:
 def guarded(func: F) -> F:
     """Turn partfeeder errors (and any unexpected error) into a one-line message.
 
-    Bad input and infeasible requests exit with status 2; an unexpected
-    internal error exits with status 1, still without a traceback.
+    Bad input and infeasible requests exit with status 2; a design that fails
+    its own verification (:class:`~partfeeder.errors.InternalCheckFailed`) and
+    an unexpected internal error exit with status 1, still without a traceback.
     """
 
     @functools.wraps(func)
@@ -44,6 +47,8 @@ def guarded(func: F) -> F:
             return func(*args, **kwargs)
         except typer.Exit:
             raise
+        except InternalCheckFailed as exc:
+            fail(str(exc), 1)
         except PartfeederError as exc:
             fail(str(exc), 2)
         except KeyboardInterrupt:
@@ -54,24 +59,8 @@ def guarded(func: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
-def _clean(o: Any) -> Any:
-    if isinstance(o, float):
-        if math.isnan(o) or math.isinf(o):
-            return None
-        return o
-    if isinstance(o, dict):
-        return {k: _clean(v) for k, v in o.items()}
-    if isinstance(o, list | tuple):
-        return [_clean(v) for v in o]
-    if hasattr(o, "tolist"):
-        return _clean(o.tolist())
-    if hasattr(o, "item"):
-        return _clean(o.item())
-    return o
-
-
 def emit_json(obj: dict[str, Any]) -> None:
-    """Print exactly one JSON object on stdout (CONVENTIONS)."""
+    """Print exactly one JSON object on stdout (docs/formats.md)."""
     sys.stdout.write(json.dumps(_clean(obj), indent=2) + "\n")
 
 
@@ -80,22 +69,6 @@ def deg(a: float | None) -> str:
     if a is None:
         return "—"
     return f"{math.degrees(a):.2f}°"
-
-
-def unverified(what: str, name: str, rate: float,
-               starts: str = "initial orientations") -> PartfeederError:
-    """The error a command raises when its design fails the exact simulation
-    (which would be a planner bug: the design is not printed).
-
-    Examples
-    --------
-    >>> print(unverified("pull plan", "tri", 0.5, "initial configurations"))
-    internal check failed: the pull plan for 'tri' did not verify (50.0% of initial configurations) — please report this part
-    """  # noqa: E501
-    return PartfeederError(
-        f"internal check failed: the {what} for {name!r} did not verify "
-        f"({rate:.1%} of {starts}) — please report this part"
-    )
 
 
 def plan_table(title: str, plan: Any, state_names: Sequence[str], *,

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Annotated
 
@@ -10,70 +9,9 @@ import typer
 from rich.table import Table
 
 from partfeeder.cli.common import console, deg, emit_json, guarded
-from partfeeder.errors import InvalidInput
+from partfeeder.devices.fences import parse_angles, parse_exit_angle
 
 __all__ = ["register", "parse_angles", "parse_exit_angle"]
-
-
-def parse_angles(text: str) -> tuple[float, ...]:
-    """Modular fence angles from ``"A,B,..."`` in degrees (signed: negative for
-    left fences, positive for right fences) to radians.
-
-    Examples
-    --------
-    >>> [round(a, 4) for a in parse_angles("-45, 45")]
-    [-0.7854, 0.7854]
-    """
-    out = []
-    for tok in text.split(","):
-        tok = tok.strip()
-        if not tok:
-            continue
-        try:
-            v = float(tok)
-        except ValueError as exc:
-            raise InvalidInput(f"--angles: {tok!r} is not a number (degrees)") from exc
-        if not math.isfinite(v) or not 0 < abs(v) < 90:
-            raise InvalidInput(f"--angles: {tok}° is not in (-90°, 0) or (0, 90°) "
-                               "(negative: left fence, positive: right fence)")
-        out.append(math.radians(v))
-    if not out:
-        raise InvalidInput("--angles needs at least one angle")
-    return tuple(out)
-
-
-def parse_exit_angle(text: str) -> float | tuple[float, float]:
-    """``--exit-angle``: ``"DEG"`` (both sides), ``"LEFT,RIGHT"`` (degrees) or
-    ``"measured"`` (:data:`partfeeder.feeders.fences.model.MEASURED_EXIT_ANGLES`),
-    to radians.
-
-    Examples
-    --------
-    >>> parse_exit_angle("3") == math.radians(3)
-    True
-    >>> [round(a, 4) for a in parse_exit_angle("0.25, -0.25")]
-    [0.0044, -0.0044]
-    >>> parse_exit_angle("measured")
-    (0.004, -0.004)
-    """
-    from partfeeder.feeders.fences.model import MEASURED_EXIT_ANGLES
-
-    t = text.strip().lower()
-    if t == "measured":
-        return MEASURED_EXIT_ANGLES
-    toks = [x.strip() for x in t.split(",")]
-    if len(toks) not in (1, 2):
-        raise InvalidInput(f"--exit-angle: {text!r} is not DEG, LEFT,RIGHT or 'measured'")
-    vals = []
-    for tok in toks:
-        try:
-            v = float(tok)
-        except ValueError as exc:
-            raise InvalidInput(f"--exit-angle: {tok!r} is not a number (degrees)") from exc
-        if not math.isfinite(v) or not -90 < v < 90:
-            raise InvalidInput(f"--exit-angle must be in (-90°, 90°), not {tok}")
-        vals.append(math.radians(v))
-    return vals[0] if len(vals) == 1 else (vals[0], vals[1])
 
 
 def register(app: typer.Typer) -> None:
@@ -114,40 +52,23 @@ def register(app: typer.Typer) -> None:
         out: Annotated[Path | None, typer.Option(
             "--out", help="Also write the JSON and figures here.")] = None,
         json_out: Annotated[bool, typer.Option(
-            "--json", help="Print the design as JSON (CONVENTIONS).")] = False,
+            "--json", help="Print the design as JSON.")] = False,
         chord_tolerance: Annotated[float, typer.Option(
             help="Chord tolerance for arcs in DXF/SVG.")] = 0.05,
     ) -> None:
         """Shortest fence design for a conveyor belt: orients the part up to symmetry."""
-        from partfeeder.feeders.fences.design import design_and_verify, fences_table_rows
-        from partfeeder.feeders.fences.model import FenceModel
+        from partfeeder.devices import get_device
+        from partfeeder.feeders.fences.design import fences_table_rows
         from partfeeder.io.parts import load_part
 
-        for name, v in (("--min-angle", min_angle), ("--max-angle", max_angle)):
-            if not math.isfinite(v) or not 0 <= v <= 90:
-                raise InvalidInput(f"{name} must be in [0°, 90°], not {v:g}")
-        exit_rad = parse_exit_angle(exit_angle)
-        if robust_extra < 0:
-            raise InvalidInput(f"--robust-extra must be >= 0, not {robust_extra}")
-        if not math.isfinite(friction) or friction < 0:
-            raise InvalidInput(f"--friction must be a number >= 0, not {friction:g}")
-        if max_same_side is not None and max_same_side < 1:
-            raise InvalidInput("--max-same-side must be at least 1")
-        if belt_width is not None and not (math.isfinite(belt_width) and belt_width > 0):
-            raise InvalidInput("--belt-width must be a positive number")
-        model = FenceModel(
-            friction=friction,
-            min_angle=math.radians(min_angle),
-            max_angle=math.radians(max_angle),
-            angles=parse_angles(angles) if angles is not None else None,
-            exit_angle=exit_rad,
-            # the measured residual is that of ideal tips: build them ideal
-            tip_exit_angle=0.0 if exit_angle.strip().lower() == "measured" else None,
-        )
+        dev = get_device("fences")
+        opts = dev.parse_options(
+            friction=friction, angles=angles, alternate=alternate, min_angle=min_angle,
+            max_angle=max_angle, max_same_side=max_same_side, belt_width=belt_width,
+            algorithm=algorithm, exit_angle=exit_angle, robust=robust, robust_extra=robust_extra)
         part = load_part(part_file, chord_tolerance=chord_tolerance)
-        design, sim, data = design_and_verify(
-            part, model, belt_width=belt_width, algorithm=algorithm, alternate=alternate,
-            max_same_side=max_same_side, robust=robust, robust_extra=robust_extra)
+        d = dev.design(part, opts)
+        design, data, ver = d.raw, d.to_json(), d.verification
         if out is not None:
             _write_outputs(out, part, design, data)
         if json_out:
@@ -178,8 +99,8 @@ def register(app: typer.Typer) -> None:
         if data.get("belt_length") is not None:
             console.print(f"belt: width {data['belt_width']:.4g}, length {data['belt_length']:.4g}"
                           f", minimum width {data['min_belt_width']:.4g} {part.units}")
-        console.print(f"verified: {len(sim.initial)} initial orientations (every basin + random) "
-                      f"in the model: {data['model']}")
+        console.print(f"verified: {ver.starts} initial orientations (every basin + random) "
+                      f"in the model: {ver.model}")
         if out is not None:
             console.print(f"JSON and figures written to {out}")
 

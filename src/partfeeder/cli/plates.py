@@ -15,8 +15,7 @@ from typing import Annotated, Any
 import typer
 from rich.table import Table
 
-from partfeeder.cli.common import console, deg, emit_json, guarded, unverified
-from partfeeder.errors import InvalidInput
+from partfeeder.cli.common import console, deg, emit_json, guarded
 
 __all__ = ["register"]
 
@@ -25,14 +24,6 @@ def _load(part_file: Path, units: str):  # type: ignore[no-untyped-def]
     from partfeeder.io.mesh import load_polyhedron
 
     return load_polyhedron(part_file, units=units)
-
-
-def _check_trials(trials: int) -> None:
-    if trials < 1000:
-        raise InvalidInput(
-            f"--trials must be at least 1000 (got {trials}): every printed plan "
-            "is verified from at least 1000 random orientations"
-        )
 
 
 def _write_outputs(out: Path, stem: str, data: dict[str, Any], model: Any,
@@ -77,7 +68,7 @@ def register(app: typer.Typer) -> None:
             Path, typer.Argument(help="Polyhedral part: .stl, .obj, .ply or .json")
         ],
         json_out: Annotated[
-            bool, typer.Option("--json", help="Print the plan as JSON (CONVENTIONS).")
+            bool, typer.Option("--json", help="Print the plan as JSON.")
         ] = False,
         out: Annotated[
             Path | None, typer.Option("--out", help="Also write figures and the JSON here.")
@@ -89,15 +80,13 @@ def register(app: typer.Typer) -> None:
         seed: Annotated[int, typer.Option(help="Random seed of the verification.")] = 0,
     ) -> None:
         """Push plan for the generic two-plane jaw (spec 5.2-5.3)."""
-        from partfeeder.feeders.jaw3d import MODEL, jaw3d_json, plan_jaw3d, verify_plan
+        from partfeeder.devices import get_device
 
-        _check_trials(trials)
+        dev = get_device("jaw3d")
+        opts = dev.parse_options(trials=trials, seed=seed)
         part = _load(part_file, units)
-        plan = plan_jaw3d(part)
-        sim = verify_plan(plan, trials, seed)
-        if not sim.verified:
-            raise unverified("jaw plan", part.name, sim.success_rate)
-        data = jaw3d_json(plan, True, sim.n)
+        d = dev.design(part, opts, source=str(part_file))
+        plan, data, ver = d.raw, d.to_json(), d.verification
         if out is not None:
             from partfeeder.render.push3d import plot_jaw_plan
 
@@ -143,8 +132,8 @@ def register(app: typer.Typer) -> None:
             f"{data['final_face']}, oriented up to {data['oriented_up_to']}"
         )
         console.print(
-            f"verified: {sim.n} initial orientations ({trials} uniform random + every "
-            f"stable orientation) in the model: {MODEL}"
+            f"verified: {ver.starts} initial orientations ({trials} uniform random + every "
+            f"stable orientation) in the model: {ver.model}"
         )
         if out is not None:
             console.print(f"figures and JSON written to {out}")
@@ -177,25 +166,15 @@ def register(app: typer.Typer) -> None:
         seed: Annotated[int, typer.Option(help="Random seed of the verification.")] = 0,
     ) -> None:
         """Plate-and-fence design for a polyhedral part (spec 5.4)."""
-        from partfeeder.feeders.plates import (
-            MODEL,
-            PlateLimits,
-            design_plates,
-            plate_design_json,
-            verify_design,
-        )
+        from partfeeder.devices import get_device
 
-        _check_trials(trials)
-        vals = (min_slope, max_slope, min_fence, max_fence)
-        if not all(math.isfinite(v) for v in vals):
-            raise InvalidInput("slope and fence limits must be finite numbers of degrees")
-        limits = PlateLimits(*(math.radians(v) for v in vals), friction=friction)
+        dev = get_device("plates")
+        opts = dev.parse_options(min_slope=min_slope, max_slope=max_slope, min_fence=min_fence,
+                                 max_fence=max_fence, friction=friction, trials=trials,
+                                 seed=seed)
         part = _load(part_file, units)
-        design = design_plates(part, limits)
-        sim = verify_design(design, trials, seed)
-        if not sim.verified:
-            raise unverified("plate design", part.name, sim.success_rate)
-        data = plate_design_json(design, True, sim.n, str(part_file))
+        d = dev.design(part, opts, source=str(part_file))
+        design, data, ver = d.raw, d.to_json(), d.verification
         if out is not None:
             from partfeeder.render.push3d import plot_plate_design
 
@@ -229,6 +208,6 @@ def register(app: typer.Typer) -> None:
             f"final orientation {_quat(data['final_orientation'])} (last fence's frame) "
             f"on stable facet {data['final_face']}, oriented up to {data['oriented_up_to']}"
         )
-        console.print(f"verified: {sim.n} initial orientations in the model: {MODEL}")
+        console.print(f"verified: {ver.starts} initial orientations in the model: {ver.model}")
         if out is not None:
             console.print(f"figures and JSON written to {out}")

@@ -8,8 +8,7 @@ from typing import Annotated, Any
 import typer
 from rich.table import Table
 
-from partfeeder.cli.common import console, deg, emit_json, guarded, plan_table, unverified
-from partfeeder.errors import InvalidInput
+from partfeeder.cli.common import console, deg, emit_json, guarded, plan_table
 
 __all__ = ["register", "pull_plan_table"]
 
@@ -29,7 +28,7 @@ def register(app: typer.Typer) -> None:
     def pull_cmd(
         part_file: Annotated[Path, typer.Argument(help="Part file: .json, .dxf or .svg")],
         json_out: Annotated[bool, typer.Option(
-            "--json", help="Print the design as JSON (CONVENTIONS).")] = False,
+            "--json", help="Print the design as JSON.")] = False,
         out: Annotated[Path | None, typer.Option(
             "--out", help="Also write figures and the JSON here.")] = None,
         max_nodes: Annotated[int, typer.Option(
@@ -42,19 +41,14 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """Shortest pull plan for an inside-out pulling finger: brings the finger to one
         stable vertex of the part (up to symmetry) from any initial configuration."""
-        from partfeeder.feeders.finger import MODEL, plan_pull, pull_plan_json, verify
+        from partfeeder.devices import get_device
         from partfeeder.io.parts import load_part
 
-        if max_nodes < 1:
-            raise InvalidInput("--max-nodes must be at least 1")
-        if trials < 0:
-            raise InvalidInput("--trials must be non-negative")
+        dev = get_device("pull")
+        opts = dev.parse_options(max_nodes=max_nodes, trials=trials)
         part = load_part(part_file, chord_tolerance=chord_tolerance)
-        pp = plan_pull(part, max_nodes=max_nodes)
-        sim = verify(pp, n_random=trials)
-        if not sim.verified:
-            raise unverified("pull plan", part.name, sim.success_rate, "initial configurations")
-        data = pull_plan_json(pp, True, MODEL)
+        d = dev.design(part, opts)
+        pp, data, ver = d.raw, d.to_json(), d.verification
         if out is not None:
             _write_outputs(out, pp, data)
         if json_out:
@@ -81,8 +75,8 @@ def register(app: typer.Typer) -> None:
         sym = f" (up to {pp.symmetry}-fold symmetry)" if pp.symmetry > 1 else ""
         console.print(f"final vertex ({fv[0]:.6g}, {fv[1]:.6g}){sym}; orientation: pull "
                       f"direction {deg(pp.final_orientation)} in the part frame")
-        console.print(f"verified: {len(sim.final)} initial configurations (every basin + "
-                      f"random) in the model: {MODEL}")
+        console.print(f"verified: {ver.starts} initial configurations (every basin + "
+                      f"random) in the model: {ver.model}")
         if out is not None:
             console.print(f"figures and JSON written to {out}")
 

@@ -7,8 +7,7 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from partfeeder.cli.common import console, deg, emit_json, guarded, plan_table, unverified
-from partfeeder.errors import InvalidInput
+from partfeeder.cli.common import console, deg, emit_json, guarded, plan_table
 
 __all__ = ["register", "push_plan_table"]
 
@@ -34,20 +33,15 @@ def register(app: typer.Typer) -> None:
             "(implies --robust)."),
     ) -> None:
         """Shortest push plan for a pushing jaw: orients the part up to symmetry."""
-        from partfeeder.feeders.jaw import MODEL, plan_push, push_plan_json
+        from partfeeder.devices import get_device
         from partfeeder.io.parts import load_part
-        from partfeeder.simulation.push import simulate_push_plan
 
-        if robust_extra < 0:
-            raise InvalidInput(f"--robust-extra must be >= 0, not {robust_extra}")
+        dev = get_device("push")
+        opts = dev.parse_options(robust=robust, robust_extra=robust_extra)
         part = load_part(part_file, chord_tolerance=chord_tolerance)
+        d = dev.design(part, opts)
+        pp, data, ver = d.raw, d.to_json(), d.verification
         robust = robust or robust_extra > 0
-        pp = plan_push(part, robust=robust, robust_extra=robust_extra)
-        sim = simulate_push_plan(part, pp.reorientations, pp.period, pp.final_orientation,
-                                 unstable=pp.function.unstable)
-        if not sim.verified:
-            raise unverified("push plan", part.name, sim.success_rate)
-        data = push_plan_json(pp, True, MODEL)
         if out is not None:
             _write_outputs(out, part, pp, data)
         if json_out:
@@ -67,8 +61,8 @@ def register(app: typer.Typer) -> None:
             console.print(f"smallest margin {deg(pp.plan.min_margin)}")
         console.print(f"final orientation {deg(pp.final_orientation)} (contact direction; up to "
                       f"period {deg(pp.period)})")
-        console.print(f"verified: {len(sim.initial)} initial orientations (every basin + random) "
-                      f"in the model: {MODEL}")
+        console.print(f"verified: {ver.starts} initial orientations (every basin + random) "
+                      f"in the model: {ver.model}")
         if out is not None:
             console.print(f"figures and JSON written to {out}")
 

@@ -7,8 +7,7 @@ from pathlib import Path
 
 import typer
 
-from partfeeder.cli.common import console, deg, emit_json, guarded, unverified
-from partfeeder.errors import InvalidInput
+from partfeeder.cli.common import console, deg, emit_json, guarded
 
 __all__ = ["register"]
 
@@ -17,7 +16,7 @@ _PART_ARG = typer.Argument(..., help="Part file: .json, .dxf or .svg")
 _GRASP_OPT = typer.Option(
     "squeeze", "--grasp", help="'squeeze' (both jaws at once) or 'push-grasp' (jaw 1 pushes first)."
 )
-_JSON_OPT = typer.Option(False, "--json", help="Print the design as JSON (CONVENTIONS).")
+_JSON_OPT = typer.Option(False, "--json", help="Print the design as JSON.")
 _OUT_OPT = typer.Option(None, "--out", help="Also write figures and the JSON here.")
 _CHORD_OPT = typer.Option(0.05, help="Chord tolerance for arcs in DXF/SVG.")
 
@@ -37,24 +36,15 @@ def register(app: typer.Typer) -> None:
         """Shortest squeeze or push-grasp plan for a parallel-jaw gripper: orients
         the part up to the period of its squeeze (at most 180°) or push-grasp function."""
         from partfeeder.cli.push import push_plan_table
-        from partfeeder.feeders.gripper import (
-            KINDS,
-            MODEL,
-            goldberg_plan,
-            plan_grasp,
-            squeeze_plan_json,
-            verify,
-        )
+        from partfeeder.devices import get_device
+        from partfeeder.feeders.gripper import goldberg_plan
         from partfeeder.io.parts import load_part
 
-        if grasp not in KINDS:
-            raise InvalidInput(f"unknown --grasp {grasp!r}; choose 'squeeze' or 'push-grasp'")
+        dev = get_device("squeeze")
+        opts = dev.parse_options(grasp=grasp)
         part = load_part(part_file, chord_tolerance=chord_tolerance)
-        gp = plan_grasp(part, grasp)
-        sim = verify(gp)
-        if not sim.verified:
-            raise unverified(f"{grasp} plan", part.name, sim.success_rate)
-        data = squeeze_plan_json(gp, True)
+        d = dev.design(part, opts)
+        gp, data, ver = d.raw, d.to_json(), d.verification
         if out is not None:
             _write_outputs(out, gp, data)
         if json_out:
@@ -78,8 +68,8 @@ def register(app: typer.Typer) -> None:
                       f"jaw 1; up to period {deg(gp.period)})")
         greedy = goldberg_plan(part, grasp)
         console.print(f"Goldberg's greedy algorithm: {greedy.length} actions (cross-check)")
-        console.print(f"verified: {len(sim.initial)} initial orientations (every basin + random) "
-                      f"in the model: {MODEL[grasp]}")
+        console.print(f"verified: {ver.starts} initial orientations (every basin + random) "
+                      f"in the model: {ver.model}")
         if out is not None:
             console.print(f"figures and JSON written to {out}")
 

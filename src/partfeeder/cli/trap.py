@@ -11,7 +11,7 @@ import typer
 from rich.table import Table
 
 from partfeeder.cli.common import console, deg, emit_json, guarded
-from partfeeder.errors import InvalidInput, PartfeederError
+from partfeeder.errors import InvalidInput
 
 __all__ = ["register", "trap_table"]
 
@@ -75,45 +75,20 @@ def register(app: typer.Typer) -> None:
             help="Chord tolerance for arcs in DXF/SVG.")] = 0.05,
     ) -> None:
         """Trap that feeds exactly one stable orientation on a vibratory-bowl track."""
-        from partfeeder.io.design_json import load_design
+        from partfeeder.devices import get_device
+        from partfeeder.devices.trap import analyse_trap
         from partfeeder.io.parts import load_part
-        from partfeeder.traps import KINDS, evaluate, trap_from_json, trap_json
-        from partfeeder.traps.design import design_trap
         from partfeeder.traps.model import MODEL
-        from partfeeder.traps.tolerance import trap_tolerance
 
         part = load_part(part_file, chord_tolerance=chord_tolerance)
         if (kind is None) == (analyse_file is None):
             raise InvalidInput("give exactly one of --kind KIND (design) or --analyse TRAP.json")
         if analyse_file is not None:
-            try:
-                raw = json.loads(Path(analyse_file).read_text(encoding="utf-8"))
-            except FileNotFoundError as exc:
-                raise InvalidInput(f"cannot read trap file {str(analyse_file)!r}: no such "
-                                   "file") from exc
-            except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-                raise InvalidInput(f"cannot read trap file {str(analyse_file)!r}: {exc}") \
-                    from exc
-            if isinstance(raw, dict) and "schema" in raw:
-                raw = load_design(analyse_file)
-            if track_width is not None and isinstance(raw, dict):
-                raw = {**raw, "track_width": track_width, "trap": None}
-            trap = trap_from_json(raw, part)
-            d = evaluate(part, trap, kind=trap.kind)
+            r = analyse_trap(part, analyse_file, track_width=track_width)
         else:
-            if kind not in KINDS:
-                raise InvalidInput(f"unknown trap kind {kind!r}; use one of {', '.join(KINDS)}")
-            d = design_trap(part, kind, track_width, seed=seed, vertices=vertices,
-                            feed=None if feed is None else math.radians(feed))
-            if not d.verified:
-                raise PartfeederError("internal check failed: design did not verify")
-        tt = None
-        if d.verified:
-            i = [v.fed for v in d.verdicts].index(True)
-            tt = trap_tolerance(d.trap, d.placements, i).to_dict()
-            if d.kind == "gap":
-                tt["shift_up"] = tt["shift_down"] = None  # a gap spans the track
-        data = trap_json(d, tt)
+            r = get_device("trap").design(part, kind=kind, track_width=track_width, feed=feed,
+                                          vertices=vertices, seed=seed)
+        d, data, tt = r.raw, r.to_json(), r.extras["tolerance"]
         files = _write(out, d, data) if out is not None else []
         if json_out:
             emit_json(data)

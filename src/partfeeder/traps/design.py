@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from partfeeder.errors import InvalidInput, NoDesignExists
+from partfeeder.errors import InternalCheckFailed, InvalidInput, NoDesignExists
 from partfeeder.geometry.part import Part
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 from partfeeder.traps.analysis import TrapVerdict, analyse
@@ -473,7 +473,7 @@ def _finish(part: Part, kind: str, params: dict[str, Any], W: float, L: float,
     d = evaluate(part, trap, tol, kind=kind, parameters=params, region=region, margin=margin,
                  critical=critical)
     if not d.verified or not tol.same_angle(d.fed_orientation or 0.0, want):
-        raise NoDesignExists(
+        raise InternalCheckFailed(
             f"internal check failed: the {kind} design does not verify in the exact analysis "
             f"(fed: {[round(math.degrees(a), 2) for a in d.fed]}°) — please report this part")
     return d

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from partfeeder.errors import InvalidInput, NoDesignExists
+from partfeeder.errors import InternalCheckFailed, InvalidInput, NoDesignExists
 from partfeeder.geometry.part import Part, convex_hull
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 from partfeeder.traps.analysis import analyse
@@ -248,5 +248,5 @@ def search_polygon_trap(part: Part, track_width: float, k: int = 4, seed: int = 
                  region={"k": k, "candidates_feeding_one": len(found),
                          "seeds": len(tried)}, margin=float(m))
     if not d.verified:
-        raise NoDesignExists("internal check failed: the polygonal trap does not verify")
+        raise InternalCheckFailed("internal check failed: the polygonal trap does not verify")
     return d

@@ -26,7 +26,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from partfeeder.errors import InvalidDesign, InvalidInput
+from partfeeder.errors import InternalCheckFailed, InvalidDesign, InvalidInput
 from partfeeder.validation.tolerance import (
     ToleranceSpec,
     design_margins,
@@ -50,7 +50,7 @@ def _robust_push_plan(data: dict[str, Any], extra: int = 0) -> dict[str, Any]:
     sim = simulate_push_plan(part, pp.reorientations, pp.period, pp.final_orientation,
                              unstable=pp.function.unstable)
     if not sim.verified:  # pragma: no cover - would be a planner bug
-        raise InvalidDesign("internal check failed: the most robust push plan did not verify")
+        raise InternalCheckFailed("internal check failed: the most robust push plan did not verify")
     return push_plan_json(pp, True, MODEL)
 
 
@@ -83,7 +83,8 @@ def _robust_fence_design(data: dict[str, Any], extra: int = 0) -> dict[str, Any]
     design = design_fences(part, model, robust=True, robust_extra=extra)
     sim = verify_design(design, n_random=1000)
     if not sim.verified:  # pragma: no cover - would be a planner bug
-        raise InvalidDesign("internal check failed: the most robust fence design did not verify")
+        raise InternalCheckFailed(
+            "internal check failed: the most robust fence design did not verify")
     bw = data.get("belt_width")
     layout = belt_layout(design, None)
     if bw is not None and layout is not None and float(bw) >= layout.min_belt_width:

@@ -420,12 +420,12 @@ def design_and_verify(
     """Design, verify in the exact model and lay out; returns (design,
     simulation, JSON object).  A design that does not verify is an internal
     error (never printed)."""
-    from partfeeder.errors import PartfeederError
+    from partfeeder.errors import InternalCheckFailed
 
     design = design_fences(part, model, **kwargs)
     sim = verify_design(design, n_random=n_random, seed=seed)
     if not sim.verified:
-        raise PartfeederError(
+        raise InternalCheckFailed(
             f"internal check failed: the fence design for {part.name!r} did not verify "
             f"({sim.success_rate:.1%} of initial orientations) — please report this part")
     layout = belt_layout(design, belt_width)

@@ -1,0 +1,130 @@
+"""Traps in the track of a vibratory bowl feeder (R.-P. Berretty, *Geometric
+design of part feeders*, PhD thesis, Utrecht University, 2000, ch. 6): a trap
+that feeds exactly one stable orientation, verified by the exact analysis."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from pydantic import Field, field_validator
+
+from partfeeder.devices.record import Design, Device, Options, Verification
+from partfeeder.errors import InternalCheckFailed, InvalidInput
+
+__all__ = ["TrapOptions", "design_trap", "analyse_trap", "DEVICE"]
+
+class TrapOptions(Options):
+    """Options of ``partfeeder trap --kind KIND`` (lengths in part units)."""
+
+    kind: str = Field(description="balcony | reverse-balcony | balcony-pair | gap | canyon | "
+                      "slot | polygon")
+    track_width: float | None = Field(None, description="Track width, part units; default "
+                                      "1.25 x the tallest stable orientation.")
+    feed: float | None = Field(None, description="Feed this stable orientation (degrees, as "
+                               "printed); default: the one with the largest margin.")
+    vertices: int = Field(4, description="Polygon traps: at most this many vertices.")
+    seed: int = Field(0, description="Polygon traps: search seed.")
+
+    @field_validator("kind")
+    @classmethod
+    def _kind(cls, v: str) -> str:
+        from partfeeder.traps import KINDS as kinds
+
+        if v not in kinds:
+            raise InvalidInput(f"unknown trap kind {v!r}; use one of {', '.join(kinds)}")
+        return v
+
+
+def _finish(part: Any, d: Any, opts: Any, device: str = "trap") -> Design:
+    """The JSON (with the tolerance of a verified trap) and the record."""
+    from partfeeder.io.jsonable import jsonable
+    from partfeeder.traps import trap_json
+    from partfeeder.traps.model import MODEL
+    from partfeeder.traps.tolerance import trap_tolerance
+
+    tt = None
+    if d.verified:
+        i = [v.fed for v in d.verdicts].index(True)
+        tt = trap_tolerance(d.trap, d.placements, i).to_dict()
+        if d.kind == "gap":
+            tt["shift_up"] = tt["shift_down"] = None  # a gap spans the track
+    data = jsonable(trap_json(d, tt))
+    ver = Verification(len(d.placements), 1.0 if d.verified else 0.0, MODEL)
+    return Design(device, part, opts, ver, d, data, {"tolerance": tt})
+
+
+def _build(part: Any, opts: Any, source: str | None) -> Design:
+    from partfeeder.traps.design import design_trap as plan_trap
+
+    d = plan_trap(part, opts.kind, opts.track_width, seed=opts.seed, vertices=opts.vertices,
+                  feed=None if opts.feed is None else math.radians(opts.feed))
+    if not d.verified:
+        raise InternalCheckFailed("internal check failed: design did not verify")
+    return _finish(part, d, opts)
+
+
+def design_trap(part: Any, kind: str, **options: Any) -> Design:
+    """A trap of ``kind`` that feeds exactly one stable orientation of
+    ``part``, verified by the exact analysis of every stable orientation
+    (spec §6.2-6.3); ``options`` are those of :class:`TrapOptions`.
+
+    (:func:`partfeeder.traps.design.design_trap` is the search alone.)
+
+    Examples
+    --------
+    >>> from partfeeder.geometry import Part
+    >>> L = Part.from_vertices([[0, 0], [60, 0], [60, 12], [24, 12], [24, 40], [8, 40], [0, 28]])
+    >>> d = design_trap(L, "balcony")
+    >>> d.to_json()["schema"], d.verification.verified
+    ('partfeeder/trap-design@1', True)
+    """
+    return DEVICE.design(part, kind=kind, **options)
+
+
+def analyse_trap(part: Any, trap: Mapping[str, Any] | str | Path, *,
+                 track_width: float | None = None) -> Design:
+    """The exact analysis of a given trap (``partfeeder trap --analyse``):
+    ``trap`` is a trap object (docs/formats.md) or the path of a JSON file
+    holding one (or a saved trap design).  The result need not feed one
+    orientation: its ``verification.verified`` says whether it does.
+
+    Raises
+    ------
+    InvalidInput
+        If the file cannot be read or the trap is malformed.
+    """
+    from partfeeder.io.design_json import load_design
+    from partfeeder.traps import evaluate, trap_from_json
+
+    raw: Any = trap
+    if isinstance(trap, str | Path):
+        try:
+            raw = json.loads(Path(trap).read_text(encoding="utf-8"))
+        except FileNotFoundError as exc:
+            raise InvalidInput(f"cannot read trap file {str(trap)!r}: no such file") from exc
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise InvalidInput(f"cannot read trap file {str(trap)!r}: {exc}") from exc
+        if isinstance(raw, dict) and "schema" in raw:
+            raw = load_design(trap)
+    if track_width is not None and isinstance(raw, dict):
+        raw = {**raw, "track_width": track_width, "trap": None}
+    t = trap_from_json(raw, part)
+    d = evaluate(part, t, kind=t.kind)
+    opts = TrapOptions(kind=t.kind, track_width=track_width)
+    return _finish(part, d, opts)
+
+
+DEVICE = Device(
+    name="trap",
+    part_kind="planar",
+    summary="Trap that feeds exactly one stable orientation on a vibratory-bowl track.",
+    schema="partfeeder/trap-design@1",
+    options=TrapOptions,
+    build=_build,
+    resimulate="partfeeder.traps:resimulate",
+    section="ch. 6",
+)
