@@ -180,7 +180,8 @@ def read_step_solids(path: str | Path) -> list[StepSolid]:
     >>> if have_occ():
     ...     from partfeeder.cad.occ import box
     ...     with tempfile.TemporaryDirectory() as d:
-    ...         f = write_step([("block", box((0, 0, 0), (10, 20, 30)))], pathlib.Path(d) / "b.step")
+    ...         blk = box((0, 0, 0), (10, 20, 30))
+    ...         f = write_step([("block", blk)], pathlib.Path(d) / "b.step")
     ...         s = read_step_solids(f)
     ...     print(len(s), s[0].name, round(s[0].volume, 6))
     ... else:
@@ -189,10 +190,10 @@ def read_step_solids(path: str | Path) -> list[StepSolid]:
     """
     require_occ()
     p = _step_file(path)
+    from OCP.collections import Sequence_TDF_Label as TDF_LabelSequence
     from OCP.IFSelect import IFSelect_RetDone
     from OCP.STEPCAFControl import STEPCAFControl_Reader
     from OCP.TCollection import TCollection_ExtendedString
-    from OCP.collections import Sequence_TDF_Label as TDF_LabelSequence
     from OCP.TDocStd import TDocStd_Document
     from OCP.TopAbs import TopAbs_SOLID
     from OCP.TopExp import TopExp_Explorer
