@@ -24,6 +24,7 @@ __all__ = [
     "fuse",
     "placed",
     "volume",
+    "solids_of",
     "bounding_box",
 ]
 
@@ -146,3 +147,19 @@ def bounding_box(shape: Any) -> NDArray[np.float64]:
     lo, hi = b.CornerMin(), b.CornerMax()
     x0, y0, z0, x1, y1, z1 = lo.X(), lo.Y(), lo.Z(), hi.X(), hi.Y(), hi.Z()
     return np.array([[x0, y0, z0], [x1, y1, z1]], dtype=np.float64)
+
+
+def solids_of(shape: Any) -> list[Any]:
+    """The solids of a shape (one for a solid, each piece of a compound), in
+    order along ``x`` then ``y`` of their centres."""
+    from OCP.TopAbs import TopAbs_SOLID
+    from OCP.TopExp import TopExp_Explorer
+
+    from partfeeder.io.step import mass_properties
+
+    out = []
+    ex = TopExp_Explorer(shape, TopAbs_SOLID)
+    while ex.More():
+        out.append(ex.Current())
+        ex.Next()
+    return sorted(out, key=lambda s: tuple(mass_properties(s)[1][:2]))

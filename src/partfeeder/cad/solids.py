@@ -190,7 +190,10 @@ def trap_solids(
                 holes.append(occ.prism(_open_edges(coords, W), -track_thickness - 1.0, 1.0))
     insert = occ.cut(occ.box((x0, 0.0, -track_thickness), (x1, W, 0.0)), *holes)
     railing = occ.box((x0, -rt, -track_thickness), (x1, 0.0, railing_height))
-    return [("track insert", insert), ("railing", railing)]
+    pieces = occ.solids_of(insert)  # a gap across the whole track leaves two pieces
+    named: Named = [("track insert", pieces[0])] if len(pieces) == 1 else [
+        (f"track insert {k}", p) for k, p in enumerate(pieces, start=1)]
+    return [*named, ("railing", railing)]
 
 
 def _open_edges(coords: NDArray[np.float64], W: float) -> NDArray[np.float64]:

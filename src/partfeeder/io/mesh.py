@@ -54,9 +54,17 @@ def polyhedron_from_json(
 
 
 def load_polyhedron(
-    path: str | Path, *, units: str = "mm", tol: Tolerance = DEFAULT_TOLERANCE
+    path: str | Path,
+    *,
+    units: str = "mm",
+    tol: Tolerance = DEFAULT_TOLERANCE,
+    solid: int | str | None = None,
+    chord_tolerance: float | None = None,
 ) -> Polyhedron:
-    """Read a polyhedral part from ``.stl``, ``.obj``, ``.ply`` or ``.json``.
+    """Read a polyhedral part from ``.stl``, ``.obj``, ``.ply``, ``.json`` or
+    ``.step``/``.stp`` (one solid, chosen by ``solid`` when the file holds
+    several, tessellated within ``chord_tolerance``; see
+    :func:`partfeeder.io.step.load_step_polyhedron`).
 
     Mesh files are merged on identical vertex coordinates (STL stores every
     triangle separately) and then validated: watertight, consistently wound,
@@ -73,9 +81,14 @@ def load_polyhedron(
     ext = p.suffix.lower()
     if ext == ".json":
         return polyhedron_from_json(read_part_json(p), default_name=p.stem, tol=tol)
+    if ext in (".step", ".stp"):
+        from partfeeder.io.step import load_step_polyhedron
+
+        return load_step_polyhedron(p, solid=solid, chord_tolerance=chord_tolerance,
+                                    units=units, tol=tol)
     if ext not in MESH_FORMATS:
         raise InvalidInput(
-            f"unknown mesh format {ext!r} for {str(p)!r}: use .stl, .obj, .ply or .json"
+            f"unknown mesh format {ext!r} for {str(p)!r}: use .stl, .obj, .ply, .json or .step"
         )
     import trimesh
 

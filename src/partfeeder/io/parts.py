@@ -104,8 +104,15 @@ def load_part(
     *,
     chord_tolerance: float = DEFAULT_CHORD_TOLERANCE,
     tol: Tolerance = DEFAULT_TOLERANCE,
+    solid: int | str | None = None,
+    face: int | None = None,
+    plane: str = "xy",
 ) -> Part:
-    """Read a planar part from a ``.json``, ``.dxf`` or ``.svg`` file.
+    """Read a planar part from a ``.json``, ``.dxf``, ``.svg`` or STEP file.
+
+    ``solid``, ``face`` and ``plane`` choose what of a STEP file is the part
+    (:func:`partfeeder.io.step.load_step_part`: a solid's footprint on a
+    plane, or one planar face); other formats ignore them.
 
     Raises
     ------
@@ -126,7 +133,14 @@ def load_part(
         from partfeeder.io.svg import read_svg_part
 
         return read_svg_part(p, chord_tolerance=chord_tolerance, tol=tol)
-    raise InvalidInput(f"unknown part format {ext!r} for {str(p)!r}: use .json, .dxf or .svg")
+    if ext in (".step", ".stp"):
+        from partfeeder.io.step import load_step_part
+
+        return load_step_part(p, solid=solid, face=face, plane=plane,
+                              chord_tolerance=chord_tolerance, tol=tol)
+    raise InvalidInput(
+        f"unknown part format {ext!r} for {str(p)!r}: use .json, .dxf, .svg or .step"
+    )
 
 
 def example_part() -> Part:
