@@ -204,6 +204,12 @@ def _write_outputs(out: Path, part, design, data) -> list[Path]:  # type: ignore
         written.append(write_layout_dxf(layout, out / "fence-layout.dxf", units=part.units))
     except ImportError:  # pragma: no cover
         pass
+    from partfeeder.cad.export import write_fence_cad
+
+    cad = write_fence_cad(out, layout, part_name=part.name, units=part.units,
+                          friction=float(data.get("friction") or 0.0),
+                          model=str(data.get("model", "")))
+    written += cad
     try:
         from partfeeder.render.fences import animate_traversal, plot_layout
     except ImportError:  # pragma: no cover

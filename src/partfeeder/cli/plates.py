@@ -201,6 +201,9 @@ def register(app: typer.Typer) -> None:
 
             _write_outputs(out, "plate-design", data, design.model,
                            lambda f: plot_plate_design(design, f))
+            from partfeeder.cad.export import write_plates_cad
+
+            write_plates_cad(out, data, part_diameter=part.scale, model=MODEL)
         if json_out:
             emit_json(data)
             return

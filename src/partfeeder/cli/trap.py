@@ -41,6 +41,10 @@ def _write(out: Path, d: Any, data: dict[str, Any]) -> list[str]:
     from partfeeder.render.traps import plot_trap_design, plot_trap_region
 
     files.append(write_trap_dxf(d.trap, out / f"{name}.dxf", units=d.part.units).name)
+    from partfeeder.cad.export import write_trap_cad
+
+    files += [p.name for p in write_trap_cad(out, d, units=d.part.units,
+                                             model=str(data.get("model", "")))]
     files += [p.name for p in plot_trap_design(d, out / name)]
     if d.kind in ("canyon", "balcony-pair") and d.region.get("polygons"):
         files += [p.name for p in plot_trap_region(d, out / f"{name}-region")]
