@@ -38,9 +38,85 @@ for _name in COMMAND_MODULES:
     importlib.import_module(f"partfeeder.cli.{_name}").register(app)
 
 
-def main() -> None:
-    """Console-script entry point."""
-    app()
+def _flags_without_type() -> None:
+    """Show on/off flags as flags in ``--help`` (typer labels them ``<bool>``,
+    which reads as if ``--json true`` were expected)."""
+    from typer.core import TyperOption
+
+    shown = TyperOption.display_type_rich
+
+    def display_type_rich(self: TyperOption, ctx: object) -> str | None:
+        if getattr(self, "is_flag", False) and self.metavar is None:
+            return None
+        return shown(self, ctx)  # type: ignore[arg-type]
+
+    TyperOption.display_type_rich = display_type_rich  # type: ignore[method-assign]
+
+
+_flags_without_type()
+
+
+@app.callback(invoke_without_command=True)
+def _root(
+    version: bool = typer.Option(False, "--version", help="Print the version and exit.",
+                                 is_eager=True),
+) -> None:
+    """Sensorless part-feeder design from a part's geometry."""
+    if version:
+        from importlib.metadata import PackageNotFoundError
+        from importlib.metadata import version as _v
+
+        try:
+            typer.echo(f"partfeeder {_v('partfeeder')}")
+        except PackageNotFoundError:  # pragma: no cover - a source tree not installed
+            typer.echo("partfeeder (not installed)")
+        raise typer.Exit(0)
+
+
+def _click_exceptions() -> object:
+    """The exceptions module of the click that typer runs on (recent typer
+    releases carry their own copy of click)."""
+    try:
+        from typer._click import exceptions
+    except ImportError:  # pragma: no cover - typer on the click package
+        from click import exceptions
+    return exceptions
+
+
+def _usage_line(exc: Exception) -> str:
+    """One line for a command-line usage error: the message and where help is."""
+    fmt = getattr(exc, "format_message", None)
+    msg = " ".join((fmt() if fmt else str(exc)).split())
+    ctx = getattr(exc, "ctx", None)
+    path = ctx.command_path.split(" ", 1)[1] if ctx is not None and " " in ctx.command_path \
+        else ""
+    where = f"partfeeder {path} --help" if path else "partfeeder --help"
+    return f"partfeeder: {msg} (see '{where}')"
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console-script entry point.
+
+    Usage errors (unknown option, bad value, missing argument) are one line on
+    stderr with exit status 2, like every other bad input.
+    """
+    import sys
+
+    cx = _click_exceptions()
+    try:
+        rv = app(args=argv, prog_name="partfeeder", standalone_mode=False)
+    except cx.NoArgsIsHelpError:  # type: ignore[attr-defined]
+        sys.exit(0)  # the help was shown
+    except cx.UsageError as exc:  # type: ignore[attr-defined]
+        sys.stderr.write(_usage_line(exc) + "\n")
+        sys.exit(2)
+    except (typer.Abort, KeyboardInterrupt):
+        sys.stderr.write("partfeeder: interrupted\n")
+        sys.exit(130)
+    except cx.ClickException as exc:  # type: ignore[attr-defined]  # pragma: no cover
+        sys.stderr.write(_usage_line(exc) + "\n")
+        sys.exit(getattr(exc, "exit_code", 2))
+    sys.exit(rv if isinstance(rv, int) else 0)
 
 
 if __name__ == "__main__":  # pragma: no cover
