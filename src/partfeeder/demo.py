@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-__all__ = ["Section", "SECTIONS", "run_demo"]
+__all__ = ["Section", "SECTIONS", "run_demo", "section_title"]
 
 
 @dataclass
@@ -37,6 +37,30 @@ SECTIONS: list[str] = [
     "partfeeder.feeders.plates:demo_section",
     "partfeeder.validation:demo_section",
 ]
+
+
+#: what a person reads while a section runs
+_TITLES = {
+    "jaw": "push plan for a jaw (ch. 2)",
+    "traps": "bowl-feeder traps (ch. 6)",
+    "gripper": "squeeze and push-grasp plans for a gripper",
+    "fences": "fences over a conveyor belt (ch. 3)",
+    "finger": "pull plans for an inside-out finger (ch. 4)",
+    "plates": "plates with fences for a polyhedral part (ch. 5)",
+    "validation": "validation in physics and under tolerances",
+    "export": "STEP solids and drawings",
+    "batch": "batch run over the example parts",
+}
+
+
+def section_title(target: str) -> str:
+    """A person's name for the demo section ``"module:function"``.
+
+    >>> section_title("partfeeder.feeders.fences:demo_section")
+    'fences over a conveyor belt (ch. 3)'
+    """
+    key = target.split(":")[0].rsplit(".", 1)[-1]
+    return _TITLES.get(key, key.replace("_", " "))
 
 
 def run_demo(out: Path, progress: Any = None) -> list[Section]:

@@ -20,10 +20,11 @@ def register(app: typer.Typer) -> None:
         ),
     ) -> None:
         """Run every feeder on the embedded example parts; write figures and a summary."""
-        from partfeeder.demo import run_demo
+        from partfeeder.demo import run_demo, section_title
 
         with console.status("running demo") as status:
-            sections = run_demo(out, progress=lambda t: status.update(f"demo: {t}"))
+            sections = run_demo(
+                out, progress=lambda t: status.update(f"demo: {section_title(t)}"))
         for s in sections:
             console.rule(s.title)
             for line in s.lines:
