@@ -16,7 +16,8 @@ from rich.table import Table
 from partfeeder.errors import PartfeederError
 
 __all__ = [
-    "console", "err_console", "guarded", "emit_json", "fail", "deg", "unverified", "plan_table",
+    "console", "err_console", "guarded", "emit_json", "fail", "deg", "length", "unverified",
+    "plan_table",
 ]
 
 console = Console()
@@ -76,10 +77,41 @@ def emit_json(obj: dict[str, Any]) -> None:
 
 
 def deg(a: float | None) -> str:
-    """An angle for people: degrees with a unit sign."""
+    """An angle for people: degrees with two decimals and a unit sign (no
+    ``-0.00°``).
+
+    >>> deg(math.pi / 3), deg(-1e-15), deg(None)
+    ('60.00°', '0.00°', '—')
+    """
     if a is None:
         return "—"
-    return f"{math.degrees(a):.2f}°"
+    d = math.degrees(a)
+    return f"{0.0 if abs(d) < 0.005 else d:.2f}°"
+
+
+def length(v: float | None, units: str = "mm", scale: float | None = None) -> str:
+    """A length for people with its unit: four significant figures at most,
+    one decimal from 100 up, no exponent for ordinary sizes, and values below
+    1e-9 of ``scale`` (rounding noise, e.g. ``2e-15``) shown as 0.
+
+    >>> length(17.980629012452866), length(19570.4, "mm"), length(2.1e-15, scale=80.0)
+    ('17.98 mm', '19570.4 mm', '0 mm')
+    >>> length(0.0123, "m")
+    '0.0123 m'
+    """
+    if v is None or not math.isfinite(v):
+        return "—"
+    ref = abs(v) if scale is None else abs(scale)
+    if abs(v) <= 1e-9 * ref or v == 0:
+        return f"0 {units}"
+    a = abs(v)
+    if a >= 100:
+        txt = f"{v:.1f}"
+    elif a >= 1e-3:
+        txt = f"{v:.4g}"
+    else:
+        txt = f"{v:.3g}"
+    return f"{txt} {units}"
 
 
 def unverified(what: str, name: str, rate: float,
