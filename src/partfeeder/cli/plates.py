@@ -182,7 +182,7 @@ def register(app: typer.Typer) -> None:
                            lambda f: plot_plate_design(design, f))
             from partfeeder.cad.export import write_plates_cad
 
-            write_plates_cad(out, data, part_diameter=part.scale, model=MODEL)
+            write_plates_cad(out, data, part_diameter=part.scale, model=str(data.get("model", "")))
         if json_out:
             emit_json(data)
             return
