@@ -7,7 +7,7 @@ import json
 import math
 import sys
 from collections.abc import Callable, Sequence
-from typing import Any, TypeVar
+from typing import Annotated, Any, TypeVar
 
 import typer
 from rich.console import Console
@@ -18,6 +18,7 @@ from partfeeder.errors import InternalCheckFailed, PartfeederError
 from partfeeder.io.jsonable import jsonable as _clean
 
 __all__ = [
+    "SolidOption", "FaceOption", "PlaneOption",
     "console", "err_console", "guarded", "emit_json", "fail", "deg", "length", "unverified",
     "plan_table",
 ]
@@ -135,3 +136,17 @@ def plan_table(title: str, plan: Any, state_names: Sequence[str], *,
             ", ".join(state_names[i] for i in st.possible),
         )
     return t
+
+
+#: STEP files: which solid (all part commands)
+SolidOption = Annotated[str | None, typer.Option(
+    "--solid", help="STEP files: the solid to use, by index (from 0) or product name; "
+    "needed when the file holds several.")]
+#: STEP files: a planar face instead of the footprint (planar commands)
+FaceOption = Annotated[int | None, typer.Option(
+    "--face", help="STEP files: use planar face N (from 0) of the solid, seen from outside, "
+    "instead of its footprint.")]
+#: STEP files: the plane of the footprint (planar commands)
+PlaneOption = Annotated[str, typer.Option(
+    "--plane", help="STEP files: the plane of the solid's footprint: xy (seen from +z), "
+    "yz (from +x) or zx (from +y).")]

@@ -8,7 +8,15 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from partfeeder.cli.common import console, deg, emit_json, guarded
+from partfeeder.cli.common import (
+    FaceOption,
+    PlaneOption,
+    SolidOption,
+    console,
+    deg,
+    emit_json,
+    guarded,
+)
 from partfeeder.devices.fences import parse_angles, parse_exit_angle
 
 __all__ = ["register", "parse_angles", "parse_exit_angle"]
@@ -18,7 +26,7 @@ def register(app: typer.Typer) -> None:
     @app.command("fences")
     @guarded
     def fences_cmd(
-        part_file: Annotated[Path, typer.Argument(help="Part file: .json, .dxf or .svg")],
+        part_file: Annotated[Path, typer.Argument(help="Part file: .json, .dxf, .svg or .step")],
         friction: Annotated[float, typer.Option(
             "--friction", help="Coulomb friction mu between part and fences.")] = 0.0,
         angles: Annotated[str | None, typer.Option(
@@ -55,6 +63,9 @@ def register(app: typer.Typer) -> None:
             "--json", help="Print the design as JSON.")] = False,
         chord_tolerance: Annotated[float, typer.Option(
             help="Chord tolerance for arcs in DXF/SVG.")] = 0.05,
+        solid: SolidOption = None,
+        face: FaceOption = None,
+        plane: PlaneOption = "xy",
     ) -> None:
         """Shortest fence design for a conveyor belt: orients the part up to symmetry."""
         from partfeeder.devices import get_device
@@ -66,7 +77,8 @@ def register(app: typer.Typer) -> None:
             friction=friction, angles=angles, alternate=alternate, min_angle=min_angle,
             max_angle=max_angle, max_same_side=max_same_side, belt_width=belt_width,
             algorithm=algorithm, exit_angle=exit_angle, robust=robust, robust_extra=robust_extra)
-        part = load_part(part_file, chord_tolerance=chord_tolerance)
+        part = load_part(part_file, chord_tolerance=chord_tolerance, solid=solid,
+                         face=face, plane=plane)
         d = dev.design(part, opts)
         design, data, ver = d.raw, d.to_json(), d.verification
         if out is not None:

@@ -15,15 +15,16 @@ from typing import Annotated, Any
 import typer
 from rich.table import Table
 
-from partfeeder.cli.common import console, deg, emit_json, guarded
+from partfeeder.cli.common import SolidOption, console, deg, emit_json, guarded
 
 __all__ = ["register"]
 
 
-def _load(part_file: Path, units: str):  # type: ignore[no-untyped-def]
+def _load(part_file: Path, units: str, solid: str | None = None,  # type: ignore[no-untyped-def]
+          chord_tolerance: float | None = None):
     from partfeeder.io.mesh import load_polyhedron
 
-    return load_polyhedron(part_file, units=units)
+    return load_polyhedron(part_file, units=units, solid=solid, chord_tolerance=chord_tolerance)
 
 
 def _write_outputs(out: Path, stem: str, data: dict[str, Any], model: Any,
@@ -65,7 +66,7 @@ def register(app: typer.Typer) -> None:
     @guarded
     def jaw3d_cmd(
         part_file: Annotated[
-            Path, typer.Argument(help="Polyhedral part: .stl, .obj, .ply or .json")
+            Path, typer.Argument(help="Polyhedral part: .stl, .obj, .ply, .json or .step")
         ],
         json_out: Annotated[
             bool, typer.Option("--json", help="Print the plan as JSON.")
@@ -74,6 +75,10 @@ def register(app: typer.Typer) -> None:
             Path | None, typer.Option("--out", help="Also write figures and the JSON here.")
         ] = None,
         units: Annotated[str, typer.Option(help="Length units of the mesh file.")] = "mm",
+        solid: SolidOption = None,
+        chord_tolerance: Annotated[float | None, typer.Option(
+            help="STEP files: largest distance between the surface and its triangles, in "
+            "the file's units [default: 0.2 % of the solid's size].")] = None,
         trials: Annotated[
             int, typer.Option(help="Random initial orientations for verification.")
         ] = 1000,
@@ -84,7 +89,7 @@ def register(app: typer.Typer) -> None:
 
         dev = get_device("jaw3d")
         opts = dev.parse_options(trials=trials, seed=seed)
-        part = _load(part_file, units)
+        part = _load(part_file, units, solid, chord_tolerance)
         d = dev.design(part, opts, source=str(part_file))
         plan, data, ver = d.raw, d.to_json(), d.verification
         if out is not None:
@@ -142,13 +147,17 @@ def register(app: typer.Typer) -> None:
     @guarded
     def plates_cmd(
         part_file: Annotated[
-            Path, typer.Argument(help="Polyhedral part: .stl, .obj, .ply or .json")
+            Path, typer.Argument(help="Polyhedral part: .stl, .obj, .ply, .json or .step")
         ],
         json_out: Annotated[bool, typer.Option("--json", help="Print the design as JSON.")] = False,
         out: Annotated[
             Path | None, typer.Option("--out", help="Also write figures and the JSON here.")
         ] = None,
         units: Annotated[str, typer.Option(help="Length units of the mesh file.")] = "mm",
+        solid: SolidOption = None,
+        chord_tolerance: Annotated[float | None, typer.Option(
+            help="STEP files: largest distance between the surface and its triangles, in "
+            "the file's units [default: 0.2 % of the solid's size].")] = None,
         min_slope: Annotated[float, typer.Option(help="Smallest plate slope, degrees.")] = 15.0,
         max_slope: Annotated[float, typer.Option(help="Largest plate slope, degrees.")] = 75.0,
         min_fence: Annotated[float, typer.Option(help="Smallest |fence angle|, degrees.")] = 5.0,
@@ -172,7 +181,7 @@ def register(app: typer.Typer) -> None:
         opts = dev.parse_options(min_slope=min_slope, max_slope=max_slope, min_fence=min_fence,
                                  max_fence=max_fence, friction=friction, trials=trials,
                                  seed=seed)
-        part = _load(part_file, units)
+        part = _load(part_file, units, solid, chord_tolerance)
         d = dev.design(part, opts, source=str(part_file))
         design, data, ver = d.raw, d.to_json(), d.verification
         if out is not None:

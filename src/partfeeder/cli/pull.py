@@ -8,7 +8,16 @@ from typing import Annotated, Any
 import typer
 from rich.table import Table
 
-from partfeeder.cli.common import console, deg, emit_json, guarded, plan_table
+from partfeeder.cli.common import (
+    FaceOption,
+    PlaneOption,
+    SolidOption,
+    console,
+    deg,
+    emit_json,
+    guarded,
+    plan_table,
+)
 
 __all__ = ["register", "pull_plan_table"]
 
@@ -26,7 +35,7 @@ def register(app: typer.Typer) -> None:
     @app.command("pull")
     @guarded
     def pull_cmd(
-        part_file: Annotated[Path, typer.Argument(help="Part file: .json, .dxf or .svg")],
+        part_file: Annotated[Path, typer.Argument(help="Part file: .json, .dxf, .svg or .step")],
         json_out: Annotated[bool, typer.Option(
             "--json", help="Print the design as JSON.")] = False,
         out: Annotated[Path | None, typer.Option(
@@ -38,6 +47,9 @@ def register(app: typer.Typer) -> None:
             help="Random initial configurations simulated (besides every basin).")] = 1000,
         chord_tolerance: Annotated[float, typer.Option(
             help="Chord tolerance for arcs in DXF/SVG.")] = 0.05,
+        solid: SolidOption = None,
+        face: FaceOption = None,
+        plane: PlaneOption = "xy",
     ) -> None:
         """Shortest pull plan for an inside-out pulling finger: brings the finger to one
         stable vertex of the part (up to symmetry) from any initial configuration."""
@@ -46,7 +58,8 @@ def register(app: typer.Typer) -> None:
 
         dev = get_device("pull")
         opts = dev.parse_options(max_nodes=max_nodes, trials=trials)
-        part = load_part(part_file, chord_tolerance=chord_tolerance)
+        part = load_part(part_file, chord_tolerance=chord_tolerance, solid=solid,
+                         face=face, plane=plane)
         d = dev.design(part, opts)
         pp, data, ver = d.raw, d.to_json(), d.verification
         if out is not None:

@@ -7,7 +7,16 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from partfeeder.cli.common import console, deg, emit_json, guarded, plan_table
+from partfeeder.cli.common import (
+    FaceOption,
+    PlaneOption,
+    SolidOption,
+    console,
+    deg,
+    emit_json,
+    guarded,
+    plan_table,
+)
 
 __all__ = ["register", "push_plan_table"]
 
@@ -21,10 +30,13 @@ def register(app: typer.Typer) -> None:
     @app.command("push")
     @guarded
     def push_cmd(
-        part_file: Path = typer.Argument(..., help="Part file: .json, .dxf or .svg"),
+        part_file: Path = typer.Argument(..., help="Part file: .json, .dxf, .svg or .step"),
         json_out: bool = typer.Option(False, "--json", help="Print the design as JSON."),
         out: Path | None = typer.Option(None, "--out", help="Also write figures and JSON here."),
         chord_tolerance: float = typer.Option(0.05, help="Chord tolerance for arcs in DXF/SVG."),
+        solid: SolidOption = None,
+        face: FaceOption = None,
+        plane: PlaneOption = "xy",
         robust: bool = typer.Option(
             False, "--robust", help="The most robust among the shortest plans (largest "
             "smallest margin)."),
@@ -38,7 +50,8 @@ def register(app: typer.Typer) -> None:
 
         dev = get_device("push")
         opts = dev.parse_options(robust=robust, robust_extra=robust_extra)
-        part = load_part(part_file, chord_tolerance=chord_tolerance)
+        part = load_part(part_file, chord_tolerance=chord_tolerance, solid=solid,
+                         face=face, plane=plane)
         d = dev.design(part, opts)
         pp, data, ver = d.raw, d.to_json(), d.verification
         robust = robust or robust_extra > 0

@@ -7,12 +7,20 @@ from pathlib import Path
 
 import typer
 
-from partfeeder.cli.common import console, deg, emit_json, guarded
+from partfeeder.cli.common import (
+    FaceOption,
+    PlaneOption,
+    SolidOption,
+    console,
+    deg,
+    emit_json,
+    guarded,
+)
 
 __all__ = ["register"]
 
 # option singletons (ruff B008)
-_PART_ARG = typer.Argument(..., help="Part file: .json, .dxf or .svg")
+_PART_ARG = typer.Argument(..., help="Part file: .json, .dxf, .svg or .step")
 _GRASP_OPT = typer.Option(
     "squeeze", "--grasp", help="'squeeze' (both jaws at once) or 'push-grasp' (jaw 1 pushes first)."
 )
@@ -32,6 +40,9 @@ def register(app: typer.Typer) -> None:
         json_out: bool = _JSON_OPT,
         out: Path | None = _OUT_OPT,
         chord_tolerance: float = _CHORD_OPT,
+        solid: SolidOption = None,
+        face: FaceOption = None,
+        plane: PlaneOption = "xy",
     ) -> None:
         """Shortest squeeze or push-grasp plan for a parallel-jaw gripper: orients
         the part up to the period of its squeeze (at most 180°) or push-grasp function."""
@@ -42,7 +53,8 @@ def register(app: typer.Typer) -> None:
 
         dev = get_device("squeeze")
         opts = dev.parse_options(grasp=grasp)
-        part = load_part(part_file, chord_tolerance=chord_tolerance)
+        part = load_part(part_file, chord_tolerance=chord_tolerance, solid=solid,
+                         face=face, plane=plane)
         d = dev.design(part, opts)
         gp, data, ver = d.raw, d.to_json(), d.verification
         if out is not None:

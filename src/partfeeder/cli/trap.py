@@ -10,7 +10,15 @@ from typing import Annotated, Any
 import typer
 from rich.table import Table
 
-from partfeeder.cli.common import console, deg, emit_json, guarded
+from partfeeder.cli.common import (
+    FaceOption,
+    PlaneOption,
+    SolidOption,
+    console,
+    deg,
+    emit_json,
+    guarded,
+)
 from partfeeder.errors import InvalidInput
 
 __all__ = ["register", "trap_table"]
@@ -55,7 +63,7 @@ def register(app: typer.Typer) -> None:
     @app.command("trap")
     @guarded
     def trap_cmd(
-        part_file: Annotated[Path, typer.Argument(help="Part file: .json, .dxf or .svg")],
+        part_file: Annotated[Path, typer.Argument(help="Part file: .json, .dxf, .svg or .step")],
         kind: Annotated[str | None, typer.Option(
             "--kind",
             help="balcony | reverse-balcony | balcony-pair | gap | canyon | slot | polygon",
@@ -77,6 +85,9 @@ def register(app: typer.Typer) -> None:
             "--out", help="Write JSON, DXF and figures here.")] = None,
         chord_tolerance: Annotated[float, typer.Option(
             help="Chord tolerance for arcs in DXF/SVG.")] = 0.05,
+        solid: SolidOption = None,
+        face: FaceOption = None,
+        plane: PlaneOption = "xy",
     ) -> None:
         """Trap that feeds exactly one stable orientation on a vibratory-bowl track."""
         from partfeeder.devices import get_device
@@ -84,7 +95,8 @@ def register(app: typer.Typer) -> None:
         from partfeeder.io.parts import load_part
         from partfeeder.traps.model import MODEL
 
-        part = load_part(part_file, chord_tolerance=chord_tolerance)
+        part = load_part(part_file, chord_tolerance=chord_tolerance, solid=solid,
+                         face=face, plane=plane)
         if (kind is None) == (analyse_file is None):
             raise InvalidInput("give exactly one of --kind KIND (design) or --analyse TRAP.json")
         if analyse_file is not None:
