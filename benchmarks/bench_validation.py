@@ -46,7 +46,7 @@ def exponent(ns: list[int], ts: list[float]) -> float:
 
 def bench_tolerance() -> None:
     rng = np.random.default_rng(SEED)
-    spec = ToleranceSpec.parse("vertex=0.2%,com=0.2%,angle=0.2deg")
+    spec = ToleranceSpec.parse("none,vertex=0.2%,com=0.2%,angle=0.2deg")
     ns, ts = [], []
     print("Monte Carlo over tolerances, push plans (20 random starts + every basin per trial)")
     print(f"{'hull n':>7} {'states':>7} {'pushes':>7} {'trials':>7} {'s/trial':>9} "

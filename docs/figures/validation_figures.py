@@ -14,7 +14,7 @@ from partfeeder.validation.tolerance import ToleranceSpec
 if __name__ == "__main__":
     here = Path(__file__).parent
     part = example_part()
-    spec = ToleranceSpec.parse("angle=0.5deg,vertex=0.2%,com=0.2%")
+    spec = ToleranceSpec.parse("none,angle=0.5deg,vertex=0.2%,com=0.2%")
     push = push_plan_json(plan_push(part), True, MODEL)
     rep = validate_design(push, trials=200, seed=0, spec=spec, robust=True, robust_extra=1)
     write_outputs(rep, here, "validation-push", push)

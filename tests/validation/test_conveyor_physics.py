@@ -119,7 +119,7 @@ def test_physics_with_feeder_tolerances(plate: tuple[Part, dict]) -> None:
     from partfeeder.validation.tolerance import ToleranceSpec
 
     _part, data = plate
-    r = run_fence_physics(data, 2, seed=1, spec=ToleranceSpec.parse("angle=0.5deg,position=1"))
+    r = run_fence_physics(data, 2, seed=1, spec=ToleranceSpec.parse("none,angle=0.5deg,position=1"))
     d = r.to_dict()
     assert d["feeder_tolerances"]["position"] == 1.0 and len(d["max_angle_errors"]) == 2
     assert all(0 <= e <= math.radians(0.5) for e in d["max_angle_errors"])

@@ -44,6 +44,21 @@ def test_parse_units_and_relative_lengths() -> None:
     assert ToleranceSpec.parse(None) == DEFAULT_SPEC
 
 
+def test_parse_keeps_defaults_and_reads_degrees() -> None:
+    # a bare angle is in degrees, like every angle on the command line
+    assert ToleranceSpec.parse("angle=0.5").angle == pytest.approx(math.radians(0.5))
+    # naming one tolerance keeps the others at their defaults
+    s = ToleranceSpec.parse("mu=0.1")
+    assert s.mu == 0.1 and s.vertex == DEFAULT_SPEC.vertex and s.angle == DEFAULT_SPEC.angle
+    assert s.relative == DEFAULT_SPEC.relative
+    # a length given in part units is no longer relative
+    assert "vertex" not in ToleranceSpec.parse("vertex=0.2").relative
+    # "none,..." starts from zeros
+    z = ToleranceSpec.parse("none, angle=1")
+    assert z.vertex == z.com == z.position == z.mu == 0.0 and z.relative == ()
+    assert z.angle == pytest.approx(math.radians(1))
+
+
 @pytest.mark.parametrize("text, msg", [
     ("vertex", "is not NAME=VALUE"),
     ("size=1", "unknown tolerance 'size'"),
@@ -52,6 +67,7 @@ def test_parse_units_and_relative_lengths() -> None:
     ("angle=nan", "is not a number|finite"),
     ("mu=5%", "cannot be given in %"),
     ("vertex=1deg", "cannot be given in deg"),
+    ("mu=1rad", "cannot be given in rad"),
 ])
 def test_parse_rejects(text: str, msg: str) -> None:
     with pytest.raises(InvalidInput, match=msg):
@@ -184,7 +200,7 @@ def test_random_parts_below_margin_succeed(seed: int) -> None:
 
 def test_shape_noise_lowers_success_and_is_reported() -> None:
     d = _design(bracket())
-    r = monte_carlo(d, ToleranceSpec.parse("vertex=3%,com=3%"), 40, seed=2)
+    r = monte_carlo(d, ToleranceSpec.parse("none,vertex=3%,com=3%"), 40, seed=2)
     assert 0 < r.successes < 40
     assert r.applied == ("com", "vertex") and r.ignored == ()
     rd = r.to_dict()

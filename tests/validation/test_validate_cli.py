@@ -27,7 +27,7 @@ def push_file(tmp_path: Path) -> Path:
 def test_validate_json(push_file: Path, tmp_path: Path) -> None:
     out = tmp_path / "out"
     res = runner.invoke(app, ["validate", str(push_file), "--trials", "30", "--seed", "4",
-                              "--tolerance", "angle=0.5deg,vertex=0.2%", "--robust-extra", "1",
+                              "--tolerance", "none,angle=0.5deg,vertex=0.2%", "--robust-extra", "1",
                               "--json", "--out", str(out)])
     assert res.exit_code == 0, res.stderr
     rep = json.loads(res.stdout)
@@ -106,7 +106,7 @@ def test_demo_section(tmp_path: Path) -> None:
 
 def test_sensitivity(push_file: Path) -> None:
     res = runner.invoke(app, ["validate", str(push_file), "--trials", "20", "--sensitivity",
-                              "--tolerance", "angle=2deg,vertex=0.1%", "--json"])
+                              "--tolerance", "none,angle=2deg,vertex=0.1%", "--json"])
     assert res.exit_code == 0, res.stderr
     rep = json.loads(res.stdout)
     sens = rep["sensitivity"]

@@ -338,7 +338,7 @@ def demo_section(out):  # type: ignore[no-untyped-def]
     from partfeeder.io.parts import example_part
 
     data = push_plan_json(plan_push(example_part()), True, MODEL)
-    spec = ToleranceSpec.parse("angle=0.5deg,vertex=0.2%,com=0.2%")
+    spec = ToleranceSpec.parse("none,angle=0.5deg,vertex=0.2%,com=0.2%")
     rep = validate_design(data, trials=100, seed=0, spec=spec, robust=True, robust_extra=1)
     files = [p.name for p in write_outputs(rep, out, "validation-push", data)]
     lines = summary_lines(rep)

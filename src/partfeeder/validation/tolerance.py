@@ -65,7 +65,8 @@ TWO_PI = 2.0 * math.pi
 FIELDS = {
     "vertex": "each hull vertex coordinate, uniform in [-t, t] (part units; '%' of the diameter)",
     "com": "the centre of mass, each coordinate uniform in [-t, t] (part units; '%')",
-    "angle": "every action angle (reorientation, fence angle), uniform in [-t, t] (rad; 'deg')",
+    "angle": "every action angle (reorientation, fence angle), uniform in [-t, t] (degrees; "
+             "'rad' for radians)",
     "position": "every fence position along the belt, uniform in [-t, t] (part units; '%')",
     "mu": "the friction coefficient, uniform in [-t, t], clipped at 0",
 }
@@ -89,9 +90,11 @@ class ToleranceSpec:
 
     Examples
     --------
-    >>> s = ToleranceSpec.parse("vertex=1%,angle=0.5deg,mu=0.02")
+    >>> s = ToleranceSpec.parse("vertex=1%,angle=0.5,mu=0.02")
     >>> s.vertex, round(s.angle, 6), s.mu, s.relative
-    (0.01, 0.008727, 0.02, ('vertex',))
+    (0.01, 0.008727, 0.02, ('vertex', 'com', 'position'))
+    >>> ToleranceSpec.parse("none,angle=1").vertex  # only the angles vary
+    0.0
     >>> s.resolve(50.0).vertex
     0.5
     >>> ToleranceSpec.parse("bogus=1")
@@ -109,11 +112,14 @@ class ToleranceSpec:
 
     @classmethod
     def parse(cls, text: str | None) -> ToleranceSpec:
-        """Parse ``"vertex=0.1,com=0.5%,angle=0.5deg,position=1,mu=0.05"``.
+        """Parse ``"vertex=0.1,com=0.5%,angle=0.5,position=1,mu=0.05"``.
 
-        Lengths take an optional ``%`` (of the part's diameter), angles an
-        optional ``deg`` (default radians).  ``None`` or ``"default"`` gives
-        :data:`DEFAULT_SPEC`; ``"none"`` gives all zeros.
+        Lengths are in part units, or ``%`` of the part's diameter; angles
+        are in degrees like every angle on the command line (``rad`` for
+        radians; ``deg`` may be written).  Tolerances not named keep their
+        default (:data:`DEFAULT_SPEC`); a leading ``none`` starts from zeros
+        instead (``"none,angle=1"``: only the angles vary).  ``None`` or
+        ``"default"`` gives :data:`DEFAULT_SPEC`; ``"none"`` gives all zeros.
 
         Raises
         ------
@@ -124,11 +130,13 @@ class ToleranceSpec:
             return DEFAULT_SPEC
         if text.strip().lower() in ("", "none", "0"):
             return cls()
-        vals: dict[str, float] = {}
-        rel: list[str] = []
-        for item in text.split(","):
-            if not item.strip():
-                continue
+        items = [x.strip() for x in text.split(",") if x.strip()]
+        base = cls() if items and items[0].lower() == "none" else DEFAULT_SPEC
+        if items and items[0].lower() == "none":
+            items = items[1:]
+        vals: dict[str, float] = {f: getattr(base, f) for f in FIELDS}
+        rel: list[str] = list(base.relative)
+        for item in items:
             if "=" not in item:
                 raise InvalidInput(f"tolerance {item.strip()!r} is not NAME=VALUE")
             name, raw = (x.strip().lower() for x in item.split("=", 1))
@@ -144,17 +152,19 @@ class ToleranceSpec:
             unit = m.group(2)
             if not math.isfinite(v) or v < 0:
                 raise InvalidInput(f"tolerance {name}={raw!r} must be a finite number >= 0")
+            if name in rel:
+                rel.remove(name)
             if unit == "%":
                 if name not in ("vertex", "com", "position"):
                     raise InvalidInput(f"tolerance {name} cannot be given in %")
                 v /= 100.0
                 rel.append(name)
-            elif unit == "deg":
-                if name != "angle":
-                    raise InvalidInput(f"tolerance {name} cannot be given in deg")
-                v = math.radians(v)
+            elif unit in ("deg", "rad") and name != "angle":
+                raise InvalidInput(f"tolerance {name} cannot be given in {unit}")
+            elif name == "angle" and unit != "rad":
+                v = math.radians(v)  # degrees, as every angle on the command line
             vals[name] = v
-        return cls(**vals, relative=tuple(rel))
+        return cls(**vals, relative=tuple(f for f in FIELDS if f in rel))
 
     def resolve(self, diameter: float) -> ToleranceSpec:
         """Absolute tolerances for a part of the given diameter."""
