@@ -34,6 +34,24 @@ COMMAND_MODULES = (
     "validate",
 )
 
+
+
+def _version(value: bool) -> None:
+    if value:
+        from partfeeder import __version__
+
+        typer.echo(f"partfeeder {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                 help="Print the version and exit."),
+) -> None:
+    """Sensorless part-feeder design from a part's geometry."""
+
+
 for _name in COMMAND_MODULES:
     importlib.import_module(f"partfeeder.cli.{_name}").register(app)
 
