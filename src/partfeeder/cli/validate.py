@@ -1,4 +1,4 @@
-"""``partfeeder validate DESIGN.json``: tolerances and physics (issue 7)."""
+"""``partfeeder validate DESIGN.json``: tolerances and physics."""
 
 from __future__ import annotations
 

@@ -4,7 +4,7 @@ The finger is a transfer system for the generic planner (spec Theorem 3.5,
 :mod:`partfeeder.planning`): the states are the stable vertices
 ``v_1..v_m`` in counter-clockwise order along the rim, there is one mode
 (``"pull"``), and an action is a pull direction ``theta`` measured
-counter-clockwise from the current pull direction (CONVENTIONS).  Every
+counter-clockwise from the current pull direction (docs/formats.md).  Every
 direction is admissible; the transition interval is ``(0, 2*pi)``, cut at the
 current pull direction, which never separates two steps of any pull function
 (it lies inside every vertex's self-mapping interval ``(l_v(v), r_v(v))``).
@@ -462,12 +462,12 @@ def pull_steps(pp: PullPlan) -> list[dict[str, Any]]:
 
 
 def pull_plan_json(pp: PullPlan, verified: bool, model: str = MODEL) -> dict[str, Any]:
-    """The ``partfeeder/pull-plan@1`` object (CONVENTIONS; see ``docs/pull.md``).
+    """The ``partfeeder/pull-plan@1`` object (docs/formats.md; see ``docs/pull.md``).
 
     ``stable_vertices`` are in counter-clockwise rim order and
     ``vertex_orientations`` gives each one's ``sigma_i`` (the pull direction,
     part frame, while the finger holds ``v_i``); ``stable_orientations`` are
-    the same angles sorted (CONVENTIONS); ``final_orientation`` is the
+    the same angles sorted (docs/formats.md); ``final_orientation`` is the
     ``sigma`` of ``final_vertex``; ``reorientations`` are in ``(0, 2*pi)``,
     counter-clockwise from the current pull direction.
     """

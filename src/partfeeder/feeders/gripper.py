@@ -438,7 +438,7 @@ def goldberg_plan(
 
 # --------------------------------------------------------------- reporting
 def squeeze_plan_json(gp: GripperPlan, verified: bool, model: str | None = None) -> dict[str, Any]:
-    """The ``partfeeder/squeeze-plan@1`` object (CONVENTIONS): the common
+    """The ``partfeeder/squeeze-plan@1`` object (docs/formats.md): the common
     fields plus ``kind``, ``reorientations``, ``squeezes`` (plan length),
     per-step intervals and margins."""
     from partfeeder.io.design_json import common_fields

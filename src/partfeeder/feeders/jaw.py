@@ -1,7 +1,7 @@
 """Push plans for a pushing jaw (spec 2.2.2, Definition 2.4).
 
 A basic push action reorients the jaw by ``alpha`` and pushes: a part in
-stable orientation ``s`` ends in ``push(s + alpha)`` (CONVENTIONS).  Every
+stable orientation ``s`` ends in ``push(s + alpha)`` (docs/formats.md).  Every
 reorientation is admissible, so the transfer system has one mode and one
 transition over the whole circle; the generic planner does the rest.
 """
@@ -163,7 +163,7 @@ def plan_steps_json(
 
 
 def push_plan_json(pp: PushPlan, verified: bool, model: str) -> dict[str, object]:
-    """The ``partfeeder/push-plan@1`` object (CONVENTIONS)."""
+    """The ``partfeeder/push-plan@1`` object (docs/formats.md)."""
     from partfeeder.io.design_json import common_fields
 
     d = common_fields(SCHEMA, pp.part, pp.function.stable, pp.period, pp.final_orientation,

@@ -716,12 +716,12 @@ def _state_json(model: JawModel, s: int) -> dict[str, Any]:
 
 
 def jaw3d_json(plan: Plan3D, verified: bool, n_checked: int) -> dict[str, Any]:
-    """The ``partfeeder/jaw3d-plan@1`` object (CONVENTIONS, "Polyhedral parts").
+    """The ``partfeeder/jaw3d-plan@1`` object (docs/formats.md, "Polyhedral parts").
 
     The planar common fields hold the final facet's data:
     ``stable_orientations`` are the stable contact directions of the secondary
     plane on the final facet's projection, ``period`` its push function's
-    period, and ``final_orientation`` is (per CONVENTIONS for polyhedral
+    period, and ``final_orientation`` is (per docs/formats.md for polyhedral
     parts) the final orientation as a quaternion ``(w, x, y, z)``.
     """
     from partfeeder.io.design_json import common_fields

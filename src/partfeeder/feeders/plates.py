@@ -13,7 +13,7 @@ from the horizontal) and heading ``h_i`` (azimuth of its downhill
 horizontal direction ``g_i = (cos h_i, sin h_i, 0)``).  Its frame has
 ``z_P = sin(s) g + cos(s) e_z`` (the upward surface normal), ``y_P = -cos(s) g
 + sin(s) e_z`` (uphill, the belt's upstream) and ``x_P = y_P x z_P``; on the
-plate, fences follow the conveyor conventions of CONVENTIONS.md in
+plate, fences follow the conveyor conventions of docs/formats.md in
 ``(x_P, y_P)``: left fences on the ``x = 0`` rail with angles in
 ``(-pi/2, 0)``, right fences on ``x = width`` with angles in ``(0, pi/2)``.
 
@@ -24,7 +24,7 @@ The model (spec 5.4, the jaw of spec 5.1 with these rules):
   normal, ``z`` the plate normal) the part is pushed by the secondary plane;
 * a fence's curved tip leaves the stable edge parallel to the fall line
   (``beta = 0`` after a left fence, ``pi`` after a right one), so the next
-  fence's reorientation is CONVENTIONS' ``theta + pi/2`` or ``theta - pi/2``
+  fence's reorientation is docs/formats.md's ``theta + pi/2`` or ``theta - pi/2``
   (:func:`partfeeder.feeders.fences.reorientation`);
 * the plate's curved tip turns the resting facet vertical, a rotation by
   ``pi/2 - s_i`` about ``x_P``, keeping the roll; the part then falls onto
@@ -181,7 +181,7 @@ class PlateLimits:
 
 @dataclass(frozen=True)
 class FenceSpec:
-    """One fence on a plate (CONVENTIONS fence angle, side)."""
+    """One fence on a plate (docs/formats.md fence angle, side)."""
 
     side: str
     angle: float

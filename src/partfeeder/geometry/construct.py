@@ -26,7 +26,7 @@ every other half-step):
 
 Angles: a vertex is placed on the *ray* ``psi`` when the direction from the
 vertex to the centre of mass is ``psi``; this is the contact direction at
-which its radius function ``rho * cos(phi - psi)`` peaks (CONVENTIONS:
+which its radius function ``rho * cos(phi - psi)`` peaks (docs/formats.md:
 contact direction = inward normal of the jaw).
 
 :func:`worst_case_part` builds Chen and Ierardi style parts (spec 2.2.2) whose

@@ -282,7 +282,7 @@ class Part:
         )
 
     def to_dict(self) -> dict[str, object]:
-        """The ``part`` object of the ``--json`` output (CONVENTIONS)."""
+        """The ``part`` object of the ``--json`` output (docs/formats.md)."""
         return {
             "name": self.name,
             "units": self.units,

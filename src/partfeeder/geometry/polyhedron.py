@@ -313,7 +313,7 @@ class Polyhedron:
         return nb
 
     def to_dict(self) -> dict[str, object]:
-        """The ``part`` object of the ``--json`` output (CONVENTIONS, polyhedral)."""
+        """The ``part`` object of the ``--json`` output (docs/formats.md, polyhedral)."""
         return {
             "name": self.name,
             "units": self.units,
@@ -528,7 +528,7 @@ def rotation_about(axis: ArrayLike, angle: float) -> NDArray[np.float64]:
 
 def quaternion_from_matrix(R: ArrayLike) -> list[float]:
     """Unit quaternion ``(w, x, y, z)`` of a rotation matrix, with ``w >= 0``
-    (CONVENTIONS: orientations of polyhedral parts).
+    (docs/formats.md: orientations of polyhedral parts).
 
     Examples
     --------

@@ -1,4 +1,4 @@
-"""The ``--json`` design objects of CONVENTIONS.md, and reading them back.
+"""The ``--json`` design objects of docs/formats.md, and reading them back.
 
 Every design object carries ``schema``, ``part``, ``stable_orientations``,
 ``period``, ``final_orientation`` and ``verified``; device-specific fields are
@@ -40,7 +40,7 @@ def common_fields(
     verified: bool,
     model: str,
 ) -> dict[str, Any]:
-    """The fields every ``--json`` design object has (CONVENTIONS)."""
+    """The fields every ``--json`` design object has (docs/formats.md)."""
     return {
         "schema": schema,
         "part": part.to_dict(),

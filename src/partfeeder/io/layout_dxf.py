@@ -1,4 +1,4 @@
-"""DXF export of a fence layout in belt coordinates (CONVENTIONS, spec 3.1).
+"""DXF export of a fence layout in belt coordinates (docs/formats.md, spec 3.1).
 
 For cutting and mounting: every fence as a closed outline (a plate of the
 given thickness behind its face, straight part and curved tip, ending flush

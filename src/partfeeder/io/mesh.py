@@ -1,6 +1,6 @@
 """Reading polyhedral parts: STL, OBJ, PLY (via trimesh) and JSON vertex lists.
 
-JSON (CONVENTIONS, "Polyhedral parts"): ``{"name", "vertices": [[x, y, z],
+JSON (docs/formats.md, "Polyhedral parts"): ``{"name", "vertices": [[x, y, z],
 ...], "faces": [[i, j, k], ...], "center_of_mass", "units"}``; ``faces`` and
 ``center_of_mass`` are optional (without faces the part is the convex hull of
 the vertices).  Meshes are read in the file's frame and units; every reader

@@ -17,7 +17,7 @@ Bézier ``M`` follows from its control points, for an arc of sweep ``D`` and
 largest radius ``r`` it is ``r D^2``).  Every vertex lies on the curve.
 
 **Axes.** SVG's y axis points down; partfeeder's part frame has y up
-(CONVENTIONS), so every point ``(x, y)`` of the file becomes ``(x, -y)``: the
+(docs/formats.md), so every point ``(x, y)`` of the file becomes ``(x, -y)``: the
 part looks as it does in an SVG viewer, seen from above.  Coordinates are
 SVG user units, taken as the part's length units (``units``, default
 ``"mm"``); ``viewBox`` and ``width``/``height`` scaling are not applied.

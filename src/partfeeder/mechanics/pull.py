@@ -28,7 +28,7 @@ on (the distance to ``c`` keeps increasing, so this ends).  Such a vertex is
 in counter-clockwise order along the rim (spec's ``v_1, ..., v_m``).
 
 A *pull direction* ``theta`` from stable vertex ``v`` is measured
-counter-clockwise from the current pull direction ``c -> v`` (CONVENTIONS,
+counter-clockwise from the current pull direction ``c -> v`` (docs/formats.md,
 spec 4.1.2), in ``[0, 2*pi)``.  ``tau_v(theta)`` is the rim point the finger
 first meets on the ray from ``v`` (``v`` itself when the ray leaves the part
 at once), and the *pull function* ``varpi_v(theta)`` is the stable vertex the

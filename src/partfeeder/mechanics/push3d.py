@@ -1,6 +1,6 @@
 """Pushing a polyhedral part with the generic two-plane jaw (spec 5.1).
 
-Jaw frame (CONVENTIONS, "Polyhedral parts"): the primary plane is ``z = 0``
+Jaw frame (docs/formats.md, "Polyhedral parts"): the primary plane is ``z = 0``
 and pushes along ``+z``; the secondary plane is ``x = 0`` and pushes along
 ``+x``.  An orientation is the rotation ``R`` taking part coordinates to jaw
 coordinates.  The *contact direction* of the primary plane, in the part

@@ -4,7 +4,7 @@ Goldberg 1993 ("Orienting polygonal parts without sensors", Algorithmica 10),
 on which the spec builds (spec 1.1 and 2.2.2; spec 2.2.3 cites Rao and
 Goldberg for diameter functions).
 
-The gripper orientation is the **contact direction of jaw 1** (CONVENTIONS:
+The gripper orientation is the **contact direction of jaw 1** (docs/formats.md:
 the inward normal of its supporting line, in the part frame); jaw 2 faces it
 with contact direction ``theta + pi``.  The jaws close slowly (quasi-static)
 and are frictionless.

@@ -2,7 +2,7 @@
 
 The idealised fence model (spec 3.1, 3.6; pushing mechanics of spec 2.1) is
 quasi-static.  This module checks it with rigid-body dynamics seen from above
-(CONVENTIONS belt coordinates, belt moving towards ``-y``):
+(docs/formats.md belt coordinates, belt moving towards ``-y``):
 
 * **Support friction** is Coulomb friction spread over the part's footprint:
   the footprint is sampled at many area-weighted points (a grid clipped to
@@ -77,11 +77,11 @@ class ConveyorRun:
         Indices of the fences the part touched, in order of first contact.
     exit_orientations : tuple of float
         For each touched fence, in order, the part's orientation when it last
-        left that fence: the contact direction (part frame, CONVENTIONS) of
+        left that fence: the contact direction (part frame, docs/formats.md) of
         the fence's exit normal (the tip's end normal, pointing into the belt).
     final_orientation : float
         The contact direction, in the part frame, of the last touched fence's
-        exit normal when the run ended, in ``[0, 2*pi)`` (CONVENTIONS); ``nan``
+        exit normal when the run ended, in ``[0, 2*pi)`` (docs/formats.md); ``nan``
         if no fence was touched.
     final_edge : float
         The contact direction of the hull edge closest to

@@ -1,4 +1,4 @@
-"""Plates with fences in MuJoCo (pinned 4.0.1): random drops (issue 7, spec 5.4).
+"""Plates with fences in MuJoCo (pinned 4.0.1): random drops (spec 5.4).
 
 A ``partfeeder/plate-design@1`` design (docs/plates.md world frame: ``z`` up,
 gravity ``-z``; plate ``i`` spans ``x in [0, width]``, ``y in [0, length]`` of
@@ -18,7 +18,7 @@ MJCF scene (:func:`plate_scene_xml`):
   frame is the part frame moved to the centre of mass, so that the free
   joint's damping acts at the centre of mass (at a mesh vertex, as in the
   first version, the damping force, as large as the downhill pull, tipped
-  the part over while it slid: issue 7 finding 3).
+  the part over while it slid).
 
 Lengths are converted to metres (``units``), so gravity is 9.81 m/s^2.  Fences
 are frictionless (the model of spec 5.4); the plates have Coulomb friction

@@ -54,7 +54,7 @@ class Plan:
 
     @property
     def reorientations(self) -> list[float]:
-        """The ``length - 1`` reorientations (CONVENTIONS)."""
+        """The ``length - 1`` reorientations (docs/formats.md)."""
         return [float(s.reorientation) for s in self.steps[1:] if s.reorientation is not None]
 
     @property
@@ -80,7 +80,7 @@ class Plan:
 class OrientingPlan:
     """Mixin for a device's plan object that wraps a :class:`Plan` whose states
     are orientations: the period, reorientations and final orientation every
-    one-mode device reports (CONVENTIONS).  The subclass has a ``plan`` field."""
+    one-mode device reports (docs/formats.md).  The subclass has a ``plan`` field."""
 
     plan: Plan
 

@@ -4,7 +4,7 @@ friction model check (docs/friction.md).
 matplotlib is imported inside the functions (Agg backend); the figure
 functions write ``base.png`` and ``base.svg`` and return both paths;
 :func:`animate_traversal` writes an animated GIF with the Pillow writer.
-Belt coordinates follow CONVENTIONS.md (x across from the left rail, y along
+Belt coordinates follow docs/formats.md (x across from the left rail, y along
 the belt, upstream positive, belt moving towards -y), so the figures show the
 belt as seen from above with the belt moving down the page.
 """

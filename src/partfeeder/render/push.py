@@ -36,7 +36,7 @@ def part_in_jaw_frame(part: Part, phi: float) -> tuple[NDArray[np.float64], NDAr
     """The part's polygon and centre of mass drawn against a horizontal jaw.
 
     The part is rotated so that the contact direction ``phi`` (part frame,
-    CONVENTIONS) points up (+y, the jaw's push direction) and translated so
+    docs/formats.md) points up (+y, the jaw's push direction) and translated so
     that it rests on the jaw line ``y = 0`` with its centre of mass at
     ``x = 0``.
 
@@ -64,7 +64,7 @@ def plot_push_function(part: Part, f: StepFunction, base: str | Path) -> list[Pa
     orientations, filled) and maxima (unstable equilibria, open).  Right,
     bottom: the push function as steps, stable fixed points filled, unstable
     (isolated) fixed points open.  Angles are contact directions in degrees
-    (CONVENTIONS).
+    (docs/formats.md).
 
     Parameters
     ----------

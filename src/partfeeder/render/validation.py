@@ -1,4 +1,4 @@
-"""Figure of a ``partfeeder/validation@1`` report (issue 7).
+"""Figure of a ``partfeeder/validation@1`` report.
 
 Three panels: success probabilities with their Wilson intervals (tolerance
 analysis of the design, of the most robust shortest design, physics runs);

@@ -13,7 +13,7 @@ own ray casting and its own walk along the rim.
   pulling away from ``c``, is not pressed against the rim (the ray from ``c``
   through the vertex enters the part), it moves on along that ray.
 
-A pull plan (CONVENTIONS, Pulling finger) is a first pull from an unknown
+A pull plan (docs/formats.md, Pulling finger) is a first pull from an unknown
 configuration followed by pulls in the given directions, each measured
 counter-clockwise from the current pull direction ``c -> vertex``.
 """

@@ -54,7 +54,7 @@ SCHEMA = "partfeeder/trap-design@1"
 
 
 def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None) -> dict[str, Any]:
-    """The ``partfeeder/trap-design@1`` object (CONVENTIONS): common fields,
+    """The ``partfeeder/trap-design@1`` object (docs/formats.md): common fields,
     ``kind``, ``parameters``, ``feasible_region``, ``fed_orientation``,
     ``orientations`` (``{orientation, fed, falls_at}``), ``verified``."""
     from partfeeder.io.design_json import common_fields

@@ -222,7 +222,7 @@ def _long(placements: list[PlacedPart]) -> float:
 
 def trap_from_parameters(kind: str, parameters: dict[str, Any], track_width: float,
                          length: float) -> Trap:
-    """The cut-out of a rectilinear trap (CONVENTIONS parameter names), starting
+    """The cut-out of a rectilinear trap (docs/formats.md parameter names), starting
     at ``x = 0``; ``length`` is the length of balconies and canyons.
 
     Examples
@@ -352,7 +352,7 @@ class TrapDesign:
     kind : str
     trap : Trap
     parameters : dict
-        CONVENTIONS names (``width``, ``length``, ``lower``, ``upper``, ...).
+        docs/formats.md names (``width``, ``length``, ``lower``, ``upper``, ...).
     placements : list of PlacedPart
         The stable orientations in ``[0, period)``.
     period : float

@@ -1,6 +1,6 @@
 """Geometric model of a vibratory-bowl track with traps (spec 6.1).
 
-Track frame (CONVENTIONS, "Vibratory-bowl track"): the railing is the x axis,
+Track frame (docs/formats.md, "Vibratory-bowl track"): the railing is the x axis,
 the track surface is the strip ``0 <= y <= track_width`` and parts move in +x
 over stationary traps.  A part in stable orientation ``sigma`` rests against
 the railing with the hull edge of that orientation on ``y = 0`` (its contact
@@ -93,7 +93,7 @@ class PlacedPart:
     @classmethod
     def of(cls, part: Part, orientation: float) -> PlacedPart:
         """Place ``part`` against the railing with contact direction
-        ``orientation`` mapped to +y (CONVENTIONS)."""
+        ``orientation`` mapped to +y (docs/formats.md)."""
         a = math.pi / 2 - float(orientation)
         c, s = math.cos(a), math.sin(a)
         R = np.array([[c, -s], [s, c]])
@@ -188,7 +188,7 @@ class Trap:
         ``balcony``, ``reverse-balcony``, ``balcony-pair``, ``gap``, ``canyon``,
         ``slot`` or ``polygon``.
     parameters : dict
-        The JSON ``parameters`` (CONVENTIONS).
+        The JSON ``parameters`` (docs/formats.md).
     track_width : float
 
     Examples

@@ -1,4 +1,4 @@
-"""Validation of designs beyond their idealised models (issue 7).
+"""Validation of designs beyond their idealised models.
 
 - :mod:`partfeeder.validation.tolerance`: Monte Carlo over manufacturing
   tolerances (part shape, centre of mass, action angles, fence positions,

@@ -21,7 +21,7 @@ the edge it should settle on at fence ``i + 1``.  The disagreement is
   finish the rotation);
 - ``skipped fence`` / ``jammed`` when the part missed a fence or never left.
 
-Calibration (issue 7 item 4): the measured tip misalignments give the
+Calibration: the measured tip misalignments give the
 effective exit angle of the fence model (``FenceModel.exit_angle``; spec 3.1
 assumes 0), and a grid search over the model's ``(friction, exit_angle)``
 finds the pair under which the exact model best reproduces the physics runs.
@@ -272,7 +272,7 @@ def run_fence_physics(
         A ``partfeeder/fence-design@1`` object.  Part-fence friction is the
         design's ``friction``; the layout is recomputed with the design's
         belt width (or the smallest that works) and tip exit direction
-        ``exit_angle`` (CONVENTIONS; default 0, the spec's ideal tip).
+        ``exit_angle`` (docs/formats.md; default 0, the spec's ideal tip).
     trials, seed : int
     progress : callable, optional
         Called with 1 after each run.
@@ -306,7 +306,7 @@ def run_fence_physics(
         expected = float(data["final_orientation"])
         period = float(data["period"])
         friction = float(data.get("friction") or 0.0)
-        # CONVENTIONS: a fence's tip ends pointing along the design's exit_angle
+        # docs/formats.md: a fence's tip ends pointing along the design's exit_angle
         tip_exit = exit_angles_of({"exit_angle": data.get("tip_exit_angle",
                                                           data.get("exit_angle"))})
     except (KeyError, TypeError, ValueError) as exc:

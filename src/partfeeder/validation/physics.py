@@ -1,4 +1,4 @@
-"""Run a saved design in a rigid-body physics engine (issue 7).
+"""Run a saved design in a rigid-body physics engine.
 
 The spec's models are quasi-static; a physics engine adds inertia, friction
 spread over the part's footprint and finite tip shapes.  This module only

@@ -1,6 +1,6 @@
 """The ``partfeeder/validation@1`` report, and the validation demo section.
 
-One report per design file.  Fields (angles in radians, CONVENTIONS):
+One report per design file.  Fields (angles in radians, docs/formats.md):
 
 - ``schema``: ``"partfeeder/validation@1"``; ``design_schema``; ``part`` (name);
 - ``model``: the design's exact idealised model; ``verified``: whether the
@@ -360,5 +360,5 @@ def demo_section(out):  # type: ignore[no-untyped-def]
             section_data["validation_fences_robust"] = rrep
         except Exception as exc:  # noqa: BLE001 - the demo reports, it does not crash
             lines.append(f"fence design validation skipped: {type(exc).__name__}: {exc}")
-    return Section("Validation: tolerances and physics (issue 7)", lines, files, section_data,
+    return Section("Validation: tolerances and physics", lines, files, section_data,
                    verified)

@@ -1,4 +1,4 @@
-"""Monte Carlo tolerance analysis of saved designs (issue 7).
+"""Monte Carlo tolerance analysis of saved designs.
 
 The spec's designs are exact for the nominal part and the nominal actions
 (push reorientations, spec 2.2.2; fence angles, spec 3.1; friction, spec
@@ -326,7 +326,7 @@ def _perturb_plates(data: dict[str, Any], rng: np.random.Generator,
 
 def _perturb_quaternions(data: dict[str, Any], rng: np.random.Generator,
                          spec: ToleranceSpec) -> list[str]:
-    """Generic-jaw actions (unit quaternions, CONVENTIONS polyhedral parts):
+    """Generic-jaw actions (unit quaternions, docs/formats.md polyhedral parts):
     each composed with a rotation by a uniform angle in ``[0, t]`` about a
     uniformly random axis."""
     acts = data.get("actions")
@@ -348,7 +348,7 @@ def _perturb_quaternions(data: dict[str, Any], rng: np.random.Generator,
 
 
 #: designs whose final orientation is a contact direction of a hull edge
-#: (CONVENTIONS): their runs are classified by :func:`classify_final`, which
+#: (docs/formats.md): their runs are classified by :func:`classify_final`, which
 #: tolerates a perturbed part.  Other designs (squeeze: gripper directions;
 #: pull: vertices; plates: quaternions) are judged by their re-simulation's
 #: own verdict, which is exact only for the nominal part, so part-shape

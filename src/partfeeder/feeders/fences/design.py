@@ -1,5 +1,5 @@
 """Fence designs: plan, fences, verification and the ``--json`` object
-(spec 3.1-3.8, CONVENTIONS "Conveyor fences").
+(spec 3.1-3.8, docs/formats.md "Conveyor fences").
 
 :func:`design_fences` builds the fence transfer system
 (:func:`~partfeeder.feeders.fences.model.fence_system`), asks one of the
@@ -95,7 +95,7 @@ class Fence:
     side : str
         ``"left"`` or ``"right"`` belt side.
     angle : float
-        Fence angle (radians, CONVENTIONS).
+        Fence angle (radians, docs/formats.md).
     reorientation : float or None
         Reorientation of the push direction into this fence (``None`` for the
         first, which meets an unknown orientation).
@@ -358,7 +358,7 @@ def physical_traversals(
 def fence_design_json(
     design: FenceDesign, verified: bool, *, belt_width: float | None = None, layout: Any = None
 ) -> dict[str, Any]:
-    """The ``partfeeder/fence-design@1`` object (CONVENTIONS).
+    """The ``partfeeder/fence-design@1`` object (docs/formats.md).
 
     ``layout`` is a ``BeltLayout`` (from ``feeders.fences.layout``) or
     ``None``; without one ``position`` and ``length`` are ``None``.

@@ -8,7 +8,7 @@ and fits between every tip and the opposite rail.  It reports the belt
 length and the smallest belt width the design needs, and refuses a width
 that is too small.
 
-Belt coordinates are those of CONVENTIONS.md: ``x`` across the belt from the
+Belt coordinates are those of docs/formats.md: ``x`` across the belt from the
 left rail (``x = 0``) to the right rail (``x = belt_width``), ``y`` along the
 belt, upstream positive (the belt moves towards ``-y``).  A fence of angle
 ``theta`` (the angle from ``+y`` to its upstream normal, ccw positive; left
@@ -205,13 +205,13 @@ def tip_curve(
 
 @dataclass(frozen=True)
 class PlacedFence:
-    """One fence of a :class:`BeltLayout`, in belt coordinates (CONVENTIONS).
+    """One fence of a :class:`BeltLayout`, in belt coordinates (docs/formats.md).
 
     Attributes
     ----------
     side : {"left", "right"}
     angle : float
-        Fence angle (radians, CONVENTIONS).
+        Fence angle (radians, docs/formats.md).
     position : float
         ``y`` of the mount point on the rail.
     length : float
@@ -310,7 +310,7 @@ class PlacedFence:
         return np.asarray(poly.exterior.coords)[:-1]
 
     def to_dict(self) -> dict[str, object]:
-        """The layout fields of this fence for ``--json`` (CONVENTIONS)."""
+        """The layout fields of this fence for ``--json`` (docs/formats.md)."""
         return {
             "side": self.side,
             "angle": self.angle,
@@ -327,7 +327,7 @@ class PlacedFence:
 
 @dataclass(frozen=True)
 class BeltLayout:
-    """Fences placed on a belt (CONVENTIONS belt coordinates).
+    """Fences placed on a belt (docs/formats.md belt coordinates).
 
     Attributes
     ----------
@@ -536,7 +536,7 @@ def layout_fences(
     thickness: float | None = None,
     tol: Tolerance = DEFAULT_TOLERANCE,
 ) -> BeltLayout:
-    """Place a fence design on a belt (issue 3 item 5; spec 3.1, Fig. 3.1).
+    """Place a fence design on a belt (spec 3.1, Fig. 3.1).
 
     Each fence ``i`` gets a straight face long enough that a part leaving the
     previous tip anywhere in its lateral band (or entering the belt within
@@ -552,7 +552,7 @@ def layout_fences(
     ----------
     part : Part
     fences : sequence of (side, angle)
-        Sides ``"left"``/``"right"`` and fence angles (radians, CONVENTIONS).
+        Sides ``"left"``/``"right"`` and fence angles (radians, docs/formats.md).
     belt_width : float, optional
         Lay out on this belt; default: the smallest width that works.
     exit_angle : float or (float, float)

@@ -1,6 +1,6 @@
 """The conveyor-fence model as a transfer system (spec 3.1, 3.6, 3.7).
 
-Frames follow CONVENTIONS.md: the belt moves towards -y, ``left`` fences are
+Frames follow docs/formats.md: the belt moves towards -y, ``left`` fences are
 mounted on the small-x rail, and the *fence angle* ``theta`` is the angle from
 +y to the fence normal with a positive upstream component (left fences in
 ``(-pi/2, 0)``, right fences in ``(0, pi/2)``).  The fence pushes along that
@@ -22,7 +22,7 @@ next fence is the change of push direction::
     alpha = theta - pi/2 - exit_angle[right]   after a right fence
 
 so that a part resting in stable orientation ``s`` meets the next fence with
-contact direction ``s + alpha`` (CONVENTIONS).  :func:`reorientation` and
+contact direction ``s + alpha`` (docs/formats.md).  :func:`reorientation` and
 :func:`fence_angle` are the only two places that convert.
 
 Friction (spec 3.6, derived from 2.1)
@@ -167,7 +167,7 @@ def exit_angle_json(exit_angle: ExitAngle) -> float | dict[str, float]:
 
 def reorientation(prev_side: str, angle: float, exit_angle: ExitAngle = 0.0) -> float:
     """Reorientation of the push direction into a fence of ``angle`` (radians)
-    that follows a fence on ``prev_side`` (spec 3.1, CONVENTIONS); the exit
+    that follows a fence on ``prev_side`` (spec 3.1, docs/formats.md); the exit
     angle (one value, or ``(left, right)``) is that of ``prev_side``.
 
     Examples
@@ -228,7 +228,7 @@ class FenceModel:
     tip_exit_angle : float or (float, float), optional
         The direction the layout's fence tips are *built* to end along
         (radians ccw from downstream, per side like ``exit_angle``); default
-        ``None``: along ``exit_angle`` (CONVENTIONS).  Set it when
+        ``None``: along ``exit_angle`` (docs/formats.md).  Set it when
         ``exit_angle`` is a measured residual of tips built otherwise: the
         measured values of ideal tips are ``exit_angle=MEASURED_EXIT_ANGLES,
         tip_exit_angle=0.0``.
