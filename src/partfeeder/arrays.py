@@ -21,6 +21,6 @@ def readonly(a: ArrayLike, dtype: type = np.float64) -> NDArray:  # type: ignore
     >>> readonly([3, 1], dtype=np.int64).tolist()
     [3, 1]
     """
-    x = np.array(a, dtype=dtype)
+    x: NDArray = np.array(a, dtype=dtype)  # type: ignore[type-arg]
     x.setflags(write=False)
     return x

@@ -46,8 +46,9 @@ class PlateOptions(Options):
         """The :class:`~partfeeder.feeders.plates.PlateLimits` of these options."""
         from partfeeder.feeders.plates import PlateLimits
 
-        vals = (self.min_slope, self.max_slope, self.min_fence, self.max_fence)
-        return PlateLimits(*(math.radians(v) for v in vals), friction=self.friction)
+        return PlateLimits(math.radians(self.min_slope), math.radians(self.max_slope),
+                           math.radians(self.min_fence), math.radians(self.max_fence),
+                           friction=self.friction)
 
 
 def _build(part: Any, opts: Any, source: str | None) -> Design:

@@ -46,10 +46,10 @@ def _finish(part: Any, d: Any, opts: Any, device: str = "trap") -> Design:
     from partfeeder.traps.model import MODEL
     from partfeeder.traps.tolerance import trap_tolerance
 
-    tt = None
+    tt: dict[str, Any] | None = None
     if d.verified:
         i = [v.fed for v in d.verdicts].index(True)
-        tt = trap_tolerance(d.trap, d.placements, i).to_dict()
+        tt = dict(trap_tolerance(d.trap, d.placements, i).to_dict())
         if d.kind == "gap":
             tt["shift_up"] = tt["shift_down"] = None  # a gap spans the track
     data = jsonable(trap_json(d, tt))

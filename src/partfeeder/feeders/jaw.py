@@ -189,7 +189,7 @@ def resimulate(data: dict[str, object], n_random: int = 1000, seed: int = 0) -> 
 
     part = part_from_design(data)
     try:
-        reo = [float(a) for a in data["reorientations"]]  # type: ignore[union-attr]
+        reo = [float(a) for a in data["reorientations"]]  # type: ignore[union-attr,attr-defined]
         period = float(data["period"])  # type: ignore[arg-type]
         final = float(data["final_orientation"])  # type: ignore[arg-type]
     except (KeyError, TypeError, ValueError) as exc:

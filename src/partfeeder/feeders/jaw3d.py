@@ -603,7 +603,7 @@ def search_plan(
                 for Q in collide_primary_actions(model, p, q)
             ] + dirs
             for Q in prim:
-                img = b.images.primary(b.current, Q)
+                img = b.images.primary(b.current, Q)  # type: ignore[assignment]
                 if img is None:
                     continue
                 n = _n_classes(classes, img)

@@ -219,7 +219,7 @@ class PlateDesign(FinalPose3D):
     method: str = "orient-polyhedron"
 
     @property
-    def final_state(self) -> int:
+    def final_state(self) -> int:  # type: ignore[override]
         return self.plates[-1].fences[-1].possible[0]
 
     @property
@@ -595,7 +595,7 @@ def _greedy_plates(
                 for sl, h in group:
                     for side, angle in _first_angles(b.fm)[:2]:
                         Q = b.new_plate_action(sl, h, side, angle)
-                        img = b.images.primary(cur, Q)
+                        img = b.images.primary(cur, Q)  # type: ignore[assignment]
                         if img is None:
                             continue
                         n = _n_classes(classes, img)

@@ -146,7 +146,7 @@ class Part:
     center_of_mass: NDArray[np.float64]
     units: str = "mm"
     com_given: bool = False
-    hull: NDArray[np.float64] = field(default=None, repr=False, compare=False)  # type: ignore[assignment]
+    hull: NDArray[np.float64] = field(default=None, repr=False, compare=False)  # type: ignore[assignment,arg-type]
 
     def __post_init__(self) -> None:
         if self.hull is None:

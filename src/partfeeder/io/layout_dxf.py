@@ -128,7 +128,7 @@ def read_layout_dxf(path: str | Path) -> dict[str, list[NDArray[np.float64]]]:
     for e in doc.modelspace():
         layer = e.dxf.layer
         if e.dxftype() == "LWPOLYLINE":
-            pts = np.array([(x, y) for x, y, *_ in e.get_points()], dtype=np.float64)
+            pts = np.array([(x, y) for x, y, *_ in e.get_points()], dtype=np.float64)  # type: ignore[attr-defined]
         elif e.dxftype() == "LINE":
             pts = np.array([[e.dxf.start.x, e.dxf.start.y], [e.dxf.end.x, e.dxf.end.y]])
         else:

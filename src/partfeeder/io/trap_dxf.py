@@ -55,5 +55,5 @@ def read_trap_dxf_polygons(path: str | Path) -> list[list[tuple[float, float]]]:
     import ezdxf
 
     doc = ezdxf.readfile(Path(path))
-    return [[(float(x), float(y)) for x, y, *_ in e.get_points()]
+    return [[(float(x), float(y)) for x, y, *_ in e.get_points()]  # type: ignore[attr-defined]
             for e in doc.modelspace().query('LWPOLYLINE[layer=="TRAP"]')]

@@ -359,8 +359,8 @@ def pull_model(part: Part, tol: Tolerance = DEFAULT_TOLERANCE) -> PullModel:
             if cur in state_of:
                 break
             ww = v[cur] - c
-            k, u, _d = base.cast(v[cur][None], [math.atan2(ww[1], ww[0])], [cur])
-            if k[0] < 0:  # pragma: no cover - a ray into the interior meets the rim
+            k, u, _d = base.cast(v[cur][None], [math.atan2(ww[1], ww[0])], [cur])  # type: ignore[assignment]
+            if k[0] < 0:  # type: ignore[index]  # pragma: no cover - a ray into the interior meets the rim
                 raise InvalidPart(f"part {part.name!r}: the finger left the part at vertex {cur}")
             cur = int(base.slide(k, u)[0])
         settle[int(j)] = state_of[cur]

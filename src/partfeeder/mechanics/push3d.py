@@ -153,8 +153,8 @@ def equilibria(part: Polyhedron, tol: Tolerance = DEFAULT_TOLERANCE) -> Equilibr
     eps = tol.coplanar * part.scale
     c = np.asarray(part.center_of_mass)
     hv = np.asarray(part.hull_vertices)
-    faces = []
-    unstable = []
+    faces: list[int] = []
+    unstable: list[int] = []
     for f in range(part.n_facets):
         m = _face_margin(part, f)
         (faces if m > eps else unstable).append(f)
@@ -491,7 +491,7 @@ class JawModel:
         self.push: dict[int, StepFunction] = {
             f: push_function(self.projections[f], tol) for f in self.faces
         }
-        states = []
+        states: list[State] = []
         self._first: dict[int, int] = {}
         for f in self.faces:
             self._first[f] = len(states)

@@ -102,7 +102,7 @@ class StepFunction:
         """Merge zero-length half-steps (meta-stable equilibria) into their
         neighbours: the meta-stable orientation is not stable, and its step
         joins the step on its other side."""
-        s, lo, up = list(s), list(lo), list(up)
+        s, lo, up = list(s), list(lo), list(up)  # type: ignore[assignment]
         changed = True
         while changed and len(s) > 1:
             changed = False

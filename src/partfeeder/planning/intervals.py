@@ -88,10 +88,10 @@ def reduced_edges(
         d = np.mod(plo - tr.lo, C)
         for case in (0, 1):
             if case == 0:  # aligned with the preimage's left end
-                a = tr.lo + d + d_eps
+                a = tr.lo + d + d_eps  # type: ignore[assignment]
                 end = np.minimum(tr.hi, tr.lo + d + width) - d_eps
             else:  # preimage contains tr.lo: start just inside the admissible set
-                a = np.full_like(d, tr.lo + d_eps)
+                a = np.full_like(d, tr.lo + d_eps)  # type: ignore[assignment]
                 end = np.where(d > C - width, np.minimum(tr.hi, tr.lo + d - C + width),
                                -np.inf) - d_eps
             ok = (a < end) & (width > 2 * d_eps)

@@ -56,7 +56,10 @@ class Response(Protocol):
     :func:`winding_of`); it is optional, so it is not part of the protocol.
     """
 
-    monotone: bool
+    @property
+    def monotone(self) -> bool:
+        """Whether ``G(s, .)`` is monotonic (spec Thm 3.5 needs it)."""
+        ...
 
     def lifted(self, states: ArrayLike, alphas: ArrayLike) -> NDArray[np.int64]:
         """``G(s, alpha)`` for arrays of lifted states and reorientations."""

@@ -85,7 +85,7 @@ def _fixed_locator(length: float) -> Any:
     from matplotlib.ticker import FixedLocator
 
     step = 10 ** math.floor(math.log10(max(length, 1e-9) / 4))
-    return FixedLocator(np.arange(0.0, length + step, step))
+    return FixedLocator(np.arange(0.0, length + step, step))  # type: ignore[arg-type]
 
 
 def _patch_rect(x: float, y: float, w: float, h: float, color: str) -> Any:

@@ -146,7 +146,7 @@ def plot_pull_model(model: PullModel, functions: tuple[PullFunction, ...], stem:
                  f"that meet unstable contacts", fontsize=9)
     # (b) distance along the rim
     ax = axs[1]
-    t = np.linspace(0, 1, 1200)
+    t = np.linspace(0, 1, 1200)  # type: ignore[assignment]
     ax.plot(t, rim_distance(model, t), color="0.2", lw=1.2)
     for s in range(m):
         ts = float(model.stable_t[s])

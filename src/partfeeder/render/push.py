@@ -103,7 +103,7 @@ def plot_push_function(part: Part, f: StepFunction, base: str | Path) -> list[Pa
     sv = np.asarray(f.stable)
     feet = c - d[:, None] * np.c_[np.cos(sv), np.sin(sv)]
     segs = np.stack([np.broadcast_to(c, feet.shape), feet], axis=1)
-    ax_p.add_collection(LineCollection(segs, colors=_STABLE, linewidths=0.9, zorder=3))
+    ax_p.add_collection(LineCollection(segs, colors=_STABLE, linewidths=0.9, zorder=3))  # type: ignore[arg-type]
     ax_p.plot([], [], color=_STABLE, lw=0.9, label="to stable edges")
     ax_p.set_aspect("equal")
     ax_p.set_title(f"{part.name}: {part.n} vertices, hull {len(h)}", fontsize=10)

@@ -189,7 +189,7 @@ def plot_plate_design(design: Any, stem: Path, seed: int = 3) -> list[Path]:
     sim = JawSimulator(part)
     acts = actions_from_plates(design.plates)
     R = random_rotations(1, seed)[0]
-    poses = []
+    poses: list[Any] = []
     for Q in acts:
         R, _, _ = sim.apply(R, None if not poses else Q)
         poses.append(R.copy())

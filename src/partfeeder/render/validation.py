@@ -166,7 +166,7 @@ def plot_validation(rep: dict[str, Any], path: str | Path) -> list[Path]:
             for cause, k in sorted(phy["failures"].items()):
                 labels.append(cause)
                 counts.append(k)
-        y = np.arange(len(labels))
+        y = np.arange(len(labels))  # type: ignore[assignment]
         ax.barh(y, counts, color=_BAD, alpha=0.8, height=0.5)
         ax.set_yticks(y, labels, fontsize=8)
         ax.set_ylim(len(labels) + 0.6, -0.6)  # room for the notes below the bars

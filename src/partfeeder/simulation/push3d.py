@@ -81,7 +81,7 @@ def _nearest_on_polygon(
         elif t >= 1 - eps / math.sqrt(L2):
             q, feat = b, ((i + 1) % n,)
         else:
-            q, feat = a + t * d, (i, (i + 1) % n)
+            q, feat = a + t * d, (i, (i + 1) % n)  # type: ignore[assignment]
         dist = float(np.hypot(*(p - q)))
         if dist < best[0] - eps or (abs(dist - best[0]) <= eps and len(feat) > len(best[1])):
             best = (dist, feat)

@@ -159,8 +159,8 @@ def resimulate(data: dict[str, Any], n_random: int = 1000, seed: int = 0) -> dic
         "random_placements": n_random,
         # orientations whose outcome is as designed (the wanted one fed, the others
         # rejected) and confirmed by the random placements
-        "success_rate": sum(r["agrees"] and (r["fed"] == (want is not None and
-                            DEFAULT_TOLERANCE.same_angle(float(want), r["orientation"])))
+        "success_rate": sum(r["agrees"] and (r["fed"] == (want is not None and  # type: ignore[misc]
+                            DEFAULT_TOLERANCE.same_angle(float(want), r["orientation"])))  # type: ignore[arg-type]
                             for r in rows) / max(1, len(rows)),
         "verified": bool(d.verified and match and agree),
     }

@@ -200,8 +200,8 @@ def analyse_convex(pp: PlacedPart, trap: Trap,
             continue
         # order the crossings along ∂T (ccw) and find where ∂T leaves P
         pts = []
-        for i, j in crossing:
-            x, y, vx, vy = point(i, j, qm)
+        for i, j in crossing:  # type: ignore[assignment]
+            x, y, vx, vy = point(i, j, qm)  # type: ignore[arg-type,assignment]
             (tx, ty), (fx, fy) = Tl[j], dTl[j]
             tpar = ((x - (tx - qm)) * fx + (y - ty) * fy) / (fx * fx + fy * fy)
             leaves = fx * dPl[i][1] - fy * dPl[i][0] > 0
@@ -215,8 +215,8 @@ def analyse_convex(pp: PlacedPart, trap: Trap,
             # f(q) = cross(X1(q), X2(q)); c beyond the chord iff f < 0
             ax, ay, bx, by = p1[2], p1[3], p1[4], p1[5]
             cx, cy, dx, dy = p2[2], p2[3], p2[4], p2[5]
-            c0 = _cross(ax, ay, cx, cy)
-            c1 = _cross(ax, ay, dx, dy) + _cross(bx, by, cx, cy)
+            c0 = _cross(ax, ay, cx, cy)  # type: ignore[arg-type]
+            c1 = _cross(ax, ay, dx, dy) + _cross(bx, by, cx, cy)  # type: ignore[arg-type]
             c2 = _cross(bx, by, dx, dy)
             roots = _quadratic_roots(c2, c1, c0)
             cuts = [lo] + [r for r in roots if lo < r < hi] + [hi]

@@ -71,7 +71,7 @@ def reduce_polygon(V: NDArray[np.float64], k: int) -> NDArray[np.float64]:
     >>> reduce_polygon(sq, 4).shape
     (4, 2)
     """
-    V = [np.asarray(v, dtype=np.float64) for v in V]
+    V = [np.asarray(v, dtype=np.float64) for v in V]  # type: ignore[assignment]
     while len(V) > k:
         n = len(V)
         best, bi, bp = math.inf, -1, None

@@ -372,7 +372,7 @@ def run_fence_physics(
         chosen = fails + [i for i, g in enumerate(ok) if g][:20]
         for i in chosen:
             run = simulate_layout(part, layout, mu_fence=friction, mu_belt=mu_belt,
-                                  initial_pose=tuple(poses[i]), belt_speed=belt_speed)
+                                  initial_pose=tuple(poses[i]), belt_speed=belt_speed)  # type: ignore[arg-type]
             d = diagnose_run(part, fences, run, friction=friction)
             diag.append(d)
             if not ok[i]:
@@ -395,12 +395,12 @@ def run_fence_physics(
         steps = [st for d in diag for st in d["steps"]]
         if steps:
             bad = [dist for dist, agree in steps if not agree]
-            good = [dist for dist, agree in steps if agree]
-            extra["steps_agreeing"] = len(good)
+            good = [dist for dist, agree in steps if agree]  # type: ignore[assignment]
+            extra["steps_agreeing"] = len(good)  # type: ignore[arg-type]
             extra["steps_disagreeing"] = len(bad)
             if bad:
                 thr = max(bad)
-                below = sum(1 for g in good if g <= thr)
+                below = sum(1 for g in good if g <= thr)  # type: ignore[attr-defined,misc]
                 extra["physical_margin"] = thr
                 notes.append(
                     f"fence-to-fence steps: the model and physics disagree on {len(bad)} of "

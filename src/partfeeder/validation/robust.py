@@ -231,7 +231,7 @@ def most_robust_plan(
     goals = [(v[0], n) for n, v in layers[-1].items() if _is_goal(n, monotone)]
     if not goals:
         raise NoDesignExists(f"no {system.name} plan of {k} actions brings all states together")
-    node: Any = max(goals, key=lambda g: g[0])[1]
+    node: Any = max(goals, key=lambda g: g[0])[1]  # type: ignore[no-redef]
     actions: list[tuple[str, float | None]] = []
     path: list[Any] = []
     for layer in reversed(layers):
@@ -266,7 +266,7 @@ def _edges_fn(system: TransferSystem, tol: Tolerance) -> Callable[[Any], list[An
                 out += [(tr, a, mg, (d, tr.target)) for a, mg, d in
                         interval_edges(system, tr, states, tol)]
             else:
-                out += [(tr, a, mg, (img, tr.target)) for a, mg, img in
+                out += [(tr, a, mg, (img, tr.target)) for a, mg, img in  # type: ignore[misc]
                         set_cells(system, tr, states, tol)]
         cache[node] = out
         return out

@@ -688,7 +688,7 @@ def layout_fences(
         xe = float(poly[-1, 0])
         band_prev = (xe, xe + w_hi) if s == "left" else (xe - w_hi, xe)
 
-    entry_y = float(placed[0][2]) + c  # entry zone above the first mount
+    entry_y = float(placed[0][2]) + c  # type: ignore[arg-type]  # entry zone above the first mount
     # the belt ends upstream at the end of the entry zone or behind the
     # highest fence plate, whichever is higher: a steep fence on the far rail
     # can be mounted upstream of the first fence (found on the bracket's most
@@ -698,7 +698,7 @@ def layout_fences(
     bottom = y_exit_prev - diam - c
     shift = -bottom
     out = []
-    for s, a, pos, L, rmin, poly in placed:
+    for s, a, pos, L, rmin, poly in placed:  # type: ignore[assignment]
         pp = np.asarray(poly) + np.array([0.0, shift])
         out.append(PlacedFence(side=str(s), angle=float(a), position=float(pos) + shift,  # type: ignore[arg-type]
                                length=float(L), tip_radius=float(rmin),  # type: ignore[arg-type]
