@@ -898,6 +898,10 @@ def _layout(design: PlateDesign) -> list[dict[str, Any]]:
 
 
 # ---------------------------------------------------------------- reporting
+#: the plates' layout objects (``plates`` of the JSON), for renderers
+plate_layout = _layout
+
+
 def plate_design_json(
     design: PlateDesign, verified: bool, n_checked: int, mesh_file: str | None = None
 ) -> dict[str, Any]:

@@ -115,6 +115,10 @@ def _hull2d_indices(p: NDArray[np.float64], eps: float) -> list[int]:
     return lower[:-1] + upper[:-1]
 
 
+#: public name of the 2D hull indices (used by the 3D mechanics and simulation)
+hull2d_indices = _hull2d_indices
+
+
 def _plane_basis(n: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Two unit vectors ``e1, e2`` with ``e1 x e2 = n``."""
     k = int(np.argmin(np.abs(n)))

@@ -264,7 +264,7 @@ def _min_norm(
     the plane orthogonal to ``u``), and the rows supporting it (1 or 2; all
     rows if it is 0)."""
     if len(G) >= 3:
-        from partfeeder.geometry.polyhedron import _hull2d_indices
+        from partfeeder.geometry.polyhedron import hull2d_indices as _hull2d_indices
 
         k = int(np.argmin(np.abs(u)))
         e1 = _cross(np.eye(3)[k], u)
@@ -393,7 +393,7 @@ def _meta_stable_tip(
     projects onto the boundary of the contact polygon; the part tips away from
     the polygon's centroid about the boundary feature nearest to the
     projection (an edge, or a vertex)."""
-    from partfeeder.geometry.polyhedron import _hull2d_indices
+    from partfeeder.geometry.polyhedron import hull2d_indices as _hull2d_indices
 
     k = int(np.argmin(np.abs(u)))
     e1 = _cross(np.eye(3)[k], u)

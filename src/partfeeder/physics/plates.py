@@ -471,7 +471,7 @@ def run_drops(
     """
     import mujoco
 
-    from partfeeder.validation.physics import PhysicsResult
+    from partfeeder.stats import PhysicsResult
 
     if trials < 1:
         raise InvalidInput(f"--trials must be at least 1, not {trials}")

@@ -180,7 +180,8 @@ def plot_plate_design(design: Any, stem: Path, seed: int = 3) -> list[Path]:
     """The plates and fences in the world frame (the layout of the plate
     design JSON) with the part drawn after each fence of one simulated run."""
     plt, P3 = _plt()
-    from partfeeder.feeders.plates import _layout, actions_from_plates
+    from partfeeder.feeders.plates import actions_from_plates
+    from partfeeder.feeders.plates import plate_layout as _layout
     from partfeeder.mechanics.push3d import rot_z
     from partfeeder.simulation.push3d import JawSimulator, random_rotations
 

@@ -124,7 +124,7 @@ class JawSimulator:
             S = np.flatnonzero(z <= z.min() + eps)
             pivot: tuple[int, ...]
             if len(S) >= 3:
-                from partfeeder.geometry.polyhedron import _hull2d_indices
+                from partfeeder.geometry.polyhedron import hull2d_indices as _hull2d_indices
 
                 ring = [int(S[i]) for i in _hull2d_indices(P[S, :2], eps * eps)]
                 poly = P[ring, :2]

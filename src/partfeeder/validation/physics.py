@@ -21,79 +21,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from partfeeder.errors import InvalidDesign, InvalidInput
-from partfeeder.validation.tolerance import classify_final, wilson_interval
+from partfeeder.stats import PhysicsResult
+from partfeeder.validation.tolerance import classify_final
 
 __all__ = ["PhysicsResult", "ENGINES", "run_physics"]
-
-
-@dataclass(frozen=True)
-class PhysicsResult:
-    """Summary of physics runs of one design.
-
-    Attributes
-    ----------
-    engine : str
-        ``"pymunk"`` or ``"mujoco"`` with its version.
-    model : str
-        What is simulated, in one sentence.
-    success : tuple of bool
-        Per run: left the feeder in the predicted orientation.
-    finals : tuple of float or None
-        Per run, the final orientation (planar contact direction, radians) or
-        ``None`` when the part did not leave the feeder (stuck, fell off).
-    notes : tuple of str
-        Findings: where physics and model disagree and why.
-    extra : dict
-        Engine-specific measurements (tip misalignment, fitted effective
-        friction, resting faces, ...).
-    """
-
-    engine: str
-    model: str
-    success: tuple[bool, ...]
-    finals: tuple[float | None, ...]
-    notes: tuple[str, ...] = ()
-    extra: dict[str, Any] = field(default_factory=dict)
-    confidence: float = 0.95
-
-    @property
-    def trials(self) -> int:
-        return len(self.success)
-
-    @property
-    def successes(self) -> int:
-        return int(sum(self.success))
-
-    @property
-    def success_rate(self) -> float:
-        return self.successes / self.trials if self.trials else float("nan")
-
-    @property
-    def interval(self) -> tuple[float, float]:
-        return wilson_interval(self.successes, self.trials, self.confidence)
-
-    def to_dict(self) -> dict[str, Any]:
-        lo, hi = self.interval
-        return {
-            "kind": "physics",
-            "engine": self.engine,
-            "model": self.model,
-            "trials": self.trials,
-            "successes": self.successes,
-            "success_rate": self.success_rate,
-            "confidence": self.confidence,
-            "interval": [lo, hi],
-            "final_orientations": list(self.finals),
-            "run_success": list(self.success),
-            "notes": list(self.notes),
-            **self.extra,
-        }
 
 
 def _fences(data: dict[str, Any], trials: int, seed: int,

@@ -44,6 +44,7 @@ import numpy as np
 
 from partfeeder.errors import InvalidDesign, InvalidInput, InvalidPart
 from partfeeder.geometry.part import Part
+from partfeeder.stats import wilson_interval
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
@@ -177,36 +178,6 @@ class ToleranceSpec:
 #: ±0.05 on the friction coefficient.
 DEFAULT_SPEC = ToleranceSpec(vertex=0.005, com=0.005, angle=math.radians(0.5), position=0.005,
                              mu=0.05, relative=("vertex", "com", "position"))
-
-
-def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
-    """Wilson score interval for a binomial proportion.
-
-    Unlike the normal approximation it stays inside ``[0, 1]`` and is useful
-    at 0 or ``n`` successes, which is exactly where good designs sit.
-
-    Examples
-    --------
-    >>> lo, hi = wilson_interval(200, 200)
-    >>> round(lo, 4), hi
-    (0.9812, 1.0)
-    >>> wilson_interval(0, 0)
-    (0.0, 1.0)
-    """
-    if n <= 0:
-        return 0.0, 1.0
-    if not 0 < confidence < 1:
-        raise InvalidInput("confidence must be in (0, 1)")
-    from statistics import NormalDist
-
-    z = NormalDist().inv_cdf(0.5 + confidence / 2)
-    p = successes / n
-    den = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / den
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    lo = 0.0 if successes == 0 else max(0.0, centre - half)
-    hi = 1.0 if successes == n else min(1.0, centre + half)
-    return lo, hi
 
 
 # ------------------------------------------------------------------ margins
