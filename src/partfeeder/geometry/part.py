@@ -146,7 +146,7 @@ class Part:
     center_of_mass: NDArray[np.float64]
     units: str = "mm"
     com_given: bool = False
-    hull: NDArray[np.float64] = field(default=None, repr=False, compare=False)  # type: ignore[assignment]
+    hull: NDArray[np.float64] = field(default=None, repr=False, compare=False)  # type: ignore[assignment,arg-type]
 
     def __post_init__(self) -> None:
         if self.hull is None:
@@ -282,7 +282,7 @@ class Part:
         )
 
     def to_dict(self) -> dict[str, object]:
-        """The ``part`` object of the ``--json`` output (CONVENTIONS)."""
+        """The ``part`` object of the ``--json`` output (docs/formats.md)."""
         return {
             "name": self.name,
             "units": self.units,

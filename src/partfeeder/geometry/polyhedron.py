@@ -115,6 +115,10 @@ def _hull2d_indices(p: NDArray[np.float64], eps: float) -> list[int]:
     return lower[:-1] + upper[:-1]
 
 
+#: public name of the 2D hull indices (used by the 3D mechanics and simulation)
+hull2d_indices = _hull2d_indices
+
+
 def _plane_basis(n: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Two unit vectors ``e1, e2`` with ``e1 x e2 = n``."""
     k = int(np.argmin(np.abs(n)))
@@ -313,7 +317,7 @@ class Polyhedron:
         return nb
 
     def to_dict(self) -> dict[str, object]:
-        """The ``part`` object of the ``--json`` output (CONVENTIONS, polyhedral)."""
+        """The ``part`` object of the ``--json`` output (docs/formats.md, polyhedral)."""
         return {
             "name": self.name,
             "units": self.units,
@@ -528,7 +532,7 @@ def rotation_about(axis: ArrayLike, angle: float) -> NDArray[np.float64]:
 
 def quaternion_from_matrix(R: ArrayLike) -> list[float]:
     """Unit quaternion ``(w, x, y, z)`` of a rotation matrix, with ``w >= 0``
-    (CONVENTIONS: orientations of polyhedral parts).
+    (docs/formats.md: orientations of polyhedral parts).
 
     Examples
     --------

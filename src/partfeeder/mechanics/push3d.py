@@ -1,6 +1,6 @@
 """Pushing a polyhedral part with the generic two-plane jaw (spec 5.1).
 
-Jaw frame (CONVENTIONS, "Polyhedral parts"): the primary plane is ``z = 0``
+Jaw frame (docs/formats.md, "Polyhedral parts"): the primary plane is ``z = 0``
 and pushes along ``+z``; the secondary plane is ``x = 0`` and pushes along
 ``+x``.  An orientation is the rotation ``R`` taking part coordinates to jaw
 coordinates.  The *contact direction* of the primary plane, in the part
@@ -153,8 +153,8 @@ def equilibria(part: Polyhedron, tol: Tolerance = DEFAULT_TOLERANCE) -> Equilibr
     eps = tol.coplanar * part.scale
     c = np.asarray(part.center_of_mass)
     hv = np.asarray(part.hull_vertices)
-    faces = []
-    unstable = []
+    faces: list[int] = []
+    unstable: list[int] = []
     for f in range(part.n_facets):
         m = _face_margin(part, f)
         (faces if m > eps else unstable).append(f)
@@ -264,7 +264,7 @@ def _min_norm(
     the plane orthogonal to ``u``), and the rows supporting it (1 or 2; all
     rows if it is 0)."""
     if len(G) >= 3:
-        from partfeeder.geometry.polyhedron import _hull2d_indices
+        from partfeeder.geometry.polyhedron import hull2d_indices as _hull2d_indices
 
         k = int(np.argmin(np.abs(u)))
         e1 = _cross(np.eye(3)[k], u)
@@ -393,7 +393,7 @@ def _meta_stable_tip(
     projects onto the boundary of the contact polygon; the part tips away from
     the polygon's centroid about the boundary feature nearest to the
     projection (an edge, or a vertex)."""
-    from partfeeder.geometry.polyhedron import _hull2d_indices
+    from partfeeder.geometry.polyhedron import hull2d_indices as _hull2d_indices
 
     k = int(np.argmin(np.abs(u)))
     e1 = _cross(np.eye(3)[k], u)
@@ -491,7 +491,7 @@ class JawModel:
         self.push: dict[int, StepFunction] = {
             f: push_function(self.projections[f], tol) for f in self.faces
         }
-        states = []
+        states: list[State] = []
         self._first: dict[int, int] = {}
         for f in self.faces:
             self._first[f] = len(states)

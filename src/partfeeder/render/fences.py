@@ -4,7 +4,7 @@ friction model check (docs/friction.md).
 matplotlib is imported inside the functions (Agg backend); the figure
 functions write ``base.png`` and ``base.svg`` and return both paths;
 :func:`animate_traversal` writes an animated GIF with the Pillow writer.
-Belt coordinates follow CONVENTIONS.md (x across from the left rail, y along
+Belt coordinates follow docs/formats.md (x across from the left rail, y along
 the belt, upstream positive, belt moving towards -y), so the figures show the
 belt as seen from above with the belt moving down the page.
 """
@@ -85,7 +85,7 @@ def _fixed_locator(length: float) -> Any:
     from matplotlib.ticker import FixedLocator
 
     step = 10 ** math.floor(math.log10(max(length, 1e-9) / 4))
-    return FixedLocator(np.arange(0.0, length + step, step))
+    return FixedLocator(np.arange(0.0, length + step, step))  # type: ignore[arg-type]
 
 
 def _patch_rect(x: float, y: float, w: float, h: float, color: str) -> Any:
