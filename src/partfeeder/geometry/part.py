@@ -26,12 +26,153 @@ def _readonly(a: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def _signed_area(v: NDArray[np.float64]) -> float:
-    x, y = v[:, 0], v[:, 1]
+    """Shoelace area, in coordinates centred on the first vertex (the area of
+    a small part far from the origin is otherwise lost to cancellation)."""
+    v = np.asarray(v, dtype=np.float64)
+    if len(v) == 0:
+        return 0.0
+    w = v - v[0]
+    x, y = w[:, 0], w[:, 1]
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def _segment_distances(w: NDArray[np.float64], keep: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Distance of every vertex of the closed polygon ``w`` from the edge of
+    the sub-polygon ``w[keep]`` that replaces it (``keep`` increasing; vertex
+    ``i`` between ``keep[j]`` and ``keep[j+1]``, cyclically, is replaced by
+    that edge)."""
+    n = len(w)
+    idx = np.arange(n)
+    j = np.searchsorted(keep, idx, side="right") - 1  # -1: before keep[0]
+    a = w[keep[j % len(keep)]]
+    b = w[keep[(j + 1) % len(keep)]]
+    ab = b - a
+    L2 = np.einsum("ij,ij->i", ab, ab)
+    t = np.where(L2 > 0, np.einsum("ij,ij->i", w - a, ab) / np.where(L2 > 0, L2, 1.0), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    q = a + t[:, None] * ab
+    return np.hypot(*(w - q).T)
+
+
+def _clean_indices(w: NDArray[np.float64], eps: float) -> NDArray[np.int64]:
+    """Indices of the vertices of the closed polygon ``w`` that cleaning keeps.
+
+    One pass, one vertex at a time (a removal changes its neighbours, so two
+    neighbouring vertices are never judged against each other's old
+    segments):
+
+    1. a vertex closer than ``eps`` to the last kept vertex is a duplicate
+       (this includes a repeated closing vertex);
+    2. a vertex is collinear and dropped when every input vertex between its
+       kept neighbours lies within ``eps`` of the segment joining them.
+
+    Rule 2 is decided greedily, and afterwards checked exactly on every input
+    vertex; a segment that fails the check gets its farthest input vertex back
+    (Douglas-Peucker refinement), so the cleaned polygon never lies farther
+    than ``eps`` from any input vertex.  The cleaned vertices are input
+    vertices.
+    """
+    n = len(w)
+    # 1. duplicates against the last kept vertex (never the last seen one, so
+    # a chain of close points cannot drift)
+    pts = w.tolist()
+    dist = math.dist
+    keep: list[int] = [0]
+    last = pts[0]
+    for i in range(1, n):
+        if dist(last, pts[i]) > eps:
+            keep.append(i)
+            last = pts[i]
+    while len(keep) > 1 and dist(pts[keep[0]], pts[keep[-1]]) <= eps:
+        keep.pop()
+    if len(keep) < 3:
+        return np.asarray(keep, dtype=np.int64)
+    # 2. collinear vertices: a stack; the top is dropped when the input
+    # vertices from the one below it to the new vertex all lie within eps of
+    # the segment joining those two
+    def removable(i0: int, i1: int) -> bool:
+        a, b = w[i0], w[i1]
+        ab = b - a
+        L2 = float(ab @ ab)
+        if L2 == 0.0:
+            return False
+        if i1 > i0:
+            seg = w[i0 + 1 : i1]
+        else:
+            seg = np.concatenate([w[i0 + 1 :], w[:i1]])
+        if len(seg) > 64:  # cheap test first: the middle vertex
+            mid = seg[len(seg) // 2] - a
+            if abs(float(ab[0] * mid[1] - ab[1] * mid[0])) > eps * math.sqrt(L2):
+                return False
+        rel = seg - a
+        t = (rel @ ab) / L2
+        cr = np.abs(ab[0] * rel[:, 1] - ab[1] * rel[:, 0]) / math.sqrt(L2)
+        return bool(np.all((t >= 0.0) & (t <= 1.0) & (cr <= eps)))
+
+    # forward scan with a sleeve (Zhao and Saalfeld): from the anchor, the
+    # directions within eps of every vertex passed so far form a wedge; the
+    # next vertex extends the segment while its direction stays inside it
+    # and it does not turn back, so the decision costs O(1) per vertex
+    xs, ys = w[:, 0].tolist(), w[:, 1].tolist()
+    stack: list[int] = [keep[0]]
+    tip = keep[1]
+    ax, ay = xs[stack[-1]], ys[stack[-1]]
+    rx, ry = xs[tip] - ax, ys[tip] - ay
+    lo_w, hi_w, rmax = -math.inf, math.inf, 0.0
+    atan2, hypot, asin = math.atan2, math.hypot, math.asin
+    for i in keep[2:]:
+        # the current tip would become an intermediate vertex: narrow the wedge
+        # (a hair inside eps, so that the exact check below rarely disagrees)
+        dx, dy = xs[tip] - ax, ys[tip] - ay
+        t_ang, t_r = atan2(rx * dy - ry * dx, rx * dx + ry * dy), hypot(dx, dy)
+        half = asin(min(1.0, 0.999 * eps / t_r)) if t_r > 0 else math.pi
+        nlo, nhi = max(lo_w, t_ang - half), min(hi_w, t_ang + half)
+        dx, dy = xs[i] - ax, ys[i] - ay
+        ang, r = atan2(rx * dy - ry * dx, rx * dx + ry * dy), hypot(dx, dy)
+        if nlo <= ang <= nhi and r >= max(rmax, t_r) and abs(ang) < math.pi / 2:
+            lo_w, hi_w, rmax = nlo, nhi, max(rmax, t_r)
+            tip = i
+            continue
+        stack.append(tip)
+        ax, ay = xs[tip], ys[tip]
+        tip = i
+        rx, ry = xs[tip] - ax, ys[tip] - ay
+        lo_w, hi_w, rmax = -math.inf, math.inf, 0.0
+    stack.append(tip)
+    # close the cycle: the first and last kept vertices may be collinear too
+    changed = True
+    while changed and len(stack) >= 3:
+        changed = False
+        if removable(stack[-2], stack[0]):
+            stack.pop()
+            changed = True
+        elif removable(stack[-1], stack[1]):
+            stack.pop(0)
+            changed = True
+    out = np.asarray(sorted(stack), dtype=np.int64)
+    # exact check on every input vertex; refine where the greedy pass erred
+    for _ in range(n):
+        if len(out) < 3:
+            break
+        dist = _segment_distances(w, out)
+        bad = dist > eps
+        if not np.any(bad):
+            break
+        # the farthest input vertex of every segment that fails
+        seg = np.searchsorted(out, np.arange(n), side="right") - 1
+        order = np.lexsort((-dist, seg))
+        first = order[np.r_[True, seg[order][1:] != seg[order][:-1]]]
+        add = first[bad[first]]
+        out = np.union1d(out, add).astype(np.int64)
+    return out
 
 
 def clean_polygon(vertices: NDArray[np.float64], eps: float) -> NDArray[np.float64]:
     """Remove duplicate and collinear vertices of a closed polygon.
+
+    Centred arithmetic (coordinates relative to the first vertex), one vertex
+    at a time; every input vertex lies within ``eps`` of the cleaned polygon,
+    whose vertices are input vertices (see :func:`_clean_indices`).
 
     Parameters
     ----------
@@ -45,38 +186,20 @@ def clean_polygon(vertices: NDArray[np.float64], eps: float) -> NDArray[np.float
     -------
     (m, 2) array
         The cleaned vertices, in the same order.
+
+    Examples
+    --------
+    A unit square with one corner split into two points 1.2e-9 apart stays a
+    square (removing both split points at once would leave a triangle):
+
+    >>> sq = [[0, 0], [1, 0], [1 + 4e-10, 1 - 4e-10], [1 - 4e-10, 1 + 4e-10], [0, 1]]
+    >>> len(clean_polygon(np.array(sq), 1e-9))
+    4
     """
-    v = [tuple(p) for p in vertices]
-    changed = True
-    while changed and len(v) >= 3:
-        changed = False
-        out: list[tuple[float, float]] = []
-        for p in v:
-            if out and math.dist(out[-1], p) <= eps:
-                changed = True
-                continue
-            out.append(p)
-        if len(out) > 1 and math.dist(out[0], out[-1]) <= eps:
-            out.pop()
-            changed = True
-        v = out
-        n = len(v)
-        if n < 3:
-            break
-        keep = []
-        for i in range(n):
-            a, b, c = np.array(v[i - 1]), np.array(v[i]), np.array(v[(i + 1) % n])
-            ac = c - a
-            L = float(np.hypot(*ac))
-            cross = float(ac[0] * (b - a)[1] - ac[1] * (b - a)[0])
-            # distance of b from line ac, and b lies between a and c
-            t = float(np.dot(b - a, ac)) / (L * L) if L > 0 else 0.0
-            if L > 0 and abs(cross) / L <= eps and 0.0 <= t <= 1.0:
-                changed = True
-                continue
-            keep.append(v[i])
-        v = keep
-    return np.array(v, dtype=np.float64).reshape(-1, 2)
+    v = np.asarray(vertices, dtype=np.float64).reshape(-1, 2)
+    if len(v) == 0:
+        return v.copy()
+    return v[_clean_indices(v - v[0], eps)].copy()
 
 
 def convex_hull(points: ArrayLike, tol: Tolerance = DEFAULT_TOLERANCE) -> NDArray[np.float64]:
@@ -186,40 +309,63 @@ class Part:
             raise InvalidPart(f"part {name!r}: vertices must be a list of [x, y] pairs")
         if not np.all(np.isfinite(v)):
             raise InvalidPart(f"part {name!r} has a NaN or infinite coordinate")
-        big = float(np.max(np.abs(v))) if v.size else 0.0
-        if not math.isfinite(6.0 * len(v) * big * big * big):  # the planners' products
-            raise InvalidPart(f"part {name!r}: coordinate {big:.3g} is too large (overflow)")
         if len(v) < 3:
             raise InvalidPart(f"part {name!r} has {len(v)} vertices; a polygon needs at least 3")
-        if len(v) > 3 and np.allclose(v[0], v[-1]):
-            v = v[:-1]
+        from partfeeder.limits import LIMITS
+
+        LIMITS.check_count("part", name, "vertices", len(v), LIMITS.polygon_vertices)
+        big = float(np.max(np.abs(v)))
+        if big > LIMITS.coordinate:
+            raise InvalidPart(
+                f"part {name!r}: coordinate {big:.3g} is too large (limit {LIMITS.coordinate:.0e})"
+            )
         scale = float(np.max(np.ptp(v, axis=0)))
         if scale == 0.0:
             raise InvalidPart(f"part {name!r} has zero area (all vertices coincide)")
-        v = clean_polygon(v, tol.length * scale)
-        if len(v) < 3:
+        if scale < LIMITS.min_size:
+            raise InvalidPart(
+                f"part {name!r} is {scale:.3g} units across; parts smaller than "
+                f"{LIMITS.min_size:.0e} units cannot be computed with (underflow): rescale it"
+            )
+        # centred, normalised coordinates: every test below is relative to the
+        # part's own size, never to its position
+        ref = 0.5 * (np.min(v, axis=0) + np.max(v, axis=0))
+        w = (v - ref) / scale
+        keep = _clean_indices(w, tol.length)
+        if len(keep) < 3:
             raise InvalidPart(f"part {name!r} has zero area (all vertices are collinear)")
+        wc = w[keep]
         import shapely
 
-        poly = shapely.Polygon(v)
+        poly = shapely.Polygon(wc)
         if not poly.is_valid:
             reason = shapely.is_valid_reason(poly)
             where = ""
             if "[" in reason:
                 coords = reason[reason.index("[") + 1 : reason.index("]")].split()
                 try:
-                    where = f" near ({float(coords[0]):.6g}, {float(coords[1]):.6g})"
+                    px = float(coords[0]) * scale + ref[0]
+                    py = float(coords[1]) * scale + ref[1]
+                    where = f" near ({px:.6g}, {py:.6g})"
                 except (ValueError, IndexError):
                     where = ""
+            if len(keep) < len(w) and shapely.Polygon(w).is_valid:
+                raise InvalidPart(
+                    f"part {name!r} has features thinner than the length tolerance "
+                    f"({tol.length:g} x its size){where}: removing its duplicate and collinear "
+                    "vertices would make it self-intersecting"
+                )
             raise InvalidPart(f"part {name!r} is self-intersecting{where}")
-        area = _signed_area(v)
-        if abs(area) <= tol.length * scale * scale:
+        area = _signed_area(wc)
+        if abs(area) <= tol.length:
             raise InvalidPart(f"part {name!r} has zero area")
         if area < 0:
-            v = v[::-1].copy()
-            area = -area
+            keep = keep[::-1].copy()
+            wc = w[keep]
+            poly = shapely.Polygon(wc)
+        v = v[keep]
         if center_of_mass is None:
-            c = np.array(poly.centroid.coords[0], dtype=np.float64)
+            c = np.array(poly.centroid.coords[0], dtype=np.float64) * scale + ref
             given = False
         else:
             try:
@@ -228,10 +374,11 @@ class Part:
                 raise InvalidPart(f"part {name!r}: center_of_mass must be [x, y]") from exc
             if not np.all(np.isfinite(c)):
                 raise InvalidPart(f"part {name!r} has a NaN or infinite center_of_mass")
-            pt = shapely.Point(c)
-            if not poly.contains(pt) or poly.exterior.distance(pt) <= tol.length * scale:
+            pt = shapely.Point((c - ref) / scale)
+            if not poly.contains(pt) or poly.exterior.distance(pt) <= tol.length:
                 raise InvalidPart(
-                    f"part {name!r}: center_of_mass ({c[0]:.6g}, {c[1]:.6g}) is not inside the part"
+                    f"part {name!r}: center_of_mass ({c[0]:.6g}, {c[1]:.6g}) is not inside the "
+                    f"part (farther than {tol.length:g} x its size from the boundary)"
                 )
             given = True
         return cls(
