@@ -11,20 +11,30 @@ Meaning of the fields
     (``scale`` the part's diameter) are the same point; a vertex closer than
     that to the segment of its neighbours is collinear and removed.
 ``angle``
-    Angular tolerance in radians.  Two directions closer than this are equal.
-    An edge onto which the centre of mass projects within ``angle`` (as a
-    fraction of the edge's length) of an end point is *meta-stable*: the
-    projection coincides with the end point up to rounding (spec 2.2.3).  Such
-    an edge is not a stable resting edge (an arbitrarily small disturbance
-    rolls the part off); it and the coinciding unstable equilibrium are
-    dropped, and any half-step of a step function shorter than ``angle``
-    radians is merged likewise
-    (:meth:`partfeeder.mechanics.steps.StepFunction.from_steps`).
+    Angular tolerance in radians.  Two directions closer than this are equal
+    (an edge within ``angle`` of the jaw lies flush).  Half-steps of a step
+    function shorter than ``angle`` are merged
+    (:meth:`partfeeder.mechanics.steps.StepFunction.from_steps`), except in
+    push functions: whether an edge is a resting edge is Mason's rule decided
+    *exactly* (:func:`partfeeder.mechanics.push.edge_classes`, shared by the
+    planner and the simulator; a centre of mass projecting exactly onto an
+    end point is meta-stable, spec 2.2.3, and rolls on).
 ``margin``
-    The smallest margin (radians) a chosen action of a design must keep to
-    the boundary of its admissible interval.  Planners never return an
-    action closer than this to a critical angle, so a plan whose admissible
-    interval is narrower than ``2 * margin`` is not considered realisable.
+    The smallest margin (radians) a chosen action of a design keeps to the
+    boundary of its admissible interval.  Planners never return an action
+    closer than this to a critical angle: every planner checks the whole
+    window of admissible reorientations
+    (:func:`partfeeder.planning.intervals.window_width`) against
+    ``2 * margin``, and the reported ``min_margin`` is never below it.
+``symmetry``
+    A step function whose stable orientations and boundaries are within
+    ``symmetry`` radians of having period ``C / q`` has that period: the part
+    is oriented up to symmetry (spec 2.2.1).  Tied to ``margin``:
+    ``symmetry = 4 * margin`` by default, so that a function farther from
+    periodic than that differs by more than two margins somewhere and is
+    planned with margins of at least ``margin``; a near-symmetric part is
+    therefore either planned or reported as oriented up to symmetry, never
+    "no design" (``docs/reliability.md`` measures it).
 ``coplanar``
     Relative distance tolerance for polyhedral parts (spec ch. 5): hull
     points within ``coplanar * scale`` (``scale`` the part's diameter) of a
@@ -57,6 +67,7 @@ class Tolerance:
     angle: float = 1e-9
     margin: float = 1e-7
     coplanar: float = 1e-6
+    symmetry: float = 4e-7
 
     def same_angle(self, a: float, b: float) -> bool:
         """Whether two angles (radians, any range) are equal modulo 2*pi."""

@@ -117,5 +117,6 @@ def test_plans_verify_at_and_near_meta_stability(dc: float) -> None:
     f = push_function(part)
     cut = 5 * math.pi / 4
     stable_on_cut = any(_cdist(s, cut) < 1e-9 for s in f.stable)
-    # strictly inside the edge (dc < 0 moves the projection onto the edge): stable
-    assert stable_on_cut == (dc <= -1e-3)
+    # strictly inside the edge (dc < 0 moves the projection onto the edge):
+    # stable, however close (Mason's rule decided exactly, as the simulator does)
+    assert stable_on_cut == (dc < 0)

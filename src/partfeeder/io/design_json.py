@@ -53,10 +53,13 @@ def common_fields(
 
 
 def load_design(path: str | Path) -> dict[str, Any]:
-    """Read a design JSON file (as written by ``--json``)."""
+    """Read a design JSON file (as written by ``--json``), validated against
+    the schema of its kind (:func:`partfeeder.io.schemas.validate_design`)."""
     p = Path(path)
     try:
         data = json.loads(p.read_text(encoding="utf-8"))
+    except RecursionError:
+        raise InvalidDesign(f"design file {str(p)!r} is nested too deeply") from None
     except FileNotFoundError as exc:
         raise InvalidInput(f"cannot read design file {str(p)!r}: no such file") from exc
     except (OSError, UnicodeDecodeError) as exc:
@@ -67,6 +70,9 @@ def load_design(path: str | Path) -> dict[str, Any]:
         ) from exc
     if not isinstance(data, dict) or not isinstance(data.get("schema"), str):
         raise InvalidDesign(f"design file {str(p)!r} has no 'schema' field")
+    from partfeeder.io.schemas import validate_design
+
+    validate_design(data)
     return data
 
 

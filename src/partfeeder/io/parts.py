@@ -66,6 +66,8 @@ def read_part_json(p: Path) -> Any:
     """
     try:
         return json.loads(p.read_text(encoding="utf-8"))
+    except RecursionError:
+        raise InvalidInput(f"part file {str(p)!r} is nested too deeply") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise InvalidInput(f"cannot read part file {str(p)!r}: {exc}") from exc
     except json.JSONDecodeError as exc:

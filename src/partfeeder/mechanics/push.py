@@ -16,7 +16,10 @@ from partfeeder.geometry.part import Part
 from partfeeder.mechanics.steps import StepFunction
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
-__all__ = ["push_function", "edge_contact_directions"]
+__all__ = [
+    "push_function", "edge_contact_directions", "vertex_max_directions", "half_steps",
+    "edge_feet", "edge_classes",
+]
 
 
 def edge_contact_directions(part: Part) -> np.ndarray:
@@ -25,6 +28,121 @@ def edge_contact_directions(part: Part) -> np.ndarray:
     h = np.asarray(part.hull)
     d = np.roll(h, -1, axis=0) - h
     return np.mod(np.arctan2(d[:, 0], -d[:, 1]), 2 * math.pi)
+
+
+def vertex_max_directions(part: Part, offset: float = 0.0) -> np.ndarray:
+    """Direction from each hull vertex to the centre of mass, rotated back by
+    ``offset``, in ``[0, 2*pi)``: where the radius function of the vertex
+    peaks (spec 2.2.1), in contact directions of the jaw."""
+    rel = np.asarray(part.center_of_mass) - np.asarray(part.hull)
+    return np.mod(np.arctan2(rel[:, 1], rel[:, 0]) - offset, 2 * math.pi)
+
+
+def half_steps(part: Part, offset: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The signed half-steps ``(left, right)`` of every hull edge (radians).
+
+    ``left[e]`` is the angle from the maximum at the edge's first vertex to
+    the edge's contact direction, ``right[e]`` from the contact direction to
+    the maximum at its second vertex (spec 2.2.1): the edge is stable in the
+    exact model iff both are positive, i.e. the centre of mass projects
+    strictly inside it along the (rotated) push direction.
+    """
+    theta = edge_contact_directions(part)
+    beta = vertex_max_directions(part, offset)
+    left = np.mod(theta - beta + math.pi, 2 * math.pi) - math.pi
+    right = np.mod(np.roll(beta, -1) - theta + math.pi, 2 * math.pi) - math.pi
+    return left, right
+
+
+def _exact_side(c: np.ndarray, a: np.ndarray, b: np.ndarray, u: np.ndarray | None,
+                end: int) -> int:
+    """Exact sign of the centre of mass's parameter ``t`` (``end = 0``) or of
+    ``t - 1`` (``end = 1``) along edge ``a -> b``, in rational arithmetic on
+    the floats (``u`` the push direction, ``None`` for the perpendicular)."""
+    from fractions import Fraction
+
+    cx, cy = Fraction(float(c[0])), Fraction(float(c[1]))
+    ax, ay = Fraction(float(a[0])), Fraction(float(a[1]))
+    bx, by = Fraction(float(b[0])), Fraction(float(b[1]))
+    px, py = (cx - ax, cy - ay) if end == 0 else (cx - bx, cy - by)
+    dx, dy = bx - ax, by - ay
+    if u is None:
+        val = px * dx + py * dy
+    else:
+        ux, uy = Fraction(float(u[0])), Fraction(float(u[1]))
+        den = dx * uy - dy * ux
+        val = (px * uy - py * ux) * (1 if den > 0 else -1)
+    return (val > 0) - (val < 0)
+
+
+def edge_feet(part: Part, offset: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Where the centre of mass projects onto every hull edge, and its side.
+
+    ``t[e]`` is the parameter along edge ``e`` (``0`` at its first vertex,
+    ``1`` at its second) of the point where the line through the centre of
+    mass along the push direction (the contact direction rotated by
+    ``offset``) meets the edge line; ``side[e]`` is ``-1`` when ``t <= 0``,
+    ``+1`` when ``t >= 1`` and ``0`` when ``0 < t < 1``, decided *exactly*
+    (rational arithmetic on the floats) wherever the float ``t`` is within
+    its rounding error bound of ``0`` or ``1``.  Without offset the
+    projection is the exact perpendicular foot.
+    """
+    h = np.asarray(part.hull)
+    c = np.asarray(part.center_of_mass)
+    nxt = np.roll(h, -1, axis=0)
+    d = nxt - h
+    rel = c - h
+    L = np.hypot(d[:, 0], d[:, 1])
+    u: np.ndarray | None = None
+    if offset == 0.0:
+        t = np.einsum("ij,ij->i", rel, d) / (L * L)
+    else:
+        theta = edge_contact_directions(part)
+        u = np.stack([np.cos(theta + offset), np.sin(theta + offset)], axis=1)
+        cr = d[:, 0] * u[:, 1] - d[:, 1] * u[:, 0]
+        t = (rel[:, 0] * u[:, 1] - rel[:, 1] * u[:, 0]) / cr
+        L = np.abs(cr)
+    # rounding error bound of t: the differences c - h and h' - h carry about
+    # one ulp of the coordinates' magnitude each (generous factor 1e3)
+    mag = np.max(np.abs(h), axis=1) + np.max(np.abs(nxt), axis=1) + float(np.max(np.abs(c)))
+    band = 1e3 * np.finfo(np.float64).eps * (mag / L) * (1.0 + np.abs(t)) + 1e-12
+    side = np.where(t <= 0, -1, np.where(t >= 1, 1, 0)).astype(np.int64)
+    for k in np.flatnonzero((np.abs(t) <= band) | (np.abs(t - 1) <= band)):
+        uk = None if u is None else u[k]
+        if _exact_side(c, h[k], nxt[k], uk, 0) <= 0:
+            side[k] = -1
+        elif _exact_side(c, h[k], nxt[k], uk, 1) >= 0:
+            side[k] = 1
+        else:
+            side[k] = 0
+    return t, side
+
+
+def edge_classes(part: Part, tol: Tolerance = DEFAULT_TOLERANCE, *,
+                 offset: float = 0.0) -> np.ndarray:
+    """Where a part resting on each hull edge goes: ``0`` it stays (stable),
+    ``-1`` it rolls back over the edge's first vertex onto the previous edge,
+    ``+1`` it rolls forward onto the next edge.
+
+    The one stability predicate of partfeeder, shared by the planner's push
+    function (:func:`push_function`) and the exact simulator
+    (:func:`partfeeder.simulation.push.simulate_push`), so that the two can
+    never disagree.  It is Mason's rule (spec 2.1.2) decided exactly
+    (:func:`edge_feet`): an edge is stable iff the centre of mass projects
+    *strictly* inside it; a projection exactly onto an end point is a
+    meta-stable equilibrium (spec 2.2.3) and rolls on.  There is no tolerance
+    band in which floating point and the exact model could disagree; an edge
+    that is stable by a hair has a tiny basin, which no plan relies on (every
+    action keeps ``tol.margin`` from the basin boundaries).
+
+    Examples
+    --------
+    >>> from partfeeder.geometry import Part
+    >>> edge_classes(Part.from_vertices([[0, 0], [4, 0], [5, 1]])).tolist()
+    [0, -1, 0]
+    """
+    _, side = edge_feet(part, offset)
+    return side
 
 
 def push_function(
@@ -38,9 +156,9 @@ def push_function(
     where that direction lies strictly between the normals of the vertex's
     edges (local maxima of the radius function).
 
-    Degenerate input: an edge whose projection falls within ``tol.angle``
-    (relative) of an end point is *meta-stable*; it is treated as unstable and
-    merged with the adjacent maximum (see :mod:`partfeeder.tolerance`).
+    Degenerate input: an edge onto whose end point the centre of mass
+    projects exactly is *meta-stable* (spec 2.2.3) and not stable; the test is
+    exact (:func:`edge_classes`, shared with the simulator).
 
     Parameters
     ----------
@@ -65,37 +183,26 @@ def push_function(
     h = np.asarray(part.hull)
     c = np.asarray(part.center_of_mass)
     n = len(h)
-    d = np.roll(h, -1, axis=0) - h
-    L2 = np.einsum("ij,ij->i", d, d)
     theta = edge_contact_directions(part)
-    # rotate the effective push direction: the contact point that balances is
-    # where the line through c along (theta + offset) crosses the edge.
-    u = np.stack([np.cos(theta + offset), np.sin(theta + offset)], axis=1)
-    # parameter t along edge k where the line c + s*u meets the edge line
-    # solve h_k + t d_k = c - s u  ->  t = cross(c - h_k, u) / cross(d_k, u)
-    rel = c - h
-    cr = d[:, 0] * u[:, 1] - d[:, 1] * u[:, 0]
-    t = (rel[:, 0] * u[:, 1] - rel[:, 1] * u[:, 0]) / cr
-    eps = tol.angle
-    stable_edge = (t > eps) & (t < 1 - eps)
+    beta = vertex_max_directions(part, offset)
+    cls = edge_classes(part, tol, offset=offset)
     # vertex k (between edge k-1 and edge k) is an unstable equilibrium iff
     # edge k-1 does not roll over it and edge k does not roll back over it
-    t_prev = np.roll(t, 1)
-    is_max = (t_prev < 1 - eps) & (t > eps)
-    # the maximum at vertex k: direction (rotated back by offset) from vertex to c
-    beta = np.mod(np.arctan2(rel[:, 1], rel[:, 0]) - offset, 2 * math.pi)
+    is_max = (np.roll(cls, 1) <= 0) & (cls >= 0)
     events: list[tuple[float, int]] = []  # (angle, +1 stable / -1 max)
     theta_prev = np.roll(theta, 1)
     for k in range(n):
-        if stable_edge[k]:
+        if cls[k] == 0:
             events.append((float(theta[k]), 1))
         if is_max[k]:
             # beta lies in the vertex's normal cone (theta_prev, theta); lift it there
+            # (strictly: a hair, far below every planning margin, keeps the
+            # maximum apart from the stable directions of the two edges)
             a0 = float(theta_prev[k])
             span = (float(theta[k]) - a0) % (2 * math.pi)
-            b = a0 + min(max((float(beta[k]) - a0) % (2 * math.pi), 0.0), span)
+            hair = min(span / 3.0, 1e-14)
+            b = a0 + min(max((float(beta[k]) - a0) % (2 * math.pi), hair), span - hair)
             events.append((b % (2 * math.pi), -1))
-    del L2
     events.sort()
     kinds = [e[1] for e in events]
     # rotate so that the list starts with a maximum
@@ -110,4 +217,6 @@ def push_function(
             assert last_max is not None
             stable.append(a)
             lower.append(last_max)
-    return StepFunction.from_steps(stable, lower, tol=tol)
+    # the meta-stable edges are already gone (edge_classes): merging again on
+    # the rounded differences could disagree with the simulator
+    return StepFunction.from_steps(stable, lower, tol=tol, merge=False)

@@ -364,7 +364,7 @@ class StepMap:
                 a = np.asarray(arr)
                 shifted = np.roll(a, -m)
                 shifted[N - m:] += C
-                if not np.all(np.abs(shifted - a - C / q) <= tol.angle * 10):
+                if not np.all(np.abs(shifted - a - C / q) <= tol.symmetry):
                     ok = False
                     break
             if ok:

@@ -63,12 +63,16 @@ class StepFunction:
         lower: ArrayLike,
         circumference: float = TWO_PI,
         tol: Tolerance = DEFAULT_TOLERANCE,
+        *,
+        merge: bool = True,
     ) -> StepFunction:
         """Build from stable orientations and the lower boundary of each step.
 
         ``stable`` and ``lower`` may be given in any lift; they are normalised
         so that ``stable`` is sorted in ``[0, circumference)``.  Half-steps
-        shorter than ``tol.angle`` (meta-stable equilibria) are merged away.
+        shorter than ``tol.angle`` (meta-stable equilibria) are merged away,
+        unless ``merge`` is false (the caller already classified them, as
+        :func:`partfeeder.mechanics.push.push_function` does).
 
         Raises
         ------
@@ -88,6 +92,8 @@ class StepFunction:
         up[-1] += C
         if not np.all((lo < s) & (s < up)):
             raise InvalidInput("step boundaries do not interleave with the stable orientations")
+        if not merge:
+            return cls(readonly(s), readonly(lo), readonly(up), C)
         return cls._merge(s, lo, up, C, tol)
 
     @classmethod
@@ -163,31 +169,45 @@ class StepFunction:
         return np.asarray(self.stable)[j]
 
     # --------------------------------------------------------------- period
+    def symmetry_deviation(self, q: int) -> float:
+        """How far the function is from having period ``circumference / q``:
+        the largest difference (radians) between a stable orientation or step
+        boundary shifted by one period and its counterpart (``inf`` when ``q``
+        does not divide the number of steps)."""
+        N = self.n_stable
+        C = self.circumference
+        if q < 1 or N % q:
+            return math.inf
+        m = N // q
+        d = C / q
+        dev = 0.0
+        for arr in (self.stable, self.lower):
+            a = np.asarray(arr)
+            shifted = np.roll(a, -m)
+            shifted[N - m :] += C
+            dev = max(dev, float(np.max(np.abs(shifted - a - d))))
+        return dev
+
     def symmetry_order(self, tol: Tolerance = DEFAULT_TOLERANCE) -> int:
-        """The largest ``q`` such that the function has period ``circumference/q``.
+        """The largest ``q`` such that the function has period ``circumference/q``
+        up to ``tol.symmetry`` (:meth:`symmetry_deviation`).
+
+        ``tol.symmetry`` is tied to the planning margin (see
+        :mod:`partfeeder.tolerance`): a function farther than that from a
+        period is distinguishable by actions with margins of at least
+        ``tol.margin``, so "symmetric" and "plannable" never contradict.
 
         Examples
         --------
         >>> f = StepFunction.from_steps([0.5, 2.0, 3.6416, 5.1416], [0.0, 1.5, 3.1416, 4.6416])
-        >>> f.symmetry_order(tol=Tolerance(angle=1e-3))
+        >>> f.symmetry_order(tol=Tolerance(symmetry=1e-3))
         2
+        >>> f.symmetry_order()
+        1
         """
         N = self.n_stable
-        C = self.circumference
         for q in range(N, 1, -1):
-            if N % q:
-                continue
-            m = N // q
-            d = C / q
-            ok = True
-            for arr in (self.stable, self.lower):
-                a = np.asarray(arr)
-                shifted = np.roll(a, -m)
-                shifted[N - m :] += C
-                if not np.all(np.abs(shifted - a - d) <= tol.angle * 10):
-                    ok = False
-                    break
-            if ok:
+            if N % q == 0 and self.symmetry_deviation(q) <= tol.symmetry:
                 return q
         return 1
 

@@ -13,6 +13,7 @@ stops when a level improves no interval, as in spec 3.6.2).
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -31,6 +32,22 @@ __all__ = [
 ]
 
 _INF = np.iinfo(np.int64).max // 4
+
+
+def window_width(R: Any, tr: Transition, src: np.ndarray, length: np.ndarray,
+                 lo_t: np.ndarray, hi_t: np.ndarray) -> np.ndarray:
+    """Width of the open window of admissible reorientations (within the
+    transition ``tr``) that map the source interval ``(src, src + length)``
+    into the lifted target states ``[lo_t, hi_t]``: twice the margin of the
+    window's midpoint, which :func:`build_plan` chooses (every planner keeps
+    it above ``2 * tol.margin``)."""
+    src = np.asarray(src, dtype=np.int64)
+    length = np.asarray(length, dtype=np.int64)
+    a1, b1 = R.preimage(src, lo_t, hi_t)
+    a2, b2 = R.preimage(src + length, lo_t, hi_t)
+    lo = np.maximum(np.maximum(a1, a2), tr.lo)
+    hi = np.minimum(np.minimum(b1, b2), tr.hi)
+    return np.asarray(hi - lo, dtype=np.float64)
 
 
 def reduced_edges(
@@ -101,6 +118,8 @@ def reduced_edges(
             gr = R.lifted(Sg + Ls[:, None], a)
             ln = np.minimum(gr - gl, m - 1)
             ok &= np.mod(gl, m) == Tg
+            # the margin guarantee on the whole window (as build_plan measures it)
+            ok &= window_width(R, tr, Sg, Ls[:, None] + 0 * Sg, gl, gl + ln) > 2 * d_eps
             ln = np.where(ok, ln, _INF)
             better = ln < best_len
             best_len = np.where(better, ln, best_len)

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from partfeeder.planning.intervals import _INF, level_search
+from partfeeder.planning.intervals import _INF, level_search, window_width
 from partfeeder.planning.plan import Plan
 from partfeeder.planning.system import ShiftResponse, TransferSystem, Transition
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
@@ -154,6 +154,10 @@ def _level_continuous(
         ln = np.minimum(gr - gl, m - 1)
         i = tgt[r]
         valid = np.mod(gl, m) == i
+        # the margin guarantee: the whole window of reorientations that map
+        # the source into the new interval (not only its left end's) must be
+        # wider than 2 * eps, as build_plan will measure it
+        valid &= window_width(R, tr, j, Lsrc[j], gl, gl + ln) > 2 * eps
         i, ln, alpha, j = i[valid], ln[valid], alpha[valid], j[valid]
         better = ln < best_len[i]
         best_len[i[better]] = ln[better]

@@ -26,6 +26,9 @@ SIMULATORS: dict[str, str] = {
 
 def resimulate(data: dict[str, Any], n_random: int = 1000, seed: int = 0) -> dict[str, Any]:
     """Re-run a design in its exact model; returns a ``partfeeder/simulation@1`` report."""
+    from partfeeder.io.schemas import validate_design
+
+    validate_design(data)  # every field, before any is used
     schema = data.get("schema")
     target = SIMULATORS.get(str(schema))
     if target is None:

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from partfeeder.geometry.part import Part
-from partfeeder.mechanics.push import edge_contact_directions
+from partfeeder.mechanics.push import edge_classes, edge_contact_directions
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
@@ -44,7 +44,6 @@ def simulate_push(part: Part, phi: float, tol: Tolerance = DEFAULT_TOLERANCE,
     c = np.asarray(part.center_of_mass)
     n = len(h)
     theta = edge_contact_directions(part)
-    d = np.roll(h, -1, axis=0) - h
     phi = phi % TWO_PI
     # edge flush already?
     for k in range(n):
@@ -57,14 +56,13 @@ def simulate_push(part: Part, phi: float, tol: Tolerance = DEFAULT_TOLERANCE,
         beta = math.atan2(c[1] - h[k][1], c[0] - h[k][0]) - offset
         # radius ~ cos(phi - beta): decreases away from beta
         e = k if math.remainder(phi - beta, TWO_PI) > 0 else (k - 1) % n
-    for _ in range(2 * n + 2):
-        u = np.array([math.cos(theta[e] + offset), math.sin(theta[e] + offset)])
-        rel = c - h[e]
-        cr = d[e][0] * u[1] - d[e][1] * u[0]
-        t = (rel[0] * u[1] - rel[1] * u[0]) / cr
-        if tol.angle < t < 1 - tol.angle:
+    # the edge lies flush; Mason's rule with the shared meta-stable predicate
+    # (an edge with a half-step below tol.angle is not a resting edge)
+    cls = edge_classes(part, tol, offset=offset)
+    for _ in range(n + 1):
+        if cls[e] == 0:
             return float(theta[e])
-        e = (e + 1) % n if t >= 1 - tol.angle else (e - 1) % n
+        e = (e + int(cls[e])) % n
     raise RuntimeError("push simulation did not settle")  # pragma: no cover
 
 

@@ -92,8 +92,9 @@ def trap_from_json(data: dict[str, Any], part: Part, tol: Tolerance = DEFAULT_TO
                    ) -> Trap:
     """The trap of a design object or of a trap file ``{"kind", "parameters",
     "track_width"}`` (``track_width`` optional); stored cut-out polygons win."""
-    if not isinstance(data, dict):
-        raise InvalidDesign("trap file must hold a JSON object")
+    from partfeeder.io.schemas import validate_trap_file
+
+    validate_trap_file(data)  # every field, before any is used
     kind = str(data.get("kind", "polygon"))
     params = data.get("parameters")
     if params is None and "vertices" in data:

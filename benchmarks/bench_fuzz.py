@@ -1,0 +1,263 @@
+"""Seeded fuzz of the planar pipeline: reading, cleaning, planning, verifying.
+
+Parts come from :mod:`partfeeder.geometry.fuzz` (convex, star, lattice, nearly
+collinear, slivers, split vertices, huge and offset coordinates, near-regular,
+centres of mass near the boundary or in the meta-stable band).  For each part
+file:
+
+* **read**: :func:`partfeeder.io.parts.part_from_json`; a refusal is one
+  :class:`~partfeeder.errors.PartfeederError` (counted by reason); any other
+  exception is an *internal error* (the CLI's exit 1);
+* **changed**: the part silently differs from the input: a vertex that is not
+  an input vertex, an input vertex farther than ``tol.length`` x size from the
+  part's boundary (exact), or a default centre of mass farther than that from
+  the exact centroid of the input polygon;
+* **push**: :func:`partfeeder.feeders.jaw.plan_push`, the CLI's own check
+  (:func:`partfeeder.simulation.push.simulate_push_plan`), and the judgement in
+  exact rational arithmetic on the *input* polygon
+  (:mod:`partfeeder.simulation.exact`), with every reorientation as planned and
+  shifted by +-0.99 ``tol.margin`` (the documented guarantee);
+* **squeeze** and **fences** (frictionless): planned and verified in their
+  exact models; margins checked against ``tol.margin``.
+
+A push plan, squeeze plan and frictionless fence design exist for every part
+(spec 2.2, 3.1), so any "no design" is false.
+
+Run::
+
+    nice -n 10 python3 benchmarks/bench_fuzz.py --parts 20000 [--start 0] [--jobs 1]
+
+Prints a table of counts per family and the totals (the numbers of
+``docs/reliability.md``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from collections import Counter, defaultdict
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from partfeeder.errors import NoDesignExists, PartfeederError
+from partfeeder.geometry.fuzz import FAMILIES, fuzz_part
+from partfeeder.simulation.exact import ExactPart, exact_centroid
+from partfeeder.tolerance import DEFAULT_TOLERANCE as TOL
+
+COLUMNS = ["parts", "refused", "changed", "internal", "no_design", "unverified",
+           "exact_fail", "margin_low"]
+
+
+def _dist2_to_segment(p: tuple[Fraction, Fraction], a: tuple[Fraction, Fraction],
+                      b: tuple[Fraction, Fraction]) -> Fraction:
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    px, py = p[0] - a[0], p[1] - a[1]
+    L2 = dx * dx + dy * dy
+    t = (px * dx + py * dy) / L2 if L2 else Fraction(0)
+    t = min(max(t, Fraction(0)), Fraction(1))
+    ex, ey = px - t * dx, py - t * dy
+    return ex * ex + ey * ey
+
+
+def changed_reason(data: dict[str, Any], part: Any) -> str | None:
+    """Why ``part`` silently differs from the input file, or ``None``."""
+    vin = np.asarray(data["vertices"], dtype=np.float64)
+    vout = np.asarray(part.vertices)
+    inputs = {(float(x), float(y)) for x, y in vin}
+    if any((float(x), float(y)) not in inputs for x, y in vout):
+        return "vertex not in the input"
+    scale = float(np.max(np.ptp(vin, axis=0)))
+    eps = TOL.length * scale
+    # float screen in centred coordinates, exact where it is close
+    ref = vin.mean(axis=0)
+    wi, wo = vin - ref, vout - ref
+    a, b = wo, np.roll(wo, -1, axis=0)
+    d = b - a
+    L2 = np.einsum("ij,ij->i", d, d)
+    for k, p in enumerate(wi):
+        t = np.clip(np.einsum("ij,ij->i", p - a, d) / np.where(L2 > 0, L2, 1), 0, 1)
+        dist = float(np.min(np.hypot(*(p - a - t[:, None] * d).T)))
+        if dist < 0.9 * eps:
+            continue
+        q = (Fraction(vin[k][0]), Fraction(vin[k][1]))
+        qs = [(Fraction(x), Fraction(y)) for x, y in vout]
+        best = min(_dist2_to_segment(q, qs[i], qs[(i + 1) % len(qs)]) for i in range(len(qs)))
+        if best > Fraction(eps) ** 2:
+            return f"input vertex {k} is {math.sqrt(best) / scale:.2g} x size from the part"
+    c = np.asarray(part.center_of_mass)
+    if data.get("center_of_mass") is not None:
+        if tuple(float(x) for x in data["center_of_mass"]) != (float(c[0]), float(c[1])):
+            return "centre of mass changed"
+    else:
+        ce = exact_centroid([(Fraction(x), Fraction(y)) for x, y in vin])
+        dx, dy = Fraction(float(c[0])) - ce[0], Fraction(float(c[1])) - ce[1]
+        if dx * dx + dy * dy > Fraction(eps) ** 2:
+            return "centre of mass moved"
+    return None
+
+
+def judge(data: dict[str, Any], devices: tuple[str, ...]) -> dict[str, Any]:
+    """Every count of one part file (the keys of ``COLUMNS`` that apply)."""
+    from partfeeder.io.parts import part_from_json
+
+    out: dict[str, Any] = {"notes": []}
+    try:
+        part = part_from_json(data)
+    except PartfeederError as exc:
+        out["refused"] = str(exc).split(":")[-1].strip()[:60]
+        return out
+    except Exception as exc:  # noqa: BLE001
+        out["internal"] = f"read: {type(exc).__name__}: {exc}"
+        return out
+    why = changed_reason(data, part)
+    if why:
+        out["changed"] = why
+    if "push" in devices:
+        _judge_push(data, part, out)
+    if "squeeze" in devices:
+        _judge_squeeze(part, out)
+    if "fences" in devices:
+        _judge_fences(part, out)
+    return out
+
+
+def _judge_push(data: dict[str, Any], part: Any, out: dict[str, Any]) -> None:
+    from partfeeder.feeders.jaw import plan_push
+    from partfeeder.simulation.push import simulate_push_plan
+
+    try:
+        pp = plan_push(part)
+        sim = simulate_push_plan(part, pp.reorientations, pp.period, pp.final_orientation,
+                                 unstable=pp.function.unstable, n_random=50)
+    except NoDesignExists as exc:
+        out["no_design"] = f"push: {exc}"
+        return
+    except PartfeederError as exc:
+        out["refused"] = f"push: {exc}"[:80]
+        return
+    except Exception as exc:  # noqa: BLE001
+        out["internal"] = f"push: {type(exc).__name__}: {exc}"
+        return
+    if not sim.verified:
+        out["unverified"] = "push"
+    ex = ExactPart.of(data["vertices"], data.get("center_of_mass"))
+    reo = pp.reorientations
+    if not ex.judge_plan(reo, pp.period, pp.final_orientation).ok:
+        out["exact_fail"] = f"push ({len(reo) + 1} pushes, period {pp.period:.6g})"
+    if pp.plan.length > 1:
+        g = 0.99 * TOL.margin
+        low = pp.plan.min_margin < TOL.margin
+        if not low and not all(ex.judge_plan(reo, pp.period, pp.final_orientation, s).ok
+                               for s in (g, -g)):
+            low = True
+        if low:
+            out["margin_low"] = f"push {pp.plan.min_margin:.3g}"
+
+
+def _judge_squeeze(part: Any, out: dict[str, Any]) -> None:
+    from partfeeder.feeders.gripper import plan_squeeze, verify
+
+    try:
+        gp = plan_squeeze(part)
+        sim = verify(gp, n_random=50)
+    except NoDesignExists as exc:
+        out.setdefault("no_design", f"squeeze: {exc}")
+        return
+    except PartfeederError as exc:
+        out.setdefault("refused", f"squeeze: {exc}"[:80])
+        return
+    except Exception as exc:  # noqa: BLE001
+        out.setdefault("internal", f"squeeze: {type(exc).__name__}: {exc}")
+        return
+    if not sim.verified:
+        out.setdefault("unverified", "squeeze")
+    if gp.plan.length > 1 and gp.plan.min_margin < TOL.margin:
+        out.setdefault("margin_low", f"squeeze {gp.plan.min_margin:.3g}")
+
+
+def _judge_fences(part: Any, out: dict[str, Any]) -> None:
+    from partfeeder.feeders.fences.design import design_fences, verify_design
+
+    try:
+        d = design_fences(part)
+        sim = verify_design(d, n_random=50)
+    except NoDesignExists as exc:
+        out.setdefault("no_design", f"fences: {exc}")
+        return
+    except PartfeederError as exc:
+        out.setdefault("refused", f"fences: {exc}"[:80])
+        return
+    except Exception as exc:  # noqa: BLE001
+        out.setdefault("internal", f"fences: {type(exc).__name__}: {exc}")
+        return
+    if not sim.verified:
+        out.setdefault("unverified", "fences")
+    plan = d.plan
+    if plan.length > 1 and plan.min_margin < TOL.margin:
+        out.setdefault("margin_low", f"fences {plan.min_margin:.3g}")
+
+
+def run(n: int, start: int, devices: tuple[str, ...], verbose: bool) -> dict[str, Counter]:
+    names = sorted(FAMILIES)
+    table: dict[str, Counter] = defaultdict(Counter)
+    examples: dict[str, list[str]] = defaultdict(list)
+    for i in range(start, start + n):
+        fam = names[i % len(names)]
+        data = fuzz_part(fam, i // len(names))
+        res = judge(data, devices)
+        table[fam]["parts"] += 1
+        for col in COLUMNS[1:]:
+            if col in res:
+                table[fam][col] += 1
+                if col != "refused" or verbose:
+                    if len(examples[col]) < 5:
+                        examples[col].append(f"{data['name']}: {res[col]}  "
+                                             f"{json.dumps({k: data[k] for k in data if k != 'name'})[:300]}")
+        if "refused" in res:
+            table["_reasons"][res["refused"]] += 1
+    for col, ex in examples.items():
+        for e in ex:
+            print(f"  [{col}] {e}", file=sys.stderr)
+    return table
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--parts", type=int, default=2000)
+    ap.add_argument("--start", type=int, default=0, help="index of the first part (chunks)")
+    ap.add_argument("--devices", default="push,squeeze,fences")
+    ap.add_argument("--json", help="write the counts to this file")
+    ap.add_argument("--verbose", action="store_true")
+    a = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    table = run(a.parts, a.start, tuple(a.devices.split(",")), a.verbose)
+    dt = time.perf_counter() - t0
+    reasons = table.pop("_reasons", Counter())
+    print(f"fuzz: parts {a.start}..{a.start + a.parts - 1}, devices {a.devices}, "
+          f"{dt:.0f} s ({1000 * dt / max(a.parts, 1):.1f} ms per part)")
+    print("| family | " + " | ".join(COLUMNS) + " |")
+    print("|---|" + "---:|" * len(COLUMNS))
+    total: Counter = Counter()
+    for fam in sorted(table):
+        total.update(table[fam])
+        print(f"| {fam} | " + " | ".join(str(table[fam][c]) for c in COLUMNS) + " |")
+    print("| **all** | " + " | ".join(f"**{total[c]}**" for c in COLUMNS) + " |")
+    print("refusals by reason:")
+    for r, k in reasons.most_common(12):
+        print(f"  {k:6d}  {r}")
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump({"start": a.start, "parts": a.parts, "seconds": dt,
+                       "table": {k: dict(v) for k, v in table.items()},
+                       "reasons": dict(reasons)}, f, indent=1)
+    bad = sum(total[c] for c in COLUMNS[2:])
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
