@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 from partfeeder.errors import InvalidInput, InvalidPart
 
-__all__ = ["Limits", "LIMITS"]
+__all__ = ["Limits", "LIMITS", "check_options"]
 
 
 @dataclass(frozen=True)
@@ -40,7 +40,7 @@ class Limits:
     polygon_vertices: int = 100_000
     #: vertices and faces of a mesh (a polyhedral part)
     mesh_vertices: int = 50_000
-    mesh_faces: int = 100_000
+    mesh_faces: int = 50_000
     #: largest absolute coordinate, and smallest part size (part units)
     coordinate: float = 1e60
     min_size: float = 1e-60
@@ -55,8 +55,12 @@ class Limits:
     seed: int = 2**32 - 1
     #: segments per part outline when discretising arcs (``--chord-tolerance``)
     arc_points: int = 100_000
+    #: Monte-Carlo trials in physics engines (seconds each, not microseconds)
+    physics_trials: int = 100_000
     #: largest belt width, in part diameters
     belt_width: float = 10_000.0
+    #: smallest chord tolerance for arcs, relative to the outline's size
+    min_chord: float = 1e-9
     #: nesting depth of JSON files
     json_depth: int = 64
 
@@ -93,3 +97,52 @@ class Limits:
 
 
 LIMITS = Limits()
+
+
+def check_options(options: dict[str, object]) -> None:
+    """Range checks of the command-line options every command shares, by
+    name (``seed``, ``trials``, ``robust_extra``, ``chord_tolerance``,
+    ``belt_width``, ``track_width``, ``friction``, ...): one line
+    (:class:`InvalidInput`) for a value out of range, before any work.
+
+    Options that depend on the part (a belt width in part diameters, a chord
+    tolerance relative to the outline) are checked again where the part is
+    known.
+
+    Examples
+    --------
+    >>> check_options({"trials": 10**20})
+    Traceback (most recent call last):
+    ...
+    partfeeder.errors.InvalidInput: --trials must be an integer in [0, 1000000], not 100000000000000000000
+    """  # noqa: E501
+    L = LIMITS
+
+    def opt(name: str) -> str:
+        return "--" + name.replace("_", "-")
+
+    ints = {
+        "seed": (0, L.seed),
+        "trials": (0, L.physics_trials if options.get("physics") else L.trials),
+        "robust_extra": (0, L.robust_extra),
+        "max_same_side": (1, L.plan_length),
+        "vertices": (3, 1000),
+        "max_nodes": (1, 10**8),
+    }
+    for name, (lo, hi) in ints.items():
+        if options.get(name) is not None:
+            L.check_int(opt(name), options[name], lo, hi)
+    positive = ("chord_tolerance", "belt_width", "track_width")
+    for name in positive:
+        if options.get(name) is not None:
+            L.check_float(opt(name), options[name], 0.0, L.coordinate, open_lo=True)
+    finite = {"friction": (0.0, 10.0), "feed": (-360.0, 360.0), "min_angle": (-90.0, 90.0),
+              "max_angle": (-90.0, 90.0), "min_slope": (0.0, 90.0), "max_slope": (0.0, 90.0),
+              "min_fence": (0.0, 90.0), "max_fence": (0.0, 90.0)}
+    for name, (lo, hi) in finite.items():
+        if options.get(name) is not None:
+            L.check_float(opt(name), options[name], lo, hi)
+    for name in ("tolerance", "angles", "exit_angle", "units", "grasp", "kind", "algorithm"):
+        v = options.get(name)
+        if isinstance(v, str) and len(v) > 10_000:
+            raise InvalidInput(f"{opt(name)} is too long ({len(v)} characters)")

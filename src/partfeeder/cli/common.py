@@ -40,14 +40,29 @@ def guarded(func: F) -> F:
 
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        import warnings
+
+        import numpy as np
+
         try:
-            return func(*args, **kwargs)
+            from partfeeder.limits import check_options
+
+            check_options(kwargs)
+            # library warnings (numpy overflow, svgpathtools, ...) never reach
+            # the terminal: the one line below, or the result, is the answer
+            with warnings.catch_warnings(record=True), np.errstate(all="ignore"):
+                warnings.simplefilter("always")
+                return func(*args, **kwargs)
         except typer.Exit:
             raise
         except PartfeederError as exc:
             fail(str(exc), 2)
         except KeyboardInterrupt:
             fail("interrupted", 130)
+        except RecursionError:
+            fail("input is nested too deeply", 2)
+        except MemoryError:
+            fail("input is too large for memory", 2)
         except Exception as exc:  # noqa: BLE001 - last line of defence: no tracebacks
             fail(f"internal error: {type(exc).__name__}: {exc}", 1)
 

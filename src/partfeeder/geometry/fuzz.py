@@ -156,7 +156,17 @@ def _com_edge(rng: Rng) -> dict[str, Any]:
         depth = float(np.dot(centroid - a, nrm)) * float(rng.uniform(0.2, 0.9))
         along = 10.0 ** float(rng.uniform(-13, -6)) * float(rng.choice([-1.0, 1.0]))
         c = a + nrm * depth + d * along
+        if not _inside(v, c):  # an acute corner: the normal leaves the part
+            c = a + 0.5 * d + nrm * size * 10.0 ** float(rng.uniform(-8, -3))
     return {"vertices": v.tolist(), "center_of_mass": c.tolist()}
+
+
+def _inside(v: np.ndarray, c: np.ndarray) -> bool:
+    """Whether ``c`` lies inside the convex ccw polygon ``v`` (by a margin)."""
+    d = np.roll(v, -1, axis=0) - v
+    r = c - v
+    cr = d[:, 0] * r[:, 1] - d[:, 1] * r[:, 0]
+    return bool(np.all(cr > 1e-6 * float(np.max(np.ptp(v, axis=0))) * np.hypot(*d.T)))
 
 
 def _offset(rng: Rng) -> dict[str, Any]:

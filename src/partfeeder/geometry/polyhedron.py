@@ -220,13 +220,28 @@ class Polyhedron:
             raise InvalidPart(f"part {name!r}: coordinate {big:.3g} is too large (overflow)")
         if len(v) < 4:
             raise InvalidPart(f"part {name!r} has {len(v)} vertices; a polyhedron needs at least 4")
+        from partfeeder.limits import LIMITS
+
+        LIMITS.check_count("part", name, "vertices", len(v), LIMITS.mesh_vertices)
         scale = float(np.max(np.ptp(v, axis=0)))
         if scale == 0.0:
             raise InvalidPart(f"part {name!r} is degenerate: all vertices coincide")
+        if scale < LIMITS.min_size:
+            raise InvalidPart(
+                f"part {name!r} is {scale:.3g} units across; parts smaller than "
+                f"{LIMITS.min_size:.0e} units cannot be computed with (underflow): rescale it")
         eps = tol.coplanar * scale
-        if faces is not None and len(np.asarray(faces)) > 0:
+        if faces is not None and not isinstance(faces, (list, tuple, np.ndarray)):
+            raise InvalidPart(f"part {name!r}: faces must be a list of [i, j, k] vertex indices, "
+                              f"not {type(faces).__name__}")
+        if faces is not None and len(faces) > 0:
+            LIMITS.check_count("part", name, "faces", len(faces), LIMITS.mesh_faces)
             try:
-                f = np.asarray(faces, dtype=np.int64)
+                f = np.asarray(faces)
+                if f.dtype.kind not in "iu" and not (
+                        f.dtype.kind == "f" and np.all(np.isfinite(f)) and np.all(f == np.round(f))):
+                    raise TypeError("not integers")
+                f = f.astype(np.int64)
             except (TypeError, ValueError) as exc:
                 raise InvalidPart(f"part {name!r}: faces must be lists of vertex indices") from exc
             if f.ndim != 2 or f.shape[1] != 3:

@@ -61,6 +61,24 @@ def check_chord_tolerance(chord_tolerance: float) -> float:
     return c
 
 
+def _check_relative_chord(msp: Any, c_tol: float, label: str) -> None:
+    """Refuse a chord tolerance below ``LIMITS.min_chord`` times the drawing's
+    extent (curves would be flattened into millions of points)."""
+    from partfeeder.limits import LIMITS
+
+    try:
+        from ezdxf import bbox
+
+        ext = bbox.extents(msp, fast=True)
+        size = float(max(ext.size.x, ext.size.y)) if ext.has_data else 0.0
+    except Exception:  # noqa: BLE001 - no extent: nothing to compare with
+        return
+    if math.isfinite(size) and size > 0 and c_tol < LIMITS.min_chord * size:
+        raise InvalidInput(
+            f"chord tolerance {c_tol:.3g} is below {LIMITS.min_chord:g} of the drawing's size "
+            f"({size:.6g}) in {label!r}: use a larger --chord-tolerance")
+
+
 def arc_points(
     center: tuple[float, float], radius: float, start: float, sweep: float, chord_tolerance: float
 ) -> NDArray[np.float64]:
@@ -81,11 +99,22 @@ def arc_points(
     True
     """
     r = float(radius)
+    if not (math.isfinite(r) and math.isfinite(start) and math.isfinite(sweep) and r >= 0):
+        raise InvalidPart(f"an arc has a NaN, infinite or negative radius or angle "
+                          f"(radius {radius!r}, sweep {sweep!r})")
     if r <= chord_tolerance / 2:
         d_max = math.pi  # the whole circle lies within the tolerance of its chords
     else:
-        d_max = 2.0 * math.acos(1.0 - chord_tolerance / r)
-    n = max(1, math.ceil(abs(sweep) / d_max))
+        # 1 - cos(d/2) = 2 sin(d/4)^2 = tol/r, without the cancellation of acos(1 - tol/r)
+        d_max = 4.0 * math.asin(math.sqrt(chord_tolerance / (2.0 * r)))
+    from partfeeder.limits import LIMITS
+
+    count = abs(sweep) / d_max if d_max > 0 else math.inf
+    if count > LIMITS.arc_points:
+        raise InvalidInput(
+            f"an arc of radius {r:.6g} needs more than {LIMITS.arc_points} points at chord "
+            f"tolerance {chord_tolerance:.3g}: use a larger --chord-tolerance")
+    n = max(1, math.ceil(count))
     t = start + sweep * np.arange(n + 1) / n
     return np.c_[center[0] + r * np.cos(t), center[1] + r * np.sin(t)]
 
@@ -94,6 +123,8 @@ def _bulge_points(p: NDArray[np.float64], q: NDArray[np.float64], bulge: float,
                   chord_tolerance: float) -> NDArray[np.float64]:
     """Points from ``p`` to ``q`` (``p`` included, ``q`` excluded) along the
     arc of a polyline segment with ``bulge = tan(sweep / 4)``."""
+    if not math.isfinite(bulge):
+        raise InvalidPart(f"a polyline segment has a bulge of {bulge!r}")
     if bulge == 0.0:
         return p[None, :]
     sweep = 4.0 * math.atan(bulge)
@@ -357,6 +388,7 @@ def read_dxf_part(
     except Exception as exc:  # ezdxf raises assorted errors on garbage input
         raise InvalidInput(f"{label!r} is not a valid DXF file: {type(exc).__name__}") from exc
     units = _UNITS.get(int(doc.header.get("$INSUNITS", 0) or 0), "mm")
+    _check_relative_chord(doc.modelspace(), c_tol, label)
     closed, pieces = _pieces(doc.modelspace(), c_tol)
     loops, stuck = _chain(pieces, c_tol)
     loops = [v for v in closed + loops if len(v) >= 3]

@@ -77,9 +77,37 @@ def segment_points(seg: Any, chord_tolerance: float) -> NDArray[np.float64]:
         M = r * math.radians(float(seg.delta)) ** 2
     else:  # pragma: no cover - svgpathtools has no other segment types
         raise InvalidInput(f"unsupported SVG path segment {type(seg).__name__}")
-    n = max(1, math.ceil(math.sqrt(M / (8.0 * chord_tolerance))))
+    from partfeeder.limits import LIMITS
+
+    count = math.sqrt(M / (8.0 * chord_tolerance)) if math.isfinite(M) else math.inf
+    if not count <= LIMITS.arc_points:
+        raise InvalidInput(
+            f"an SVG curve needs more than {LIMITS.arc_points} points at chord tolerance "
+            f"{chord_tolerance:.3g} (or has non-finite coordinates): use a larger "
+            "--chord-tolerance")
+    n = max(1, math.ceil(count))
     t = np.arange(n) / n
     return np.array([_c2(seg.point(float(x))) for x in t], dtype=np.float64)
+
+
+def _check_shapes(root: Any, label: str) -> None:
+    """Refuse basic shapes that SVG itself calls errors (a negative width,
+    height or radius) or whose sizes are not finite numbers."""
+    sizes = {"rect": ("width", "height", "rx", "ry"), "circle": ("r",),
+             "ellipse": ("rx", "ry")}
+    for el in root.iter():
+        tag = str(el.tag).rsplit("}", 1)[-1]
+        for attr in sizes.get(tag, ()):
+            raw = el.get(attr)
+            if raw is None or raw.strip() in ("", "auto"):
+                continue
+            try:
+                v = float(raw.strip().rstrip("px"))
+            except ValueError:
+                continue  # units other than user units: svgpathtools decides
+            if not math.isfinite(v) or v < 0:
+                raise InvalidPart(f"SVG file {label!r}: <{tag}> has {attr}={raw!r} "
+                                  "(must be a finite number >= 0)")
 
 
 def _subpath_points(sub: Any, chord_tolerance: float) -> NDArray[np.float64]:
@@ -140,12 +168,19 @@ def read_svg_part(
     c_tol = check_chord_tolerance(chord_tolerance)
     p = Path(path)
     label = str(p)
+    import warnings
+
     try:
-        doc = svgpathtools.Document(str(p))
-        # Document.paths() visits groups after loose shapes: restore document order
-        order = {id(el): i for i, el in enumerate(doc.tree.getroot().iter())}
-        paths = sorted(doc.paths(), key=lambda q: order.get(id(getattr(q, "element", None)),
-                                                            len(order)))
+        with warnings.catch_warnings():  # svgpathtools warns on odd input: we refuse or read
+            warnings.simplefilter("ignore")
+            doc = svgpathtools.Document(str(p))
+            _check_shapes(doc.tree.getroot(), label)
+            # Document.paths() visits groups after loose shapes: restore document order
+            order = {id(el): i for i, el in enumerate(doc.tree.getroot().iter())}
+            paths = sorted(doc.paths(), key=lambda q: order.get(id(getattr(q, "element", None)),
+                                                                len(order)))
+    except (InvalidInput, InvalidPart):
+        raise
     except OSError as exc:
         raise InvalidInput(f"cannot read SVG file {label!r}: {exc.strerror or exc}") from exc
     except ParseError as exc:

@@ -119,9 +119,24 @@ class ExactPart:
         d = _sub(b, a)
         return _dot(_sub(self.com, a), d) / _dot(d, d)
 
-    def stable_edges(self) -> list[int]:
-        """Edges onto which the centre of mass projects strictly inside."""
-        return [e for e in range(len(self.hull)) if 0 < self._foot(e) < 1]
+    def stable_edges(self, min_basin: float = 0.0) -> list[int]:
+        """Edges onto which the centre of mass projects strictly inside, and
+        whose basin (the angle the edge subtends at the centre of mass: the
+        contact directions from which a push ends on it) is wider than
+        ``min_basin`` radians."""
+        n = len(self.hull)
+        out = []
+        for e in range(n):
+            if not 0 < self._foot(e) < 1:
+                continue
+            if min_basin > 0:
+                a, b = self.hull[e], self.hull[(e + 1) % n]
+                ax, ay = float(a[0] - self.com[0]), float(a[1] - self.com[1])
+                bx, by = float(b[0] - self.com[0]), float(b[1] - self.com[1])
+                if abs(math.atan2(ax * by - ay * bx, ax * bx + ay * by)) <= min_basin:
+                    continue
+            out.append(e)
+        return out
 
     def push(self, u: Vec) -> int | None:
         """The resting edge after a push with contact direction ``u``
@@ -144,18 +159,24 @@ class ExactPart:
             t = self._foot(e)
             if 0 < t < 1:
                 return e
-            if t == 0 or t == 1:
-                return None
-            e = (e - 1) % n if t < 0 else (e + 1) % n
+            # t == 0 or 1: the centre of mass exactly above a vertex, a
+            # meta-stable equilibrium (spec 2.2.3): the part rolls on
+            e = (e - 1) % n if t <= 0 else (e + 1) % n
         return None  # pragma: no cover
 
     def judge_plan(self, reorientations: Sequence[float], period: float, final: float,
-                   perturb: float = 0.0, atol: float = 1e-6) -> ExactJudgement:
+                   perturb: float = 0.0, atol: float = 1e-6,
+                   min_basin: float = 2e-7) -> ExactJudgement:
         """Run a push plan from every stable edge (every state possible after
         the first push) with each reorientation shifted by ``perturb``; ``ok``
-        when every run ends in contact direction ``final`` modulo ``period``."""
+        when every run ends in contact direction ``final`` modulo ``period``.
+
+        Edges whose basin is narrower than ``min_basin`` (default twice the
+        planning margin, the resolution of every feeder; such a basin lies
+        entirely within a margin of its unstable equilibria) are not starting
+        states; runs still end on them if an action lands there."""
         finals: list[int | None] = []
-        for e0 in self.stable_edges():
+        for e0 in self.stable_edges(min_basin):
             e: int | None = e0
             for a in reorientations:
                 assert e is not None

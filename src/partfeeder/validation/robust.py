@@ -191,6 +191,9 @@ def most_robust_plan(
     ------
     NoDesignExists
         No plan of that length exists, or a layer exceeded ``max_nodes``.
+    InvalidInput
+        ``length`` exceeds the shortest by more than
+        :data:`partfeeder.limits.LIMITS` ``.robust_extra``.
 
     Examples
     --------
@@ -203,9 +206,19 @@ def most_robust_plan(
     >>> p.length == shortest_plan(sysm).length, round(p.min_margin, 3)
     (True, 0.006)
     """
-    k = shortest_plan(system, tol).length if length is None else int(length)
+    shortest = shortest_plan(system, tol).length
+    k = shortest if length is None else int(length)
     if k < 1:
         raise NoDesignExists("plan length must be at least 1")
+    from partfeeder.limits import LIMITS
+
+    if k > shortest + LIMITS.robust_extra:
+        from partfeeder.errors import InvalidInput
+
+        raise InvalidInput(
+            f"a robust plan of {k} actions is {k - shortest} more than the shortest "
+            f"({shortest}); the limit is {LIMITS.robust_extra} more (the search grows "
+            "exponentially with it)")
     monotone = system.is_monotone
     starts: list[Any] = _interval_start_nodes(system) if monotone else _start_nodes(system)
     edges = _edges_fn(system, tol)

@@ -160,6 +160,16 @@ class ToleranceSpec:
         """Absolute tolerances for a part of the given diameter."""
         d = {f: getattr(self, f) * (diameter if f in self.relative else 1.0)
              for f in ("vertex", "com", "angle", "position", "mu")}
+        # a tolerance beyond the part's own size is not a manufacturing
+        # tolerance (and overflows the sampling): one line, not a hang
+        for f in ("vertex", "com", "position"):
+            if d[f] > diameter:
+                raise InvalidInput(f"tolerance {f}={d[f]:.3g} exceeds the part's diameter "
+                                   f"({diameter:.3g}); give it in part units or in %")
+        if d["angle"] > math.pi:
+            raise InvalidInput(f"tolerance angle={d['angle']:.3g} rad exceeds pi")
+        if d["mu"] > 10.0:
+            raise InvalidInput(f"tolerance mu={d['mu']:.3g} exceeds 10")
         return ToleranceSpec(**d)
 
     def to_dict(self) -> dict[str, float]:

@@ -292,13 +292,18 @@ class PlacedFence:
 
         face = shapely.LineString(np.asarray(self.points))
         # the face is on the left of the drawing direction for left fences
-        back = shapely.offset_curve(face, -thickness if self.side == "left" else thickness)
-        b = np.asarray(back.coords)
-        if np.dot(b[-1] - b[0], self.points[-1] - self.points[0]) < 0:
-            b = b[::-1]
-        poly = shapely.Polygon(np.concatenate([np.asarray(self.points), b[::-1]]))
-        if not poly.is_valid:
-            poly = shapely.make_valid(poly)
+        side = -thickness if self.side == "left" else thickness
+        back = shapely.offset_curve(face, side)
+        if back.geom_type == "LineString" and not back.is_empty:
+            b = np.asarray(back.coords)
+            if np.dot(b[-1] - b[0], self.points[-1] - self.points[0]) < 0:
+                b = b[::-1]
+            poly = shapely.Polygon(np.concatenate([np.asarray(self.points), b[::-1]]))
+            if not poly.is_valid:
+                poly = shapely.make_valid(poly)
+        else:  # a tip curved tighter than the thickness: the offset splits
+            poly = shapely.buffer(face, side, single_sided=True)
+            b = np.asarray(poly.exterior.coords)
         if belt_width is not None:
             y0 = float(min(self.points[:, 1].min(), b[:, 1].min())) - thickness
             y1 = float(max(self.points[:, 1].max(), b[:, 1].max())) + thickness
