@@ -287,7 +287,12 @@ def plan_grasp(
     else:
         transfer = push_grasp_function(part, tol)
         system = step_map_system(transfer, name="push-grasp", mode="push-grasp", tol=tol)
-    return GripperPlan(part, kind, S, transfer, shortest_plan(system, tol))
+    ptol = tol
+    if kind == "squeeze":
+        from partfeeder.feeders.jaw import quotient_tolerance
+
+        ptol = quotient_tolerance(S, system.symmetry, tol)
+    return GripperPlan(part, kind, S, transfer, shortest_plan(system, ptol))
 
 
 def plan_squeeze(part: Part, tol: Tolerance = DEFAULT_TOLERANCE) -> GripperPlan:

@@ -20,7 +20,9 @@ from partfeeder.planning import Plan, ShiftResponse, TransferSystem, Transition,
 from partfeeder.planning.plan import OrientingPlan
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
-__all__ = ["quotient", "step_system", "jaw_system", "PushPlan", "plan_push"]
+__all__ = [
+    "quotient", "quotient_tolerance", "step_system", "jaw_system", "PushPlan", "plan_push",
+]
 
 
 def quotient(f: StepFunction, tol: Tolerance = DEFAULT_TOLERANCE) -> tuple[StepFunction, int]:
@@ -38,6 +40,18 @@ def quotient(f: StepFunction, tol: Tolerance = DEFAULT_TOLERANCE) -> tuple[StepF
         f.stable[:m], f.lower[:m], circumference=f.circumference / q, tol=tol
     )
     return fq, q
+
+
+def quotient_tolerance(f: StepFunction, q: int, tol: Tolerance = DEFAULT_TOLERANCE) -> Tolerance:
+    """The tolerance to plan with on the quotient of ``f`` by its ``q``-fold
+    symmetry: the margin grows by the function's deviation from that period
+    (at most ``tol.symmetry``), so that a plan made on one period keeps
+    ``tol.margin`` on every period of the real, nearly symmetric part."""
+    if q <= 1:
+        return tol
+    from dataclasses import replace
+
+    return replace(tol, margin=tol.margin + f.symmetry_deviation(q))
 
 
 def step_system(
@@ -124,12 +138,13 @@ def plan_push(
     if isinstance(robust_extra, bool) or not isinstance(robust_extra, int) or robust_extra < 0:
         raise InvalidInput(f"robust_extra must be an integer >= 0, not {robust_extra!r}")
     f = push_function(part, tol)
-    system = jaw_system(part, tol)
-    plan = find_plan(system, method, tol)
+    system = step_system(f, name="push", tol=tol)
+    ptol = quotient_tolerance(f, system.symmetry, tol)
+    plan = find_plan(system, method, ptol)
     if robust or robust_extra > 0:
         from partfeeder.validation.robust import most_robust_plan
 
-        plan = most_robust_plan(system, tol, length=plan.length + robust_extra)
+        plan = most_robust_plan(system, ptol, length=plan.length + robust_extra)
     return PushPlan(part, f, plan)
 
 
