@@ -216,8 +216,8 @@ def run(n: int, start: int, devices: tuple[str, ...], verbose: bool) -> dict[str
                 table[fam][col] += 1
                 if col != "refused" or verbose:
                     if len(examples[col]) < 5:
-                        examples[col].append(f"{data['name']}: {res[col]}  "
-                                             f"{json.dumps({k: data[k] for k in data if k != 'name'})[:300]}")
+                        raw = json.dumps({k: data[k] for k in data if k != "name"})[:300]
+                        examples[col].append(f"{data['name']}: {res[col]}  {raw}")
         if "refused" in res:
             table["_reasons"][res["refused"]] += 1
     for col, ex in examples.items():

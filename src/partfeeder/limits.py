@@ -45,7 +45,7 @@ class Limits:
     coordinate: float = 1e60
     min_size: float = 1e-60
     #: reorientations (actions) in a design file given to ``simulate``/``validate``
-    plan_length: int = 10_000
+    plan_length: int = 1_000
     #: ``--robust-extra``: actions beyond the shortest plan (the search grows
     #: exponentially with it)
     robust_extra: int = 8

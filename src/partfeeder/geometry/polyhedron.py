@@ -238,8 +238,8 @@ class Polyhedron:
             LIMITS.check_count("part", name, "faces", len(faces), LIMITS.mesh_faces)
             try:
                 f = np.asarray(faces)
-                if f.dtype.kind not in "iu" and not (
-                        f.dtype.kind == "f" and np.all(np.isfinite(f)) and np.all(f == np.round(f))):
+                whole = f.dtype.kind == "f" and bool(np.all(np.isfinite(f)))
+                if f.dtype.kind not in "iu" and not (whole and np.all(f == np.round(f))):
                     raise TypeError("not integers")
                 f = f.astype(np.int64)
             except (TypeError, ValueError) as exc:

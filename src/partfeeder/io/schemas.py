@@ -22,7 +22,15 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    StrictBool,
+    ValidationError,
+    model_validator,
+)
 
 from partfeeder.errors import InvalidDesign
 from partfeeder.limits import LIMITS
@@ -82,7 +90,7 @@ class _Design2D(_Model):
     stable_orientations: Annotated[list[Annotated[float, Field(allow_inf_nan=False, ge=0.0,
                                                                 le=TWO_PI)]],
                                    Field(max_length=LIMITS.polygon_vertices)] | None = None
-    verified: bool | None = None
+    verified: StrictBool | None = None
     model: Name | None = None
     symmetry_order: Annotated[int, Field(ge=1, le=LIMITS.polygon_vertices)] | None = None
 
@@ -139,7 +147,7 @@ class TrapDesignFile(_Model):
                                         le=LIMITS.coordinate)] | None = None
     fed_orientation: Annotated[float, Field(allow_inf_nan=False, ge=-TWO_PI,
                                             le=2 * TWO_PI)] | None = None
-    verified: bool | None = None
+    verified: StrictBool | None = None
 
 
 Quaternion = tuple[Annotated[float, Field(allow_inf_nan=False, ge=-1.0 - 1e-6, le=1.0 + 1e-6)],
@@ -162,7 +170,7 @@ class _Design3D(_Model):
     part: Part3D
     final_orientation: UnitQuaternion
     period: Period | None = None
-    verified: bool | None = None
+    verified: StrictBool | None = None
 
 
 class Jaw3DPlanDesign(_Design3D):

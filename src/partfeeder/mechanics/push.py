@@ -181,7 +181,6 @@ def push_function(
     1.570796
     """
     h = np.asarray(part.hull)
-    c = np.asarray(part.center_of_mass)
     n = len(h)
     theta = edge_contact_directions(part)
     beta = vertex_max_directions(part, offset)

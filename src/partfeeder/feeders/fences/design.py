@@ -325,8 +325,15 @@ def belt_layout(design: FenceDesign, belt_width: float | None = None) -> Any:
     Raises
     ------
     InvalidInput
-        If ``belt_width`` is too small for the design (from the layout).
+        If ``belt_width`` is too small for the design (from the layout), or
+        wider than ``LIMITS.belt_width`` part diameters.
     """
+    if belt_width is not None:
+        from partfeeder.limits import LIMITS
+
+        diam = 2.0 * design.part.scale
+        LIMITS.check_float("--belt-width", belt_width, 0.0, LIMITS.belt_width * diam,
+                           open_lo=True)
     try:
         from partfeeder.feeders.fences.layout import layout_fences
     except ImportError:  # pragma: no cover - the layout module ships with fences
