@@ -36,6 +36,7 @@ def register(app: typer.Typer) -> None:
         """Shortest push plan for a pushing jaw: orients the part up to symmetry."""
         from partfeeder.feeders.jaw import MODEL, plan_push, push_plan_json
         from partfeeder.io.parts import load_part
+        from partfeeder.planning import PLANNERS
         from partfeeder.simulation.push import simulate_push_plan
 
         if robust_extra < 0:
@@ -65,6 +66,8 @@ def register(app: typer.Typer) -> None:
                                       pp.plan.system.positions))
         if pp.plan.length > 1:
             console.print(f"smallest margin {deg(pp.plan.min_margin)}")
+        if pp.plan.planner:
+            console.print(f"planner: {PLANNERS[pp.plan.planner]}")
         console.print(f"final orientation {deg(pp.final_orientation)} (contact direction; up to "
                       f"period {deg(pp.period)})")
         console.print(f"verified: {len(sim.initial)} initial orientations (every basin + random) "

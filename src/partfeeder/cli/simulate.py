@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import typer
 
 from partfeeder.cli.common import console, deg, emit_json, guarded
@@ -22,6 +21,8 @@ def register(app: typer.Typer) -> None:
         json_out: bool = typer.Option(False, "--json", help="Print the report as JSON."),
     ) -> None:
         """Re-run a saved design and report where each initial orientation ends."""
+        import numpy as np
+
         from partfeeder.errors import InvalidInput
         from partfeeder.io.design_json import load_design
         from partfeeder.simulation.designs import resimulate

@@ -46,6 +46,7 @@ def register(app: typer.Typer) -> None:
             verify,
         )
         from partfeeder.io.parts import load_part
+        from partfeeder.planning import PLANNERS
 
         if grasp not in KINDS:
             raise InvalidInput(f"unknown --grasp {grasp!r}; choose 'squeeze' or 'push-grasp'")
@@ -76,6 +77,7 @@ def register(app: typer.Typer) -> None:
                                       gp.plan, gp.plan.system.positions))
         console.print(f"final orientation {deg(gp.final_orientation)} (contact direction of "
                       f"jaw 1; up to period {deg(gp.period)})")
+        console.print(f"planner: {PLANNERS[gp.plan.planner]}")
         greedy = goldberg_plan(part, grasp)
         console.print(f"Goldberg's greedy algorithm: {greedy.length} actions (cross-check)")
         console.print(f"verified: {len(sim.initial)} initial orientations (every basin + random) "

@@ -6,8 +6,8 @@ and closes it: a part resting in stable orientation ``s`` (contact direction
 of jaw 1) ends in ``S(s + alpha)`` for a squeeze and in ``H(s + alpha)``
 for a push-grasp (:mod:`partfeeder.mechanics.squeeze`).  Every reorientation
 is admissible, so each is a one-mode transfer system over the whole circle
-and the generic planner (:func:`partfeeder.planning.shortest_plan`) finds a
-shortest plan:
+and the generic planner (:func:`partfeeder.planning.find_plan`, the
+output-sensitive algorithm of spec 3.3) finds a shortest plan:
 
 * squeeze: :func:`partfeeder.feeders.jaw.step_system` of the squeeze
   function (circumference pi); orientations are known up to the squeeze
@@ -43,9 +43,10 @@ from partfeeder.mechanics.squeeze import (
     squeeze_function,
 )
 from partfeeder.mechanics.steps import StepFunction
-from partfeeder.planning import Plan, TransferSystem, Transition, shortest_plan
+from partfeeder.planning import Plan, TransferSystem, Transition, find_plan
 from partfeeder.planning.plan import OrientingPlan
-from partfeeder.simulation.push import PushSimulation
+from partfeeder.planning.system import nearest_on_circle
+from partfeeder.simulation.push import VERIFY_RANDOM_STARTS, PushSimulation
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -114,17 +115,22 @@ class StepMapResponse:
 
     @classmethod
     def of(cls, H: StepMap, positions: ArrayLike) -> StepMapResponse:
-        """Match every step's value to the nearest of ``positions`` (the states)."""
+        """Match every step's value to the nearest of ``positions`` (the
+        states), O(m log m)."""
         pos = np.asarray(positions, dtype=np.float64)
         C = H.circumference
         v = np.asarray(H.value)
-        diff = np.abs(((v[:, None] - pos[None, :]) + C / 2) % C - C / 2)
-        idx = np.argmin(diff, axis=1)
+        idx = nearest_on_circle(v, pos, C)
         wind = np.rint((v - pos[idx]) / C).astype(np.int64)
         tgt = idx.astype(np.int64) + len(pos) * wind
         if np.any(np.diff(tgt) < 0) or tgt[-1] - tgt[0] > len(pos):
             raise InvalidInput("step-map values do not match the states in order")
         return cls(np.asarray(H.lower), np.asarray(H.upper), tgt, pos, float(C))
+
+    def steps(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
+        """``(lower, upper, lifted target)`` of every step, for the
+        output-sensitive planner (:func:`partfeeder.planning.system.step_table`)."""
+        return self.lower, self.upper, self.target
 
     def _x(self, s: NDArray[np.int64]) -> NDArray[np.float64]:
         m = len(self.positions)
@@ -262,10 +268,15 @@ class GripperPlan(OrientingPlan):
 
 
 def plan_grasp(
-    part: Part, kind: str = "squeeze", tol: Tolerance = DEFAULT_TOLERANCE
+    part: Part, kind: str = "squeeze", tol: Tolerance = DEFAULT_TOLERANCE,
+    method: str | None = None,
 ) -> GripperPlan:
     """A shortest squeeze or push-grasp plan orienting ``part`` up to the
     period of its transfer function (generic planner, spec Theorem 3.5).
+
+    ``method`` picks the planner (:func:`partfeeder.planning.find_plan`); by
+    default the output-sensitive algorithm of spec 3.3, O(k m log m), which
+    applies to both kinds (their responses are step maps of winding 1).
 
     Examples
     --------
@@ -287,7 +298,7 @@ def plan_grasp(
     else:
         transfer = push_grasp_function(part, tol)
         system = step_map_system(transfer, name="push-grasp", mode="push-grasp", tol=tol)
-    return GripperPlan(part, kind, S, transfer, shortest_plan(system, tol))
+    return GripperPlan(part, kind, S, transfer, find_plan(system, method, tol))
 
 
 def plan_squeeze(part: Part, tol: Tolerance = DEFAULT_TOLERANCE) -> GripperPlan:
@@ -456,12 +467,13 @@ def squeeze_plan_json(gp: GripperPlan, verified: bool, model: str | None = None)
             + (" (the pushing jaw)" if gp.kind == "push-grasp" else ""),
             "steps": plan_steps_json(gp.plan),
             "min_margin": gp.plan.min_margin if gp.plan.length > 1 else None,
+            "planner": gp.plan.planner or None,
         }
     )
     return d
 
 
-def verify(gp: GripperPlan, n_random: int = 1000, seed: int = 0,
+def verify(gp: GripperPlan, n_random: int = VERIFY_RANDOM_STARTS, seed: int = 0,
            tol: Tolerance = DEFAULT_TOLERANCE) -> PushSimulation:
     """Simulate a plan exactly (:mod:`partfeeder.simulation.squeeze`) from the
     middle and both ends of every basin of its first action (the steps of the

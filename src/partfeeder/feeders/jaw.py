@@ -176,6 +176,7 @@ def push_plan_json(pp: PushPlan, verified: bool, model: str) -> dict[str, object
             "oriented_up_to_symmetry": pp.symmetric,
             "steps": plan_steps_json(pp.plan),
             "min_margin": pp.plan.min_margin if pp.plan.length > 1 else None,
+            "planner": pp.plan.planner or None,
         }
     )
     return d

@@ -1,6 +1,8 @@
 """The generic planner over discrete monotonic transfer functions (spec
 Theorem 3.5), shared by every device: jaw, gripper, fences, finger, plates."""
 
+import dataclasses
+
 from partfeeder.planning.exhaustive import candidate_actions, exhaustive_plan
 from partfeeder.planning.graph import cheapest_plan, graph_plan
 from partfeeder.planning.intervals import build_plan, level_search, shortest_plan
@@ -11,6 +13,7 @@ from partfeeder.planning.system import (
     ShiftResponse,
     TransferSystem,
     Transition,
+    step_table,
     winding_of,
 )
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
@@ -33,10 +36,19 @@ __all__ = [
     "build_plan",
     "find_plan",
     "METHODS",
+    "PLANNERS",
 ]
 
 #: the planners behind :func:`find_plan`
 METHODS = ("output-sensitive", "graph", "bfs", "exhaustive")
+
+#: what each planner is, for people (spec section and running time)
+PLANNERS = {
+    "output-sensitive": "output-sensitive (spec 3.3, O(k m log m))",
+    "graph": "reduced graph BFS (spec 3.2, O(m^3))",
+    "bfs": "interval BFS (spec 3.3.1, O(k m^2))",
+    "exhaustive": "exhaustive search over sets of states",
+}
 
 
 def find_plan(
@@ -53,7 +65,7 @@ def find_plan(
         (spec 3.3.1, O(k m^2); responses of any winding, e.g. the pulling
         finger on a symmetric part) when the system is monotonic; else the
         exhaustive search over sets of states.  All return plans of the same
-        (shortest) length.
+        (shortest) length; the plan's ``planner`` says which one ran.
     tol : Tolerance
 
     Raises
@@ -68,20 +80,19 @@ def find_plan(
     >>> jaw = jaw_system(Part.from_vertices([[0, 0], [3, 0], [3, 1], [0, 1]]))
     >>> [find_plan(jaw, method).length for method in METHODS]
     [2, 2, 2, 2]
+    >>> find_plan(jaw).planner
+    'output-sensitive'
     """
     if method is None:
-        if all(isinstance(r, ShiftResponse) for r in system.responses.values()):
+        if system.is_monotone and all(step_table(r) is not None
+                                      for r in system.responses.values()):
             method = "output-sensitive"
         elif system.is_monotone:
             method = "bfs"
         else:
             method = "exhaustive"
-    if method == "output-sensitive":
-        return output_sensitive_plan(system, tol)
-    if method == "graph":
-        return graph_plan(system, tol)
-    if method == "bfs":
-        return shortest_plan(system, tol)
-    if method == "exhaustive":
-        return exhaustive_plan(system, tol)
-    raise ValueError(f"unknown planning method {method!r}; use one of {', '.join(METHODS)}")
+    planners = {"output-sensitive": output_sensitive_plan, "graph": graph_plan,
+                "bfs": shortest_plan, "exhaustive": exhaustive_plan}
+    if method not in planners:
+        raise ValueError(f"unknown planning method {method!r}; use one of {', '.join(METHODS)}")
+    return dataclasses.replace(planners[method](system, tol), planner=method)

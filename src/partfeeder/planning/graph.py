@@ -38,8 +38,8 @@ import heapq
 import itertools
 import math
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
-import networkx as nx
 import numpy as np
 
 from partfeeder.errors import InvalidInput, NoDesignExists
@@ -47,6 +47,9 @@ from partfeeder.planning.intervals import _INF, build_plan, reduced_edges
 from partfeeder.planning.plan import Plan
 from partfeeder.planning.system import TransferSystem, Transition
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
+
+if TYPE_CHECKING:  # pragma: no cover
+    import networkx as nx
 
 __all__ = ["graph_plan", "reduced_graph", "cheapest_plan", "EdgeCost", "SOURCE", "SINK"]
 
@@ -192,9 +195,12 @@ def reduced_graph(system: TransferSystem, tol: Tolerance = DEFAULT_TOLERANCE) ->
     >>> from partfeeder.geometry import Part
     >>> from partfeeder.feeders.jaw import jaw_system
     >>> g = reduced_graph(jaw_system(Part.from_vertices([[0, 0], [3, 0], [3, 1], [0, 1]])))
+    >>> import networkx as nx
     >>> nx.shortest_path_length(g, SOURCE, SINK) - 1
     2
     """
+    import networkx as nx  # only this inspection helper needs networkx (0.2 s to import)
+
     _check(system)
     m = system.m
     g = nx.DiGraph()

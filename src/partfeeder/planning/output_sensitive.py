@@ -23,11 +23,15 @@ The level loop, its stop criterion (a level that improves no interval: no plan,
 spec 3.6.2) and the backtracking are :func:`~partfeeder.planning.intervals.level_search`,
 shared with the O(k m^2) variant.
 
-The algorithm needs the shift structure ``G(s, alpha) = F(x_s + alpha)``: every
-response must be a :class:`~partfeeder.planning.ShiftResponse`, whose winding
-is always 1 (one turn of the reorientation is one period of the states); the
-pulling finger on a symmetric part (winding ``q``) goes to
-:func:`~partfeeder.planning.shortest_plan`.
+The algorithm needs the shift structure ``G(s, alpha) = H(x_s + alpha)`` for
+a monotonic step map ``H`` on the states' circle with winding 1 (one turn of
+the reorientation is one period of the states):
+:func:`~partfeeder.planning.system.step_table` gives its steps and lifted
+targets (a :class:`~partfeeder.planning.ShiftResponse`, whose values lie in
+their own steps, or the gripper's push-grasp response, whose values need
+not).  Only the steps' boundaries and targets enter the range minima, so the
+values need not lie in their steps.  The pulling finger on a symmetric part
+(winding ``q``) goes to :func:`~partfeeder.planning.shortest_plan`.
 """
 
 from __future__ import annotations
@@ -36,7 +40,7 @@ import numpy as np
 
 from partfeeder.planning.intervals import _INF, level_search
 from partfeeder.planning.plan import Plan
-from partfeeder.planning.system import ShiftResponse, TransferSystem, Transition
+from partfeeder.planning.system import TransferSystem, Transition, step_table
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = ["output_sensitive_plan", "SparseMin"]
@@ -92,7 +96,8 @@ def _level_continuous(
     C = system.circumference
     eps = tol.margin
     R = system.responses[tr.target]
-    assert isinstance(R, ShiftResponse)
+    table = step_table(R)
+    assert table is not None
     X = np.asarray(system.positions, dtype=np.float64)
     X2 = np.concatenate([X, X + C])
     reached = Lsrc < _INF
@@ -104,10 +109,9 @@ def _level_continuous(
     best_len = np.full(m, _INF, dtype=np.int64)
     best_alpha = np.zeros(m)
     best_src = np.full(m, -1, dtype=np.int64)
-    f = R.function
-    tgt = np.asarray(R.state_of_step, dtype=np.int64)
-    p_lo = np.asarray(f.lower, dtype=np.float64)
-    p_hi = np.asarray(f.upper, dtype=np.float64)
+    p_lo = np.asarray(table[0], dtype=np.float64)
+    p_hi = np.asarray(table[1], dtype=np.float64)
+    tgt = np.mod(np.asarray(table[2], dtype=np.int64), m)
     wide = (p_hi - p_lo) > 2 * eps
     tgt, p_lo, p_hi = tgt[wide], p_lo[wide], p_hi[wide]
     if len(tgt) == 0 or not np.any(reached):
@@ -199,7 +203,9 @@ def output_sensitive_plan(
     Parameters
     ----------
     system : TransferSystem
-        Monotonic, every response a :class:`~partfeeder.planning.ShiftResponse`.
+        Monotonic, every response a step map of winding 1
+        (:func:`~partfeeder.planning.system.step_table`: a
+        :class:`~partfeeder.planning.ShiftResponse`, the push-grasp response).
     tol : Tolerance
         Every chosen reorientation keeps ``tol.margin`` from its interval's ends.
     max_levels : int, optional
@@ -221,9 +227,9 @@ def output_sensitive_plan(
     if not system.is_monotone:
         raise ValueError("output_sensitive_plan needs a monotonic transfer system")
     for t, R in system.responses.items():
-        if not isinstance(R, ShiftResponse):
-            raise ValueError(f"output_sensitive_plan needs shift responses; mode {t!r} has "
-                             f"{type(R).__name__}")
+        if step_table(R) is None:
+            raise ValueError(f"output_sensitive_plan needs shift responses (step maps of "
+                             f"winding 1); mode {t!r} has {type(R).__name__}")
 
     def step(tr: Transition, cur: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if tr.angles is None:

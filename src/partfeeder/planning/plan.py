@@ -42,10 +42,12 @@ class PlanStep:
 @dataclass(frozen=True)
 class Plan:
     """A sequence of actions that brings every state to one state (up to the
-    system's symmetry)."""
+    system's symmetry).  ``planner`` names the algorithm that found it (set by
+    :func:`partfeeder.planning.find_plan`; empty when built directly)."""
 
     system: TransferSystem
     steps: tuple[PlanStep, ...]
+    planner: str = ""
 
     @property
     def length(self) -> int:

@@ -45,7 +45,10 @@ from numpy.typing import ArrayLike, NDArray
 from partfeeder.errors import InvalidInput
 from partfeeder.mechanics.steps import StepFunction
 
-__all__ = ["Response", "ShiftResponse", "Transition", "TransferSystem", "winding_of"]
+__all__ = [
+    "Response", "ShiftResponse", "Transition", "TransferSystem", "winding_of", "nearest_on_circle",
+    "step_table",
+]
 
 
 @runtime_checkable
@@ -98,6 +101,49 @@ def winding_of(response: Response) -> int:
     return int(w)
 
 
+def nearest_on_circle(values: ArrayLike, positions: ArrayLike, C: float) -> NDArray[np.int64]:
+    """Index of the nearest of ``positions`` (cyclically, circumference ``C``)
+    to every value: O((n + m) log m) by binary search over the sorted
+    positions (ties: the smaller index).
+
+    Examples
+    --------
+    >>> nearest_on_circle([0.1, 3.0, 6.2], [3.1, 0.0, 1.0], 2 * math.pi).tolist()
+    [1, 0, 1]
+    """
+    v = np.asarray(values, dtype=np.float64)
+    pos = np.asarray(positions, dtype=np.float64)
+    m = len(pos)
+    order = np.argsort(np.mod(pos, C), kind="stable")
+    srt = np.mod(pos, C)[order]
+    r = np.mod(v, C)
+    k = np.searchsorted(srt, r)
+    best = np.full(len(v), -1, dtype=np.int64)
+    best_d = np.full(len(v), np.inf)
+    for cand in ((k - 1) % m, k % m, (k + 1) % m):
+        idx = order[cand]
+        d = np.abs(np.mod(r - pos[idx] + C / 2, C) - C / 2)
+        better = (d < best_d) | ((d == best_d) & (idx < best))
+        best = np.where(better, idx, best)
+        best_d = np.where(better, d, best_d)
+    return best
+
+
+def step_table(response: object) -> tuple[NDArray[np.float64], NDArray[np.float64],
+                                          NDArray[np.int64]] | None:
+    """``(lower, upper, target)`` of a response that is a step map on the
+    states' circle, ``G(s, alpha) = target[j]`` (lifted) for ``x_s + alpha`` in
+    step ``(lower[j], upper[j])`` (lifted by the circumference), or ``None``.
+
+    The output-sensitive planner (spec 3.3) needs exactly this, with winding 1:
+    a :class:`ShiftResponse` and the gripper's push-grasp response have it.
+    """
+    steps = getattr(response, "steps", None)
+    if not callable(steps) or getattr(response, "winding", 1) != 1:
+        return None
+    return steps()  # type: ignore[no-any-return]
+
+
 @dataclass(frozen=True)
 class ShiftResponse:
     """The response of a pushing device: ``G(s, alpha) = F(x_s + alpha)``.
@@ -117,14 +163,18 @@ class ShiftResponse:
 
     @classmethod
     def of(cls, function: StepFunction, positions: ArrayLike) -> ShiftResponse:
-        """Match the stable values of ``function`` to the nearest ``positions``."""
+        """Match the stable values of ``function`` to the nearest ``positions``
+        (O(m log m): :func:`nearest_on_circle`)."""
         pos = np.asarray(positions, dtype=np.float64)
-        C = function.circumference
-        diff = np.abs(((np.asarray(function.stable)[:, None] - pos[None, :]) + C / 2) % C - C / 2)
-        sos = np.argmin(diff, axis=1).astype(np.int64)
+        sos = nearest_on_circle(function.stable, pos, function.circumference)
         if np.any(np.diff(sos) <= 0):
             raise InvalidInput("push-function stable values do not match the states in order")
         return cls(function, pos, sos)
+
+    def steps(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
+        """``(lower, upper, target state)`` of every step (:func:`step_table`)."""
+        f = self.function
+        return np.asarray(f.lower), np.asarray(f.upper), self.state_of_step
 
     def _x(self, s: NDArray[np.int64]) -> NDArray[np.float64]:
         m = len(self.positions)

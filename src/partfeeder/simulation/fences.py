@@ -7,6 +7,12 @@ that fence's side), leaves the fence with its stable edge turned to the exit
 direction, and meets the next fence with the contact direction shifted by the
 reorientation that the fence angles imply
 (:func:`partfeeder.feeders.fences.model.reorientation`).
+
+:func:`simulate_fence_traversal` follows one part contact by contact (the
+reference); :func:`simulate_fence_design` moves every initial orientation
+through the design together with one
+:class:`~partfeeder.simulation.push.PushSimulator` per belt side (O(log n) per
+fence and start).
 """
 
 from __future__ import annotations
@@ -18,7 +24,13 @@ from numpy.typing import ArrayLike
 
 from partfeeder.errors import InvalidDesign
 from partfeeder.geometry.part import Part
-from partfeeder.simulation.push import PushSimulation, initial_orientations, simulate_push
+from partfeeder.simulation.push import (
+    VERIFY_RANDOM_STARTS,
+    PushSimulation,
+    PushSimulator,
+    initial_orientations,
+    simulate_push,
+)
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = ["simulate_fence_traversal", "simulate_fence_design"]
@@ -75,7 +87,7 @@ def simulate_fence_design(
     *,
     friction: float = 0.0,
     exit_angle: float | tuple[float, float] = 0.0,
-    n_random: int = 1000,
+    n_random: int = VERIFY_RANDOM_STARTS,
     seed: int = 0,
     unstable: ArrayLike | None = None,
     tol: Tolerance = DEFAULT_TOLERANCE,
@@ -91,10 +103,21 @@ def simulate_fence_design(
         from partfeeder.mechanics.push import push_function
 
         unstable = push_function(part, tol, offset=side_offset(fences[0][0], friction)).unstable
+    from partfeeder.feeders.fences.model import reorientation, side_offset
+
+    if not fences:
+        raise InvalidDesign("a fence design needs at least one fence")
+    for side, _angle in fences:
+        if side not in ("left", "right"):
+            raise InvalidDesign(f"fence side must be 'left' or 'right', not {side!r}")
     init = initial_orientations(unstable, n_random, seed)
-    fin = np.array([
-        simulate_fence_traversal(part, fences, float(p), friction=friction,
-                                 exit_angle=exit_angle, tol=tol)[-1]
-        for p in init
-    ])
-    return PushSimulation(init, fin, float(period), float(expected))
+    sims = {side: PushSimulator(part, tol, offset=side_offset(side, friction))
+            for side in {s for s, _ in fences}}
+    o = init
+    prev = None
+    for side, angle in fences:
+        if prev is not None:
+            o = o + reorientation(prev, float(angle), exit_angle)
+        o = sims[side](o)
+        prev = side
+    return PushSimulation(init, np.asarray(o, dtype=np.float64), float(period), float(expected))

@@ -6,6 +6,21 @@ away from the vertex's maximum of the radius function until an edge lies flush
 on the jaw; Mason's rule (spec 2.1.2) then says the edge is stable when the
 centre of mass projects strictly inside it, and otherwise the part keeps
 rolling over the end point on the centre of mass's side.
+
+:func:`simulate_push` follows that rule edge by edge (O(n) per push; the
+reference).  :class:`PushSimulator` applies the same rule to every edge once
+(O(n log n): each edge is stable or rolls to a neighbour, and the chains are
+resolved by pointer doubling) and then answers a push by one binary search
+over the sorted edge normals, O(log n), vectorised over many initial
+orientations; the tests check it against :func:`simulate_push`.
+
+Start set (:func:`initial_orientations`): the exact model is deterministic
+and piecewise constant, so every initial orientation inside one basin (open
+step) of the first action ends in the same state; the middle and both ends of
+every basin therefore already exercise every distinct run of the plan.  A
+fixed number of random starts (:data:`VERIFY_RANDOM_STARTS`) only guards the
+basin boundaries themselves (which the caller computes); more of them would
+repeat runs already made, so design commands use 32, whatever the part's size.
 """
 
 from __future__ import annotations
@@ -22,11 +37,15 @@ from partfeeder.mechanics.push import edge_contact_directions
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
-    "simulate_push", "SuccessRate", "PushSimulation", "simulate_action_plan",
-    "simulate_push_plan", "initial_orientations",
+    "simulate_push", "PushSimulator", "SuccessRate", "PushSimulation", "simulate_action_plan",
+    "simulate_plan", "simulate_push_plan", "initial_orientations", "VERIFY_RANDOM_STARTS",
 ]
 
 TWO_PI = 2 * math.pi
+
+#: random initial orientations a design is verified from besides every basin
+#: (module docstring: the exact model makes more pointless)
+VERIFY_RANDOM_STARTS = 32
 
 
 def _in_ccw(a: float, lo: float, hi: float) -> bool:
@@ -68,7 +87,86 @@ def simulate_push(part: Part, phi: float, tol: Tolerance = DEFAULT_TOLERANCE,
     raise RuntimeError("push simulation did not settle")  # pragma: no cover
 
 
-def initial_orientations(unstable: ArrayLike, n_random: int = 1000, seed: int = 0,
+def _wrap(x: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``math.remainder(x, 2*pi)`` for ``|x| < 4*pi``, elementwise and as exact
+    (one subtraction of 2*pi is exact there, Sterbenz), so that signs at a
+    boundary agree with the scalar simulations."""
+    return np.where(x > math.pi, x - TWO_PI, np.where(x < -math.pi, x + TWO_PI, x))
+
+
+class PushSimulator:
+    """The exact push model of :func:`simulate_push`, precomputed for one part
+    and one friction ``offset``: O(n log n) to build, O(log n) per push.
+
+    Every hull edge is classified once by Mason's rule (stable when the line
+    of pushing through the centre of mass meets it strictly inside; else it
+    rolls over the end point on the centre of mass's side), and the chains of
+    rolling edges are resolved by pointer doubling into the stable edge each
+    ends on.  A push from contact direction ``phi`` then finds the touching
+    vertex (or flush edge) by binary search over the sorted edge normals and
+    looks up where it ends.
+
+    Examples
+    --------
+    >>> sq = Part.from_vertices([[0, 0], [3, 0], [3, 1], [0, 1]])
+    >>> sim = PushSimulator(sq)
+    >>> [round(float(x), 4) for x in sim([0.2, 1.2, 2.0, 5.0])]
+    [0.0, 1.5708, 1.5708, 4.7124]
+    >>> all(math.isclose(float(sim([p])[0]), simulate_push(sq, p)) for p in (0.2, 1.2, 2.0, 5.0))
+    True
+    """
+
+    def __init__(self, part: Part, tol: Tolerance = DEFAULT_TOLERANCE, offset: float = 0.0) -> None:
+        h = np.asarray(part.hull, dtype=np.float64)
+        c = np.asarray(part.center_of_mass, dtype=np.float64)
+        n = len(h)
+        theta = edge_contact_directions(part)
+        d = np.roll(h, -1, axis=0) - h
+        u = np.stack([np.cos(theta + offset), np.sin(theta + offset)], axis=1)
+        rel = c - h
+        cr = d[:, 0] * u[:, 1] - d[:, 1] * u[:, 0]
+        t = (rel[:, 0] * u[:, 1] - rel[:, 1] * u[:, 0]) / cr
+        idx = np.arange(n)
+        stable = (tol.angle < t) & (t < 1 - tol.angle)
+        nxt = np.where(stable, idx, np.where(t >= 1 - tol.angle, (idx + 1) % n, (idx - 1) % n))
+        for _ in range(max(1, int(n).bit_length() + 1)):
+            nxt = nxt[nxt]
+        if not np.all(stable[nxt]):
+            raise RuntimeError("push simulation did not settle")  # pragma: no cover
+        self.tol = tol
+        self.theta = theta
+        self.final = theta[nxt]
+        # the vertex k (between edges k-1 and k) turns the part towards edge k
+        # when the contact direction is ccw of its direction to c (minus offset)
+        self.beta = np.arctan2(rel[:, 1], rel[:, 0]) - offset
+        self.order = np.argsort(theta, kind="stable")
+        self.sorted = theta[self.order]
+        self.n = n
+
+    def __call__(self, phi: ArrayLike) -> NDArray[np.float64]:
+        """Final contact directions after pushing from contact directions ``phi``."""
+        p = np.mod(np.asarray(phi, dtype=np.float64), TWO_PI)
+        n, srt, order = self.n, self.sorted, self.order
+        pos = np.searchsorted(srt, p, side="left")
+        hi = order[pos % n]  # first normal at or ccw of phi: vertex hi's cone ends there
+        lo = order[(pos - 1) % n]
+        d_hi = np.abs(np.remainder(p - self.theta[hi] + math.pi, TWO_PI) - math.pi)
+        d_lo = np.abs(np.remainder(p - self.theta[lo] + math.pi, TWO_PI) - math.pi)
+        flush_lo = d_lo <= self.tol.angle
+        flush_hi = d_hi <= self.tol.angle
+        # vertex hi in contact: it rolls onto edge hi or edge hi - 1
+        turn = _wrap(p - self.beta[hi]) > 0
+        e = np.where(turn, hi, (hi - 1) % n)
+        # an edge (nearly) flush is the first edge (the lower index of two, as
+        # simulate_push scans edges in order)
+        both = flush_lo & flush_hi
+        e = np.where(flush_hi, hi, e)
+        e = np.where(flush_lo, lo, e)
+        e = np.where(both, np.minimum(lo, hi), e)
+        return np.asarray(self.final[e])
+
+
+def initial_orientations(unstable: ArrayLike, n_random: int = VERIFY_RANDOM_STARTS, seed: int = 0,
                          eps: float = 1e-6) -> NDArray[np.float64]:
     """Initial contact directions for verification: the middle and both ends
     of every step (basin) between the given boundaries, plus random ones."""
@@ -120,7 +218,7 @@ def simulate_action_plan(
     expected: float,
     unstable: ArrayLike,
     *,
-    n_random: int = 1000,
+    n_random: int = VERIFY_RANDOM_STARTS,
     seed: int = 0,
     tol: Tolerance = DEFAULT_TOLERANCE,
 ) -> PushSimulation:
@@ -129,6 +227,8 @@ def simulate_action_plan(
     a push-grasp) from every basin between the ``unstable`` boundaries and from
     ``n_random`` random initial orientations; the first action meets the
     unknown orientation, each reorientation is followed by one more action.
+    One scalar call per start and action (the reference for
+    :func:`simulate_plan`, which does the same with a vectorised action).
 
     Examples
     --------
@@ -148,21 +248,50 @@ def simulate_action_plan(
     return PushSimulation(init, fin, period, expected)
 
 
+def simulate_plan(
+    action: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    reorientations: list[float],
+    period: float,
+    expected: float,
+    unstable: ArrayLike,
+    *,
+    n_random: int = VERIFY_RANDOM_STARTS,
+    seed: int = 0,
+) -> PushSimulation:
+    """:func:`simulate_action_plan` with a vectorised action
+    (``action(phis) -> finals``, e.g. a :class:`PushSimulator`): every start
+    advances through the plan together, one array call per action.
+
+    Examples
+    --------
+    >>> sq = Part.from_vertices([[0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> sim = simulate_plan(PushSimulator(sq), [], math.pi / 2, 0.0, [math.pi / 4], n_random=20)
+    >>> sim.verified, len(sim.initial)
+    (True, 23)
+    """
+    init = initial_orientations(unstable, n_random, seed)
+    o = action(init)
+    for a in reorientations:
+        o = action(o + a)
+    return PushSimulation(init, np.asarray(o, dtype=np.float64), period, expected)
+
+
 def simulate_push_plan(
     part: Part,
     reorientations: list[float],
     period: float,
     expected: float,
     *,
-    n_random: int = 1000,
+    n_random: int = VERIFY_RANDOM_STARTS,
     seed: int = 0,
     tol: Tolerance = DEFAULT_TOLERANCE,
     unstable: ArrayLike | None = None,
 ) -> PushSimulation:
-    """Run a push plan from every basin and from random initial orientations."""
+    """Run a push plan from every basin and from random initial orientations
+    (:class:`PushSimulator`: O(n log n + starts * pushes * log n))."""
     if unstable is None:
         from partfeeder.mechanics.push import push_function
 
         unstable = push_function(part, tol).unstable
-    return simulate_action_plan(simulate_push, part, reorientations, period, expected,
-                                unstable, n_random=n_random, seed=seed, tol=tol)
+    return simulate_plan(PushSimulator(part, tol), reorientations, period, expected, unstable,
+                         n_random=n_random, seed=seed)

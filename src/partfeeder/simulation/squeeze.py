@@ -17,21 +17,38 @@ slope within ``tol.angle`` of zero at such a breakpoint does not stop the part
 A push-grasp (Goldberg 1993, after Brost) is
 :func:`partfeeder.simulation.push.simulate_push` by jaw 1 followed by a
 squeeze from the orientation the push leaves.
+
+:func:`simulate_squeeze` is the reference, O(n) per move;
+:class:`SqueezeSimulator` makes the same moves with binary searches and
+remembers where each breakpoint ends, vectorised over the initial
+orientations (checked against the reference in the tests).
 """
 
 from __future__ import annotations
 
+import bisect
 import math
+from collections.abc import Callable
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.push import edge_contact_directions
-from partfeeder.simulation.push import PushSimulation, simulate_action_plan, simulate_push
+from partfeeder.simulation.push import (
+    VERIFY_RANDOM_STARTS,
+    PushSimulation,
+    PushSimulator,
+    _wrap,
+    simulate_plan,
+    simulate_push,
+)
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
-__all__ = ["simulate_squeeze", "simulate_push_grasp", "simulate_grasp_plan"]
+__all__ = [
+    "simulate_squeeze", "simulate_push_grasp", "SqueezeSimulator", "PushGraspSimulator",
+    "simulate_grasp_plan",
+]
 
 TWO_PI = 2 * math.pi
 
@@ -50,6 +67,45 @@ def _cone(theta: np.ndarray, phi: float, tol: Tolerance) -> tuple[int, int]:
     raise RuntimeError("no supporting vertex")  # pragma: no cover
 
 
+def _move(
+    h: np.ndarray, theta: np.ndarray, phi: float, tol: Tolerance,
+    cone: Callable[[float], tuple[int, int]],
+) -> float | None:
+    """One move of the calipers from jaw-1 contact direction ``phi``: the next
+    breakpoint the part turns to, or ``None`` where it stays (module docstring)."""
+    i_l, i_r = cone(phi)
+    j_l, j_r = cone((phi + math.pi) % TWO_PI)
+    d_l = h[j_l] - h[i_l]
+    d_r = h[j_r] - h[i_r]
+    beta_l = math.atan2(d_l[1], d_l[0])
+    beta_r = math.atan2(d_r[1], d_r[0])
+    down_right = math.remainder(phi - beta_r, TWO_PI) > tol.angle  # slope < 0 on the right
+    down_left = math.remainder(beta_l - phi, TWO_PI) > tol.angle  # slope > 0 on the left
+    flush_r = abs(math.remainder(phi - beta_r, TWO_PI)) <= tol.angle
+    flush_l = abs(math.remainder(beta_l - phi, TWO_PI)) <= tol.angle
+    at_break = (i_l != i_r) or (j_l != j_r)
+    if at_break and not down_right and not down_left:
+        # a zero slope on one side is second order: keep rolling that way
+        if flush_r and not flush_l:
+            down_right = True
+        elif flush_l and not flush_r:
+            down_left = True
+    if down_right:
+        # next breakpoint to the right: end of jaw 1's or jaw 2's cone
+        a1 = float(theta[i_r]) % TWO_PI
+        a2 = (float(theta[j_r]) - math.pi) % TWO_PI
+        da1 = (a1 - phi) % TWO_PI
+        da2 = (a2 - phi) % TWO_PI
+        return a1 if da1 <= da2 else a2
+    if down_left:
+        a1 = float(theta[i_l - 1]) % TWO_PI
+        a2 = (float(theta[j_l - 1]) - math.pi) % TWO_PI
+        da1 = (phi - a1) % TWO_PI
+        da2 = (phi - a2) % TWO_PI
+        return a1 if da1 <= da2 else a2
+    return None
+
+
 def simulate_squeeze(part: Part, phi: float, tol: Tolerance = DEFAULT_TOLERANCE) -> float:
     """Final jaw-1 contact direction (in ``[0, 2*pi)``) after squeezing
     ``part`` from jaw-1 contact direction ``phi``.
@@ -65,40 +121,133 @@ def simulate_squeeze(part: Part, phi: float, tol: Tolerance = DEFAULT_TOLERANCE)
     theta = edge_contact_directions(part)
     n = len(h)
     phi = phi % TWO_PI
+
+    def cone(a: float) -> tuple[int, int]:
+        return _cone(theta, a, tol)
+
     for _ in range(4 * n + 8):
-        i_l, i_r = _cone(theta, phi, tol)
-        j_l, j_r = _cone(theta, (phi + math.pi) % TWO_PI, tol)
-        d_l = h[j_l] - h[i_l]
-        d_r = h[j_r] - h[i_r]
-        beta_l = math.atan2(d_l[1], d_l[0])
-        beta_r = math.atan2(d_r[1], d_r[0])
-        down_right = math.remainder(phi - beta_r, TWO_PI) > tol.angle  # slope < 0 on the right
-        down_left = math.remainder(beta_l - phi, TWO_PI) > tol.angle  # slope > 0 on the left
-        flush_r = abs(math.remainder(phi - beta_r, TWO_PI)) <= tol.angle
-        flush_l = abs(math.remainder(beta_l - phi, TWO_PI)) <= tol.angle
-        at_break = (i_l != i_r) or (j_l != j_r)
-        if at_break and not down_right and not down_left:
-            # a zero slope on one side is second order: keep rolling that way
-            if flush_r and not flush_l:
-                down_right = True
-            elif flush_l and not flush_r:
-                down_left = True
-        if down_right:
-            # next breakpoint to the right: end of jaw 1's or jaw 2's cone
-            a1 = float(theta[i_r]) % TWO_PI
-            a2 = (float(theta[j_r]) - math.pi) % TWO_PI
-            da1 = (a1 - phi) % TWO_PI
-            da2 = (a2 - phi) % TWO_PI
-            phi = a1 if da1 <= da2 else a2
-        elif down_left:
-            a1 = float(theta[i_l - 1]) % TWO_PI
-            a2 = (float(theta[j_l - 1]) - math.pi) % TWO_PI
-            da1 = (phi - a1) % TWO_PI
-            da2 = (phi - a2) % TWO_PI
-            phi = a1 if da1 <= da2 else a2
-        else:
+        nxt = _move(h, theta, phi, tol, cone)
+        if nxt is None:
             return float(phi % TWO_PI)
+        phi = nxt
     raise RuntimeError("squeeze simulation did not settle")  # pragma: no cover
+
+
+class SqueezeSimulator:
+    """The exact squeeze model of :func:`simulate_squeeze`, for many initial
+    orientations at once: O(log n) per squeeze after the breakpoints it meets.
+
+    A squeeze from inside a cell between breakpoints (where both jaws touch
+    one vertex each) makes one move, computed for all starts by binary search
+    over the sorted edge normals, to a breakpoint; from there the part's path
+    depends only on the breakpoint, so each breakpoint's end is computed once
+    (the same moves as :func:`simulate_squeeze`, with a binary-search cone)
+    and remembered.  Starts within ``tol.angle`` of a breakpoint take the
+    scalar path.
+
+    Examples
+    --------
+    >>> from partfeeder.geometry import Part
+    >>> r = Part.from_vertices([[0, 0], [3, 0], [3, 1], [0, 1]])
+    >>> [round(float(x), 6) for x in SqueezeSimulator(r)([1.0, 0.2, 3.5])]
+    [1.570796, 0.0, 4.712389]
+    """
+
+    def __init__(self, part: Part, tol: Tolerance = DEFAULT_TOLERANCE) -> None:
+        self.h = np.asarray(part.hull, dtype=np.float64)
+        self.theta = edge_contact_directions(part)
+        self.n = len(self.h)
+        self.tol = tol
+        self.order = np.argsort(self.theta, kind="stable")
+        self.sorted = self.theta[self.order]
+        self._srt = self.sorted.tolist()
+        self._order = self.order.tolist()
+        self.memo: dict[float, float] = {}
+
+    def _cone(self, phi: float) -> tuple[int, int]:
+        """:func:`_cone` by binary search (same answer)."""
+        n = self.n
+        pos = bisect.bisect_left(self._srt, phi)
+        hi = self._order[pos % n]
+        lo = self._order[(pos - 1) % n]
+        flush = [k for k in (lo, hi)
+                 if abs(math.remainder(phi - float(self.theta[k]), TWO_PI)) <= self.tol.angle]
+        if flush:
+            k = min(flush)
+            return k, (k + 1) % n
+        return hi, hi
+
+    def walk(self, phi: float) -> float:
+        """Final direction from ``phi`` (scalar; remembers every breakpoint passed)."""
+        phi = phi % TWO_PI
+        path = []
+        out = None
+        for _ in range(4 * self.n + 8):
+            if phi in self.memo:
+                out = self.memo[phi]
+                break
+            path.append(phi)
+            nxt = _move(self.h, self.theta, phi, self.tol, self._cone)
+            if nxt is None:
+                out = float(phi % TWO_PI)
+                break
+            phi = nxt
+        if out is None:
+            raise RuntimeError("squeeze simulation did not settle")  # pragma: no cover
+        for p in path:
+            self.memo[p] = out
+        return out
+
+    def __call__(self, phi: ArrayLike) -> NDArray[np.float64]:
+        """Final jaw-1 contact directions after squeezing from ``phi``."""
+        p = np.mod(np.asarray(phi, dtype=np.float64), TWO_PI)
+        tol = self.tol.angle
+        n, th, h = self.n, self.theta, self.h
+
+        def cone(a: NDArray[np.float64]) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
+            pos = np.searchsorted(self.sorted, a, side="left")
+            hi = self.order[pos % n]
+            lo = self.order[(pos - 1) % n]
+            near = ((np.abs(_wrap(a - th[hi])) <= 2 * tol)
+                    | (np.abs(_wrap(a - th[lo])) <= 2 * tol))
+            return hi, near
+
+        i, near_i = cone(p)
+        q = np.mod(p + math.pi, TWO_PI)
+        j, near_j = cone(q)
+        D = h[j] - h[i]
+        beta = np.arctan2(D[:, 1], D[:, 0])
+        x = _wrap(p - beta)
+        right = x > tol
+        left = -x > tol
+        a1r = np.mod(th[i], TWO_PI)
+        a2r = np.mod(th[j] - math.pi, TWO_PI)
+        nr = np.where(np.mod(a1r - p, TWO_PI) <= np.mod(a2r - p, TWO_PI), a1r, a2r)
+        a1l = np.mod(th[(i - 1) % n], TWO_PI)
+        a2l = np.mod(th[(j - 1) % n] - math.pi, TWO_PI)
+        nl = np.where(np.mod(p - a1l, TWO_PI) <= np.mod(p - a2l, TWO_PI), a1l, a2l)
+        out = p.copy()  # neither side goes down: the part stays
+        scalar = near_i | near_j | (np.abs(x) <= 2 * tol)
+        go = ~scalar & (right | left)
+        nxt = np.where(right, nr, nl)[go]
+        if len(nxt):
+            u, inv = np.unique(nxt, return_inverse=True)
+            out[go] = np.array([self.walk(float(b)) for b in u])[inv]
+        for k in np.flatnonzero(scalar):
+            out[k] = self.walk(float(p[k]))
+        return out
+
+
+class PushGraspSimulator:
+    """A push by jaw 1 (:class:`~partfeeder.simulation.push.PushSimulator`)
+    followed by a squeeze (:class:`SqueezeSimulator`), vectorised."""
+
+    def __init__(self, part: Part, tol: Tolerance = DEFAULT_TOLERANCE) -> None:
+        self.push = PushSimulator(part, tol)
+        self.squeeze = SqueezeSimulator(part, tol)
+
+    def __call__(self, phi: ArrayLike) -> NDArray[np.float64]:
+        return self.squeeze(self.push(phi))
 
 
 def simulate_push_grasp(part: Part, phi: float, tol: Tolerance = DEFAULT_TOLERANCE) -> float:
@@ -122,7 +271,7 @@ def simulate_grasp_plan(
     period: float,
     expected: float,
     *,
-    n_random: int = 1000,
+    n_random: int = VERIFY_RANDOM_STARTS,
     seed: int = 0,
     tol: Tolerance = DEFAULT_TOLERANCE,
     unstable: ArrayLike | None = None,
@@ -145,6 +294,6 @@ def simulate_grasp_plan(
         if kind == "push-grasp":
             b.append(push_function(part, tol).unstable)
         unstable = np.concatenate(b)
-    act = simulate_squeeze if kind == "squeeze" else simulate_push_grasp
-    return simulate_action_plan(act, part, reorientations, period, expected, unstable,
-                                n_random=n_random, seed=seed, tol=tol)
+    act = SqueezeSimulator(part, tol) if kind == "squeeze" else PushGraspSimulator(part, tol)
+    return simulate_plan(act, reorientations, period, expected, unstable,
+                         n_random=n_random, seed=seed)

@@ -36,6 +36,7 @@ from partfeeder.geometry.part import Part
 from partfeeder.planning import Plan, TransferSystem, shortest_plan
 from partfeeder.planning.graph import cheapest_plan, graph_plan
 from partfeeder.planning.output_sensitive import output_sensitive_plan
+from partfeeder.simulation.push import VERIFY_RANDOM_STARTS
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
@@ -305,7 +306,7 @@ def _plan(
     return ALGORITHMS[algorithm](system, tol), algorithm
 
 
-def verify_design(design: FenceDesign, n_random: int = 1000, seed: int = 0):  # type: ignore[no-untyped-def]
+def verify_design(design: FenceDesign, n_random: int = VERIFY_RANDOM_STARTS, seed: int = 0):  # type: ignore[no-untyped-def]
     """Simulate ``design`` in its exact model (every basin + random starts)."""
     from partfeeder.simulation.fences import simulate_fence_design
 
@@ -413,7 +414,7 @@ def design_and_verify(
     model: FenceModel | None = None,
     *,
     belt_width: float | None = None,
-    n_random: int = 1000,
+    n_random: int = VERIFY_RANDOM_STARTS,
     seed: int = 0,
     **kwargs: Any,
 ) -> tuple[FenceDesign, Any, dict[str, Any]]:
