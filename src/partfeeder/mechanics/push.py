@@ -23,7 +23,7 @@ def edge_contact_directions(part: Part) -> np.ndarray:
     """Contact direction (inward normal angle, in ``[0, 2*pi)``) of each hull
     edge ``(hull[k], hull[k+1])``."""
     h = np.asarray(part.hull)
-    d = np.roll(h, -1, axis=0) - h
+    d = np.concatenate([h[1:], h[:1]]) - h  # (np.roll costs more than the arithmetic)
     return np.mod(np.arctan2(d[:, 0], -d[:, 1]), 2 * math.pi)
 
 
@@ -65,7 +65,7 @@ def push_function(
     h = np.asarray(part.hull)
     c = np.asarray(part.center_of_mass)
     n = len(h)
-    d = np.roll(h, -1, axis=0) - h
+    d = np.concatenate([h[1:], h[:1]]) - h
     L2 = np.einsum("ij,ij->i", d, d)
     theta = edge_contact_directions(part)
     # rotate the effective push direction: the contact point that balances is
@@ -80,12 +80,12 @@ def push_function(
     stable_edge = (t > eps) & (t < 1 - eps)
     # vertex k (between edge k-1 and edge k) is an unstable equilibrium iff
     # edge k-1 does not roll over it and edge k does not roll back over it
-    t_prev = np.roll(t, 1)
+    t_prev = np.concatenate([t[-1:], t[:-1]])
     is_max = (t_prev < 1 - eps) & (t > eps)
     # the maximum at vertex k: direction (rotated back by offset) from vertex to c
     beta = np.mod(np.arctan2(rel[:, 1], rel[:, 0]) - offset, 2 * math.pi)
     events: list[tuple[float, int]] = []  # (angle, +1 stable / -1 max)
-    theta_prev = np.roll(theta, 1)
+    theta_prev = np.concatenate([theta[-1:], theta[:-1]])
     for k in range(n):
         if stable_edge[k]:
             events.append((float(theta[k]), 1))

@@ -16,7 +16,12 @@ with admissible reorientations ``(lo, hi)``, the source intervals split into
 Both are range minima over source start positions on the doubled circle (so a
 cyclic range is one contiguous range, as the spec's two copies of the push
 function).  Instead of a range tree we use sparse tables (numpy, O(m log m)
-build, O(1) per query), rebuilt every level.  When a transition is at least as
+build, O(1) per query), rebuilt every level: one pair of tables per level and
+source mode (:class:`PairMin`: the spans and the right ends together), shared
+by the transitions out of that mode, while the query ranges, which depend only
+on the transition and the target steps, are computed once per plan.  A level
+is a fixed number of array operations (about 30 plus 5 per table level), so
+the per-level cost is one vectorised pass.  When a transition is at least as
 wide as the (quotient) circle every source can be aligned.  Modular
 transitions (spec 3.7.2, Theorem 3.15) try every angle: O(a m) per level.
 The level loop, its stop criterion (a level that improves no interval: no plan,
@@ -36,6 +41,8 @@ values need not lie in their steps.  The pulling finger on a symmetric part
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from partfeeder.planning.intervals import _INF, level_search
@@ -43,7 +50,7 @@ from partfeeder.planning.plan import Plan
 from partfeeder.planning.system import TransferSystem, Transition, step_table
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
-__all__ = ["output_sensitive_plan", "SparseMin"]
+__all__ = ["output_sensitive_plan", "SparseMin", "PairMin"]
 
 
 class SparseMin:
@@ -87,83 +94,157 @@ class SparseMin:
         return out
 
 
-def _level_continuous(
-    system: TransferSystem, tr: Transition, Lsrc: np.ndarray, tol: Tolerance
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Best (length, alpha, source start) per target start for one continuous
-    transition, by range minima (module docstring)."""
-    m = system.m
-    C = system.circumference
-    eps = tol.margin
-    R = system.responses[tr.target]
-    table = step_table(R)
-    assert table is not None
-    X = np.asarray(system.positions, dtype=np.float64)
-    X2 = np.concatenate([X, X + C])
-    reached = Lsrc < _INF
-    jj = np.arange(m, dtype=np.int64)
-    right = np.where(reached, jj + np.where(reached, Lsrc, 0), jj)
-    span = X[np.mod(right, m)] + C * np.floor_divide(right, m) - X
-    D = np.where(reached, span, np.inf)
-    D2 = np.concatenate([D, D])
-    best_len = np.full(m, _INF, dtype=np.int64)
-    best_alpha = np.zeros(m)
-    best_src = np.full(m, -1, dtype=np.int64)
-    p_lo = np.asarray(table[0], dtype=np.float64)
-    p_hi = np.asarray(table[1], dtype=np.float64)
-    tgt = np.mod(np.asarray(table[2], dtype=np.int64), m)
-    wide = (p_hi - p_lo) > 2 * eps
-    tgt, p_lo, p_hi = tgt[wide], p_lo[wide], p_hi[wide]
-    if len(tgt) == 0 or not np.any(reached):
-        return best_len, best_alpha, best_src
-    w = tr.hi - tr.lo
-    cands: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # (target rows, src, alpha)
-    rows = np.arange(len(tgt))
-    # (a) sources that align their left end with p_lo
-    if w - 2 * eps >= C:
-        j_a = np.full(len(tgt), int(np.argmin(D)), dtype=np.int64)
-        cands.append((rows, j_a, None))  # type: ignore[arg-type]
-    else:
-        b = X[0] + np.mod(p_lo - tr.lo - X[0], C)
-        a = b - (w - 2 * eps)
-        shift = a < X[0]
-        a = np.where(shift, a + C, a)
-        b = np.where(shift, b + C, b)
-        lo_i = np.searchsorted(X2, a, side="right")
-        hi_i = np.searchsorted(X2, b, side="right")
-        ok = hi_i > lo_i
-        if np.any(ok):
-            t_a = SparseMin(D2)
-            j = np.mod(t_a.argmin(lo_i[ok], hi_i[ok]), m)
-            cands.append((rows[ok], j, None))  # type: ignore[arg-type]
-        # (b) sources that enter the step only by the smallest reorientation
-        a2 = X[0] + np.mod(p_lo - tr.lo - X[0], C)
-        b2 = a2 + (p_hi - p_lo - 2 * eps)
-        lo_i = np.searchsorted(X2, a2, side="right")
-        hi_i = np.searchsorted(X2, b2, side="left")
-        ok = hi_i > lo_i
-        if np.any(ok):
-            t_b = SparseMin(X2 + D2)
-            j = np.mod(t_b.argmin(lo_i[ok], hi_i[ok]), m)
-            cands.append((rows[ok], j, np.full(int(ok.sum()), tr.lo + eps)))
-    for r, j, alpha in cands:
-        if alpha is None:  # aligned: the first lift of p_lo - x_j at or above lo
-            alpha = tr.lo + np.mod(p_lo[r] - X[j] - tr.lo, C) + eps
+class PairMin:
+    """Range minima with arg-min on the rows of a ``(2, n)`` array at once
+    (sparse tables of values and of indices, padded into one ``(levels, 2,
+    n)`` array each: O(n log n) numpy work in O(log n) array operations, and
+    one fancy index per batch of queries); queries name their row.
+
+    Examples
+    --------
+    >>> t = PairMin(np.array([[5.0, 2.0, 7.0, 1.0], [0.0, 9.0, 8.0, 3.0]]))
+    >>> t.argmin(np.array([0, 1, 0]), np.array([0, 2, 1]), np.array([3, 4, 3])).tolist()
+    [1, 3, 1]
+    """
+
+    def __init__(self, values: np.ndarray) -> None:
+        v = np.asarray(values, dtype=np.float64)
+        n = v.shape[1]
+        K = max(1, n.bit_length())
+        # level k holds min(values[i : i + 2^k]); the padding (inf) past n
+        # lets every level be one whole-row operation
+        vals = np.full((K, 2, 2 * n), np.inf)
+        idx = np.zeros((K, 2, 2 * n), dtype=np.int64)
+        vals[0, :, :n] = v
+        idx[0, :, :n] = np.arange(n, dtype=np.int64)
+        take_b = np.empty((2, n), dtype=bool)
+        for k in range(1, K):
+            half = 1 << (k - 1)
+            a, b = vals[k - 1, :, :n], vals[k - 1, :, half : half + n]
+            np.less(b, a, out=take_b)
+            np.minimum(a, b, out=vals[k, :, :n])
+            out = idx[k, :, :n]
+            out[...] = idx[k - 1, :, :n]
+            np.copyto(out, idx[k - 1, :, half : half + n], where=take_b)
+        self.vals, self.idx = vals, idx
+
+    @staticmethod
+    def levels(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """The table level of each query ``[lo, hi)`` (computed once for fixed ranges)."""
+        length = np.maximum(np.asarray(hi) - np.asarray(lo), 1)
+        return np.floor(np.log2(length)).astype(np.int64)
+
+    def argmin(self, row: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+               level: np.ndarray | None = None) -> np.ndarray:
+        """Index of a minimum of ``values[row, lo:hi]`` per query (``hi > lo``)."""
+        k = self.levels(lo, hi) if level is None else level
+        b = hi - (np.int64(1) << k)
+        va, vb = self.vals[k, row, lo], self.vals[k, row, b]
+        return np.where(vb < va, self.idx[k, row, b], self.idx[k, row, lo])
+
+
+class _ContinuousLevel:
+    """One level along one continuous transition (module docstring), with
+    every quantity that does not change between levels computed once: the
+    target steps, their query ranges of source start positions (aligned and
+    penalised), the table levels of those ranges."""
+
+    def __init__(self, system: TransferSystem, tr: Transition, tol: Tolerance) -> None:
+        m = system.m
+        C = system.circumference
+        eps = tol.margin
+        self.system, self.tr, self.m, self.C, self.eps = system, tr, m, C, eps
+        self.R = system.responses[tr.target]
+        table = step_table(self.R)
+        assert table is not None
+        X = np.asarray(system.positions, dtype=np.float64)
+        self.X = X
+        X2 = np.concatenate([X, X + C])
+        p_lo = np.asarray(table[0], dtype=np.float64)
+        p_hi = np.asarray(table[1], dtype=np.float64)
+        tgt = np.mod(np.asarray(table[2], dtype=np.int64), m)
+        wide = (p_hi - p_lo) > 2 * eps
+        self.tgt, self.p_lo = tgt[wide], p_lo[wide]
+        p_hi = p_hi[wide]
+        p_lo = self.p_lo
+        rows = np.arange(len(self.tgt))
+        w = tr.hi - tr.lo
+        self.all_aligned = w - 2 * eps >= C
+        # (row of the target, table row 0/1, range lo, range hi) per query
+        q_rows, q_tab, q_lo, q_hi = [], [], [], []
+        if not self.all_aligned and len(rows):
+            # (a) sources that align their left end with p_lo
+            b = X[0] + np.mod(p_lo - tr.lo - X[0], C)
+            a = b - (w - 2 * eps)
+            shift = a < X[0]
+            a = np.where(shift, a + C, a)
+            b = np.where(shift, b + C, b)
+            lo_i = np.searchsorted(X2, a, side="right")
+            hi_i = np.searchsorted(X2, b, side="right")
+            ok = hi_i > lo_i
+            q_rows.append(rows[ok])
+            q_tab.append(np.zeros(int(ok.sum()), dtype=np.int64))
+            q_lo.append(lo_i[ok])
+            q_hi.append(hi_i[ok])
+            # (b) sources that enter the step only by the smallest reorientation
+            a2 = X[0] + np.mod(p_lo - tr.lo - X[0], C)
+            b2 = a2 + (p_hi - p_lo - 2 * eps)
+            lo_i = np.searchsorted(X2, a2, side="right")
+            hi_i = np.searchsorted(X2, b2, side="left")
+            ok = hi_i > lo_i
+            q_rows.append(rows[ok])
+            q_tab.append(np.ones(int(ok.sum()), dtype=np.int64))
+            q_lo.append(lo_i[ok])
+            q_hi.append(hi_i[ok])
+            self.q_rows = np.concatenate(q_rows)
+            self.q_tab = np.concatenate(q_tab)
+            self.q_lo = np.concatenate(q_lo)
+            self.q_hi = np.concatenate(q_hi)
+            self.q_level = PairMin.levels(self.q_lo, self.q_hi)
+            self.aligned = self.q_tab == 0
+        else:
+            self.q_rows = rows
+            self.aligned = np.ones(len(rows), dtype=bool)
+
+    def __call__(
+        self, Lsrc: np.ndarray, tables: Callable[[], tuple[np.ndarray, PairMin]]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        m, C, eps, tr, X = self.m, self.C, self.eps, self.tr, self.X
+        best_len = np.full(m, _INF, dtype=np.int64)
+        best_alpha = np.zeros(m)
+        best_src = np.full(m, -1, dtype=np.int64)
+        if len(self.q_rows) == 0:
+            return best_len, best_alpha, best_src
+        D, pm = tables()
+        if self.all_aligned:
+            j = np.full(len(self.q_rows), int(np.argmin(D)), dtype=np.int64)
+        else:
+            j = np.mod(pm.argmin(self.q_tab, self.q_lo, self.q_hi, self.q_level), m)
+        r = self.q_rows
+        # aligned: the first lift of p_lo - x_j at or above lo; else the smallest
+        alpha = np.where(self.aligned, tr.lo + np.mod(self.p_lo[r] - X[j] - tr.lo, C) + eps,
+                         tr.lo + eps)
         good = np.isfinite(D[j]) & (alpha > tr.lo) & (alpha < tr.hi)
-        if not np.any(good):
-            continue
         r, j, alpha = r[good], j[good], alpha[good]
-        gl = R.lifted(j, alpha)
-        gr = R.lifted(j + Lsrc[j], alpha)
+        if len(r) == 0:
+            return best_len, best_alpha, best_src
+        n = len(j)
+        both = self.R.lifted(np.concatenate([j, j + Lsrc[j]]), np.concatenate([alpha, alpha]))
+        gl, gr = both[:n], both[n:]
         ln = np.minimum(gr - gl, m - 1)
-        i = tgt[r]
+        i = self.tgt[r]
         valid = np.mod(gl, m) == i
         i, ln, alpha, j = i[valid], ln[valid], alpha[valid], j[valid]
-        better = ln < best_len[i]
-        best_len[i[better]] = ln[better]
-        best_alpha[i[better]] = alpha[better]
-        best_src[i[better]] = j[better]
-    return best_len, best_alpha, best_src
+        # per target: the shortest, ties to the first candidate (aligned first)
+        key = ln * (n + 1) + np.flatnonzero(valid)
+        best_key = np.full(m, np.iinfo(np.int64).max, dtype=np.int64)
+        np.minimum.at(best_key, i, key)
+        hit = np.flatnonzero(best_key < np.iinfo(np.int64).max)
+        c = np.searchsorted(np.flatnonzero(valid), best_key[hit] % (n + 1))
+        best_len[hit] = ln[c]
+        best_alpha[hit] = alpha[c]
+        best_src[hit] = j[c]
+        return best_len, best_alpha, best_src
 
 
 def _level_modular(
@@ -231,9 +312,41 @@ def output_sensitive_plan(
             raise ValueError(f"output_sensitive_plan needs shift responses (step maps of "
                              f"winding 1); mode {t!r} has {type(R).__name__}")
 
+    m = system.m
+    C = system.circumference
+    X = np.asarray(system.positions, dtype=np.float64)
+    X2 = np.concatenate([X, X + C])
+    jj = np.arange(m, dtype=np.int64)
+    levels = {id(tr): _ContinuousLevel(system, tr, tol)
+              for tr in system.transitions if tr.angles is None}
+    cache: dict[int, tuple[np.ndarray, tuple[np.ndarray, PairMin]]] = {}
+
+    def tables_of(cur: np.ndarray) -> Callable[[], tuple[np.ndarray, PairMin]]:
+        """The spans ``D`` of the source intervals and the range-minimum
+        tables of ``D`` and of the right ends ``x + D`` on the doubled circle,
+        built once per level and source mode (shared by its transitions)."""
+        def get() -> tuple[np.ndarray, PairMin]:
+            hit = cache.get(id(cur))
+            if hit is not None and hit[0] is cur:
+                return hit[1]
+            reached = cur < _INF
+            right = np.where(reached, jj + cur, jj)
+            span = X[np.mod(right, m)] + C * np.floor_divide(right, m) - X
+            D = np.where(reached, span, np.inf)
+            D2 = np.concatenate([D, D])
+            out = (D, PairMin(np.stack([D2, X2 + D2])))
+            if len(cache) >= len(system.modes):  # a new level: forget the last one
+                cache.clear()
+            cache[id(cur)] = (cur, out)
+            return out
+        return get
+
     def step(tr: Transition, cur: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if tr.angles is None:
-            return _level_continuous(system, tr, cur, tol)
+            if not np.any(cur < _INF):
+                return (np.full(m, _INF, dtype=np.int64), np.zeros(m),
+                        np.full(m, -1, dtype=np.int64))
+            return levels[id(tr)](cur, tables_of(cur))
         return _level_modular(system, tr, cur)
 
     return level_search(system, step, tol, max_levels)

@@ -121,7 +121,7 @@ class PushSimulator:
         c = np.asarray(part.center_of_mass, dtype=np.float64)
         n = len(h)
         theta = edge_contact_directions(part)
-        d = np.roll(h, -1, axis=0) - h
+        d = np.concatenate([h[1:], h[:1]]) - h
         u = np.stack([np.cos(theta + offset), np.sin(theta + offset)], axis=1)
         rel = c - h
         cr = d[:, 0] * u[:, 1] - d[:, 1] * u[:, 0]

@@ -468,21 +468,27 @@ def _solve_exits(
 
 def _below(upper: NDArray[np.float64], lower: NDArray[np.float64]) -> float:
     """How far ``lower`` (a polyline) must move down so that it lies below
-    ``upper`` at every shared abscissa (0 if it already does)."""
+    ``upper`` at every shared abscissa (0 if it already does); every point of
+    one polyline against every segment of the other in one array pass."""
+    if (float(upper[:, 1].min()) >= float(lower[:, 1].max())
+            or float(upper[:, 0].max()) < float(lower[:, 0].min())
+            or float(lower[:, 0].max()) < float(upper[:, 0].min())):
+        return 0.0  # already below, or no shared abscissa
     need = 0.0
     for a, b in ((upper, lower), (lower, upper)):
         # points of one polyline against the segments of the other
         p0, p1 = b[:-1], b[1:]
         xlo = np.minimum(p0[:, 0], p1[:, 0])
         xhi = np.maximum(p0[:, 0], p1[:, 0])
-        for q in a:
-            m = (xlo <= q[0]) & (q[0] <= xhi) & (xhi > xlo)
-            if not np.any(m):
-                continue
-            t = (q[0] - p0[m, 0]) / (p1[m, 0] - p0[m, 0])
-            y = p0[m, 1] + t * (p1[m, 1] - p0[m, 1])
-            gap = (q[1] - y) if a is upper else (y - q[1])
-            need = max(need, float(-gap.min()))
+        qx = a[:, 0][:, None]
+        m = (xlo <= qx) & (qx <= xhi) & (xhi > xlo)
+        if not np.any(m):
+            continue
+        dx = np.where(xhi > xlo, p1[:, 0] - p0[:, 0], 1.0)
+        t = (qx - p0[:, 0]) / dx
+        y = p0[:, 1] + t * (p1[:, 1] - p0[:, 1])
+        gap = (a[:, 1][:, None] - y) if a is upper else (y - a[:, 1][:, None])
+        need = max(need, float(-gap[m].min()))
     return need
 
 
@@ -500,9 +506,18 @@ def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[
     earlier plate; bisection to a hundredth of the gap."""
     import shapely
 
+    arr = np.asarray(outlines, dtype=object)
+    boxes = shapely.bounds(arr) if len(outlines) else np.zeros((0, 4))
+
     def ok(p: float) -> bool:
         o = _outline(local + np.array([0.0, p]), side, thickness, width)
-        return all(shapely.distance(o, q) >= gap for q in outlines)
+        # plates whose bounding boxes are gap apart keep the gap: only the
+        # others need the exact distance
+        b = shapely.bounds(o)
+        dx = np.maximum(0.0, np.maximum(boxes[:, 0] - b[2], b[0] - boxes[:, 2]))
+        dy = np.maximum(0.0, np.maximum(boxes[:, 1] - b[3], b[1] - boxes[:, 3]))
+        near = np.hypot(dx, dy) < gap
+        return bool(np.all(shapely.distance(o, arr[near]) >= gap))
 
     if not outlines or ok(pos):
         return pos
