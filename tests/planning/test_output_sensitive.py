@@ -79,3 +79,22 @@ def test_needs_shift_responses() -> None:
     with pytest.raises(ValueError, match="shift responses"):
         output_sensitive_plan(wrapped)
     assert graph_plan(wrapped).length == graph_plan(system).length
+
+
+def test_gripper_step_maps_agree_with_bfs_graph_and_exhaustive() -> None:
+    """Push-grasp responses are step maps whose values need not lie in their
+    steps; the output-sensitive planner (their default) must agree with the
+    interval BFS, the reduced graph and the exhaustive search."""
+    from partfeeder.feeders.gripper import grasp_system, plan_grasp
+    from partfeeder.planning import exhaustive_plan
+
+    rng = np.random.default_rng(77)
+    for k in range(30):
+        n = int(rng.integers(3, 16))
+        part = random_simple_part(n, rng) if k % 2 else random_convex_part(n, rng)
+        for kind in ("squeeze", "push-grasp"):
+            system = grasp_system(part, kind)
+            length = _agree(system)
+            assert exhaustive_plan(system).length == length
+            gp = plan_grasp(part, kind)
+            assert gp.plan.planner == "output-sensitive" and gp.plan.length == length
