@@ -36,7 +36,7 @@ def register(app: typer.Typer) -> None:
             help="Effort bound of the search for non-monotonic parts (sets of stable vertices "
             "visited).")] = 200_000,
         trials: Annotated[int, typer.Option(
-            help="Random initial configurations simulated (besides every basin).")] = 1000,
+            help="Random initial configurations simulated (besides every basin).")] = 32,
         chord_tolerance: Annotated[float, typer.Option(
             help="Chord tolerance for arcs in DXF/SVG.")] = 0.05,
     ) -> None:

@@ -493,7 +493,7 @@ def pull_plan_json(pp: PullPlan, verified: bool, model: str = MODEL) -> dict[str
     return d
 
 
-def verify(pp: PullPlan, n_random: int = 1000, seed: int = 0) -> Any:
+def verify(pp: PullPlan, n_random: int = 32, seed: int = 0) -> Any:
     """Simulate the plan (exact model, :mod:`partfeeder.simulation.pull`)."""
     from partfeeder.simulation.pull import simulate_pull_plan
 

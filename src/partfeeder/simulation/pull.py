@@ -16,6 +16,15 @@ own ray casting and its own walk along the rim.
 A pull plan (CONVENTIONS, Pulling finger) is a first pull from an unknown
 configuration followed by pulls in the given directions, each measured
 counter-clockwise from the current pull direction ``c -> vertex``.
+
+Start set: where a first pull ends depends only on the rim point its ray
+hits (the contact slides from there, then settles), and between two
+consecutive critical points of the distance to ``c`` on the rim every hit
+point slides to the same vertex; so three samples per such arc exercise every
+distinct first pull, and a fixed number of random interior starts
+(:data:`~partfeeder.simulation.push.VERIFY_RANDOM_STARTS`) guards the arcs.
+Pulls from an equilibrium vertex depend only on the vertex and the direction,
+so each distinct one is simulated once per plan.
 """
 
 from __future__ import annotations
@@ -27,6 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from partfeeder.geometry.part import Part
+from partfeeder.simulation.push import VERIFY_RANDOM_STARTS
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = ["FingerSimulator", "PullSimulation", "simulate_pull_plan", "initial_configurations"]
@@ -74,25 +84,24 @@ class FingerSimulator:
 
     def _ray(self, p: NDArray[np.float64], phi: float, skip: int) -> tuple[int, float]:
         """First edge and parameter hit by the ray from ``p`` (skipping the
-        edges at vertex ``skip``, or none if -1)."""
+        edges at vertex ``skip``, or none if -1); every edge in one array pass
+        (the first of equally near edges, as a scan in edge order)."""
         dx, dy = math.cos(phi), math.sin(phi)
-        best, bk, bu = math.inf, -1, 0.0
         eps = self.tol.length * self.scale
-        for k in range(self.n):
-            if skip >= 0 and (k == skip or k == (skip - 1) % self.n):
-                continue
-            ex, ey = self.e[k]
-            den = dx * ey - dy * ex
-            if den == 0.0:
-                continue
-            rx, ry = self.v[k][0] - p[0], self.v[k][1] - p[1]
+        ex, ey = self.e[:, 0], self.e[:, 1]
+        den = dx * ey - dy * ex
+        rx, ry = self.v[:, 0] - p[0], self.v[:, 1] - p[1]
+        with np.errstate(divide="ignore", invalid="ignore"):
             lam = (rx * ey - ry * ex) / den
             mu = (rx * dy - ry * dx) / den
-            if lam > eps and 0.0 <= mu <= 1.0 and lam < best:
-                best, bk, bu = lam, k, mu
-        if bk < 0:
+        ok = (den != 0.0) & (lam > eps) & (mu >= 0.0) & (mu <= 1.0)
+        if skip >= 0:
+            ok[skip] = False
+            ok[(skip - 1) % self.n] = False
+        if not np.any(ok):
             raise RuntimeError("the finger left the part")  # pragma: no cover
-        return bk, bu
+        k = int(np.argmin(np.where(ok, lam, np.inf)))
+        return k, float(mu[k])
 
     def _slide(self, k: int, u: float) -> int:
         """Vertex the contact at parameter ``u`` of edge ``k`` slides to."""
@@ -162,7 +171,8 @@ def _inside(poly: NDArray[np.float64], pts: NDArray[np.float64]) -> NDArray[np.b
 
 
 def initial_configurations(
-    part: Part, n_random: int = 1000, seed: int = 0, tol: Tolerance = DEFAULT_TOLERANCE
+    part: Part, n_random: int = VERIFY_RANDOM_STARTS, seed: int = 0,
+    tol: Tolerance = DEFAULT_TOLERANCE
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Initial finger configurations ``(points, directions)`` for verification.
 
@@ -266,7 +276,7 @@ def simulate_pull_plan(
     expected_vertex: int,
     *,
     period: float = TWO_PI,
-    n_random: int = 1000,
+    n_random: int = VERIFY_RANDOM_STARTS,
     seed: int = 0,
     tol: Tolerance = DEFAULT_TOLERANCE,
 ) -> PullSimulation:
@@ -287,10 +297,16 @@ def simulate_pull_plan(
     sim = FingerSimulator(part, tol)
     P, D = initial_configurations(part, n_random, seed, tol)
     fin = np.empty(len(P), dtype=np.int64)
+    # a pull from an equilibrium vertex depends on the vertex and the
+    # direction only: each distinct one is simulated once
+    memo: dict[tuple[int, float], int] = {}
     for i in range(len(P)):
         j = sim.first_pull(P[i], float(D[i]))
         for th in reorientations:
-            j = sim.pull(j, float(th))
+            key = (j, float(th))
+            if key not in memo:
+                memo[key] = sim.pull(j, float(th))
+            j = memo[key]
         fin[i] = j
     eq = _equivalent(sim.v, sim.c, expected_vertex, period, 10 * tol.length * sim.scale)
     return PullSimulation(P, D, fin, expected_vertex, eq)
