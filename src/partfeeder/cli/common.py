@@ -127,6 +127,18 @@ def plan_table(title: str, plan: Any, state_names: Sequence[str], *,
             deg(st.reorientation) if st.reorientation is not None else "— (unknown start)",
             iv,
             "—" if st.reorientation is None else deg(st.margin),
-            ", ".join(state_names[i] for i in st.possible),
+            _state_list([state_names[i] for i in st.possible]),
         )
     return t
+
+
+def _state_list(names: Sequence[str], most: int = 8) -> str:
+    """Names joined by commas; a longer list as its count, first and last few
+    (a table of hundreds of names per row is unreadable and slow to render).
+
+    >>> _state_list(["a", "b"]), _state_list([str(k) for k in range(20)])
+    ('a, b', '20 states: 0, 1, 2, 3, …, 17, 18, 19')
+    """
+    if len(names) <= most:
+        return ", ".join(names)
+    return f"{len(names)} states: {', '.join(names[:4])}, …, {', '.join(names[-3:])}"

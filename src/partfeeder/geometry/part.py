@@ -96,19 +96,23 @@ def convex_hull(points: ArrayLike, tol: Tolerance = DEFAULT_TOLERANCE) -> NDArra
     scale = float(np.max(np.ptp(p, axis=0))) or 1.0
     eps = tol.length * scale
 
-    def turns_left(o: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np.float64]) -> bool:
+    Pt = tuple[float, float]
+
+    def turns_left(o: Pt, a: Pt, b: Pt) -> bool:
         # a is kept when it lies more than eps (a length) left of the line o->b;
         # an area-based threshold would drop vertices of fine polygons (n ~ 10^4)
-        cr = float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+        cr = (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
         return cr > eps * math.hypot(b[0] - o[0], b[1] - o[1])
 
-    lower: list[NDArray[np.float64]] = []
-    for q in p:
+    # Python floats: the same IEEE arithmetic as numpy scalars, 10x faster
+    pts: list[Pt] = [(float(x), float(y)) for x, y in p.tolist()]
+    lower: list[Pt] = []
+    for q in pts:
         while len(lower) >= 2 and not turns_left(lower[-2], lower[-1], q):
             lower.pop()
         lower.append(q)
-    upper: list[NDArray[np.float64]] = []
-    for q in p[::-1]:
+    upper: list[Pt] = []
+    for q in pts[::-1]:
         while len(upper) >= 2 and not turns_left(upper[-2], upper[-1], q):
             upper.pop()
         upper.append(q)
