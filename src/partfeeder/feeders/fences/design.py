@@ -484,6 +484,13 @@ def resimulate(data: dict[str, Any], n_random: int = 1000, seed: int = 0) -> dic
     }
 
 
+def _names(names: list[str], most: int = 8) -> str:
+    """Comma-separated; a longer list as its count, first and last few."""
+    if len(names) <= most:
+        return ", ".join(names)
+    return f"{len(names)} states: {', '.join(names[:4])}, …, {', '.join(names[-3:])}"
+
+
 def fences_table_rows(design: FenceDesign) -> Sequence[tuple[str, ...]]:
     """Rows (fence, side, angle, reorientation, margin, possible after) for people."""
     def deg(a: float | None) -> str:
@@ -493,5 +500,5 @@ def fences_table_rows(design: FenceDesign) -> Sequence[tuple[str, ...]]:
     for k, f in enumerate(design.fences):
         rows.append((str(k + 1), f.side, deg(f.angle),
                      "— (unknown start)" if f.reorientation is None else deg(f.reorientation),
-                     deg(f.margin), ", ".join(deg(p) for p in f.possible)))
+                     deg(f.margin), _names([deg(p) for p in f.possible])))
     return rows

@@ -671,6 +671,7 @@ def layout_fences(
     placed: list[list[object]] = []
     polys: list[NDArray[np.float64]] = []
     outlines: list[object] = []
+    boxes: list[tuple[float, float, float, float]] = []  # (min x, min y, max x, max y) of polys
     y_exit_prev = 0.0
     band_prev: tuple[float, float] = (0.0, entry) if sides[0] == "left" else (W - entry, W)
     for k, (s, a) in enumerate(zip(sides, angles, strict=True)):
@@ -691,13 +692,19 @@ def layout_fences(
             near = lo_b if s == "left" else W - hi_b  # band side nearest this rail
             pos = y_exit_prev - diam - c + max(near, 0.0) * sa / ca
             cand = local + np.array([0.0, pos])
-            drop = max((_below(q, cand) for q in polys), default=0.0)
+            # only plates not already above it and sharing abscissae can
+            # push it down (_below is 0 for the others)
+            bb = np.asarray(boxes)
+            near = np.flatnonzero((bb[:, 1] < cand[:, 1].max()) & (bb[:, 2] >= cand[:, 0].min())
+                                  & (bb[:, 0] <= cand[:, 0].max()))
+            drop = max((_below(polys[i], cand) for i in near), default=0.0)
             if drop > 0:
                 pos -= drop + c
             pos = _separate(local, pos, s, outlines, th, c, W)
         poly = local + np.array([0.0, pos])
         outlines.append(_outline(poly, s, th, W))
         polys.append(poly)
+        boxes.append((*poly.min(axis=0), *poly.max(axis=0)))
         placed.append([s, a, pos, L, rmin, poly])
         y_exit_prev = float(poly[-1, 1])
         xe = float(poly[-1, 0])
