@@ -16,9 +16,9 @@ Prints, in one run:
   designs), same part and seed;
 * the CPU time of one verified fence design (design + exact verification) of
   a random and of a near-regular 20-gon;
-* optionally (``--peer PATH`` to a checkout of BerkeleyAutomation/part-feeder),
-  squeeze plans of its engine against ours on the same integer parts; skipped
-  without one.
+* ``--peer PATH`` (a checkout of BerkeleyAutomation/part-feeder) is accepted
+  for a comparison of squeeze plans with that engine, which is not
+  implemented yet: the run says it skipped it.
 
 Every command's output must say ``verified``; the run fails otherwise.  Seeded.
 
@@ -175,7 +175,8 @@ def peer(path: str | None) -> None:
         print("\npeer comparison skipped (give --peer PATH to a BerkeleyAutomation/part-feeder "
               "checkout)")
         return
-    print(f"\npeer comparison with {path}: not automated here; see docs/performance.md")
+    print(f"\npeer comparison with {path}: not implemented in this benchmark yet (the "
+          "squeeze-plan comparison needs the peer's engine API); skipped")
 
 
 def main() -> None:

@@ -59,13 +59,15 @@ def test_push_simulator_matches_contact_by_contact(offset: float) -> None:
     rng = np.random.default_rng(1)
     checked = 0
     for part in _parts(11):
-        try:
-            sim = PushSimulator(part, offset=offset)
-        except RuntimeError:  # so much friction that no edge is stable
-            continue
-        phis = _probes(part, rng)
-        for p, f in zip(phis, sim(phis), strict=True):
-            assert _same(simulate_push(part, float(p), offset=offset), float(f)), (part.name, p)
+        sim = PushSimulator(part, offset=offset)
+        for p in _probes(part, rng):
+            try:
+                ref = simulate_push(part, float(p), offset=offset)
+            except RuntimeError:  # so much friction that the part never settles
+                with pytest.raises(RuntimeError):
+                    sim([p])
+                continue
+            assert _same(ref, float(sim([p])[0])), (part.name, p)
             checked += 1
     assert checked > 500
 

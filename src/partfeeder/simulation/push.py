@@ -131,8 +131,9 @@ class PushSimulator:
         nxt = np.where(stable, idx, np.where(t >= 1 - tol.angle, (idx + 1) % n, (idx - 1) % n))
         for _ in range(max(1, int(n).bit_length() + 1)):
             nxt = nxt[nxt]
-        if not np.all(stable[nxt]):
-            raise RuntimeError("push simulation did not settle")  # pragma: no cover
+        # an edge whose chain does not end on a stable edge (a degenerate cycle)
+        # only matters if a push reaches it, as in simulate_push
+        self.settles = stable[nxt]
         self.tol = tol
         self.theta = theta
         self.final = theta[nxt]
@@ -163,6 +164,8 @@ class PushSimulator:
         e = np.where(flush_hi, hi, e)
         e = np.where(flush_lo, lo, e)
         e = np.where(both, np.minimum(lo, hi), e)
+        if not np.all(self.settles[e]):
+            raise RuntimeError("push simulation did not settle")  # pragma: no cover
         return np.asarray(self.final[e])
 
 
