@@ -47,6 +47,7 @@ def register(app: typer.Typer) -> None:
         """Shortest push plan for a pushing jaw: orients the part up to symmetry."""
         from partfeeder.devices import get_device
         from partfeeder.io.parts import load_part
+        from partfeeder.planning import PLANNERS
 
         dev = get_device("push")
         opts = dev.parse_options(robust=robust, robust_extra=robust_extra)
@@ -72,6 +73,8 @@ def register(app: typer.Typer) -> None:
                                       pp.plan.system.positions))
         if pp.plan.length > 1:
             console.print(f"smallest margin {deg(pp.plan.min_margin)}")
+        if pp.plan.planner:
+            console.print(f"planner: {PLANNERS[pp.plan.planner]}")
         console.print(f"final orientation {deg(pp.final_orientation)} (contact direction; up to "
                       f"period {deg(pp.period)})")
         console.print(f"verified: {ver.starts} initial orientations (every basin + random) "

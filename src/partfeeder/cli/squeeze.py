@@ -50,6 +50,7 @@ def register(app: typer.Typer) -> None:
         from partfeeder.devices import get_device
         from partfeeder.feeders.gripper import goldberg_plan
         from partfeeder.io.parts import load_part
+        from partfeeder.planning import PLANNERS
 
         dev = get_device("squeeze")
         opts = dev.parse_options(grasp=grasp)
@@ -78,6 +79,7 @@ def register(app: typer.Typer) -> None:
                                       gp.plan, gp.plan.system.positions))
         console.print(f"final orientation {deg(gp.final_orientation)} (contact direction of "
                       f"jaw 1; up to period {deg(gp.period)})")
+        console.print(f"planner: {PLANNERS[gp.plan.planner]}")
         greedy = goldberg_plan(part, grasp)
         console.print(f"Goldberg's greedy algorithm: {greedy.length} actions (cross-check)")
         console.print(f"verified: {ver.starts} initial orientations (every basin + random) "

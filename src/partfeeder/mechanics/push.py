@@ -26,7 +26,7 @@ def edge_contact_directions(part: Part) -> np.ndarray:
     """Contact direction (inward normal angle, in ``[0, 2*pi)``) of each hull
     edge ``(hull[k], hull[k+1])``."""
     h = np.asarray(part.hull)
-    d = np.roll(h, -1, axis=0) - h
+    d = np.concatenate([h[1:], h[:1]]) - h  # (np.roll costs more than the arithmetic)
     return np.mod(np.arctan2(d[:, 0], -d[:, 1]), 2 * math.pi)
 
 
@@ -189,7 +189,7 @@ def push_function(
     # edge k-1 does not roll over it and edge k does not roll back over it
     is_max = (np.roll(cls, 1) <= 0) & (cls >= 0)
     events: list[tuple[float, int]] = []  # (angle, +1 stable / -1 max)
-    theta_prev = np.roll(theta, 1)
+    theta_prev = np.concatenate([theta[-1:], theta[:-1]])
     for k in range(n):
         if cls[k] == 0:
             events.append((float(theta[k]), 1))

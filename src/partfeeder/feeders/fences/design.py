@@ -36,6 +36,7 @@ from partfeeder.geometry.part import Part
 from partfeeder.planning import Plan, TransferSystem, shortest_plan
 from partfeeder.planning.graph import cheapest_plan, graph_plan
 from partfeeder.planning.output_sensitive import output_sensitive_plan
+from partfeeder.simulation.push import VERIFY_RANDOM_STARTS
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
@@ -305,7 +306,7 @@ def _plan(
     return ALGORITHMS[algorithm](system, tol), algorithm
 
 
-def verify_design(design: FenceDesign, n_random: int = 1000, seed: int = 0):  # type: ignore[no-untyped-def]
+def verify_design(design: FenceDesign, n_random: int = VERIFY_RANDOM_STARTS, seed: int = 0):  # type: ignore[no-untyped-def]
     """Simulate ``design`` in its exact model (every basin + random starts)."""
     from partfeeder.simulation.fences import simulate_fence_design
 
@@ -420,7 +421,7 @@ def design_and_verify(
     model: FenceModel | None = None,
     *,
     belt_width: float | None = None,
-    n_random: int = 1000,
+    n_random: int = VERIFY_RANDOM_STARTS,
     seed: int = 0,
     **kwargs: Any,
 ) -> tuple[FenceDesign, Any, dict[str, Any]]:
@@ -490,6 +491,13 @@ def resimulate(data: dict[str, Any], n_random: int = 1000, seed: int = 0) -> dic
     }
 
 
+def _names(names: list[str], most: int = 8) -> str:
+    """Comma-separated; a longer list as its count, first and last few."""
+    if len(names) <= most:
+        return ", ".join(names)
+    return f"{len(names)} states: {', '.join(names[:4])}, …, {', '.join(names[-3:])}"
+
+
 def fences_table_rows(design: FenceDesign) -> Sequence[tuple[str, ...]]:
     """Rows (fence, side, angle, reorientation, margin, possible after) for people."""
     def deg(a: float | None) -> str:
@@ -499,5 +507,5 @@ def fences_table_rows(design: FenceDesign) -> Sequence[tuple[str, ...]]:
     for k, f in enumerate(design.fences):
         rows.append((str(k + 1), f.side, deg(f.angle),
                      "— (unknown start)" if f.reorientation is None else deg(f.reorientation),
-                     deg(f.margin), ", ".join(deg(p) for p in f.possible)))
+                     deg(f.margin), _names([deg(p) for p in f.possible])))
     return rows

@@ -473,21 +473,27 @@ def _solve_exits(
 
 def _below(upper: NDArray[np.float64], lower: NDArray[np.float64]) -> float:
     """How far ``lower`` (a polyline) must move down so that it lies below
-    ``upper`` at every shared abscissa (0 if it already does)."""
+    ``upper`` at every shared abscissa (0 if it already does); every point of
+    one polyline against every segment of the other in one array pass."""
+    if (float(upper[:, 1].min()) >= float(lower[:, 1].max())
+            or float(upper[:, 0].max()) < float(lower[:, 0].min())
+            or float(lower[:, 0].max()) < float(upper[:, 0].min())):
+        return 0.0  # already below, or no shared abscissa
     need = 0.0
     for a, b in ((upper, lower), (lower, upper)):
         # points of one polyline against the segments of the other
         p0, p1 = b[:-1], b[1:]
         xlo = np.minimum(p0[:, 0], p1[:, 0])
         xhi = np.maximum(p0[:, 0], p1[:, 0])
-        for q in a:
-            m = (xlo <= q[0]) & (q[0] <= xhi) & (xhi > xlo)
-            if not np.any(m):
-                continue
-            t = (q[0] - p0[m, 0]) / (p1[m, 0] - p0[m, 0])
-            y = p0[m, 1] + t * (p1[m, 1] - p0[m, 1])
-            gap = (q[1] - y) if a is upper else (y - q[1])
-            need = max(need, float(-gap.min()))
+        qx = a[:, 0][:, None]
+        m = (xlo <= qx) & (qx <= xhi) & (xhi > xlo)
+        if not np.any(m):
+            continue
+        dx = np.where(xhi > xlo, p1[:, 0] - p0[:, 0], 1.0)
+        t = (qx - p0[:, 0]) / dx
+        y = p0[:, 1] + t * (p1[:, 1] - p0[:, 1])
+        gap = (a[:, 1][:, None] - y) if a is upper else (y - a[:, 1][:, None])
+        need = max(need, float(-gap[m].min()))
     return need
 
 
@@ -505,9 +511,18 @@ def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[
     earlier plate; bisection to a hundredth of the gap."""
     import shapely
 
+    arr = np.asarray(outlines, dtype=object)
+    boxes = shapely.bounds(arr) if len(outlines) else np.zeros((0, 4))
+
     def ok(p: float) -> bool:
         o = _outline(local + np.array([0.0, p]), side, thickness, width)
-        return all(shapely.distance(o, q) >= gap for q in outlines)
+        # plates whose bounding boxes are gap apart keep the gap: only the
+        # others need the exact distance
+        b = shapely.bounds(o)
+        dx = np.maximum(0.0, np.maximum(boxes[:, 0] - b[2], b[0] - boxes[:, 2]))
+        dy = np.maximum(0.0, np.maximum(boxes[:, 1] - b[3], b[1] - boxes[:, 3]))
+        near = np.hypot(dx, dy) < gap
+        return bool(np.all(shapely.distance(o, arr[near]) >= gap))
 
     if not outlines or ok(pos):
         return pos
@@ -661,6 +676,7 @@ def layout_fences(
     placed: list[list[object]] = []
     polys: list[NDArray[np.float64]] = []
     outlines: list[object] = []
+    boxes: list[tuple[float, float, float, float]] = []  # (min x, min y, max x, max y) of polys
     y_exit_prev = 0.0
     band_prev: tuple[float, float] = (0.0, entry) if sides[0] == "left" else (W - entry, W)
     for k, (s, a) in enumerate(zip(sides, angles, strict=True)):
@@ -681,13 +697,19 @@ def layout_fences(
             near = lo_b if s == "left" else W - hi_b  # band side nearest this rail
             pos = y_exit_prev - diam - c + max(near, 0.0) * sa / ca
             cand = local + np.array([0.0, pos])
-            drop = max((_below(q, cand) for q in polys), default=0.0)
+            # only plates not already above it and sharing abscissae can
+            # push it down (_below is 0 for the others)
+            bb = np.asarray(boxes)
+            near = np.flatnonzero((bb[:, 1] < cand[:, 1].max()) & (bb[:, 2] >= cand[:, 0].min())
+                                  & (bb[:, 0] <= cand[:, 0].max()))
+            drop = max((_below(polys[i], cand) for i in near), default=0.0)
             if drop > 0:
                 pos -= drop + c
             pos = _separate(local, pos, s, outlines, th, c, W)
         poly = local + np.array([0.0, pos])
         outlines.append(_outline(poly, s, th, W))
         polys.append(poly)
+        boxes.append((*poly.min(axis=0), *poly.max(axis=0)))
         placed.append([s, a, pos, L, rmin, poly])
         y_exit_prev = float(poly[-1, 1])
         xe = float(poly[-1, 0])
