@@ -237,7 +237,7 @@ class _ContinuousLevel:
         # the margin guarantee: the whole window of reorientations that map
         # the source into the new interval (not only its left end's) must be
         # wider than 2 * eps, as build_plan will measure it
-        valid &= window_width(R, tr, j, Lsrc[j], gl, gl + ln) > 2 * eps
+        valid &= window_width(self.R, tr, j, Lsrc[j], gl, gl + ln) > 2 * eps
         i, ln, alpha, j = i[valid], ln[valid], alpha[valid], j[valid]
         # per target: the shortest, ties to the first candidate (aligned first)
         key = ln * (n + 1) + np.flatnonzero(valid)
