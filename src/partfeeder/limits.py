@@ -19,7 +19,7 @@ Examples
 >>> LIMITS.check_int("--seed", -1, 0, LIMITS.seed)
 Traceback (most recent call last):
 ...
-partfeeder.errors.InvalidInput: --seed must be an integer in [0, 4294967295], not -1
+partfeeder.errors.InvalidInput: --seed must be >= 0 (at least 0, at most 4294967295), not -1
 """
 
 from __future__ import annotations
@@ -68,9 +68,13 @@ class Limits:
     @staticmethod
     def check_int(what: str, value: object, lo: int, hi: int) -> int:
         """``value`` as an int in ``[lo, hi]``, else :class:`InvalidInput`."""
-        ok = isinstance(value, int) and not isinstance(value, bool) and lo <= value <= hi
-        if not ok:
+        if not (isinstance(value, int) and not isinstance(value, bool)):
             raise InvalidInput(f"{what} must be an integer in [{lo}, {hi}], not {value!r}")
+        if value < lo:
+            raise InvalidInput(f"{what} must be >= {lo} (at least {lo}, at most {hi}), "
+                               f"not {value!r}")
+        if value > hi:
+            raise InvalidInput(f"{what} must be at most {hi}, not {value!r}")
         return int(value)  # type: ignore[arg-type]
 
     @staticmethod
@@ -114,7 +118,7 @@ def check_options(options: dict[str, object]) -> None:
     >>> check_options({"trials": 10**20})
     Traceback (most recent call last):
     ...
-    partfeeder.errors.InvalidInput: --trials must be an integer in [0, 1000000], not 100000000000000000000
+    partfeeder.errors.InvalidInput: --trials must be at most 1000000, not 100000000000000000000
     """  # noqa: E501
     L = LIMITS
 
@@ -123,7 +127,7 @@ def check_options(options: dict[str, object]) -> None:
 
     ints = {
         "seed": (0, L.seed),
-        "trials": (0, L.physics_trials if options.get("physics") else L.trials),
+        "trials": (1, L.physics_trials if options.get("physics") else L.trials),
         "robust_extra": (0, L.robust_extra),
         "max_same_side": (1, L.plan_length),
         "vertices": (3, 1000),

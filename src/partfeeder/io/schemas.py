@@ -204,7 +204,10 @@ def _first_error(exc: ValidationError) -> str:
     loc = ".".join(str(x) for x in err.get("loc", ()))
     msg = str(err.get("msg", "invalid")).replace("Value error, ", "")
     if loc and "input" in err and err.get("type") not in ("missing",):
-        val = repr(err["input"])
+        raw = err["input"]
+        # NaN and infinities by their names (repr gives 'nan', 'inf')
+        val = ("NaN" if raw != raw else "infinity" if raw in (float("inf"), float("-inf"))
+               else repr(raw)) if isinstance(raw, float) else repr(raw)
         msg += f" (got {val[:40]}{'...' if len(val) > 40 else ''})"
     return f"field {loc!r}: {msg}" if loc else msg
 
