@@ -1,0 +1,395 @@
+"""The computations of the web app, run in worker processes
+(:class:`partfeeder.web.jobs.JobPool`).
+
+Each job is ``fn(payload, progress) -> result`` on plain data (dicts, lists,
+strings, bytes), so that it crosses the process boundary by pickling.  A part
+travels as ``{"name": display name, "ext": ".stl", "data": bytes}``; the worker
+writes it into its own temporary directory under a name it chooses
+(``part.stl``), so nothing a client sends becomes a path, and reads it with
+the project's loaders (:func:`partfeeder.io.parts.load_part`,
+:func:`partfeeder.io.mesh.load_polyhedron`).  Messages and JSON that name the
+file name it by its display name, as the command line names the file it was
+given.
+
+Errors are :class:`partfeeder.errors.PartfeederError` with the one line the
+command line prints (without its ``partfeeder:`` prefix).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import json
+import math
+import os
+import re
+import tempfile
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+# imported here so that the fork server pre-loads them once for every worker
+import partfeeder.cli.main  # noqa: F401
+import partfeeder.io.mesh
+import partfeeder.io.parts
+from partfeeder.errors import InvalidInput, InvalidPart, PartfeederError
+from partfeeder.web import devices_adapter as adapter
+
+__all__ = ["JOBS", "run_job", "part_info", "design", "validate", "files",
+           "PLANAR_EXTS", "MESH_EXTS", "Limits", "LIMITS"]
+
+PLANAR_EXTS = (".dxf", ".svg")
+MESH_EXTS = (".stl", ".obj", ".ply")
+#: every upload format (``.json`` holds a planar part or a mesh)
+PART_EXTS = (".json", *PLANAR_EXTS, *MESH_EXTS)
+
+Progress = Callable[[dict[str, Any]], None]
+
+
+@dataclasses.dataclass(frozen=True)
+class Limits:
+    """What the server accepts: upload size, polygon vertices, mesh size,
+    validation trials."""
+
+    max_upload_bytes: int = 4_000_000
+    max_vertices: int = 2_000
+    max_mesh_vertices: int = 20_000
+    max_mesh_faces: int = 40_000
+    max_trials: int = 5_000
+
+
+LIMITS = Limits()
+
+
+# ------------------------------------------------------------------ parts
+def display_stem(name: str) -> str:
+    """The stem of an uploaded file's name, as the command line would call the
+    part (only used as a name, never as a path).
+
+    Examples
+    --------
+    >>> display_stem("../../etc/bracket.stl")
+    'bracket'
+    >>> display_stem("")
+    'part'
+    """
+    base = re.split(r"[\\/]", str(name))[-1]
+    stem = base.rsplit(".", 1)[0] if "." in base.lstrip(".") else base
+    stem = "".join(ch for ch in stem if ch.isprintable()).strip()[:100]
+    return stem or "part"
+
+
+def display_name(name: str, ext: str) -> str:
+    """The uploaded file's base name (for messages and JSON)."""
+    return display_stem(name) + ext
+
+
+def guess_kind(ext: str, data: bytes) -> str:
+    """``"planar"`` or ``"polyhedral"`` for an upload."""
+    if ext in MESH_EXTS:
+        return "polyhedral"
+    if ext in PLANAR_EXTS:
+        return "planar"
+    try:
+        obj = json.loads(data.decode("utf-8"))
+        v = obj.get("vertices") if isinstance(obj, dict) else None
+        if isinstance(v, list) and v and isinstance(v[0], list) and len(v[0]) == 3:
+            return "polyhedral"
+    except (UnicodeDecodeError, ValueError, AttributeError):
+        pass
+    return "planar"
+
+
+@contextlib.contextmanager
+def materialised(part: dict[str, Any]) -> Iterator[tuple[Path, str]]:
+    """Write the uploaded part into a fresh temporary directory as
+    ``part<ext>``; yields (path, display name).  The directory goes away
+    afterwards.  Messages naming the temporary path are rewritten to name the
+    display name, and loaders name the part after the upload."""
+    ext = str(part["ext"])
+    if ext not in PART_EXTS:
+        raise InvalidInput(f"unknown part format {ext!r}: use .json, .dxf, .svg, .stl, .obj "
+                           "or .ply")
+    shown = display_name(part.get("name", "part"), ext)
+    with tempfile.TemporaryDirectory(prefix="partfeeder-web-") as tmp:
+        path = Path(tmp) / f"part{ext}"
+        path.write_bytes(part["data"])
+        old = os.getcwd()
+        os.chdir(tmp)
+        try:
+            with _named_loaders(path, shown):
+                yield path, shown
+        except PartfeederError as exc:
+            raise type(exc)(_rename(str(exc), path, shown)) from None
+        finally:
+            os.chdir(old)
+
+
+def _rename(text: str, path: Path, shown: str) -> str:
+    return text.replace(str(path), shown).replace(path.name, shown)
+
+
+@contextlib.contextmanager
+def _named_loaders(path: Path, shown: str) -> Iterator[None]:
+    """Make the project's loaders name a part read from ``path`` as the
+    command line names it when given the file ``shown`` (the file's stem,
+    unless a JSON part names itself)."""
+    stem = display_stem(shown)
+    own_name = path.suffix == ".json" and _json_has_name(path)
+
+    def renamed(obj: Any) -> Any:
+        if own_name or getattr(obj, "name", None) != "part":
+            return obj
+        return dataclasses.replace(obj, name=stem)
+
+    orig_part, orig_mesh = partfeeder.io.parts.load_part, partfeeder.io.mesh.load_polyhedron
+
+    def load_part(p: Any, *a: Any, **k: Any) -> Any:
+        return renamed(orig_part(p, *a, **k)) if Path(p).resolve() == path.resolve() \
+            else orig_part(p, *a, **k)
+
+    def load_polyhedron(p: Any, *a: Any, **k: Any) -> Any:
+        return renamed(orig_mesh(p, *a, **k)) if Path(p).resolve() == path.resolve() \
+            else orig_mesh(p, *a, **k)
+
+    partfeeder.io.parts.load_part = load_part  # type: ignore[assignment]
+    partfeeder.io.mesh.load_polyhedron = load_polyhedron  # type: ignore[assignment]
+    try:
+        yield
+    finally:
+        partfeeder.io.parts.load_part = orig_part  # type: ignore[assignment]
+        partfeeder.io.mesh.load_polyhedron = orig_mesh  # type: ignore[assignment]
+
+
+def _json_has_name(path: Path) -> bool:
+    try:
+        obj = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return False
+    return isinstance(obj, dict) and "name" in obj
+
+
+def _floats(a: Any) -> list[Any]:
+    return np.asarray(a, dtype=np.float64).tolist()
+
+
+def _step_map(f: Any, name: str) -> dict[str, Any]:
+    value = getattr(f, "value", None)
+    if value is None:
+        value = f.stable
+    return {"name": name, "lower": _floats(f.lower), "upper": _floats(f.upper),
+            "value": _floats(value), "circumference": float(f.circumference)}
+
+
+def load(path: Path, kind: str, *, chord_tolerance: float = 0.05, units: str = "mm") -> Any:
+    """The part in ``path`` through the project's loaders."""
+    if kind == "polyhedral":
+        return partfeeder.io.mesh.load_polyhedron(path, units=units)
+    return partfeeder.io.parts.load_part(path, chord_tolerance=chord_tolerance)
+
+
+def _check_limits(part: Any, kind: str, limits: Limits = LIMITS) -> None:
+    if kind == "planar":
+        if part.n > limits.max_vertices:
+            raise InvalidPart(f"part {part.name!r} has {part.n} vertices; this server takes at "
+                              f"most {limits.max_vertices}")
+    else:
+        if len(part.vertices) > limits.max_mesh_vertices or \
+                len(part.faces) > limits.max_mesh_faces:
+            raise InvalidPart(
+                f"mesh {part.name!r} has {len(part.vertices)} vertices and {len(part.faces)} "
+                f"triangles; this server takes at most {limits.max_mesh_vertices} and "
+                f"{limits.max_mesh_faces}")
+
+
+def part_info(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
+    """Read and validate an uploaded part; what the page shows of it.
+
+    Planar parts: polygon, hull, centre of mass, units, stable orientations
+    and the push function (spec 2.2.1) with the squeeze function (Goldberg
+    1993).  Polyhedral parts: mesh, hull, centre of mass, units and the stable
+    resting facets (spec 5.1.1).
+    """
+    part = payload["part"]
+    kind = guess_kind(part["ext"], part["data"])
+    with materialised(part) as (path, shown):
+        p = load(path, kind, chord_tolerance=float(payload.get("chord_tolerance", 0.05)))
+        _check_limits(p, kind)
+        info: dict[str, Any] = {"kind": kind, "file": shown, "name": p.name, "units": p.units}
+        if kind == "planar":
+            from partfeeder.mechanics.push import push_function
+            from partfeeder.mechanics.squeeze import squeeze_function
+
+            f = push_function(p)
+            info.update({
+                "vertices": _floats(p.vertices), "hull": _floats(p.hull),
+                "center_of_mass": _floats(p.center_of_mass), "n": int(p.n),
+                "area": float(p.area), "convex": bool(p.is_convex),
+                "stable_orientations": _floats(f.stable),
+                "transfer": [_step_map(f, "push function"),
+                             _step_map(squeeze_function(p), "squeeze function")],
+            })
+        else:
+            from partfeeder.feeders.jaw3d import stable_faces_json
+            from partfeeder.mechanics.push3d import JawModel
+
+            m = JawModel(p)
+            info.update({
+                "vertices": _floats(p.vertices), "faces": np.asarray(p.faces).tolist(),
+                "hull_vertices": _floats(p.hull_vertices),
+                "center_of_mass": _floats(p.center_of_mass), "volume": float(p.volume),
+                "n_hull_facets": len(p.facets), "stable_faces": stable_faces_json(m),
+                "n_stable_orientations": len(m.states),
+            })
+    return info
+
+
+# ---------------------------------------------------------------- designs
+def _transfer(device: str, p: Any, options: dict[str, Any]) -> list[dict[str, Any]]:
+    """The transfer functions drawn next to a planar design."""
+    from partfeeder.mechanics.push import push_function
+    from partfeeder.mechanics.squeeze import push_grasp_function, squeeze_function
+
+    if device == "squeeze":
+        if options.get("grasp") == "push-grasp":
+            return [_step_map(push_grasp_function(p), "push-grasp function")]
+        return [_step_map(squeeze_function(p), "squeeze function")]
+    if device == "pull":
+        return []
+    return [_step_map(push_function(p), "push function")]
+
+
+def _design_json_text(device: str, path: Path, shown: str, options: dict[str, Any],
+                      aux: Path, progress: Progress) -> str:
+    progress({"task": "design", "done": 0, "total": 1})
+    text = adapter.design_text(device, Path(path.name), options, aux)
+    progress({"task": "design", "done": 1, "total": 1})
+    return text.replace(json.dumps(path.name), json.dumps(shown))
+
+
+def design(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
+    """Design with one device: the ``--json`` text (exactly as the command
+    line prints it) and the transfer functions to plot."""
+    device = payload["device"]
+    options = adapter.validate_options(device, payload.get("options") or {})
+    part = payload["part"]
+    kind = guess_kind(part["ext"], part["data"])
+    if adapter.part_kind(device) != kind:
+        want = "a polygon (.json, .dxf, .svg)" if adapter.part_kind(device) == "planar" \
+            else "a mesh (.stl, .obj, .ply or a 3D .json)"
+        raise InvalidInput(f"{device} designs need {want}; this part is {kind}")
+    with tempfile.TemporaryDirectory(prefix="partfeeder-aux-") as aux, \
+            materialised(part) as (path, shown):
+        p = load(path, kind, chord_tolerance=float(options.get("chord_tolerance", 0.05)),
+                 units=str(options.get("units", "mm")))
+        _check_limits(p, kind)
+        text = _design_json_text(device, path, shown, options, Path(aux), progress)
+        transfer = _transfer(device, p, options) if kind == "planar" else []
+    return {"device": device, "options": options, "json": text, "transfer": transfer,
+            "file": shown}
+
+
+# ------------------------------------------------------------- validation
+def validate(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
+    """Validate a design (``partfeeder validate``): tolerance Monte Carlo and
+    optionally physics, with progress; the ``partfeeder/validation@1``
+    report."""
+    from partfeeder.validation.report import jsonable, summary_lines, validate_design
+    from partfeeder.validation.tolerance import ToleranceSpec
+
+    trials = int(payload.get("trials", 200))
+    if not 1 <= trials <= LIMITS.max_trials:
+        raise InvalidInput(f"--trials must be between 1 and {LIMITS.max_trials}, not {trials}")
+    tol = str(payload.get("tolerance") or "default")
+    spec = None if tol.strip().lower() == "none" else ToleranceSpec.parse(tol)
+    physics = bool(payload.get("physics", False))
+    robust = bool(payload.get("robust", False))
+    if spec is None and not physics and not robust:
+        raise InvalidInput("nothing to do: --tolerance none without --physics or --robust")
+    data = json.loads(payload["design"])
+    if not isinstance(data, dict) or not isinstance(data.get("schema"), str):
+        raise InvalidInput("the design has no 'schema' field")
+    counts: dict[str, list[int]] = {}
+    last = [0.0]
+
+    def step(task: str, advance: int, total: int) -> None:
+        c = counts.setdefault(task, [0, total])
+        c[0] += advance
+        c[1] = total
+        now = time.monotonic()
+        if now - last[0] > 0.1 or c[0] >= c[1]:
+            last[0] = now
+            progress({"task": task, "done": c[0], "total": c[1]})
+
+    rep = validate_design(data, trials=trials, seed=int(payload.get("seed", 0)), spec=spec,
+                          physics=physics, robust=robust, progress=step)
+    rep = jsonable(rep)
+    return {"report": rep, "summary": summary_lines(rep)}
+
+
+# ------------------------------------------------------------------ files
+def files(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
+    """What ``--out`` writes for this design (JSON, DXF, SVG, PNG, GIF), as
+    ``{file name: bytes}``."""
+    device = payload["device"]
+    options = adapter.validate_options(device, payload.get("options") or {})
+    part = payload["part"]
+    progress({"task": "render", "done": 0, "total": 1})
+    with tempfile.TemporaryDirectory(prefix="partfeeder-out-") as out, \
+            tempfile.TemporaryDirectory(prefix="partfeeder-aux-") as aux, \
+            materialised(part) as (path, shown):
+        args = adapter.cli_args(device, Path(path.name), options, Path(aux))
+        adapter.run_cli(args + ["--out", out])
+        result: dict[str, bytes] = {}
+        for f in sorted(Path(out).rglob("*")):
+            if f.is_file():
+                data = f.read_bytes()
+                if f.suffix == ".json":
+                    data = data.replace(json.dumps(path.name).encode(),
+                                        json.dumps(shown).encode())
+                result[f.relative_to(out).as_posix().replace("/", "-")] = data
+    progress({"task": "render", "done": 1, "total": 1})
+    return {"files": result}
+
+
+def sleep(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
+    """A job that waits ``seconds`` (tests of time limits and cancellation)."""
+    total = float(payload.get("seconds", 1.0))
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < total:
+        progress({"task": "sleep", "done": int(time.monotonic() - t0), "total": math.ceil(total)})
+        time.sleep(min(0.05, total))
+    return {"slept": total}
+
+
+#: the jobs a worker runs, by name
+JOBS: dict[str, Callable[[dict[str, Any], Progress], Any]] = {
+    "part_info": part_info, "design": design, "validate": validate, "files": files,
+    "sleep": sleep,
+}
+
+
+def run_job(kind: str, payload: dict[str, Any], conn: Any) -> None:
+    """Entry point of a worker process: run ``JOBS[kind]``, sending
+    ``("progress", dict)`` messages and finally ``("done", result)`` or
+    ``("error", one line)`` through ``conn``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+
+    def progress(body: dict[str, Any]) -> None:
+        conn.send(("progress", body))
+
+    try:
+        result = JOBS[kind](payload, progress)
+    except PartfeederError as exc:
+        conn.send(("error", (str(exc).splitlines() or ["error"])[0]))
+    except Exception as exc:  # noqa: BLE001 - reported as one line, the server keeps serving
+        conn.send(("error", f"internal error: {type(exc).__name__}: {exc}".splitlines()[0]))
+    else:
+        conn.send(("done", result))
+    finally:
+        conn.close()
