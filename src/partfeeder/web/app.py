@@ -112,7 +112,7 @@ def _static_dir() -> str:
 
 
 def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_LIMIT,
-               limits: Limits = LIMITS) -> FastAPI:
+               limits: Limits = LIMITS, test_jobs: bool = False) -> FastAPI:
     """The web app (an ASGI application; ``partfeeder serve`` runs it on uvicorn).
 
     Parameters
@@ -123,6 +123,9 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
         Seconds a computation may run before it is stopped.
     limits : Limits
         Upload size, vertex and trial limits.
+    test_jobs : bool
+        Also accept ``{"type": "sleep", "seconds": S}`` jobs (for tests of
+        time limits and cancellation).
     """
     parts: OrderedDict[str, dict[str, Any]] = OrderedDict()
     state: dict[str, Any] = {}
@@ -314,8 +317,8 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
         elif kind == "files":
             d = done_design(body.get("design"))
             job = pool().submit("files", d.meta["request"], design=d.id)
-        elif kind == "sleep" and body.get("seconds") is not None:
-            job = pool().submit("sleep", {"seconds": float(body["seconds"])})
+        elif kind == "sleep" and test_jobs:
+            job = pool().submit("sleep", {"seconds": float(body.get("seconds", 1.0))})
         else:
             raise ApiError("type must be 'design', 'validate' or 'files'")
         return {"id": job.id, "events": f"/api/jobs/{job.id}/events", **job.public()}

@@ -129,7 +129,11 @@ def materialised(part: dict[str, Any]) -> Iterator[tuple[Path, str]]:
 
 
 def _rename(text: str, path: Path, shown: str) -> str:
-    return text.replace(str(path), shown).replace(path.name, shown)
+    """``text`` naming the upload as the command line names the file ``shown``."""
+    text = text.replace(str(path), shown).replace(path.name, shown)
+    if not (path.suffix == ".json" and _json_has_name(path)):
+        text = text.replace(repr(path.stem), repr(display_stem(shown)))
+    return text
 
 
 @contextlib.contextmanager

@@ -138,11 +138,11 @@ function drawPart() {
   if (pf.drawing) return drawDrawing();
   if (!info) return;
   if (info.kind === "polyhedral") {
-    svg.hidden = true; v3.hidden = false;
+    svg.style.display = "none"; v3.hidden = false;
     pf.partScene = G.mesh3dView(v3, info);
     return;
   }
-  svg.hidden = false; v3.hidden = true;
+  svg.style.display = ""; v3.hidden = true;
   const g = el("g", { transform: "scale(1,-1)" }, svg);
   const b = G.bounds(info.vertices);
   fitView(svg, b, 0.15);
@@ -182,7 +182,7 @@ function moveCom(p) {
 function startDrawing() {
   pf.drawing = { pts: [], grid: 5 };
   $("draw-tools").hidden = false;
-  $("partview").hidden = false; $("view3d").hidden = true;
+  $("partview").style.display = ""; $("view3d").hidden = true;
   $("partview").classList.add("drawing");
   $("partview").setAttribute("viewBox", "-10 -90 120 100");
   $("part-hint").textContent = "Click to add vertices (counter-clockwise or clockwise), then Close polygon.";
@@ -337,7 +337,7 @@ function showDesign(res) {
 }
 
 function titleOf(dev, d) {
-  const n = d.pushes ?? d.squeezes ?? d.n_fences ?? d.pulls ?? d.n_plates;
+  const n = { push: d.pushes, squeeze: d.squeezes, fences: d.n_fences, pull: d.pulls, jaw3d: d.pushes, plates: d.n_plates }[dev];
   const what = { push: "push plan", squeeze: `${d.kind || "squeeze"} plan`, fences: "fence design", pull: "pull plan", trap: `${d.kind} trap`, jaw3d: "jaw plan", plates: "plate design" }[dev];
   const count = { push: "pushes", squeeze: "actions", fences: "fences", pull: "pulls", jaw3d: "applications", plates: `plates, ${d.n_fences} fences` }[dev];
   let t = `${what}${n !== undefined && count ? `: ${n} ${count}` : ""}`;

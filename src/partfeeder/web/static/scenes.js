@@ -347,7 +347,8 @@ function polyScene(device, d, part) {
     planes.push([[0, t, 0], [2 * S, t, 0]], [[i * S / 2, -S, 0], [i * S / 2, S, 0]]);
     planes.push([[0, t, 0], [0, t, 1.5 * S], "#e3b7b4"], [[0, -S, i * 1.5 * S / 4], [0, S, i * 1.5 * S / 4], "#e3b7b4"]);
   }
-  const box = [[0, -S, 0], [2 * S, S, 0], [0, S, 1.5 * S], [2 * S, -S, 1.5 * S]];
+  const box = [];
+  for (const x of [0, 2 * S]) for (const y of [-S, S]) for (const z of [0, 1.5 * S]) box.push([x, y, z]);
   const timeline = [];
   for (let k = 1; k < poses.length; k++) {
     const a = poses[k - 1].q, b = poses[k].q, cap = poses[k].caption;

@@ -1,0 +1,358 @@
+"""API tests of the web app: every endpoint with good and bad input.
+
+Designs are compared byte for byte with what ``partfeeder <command> --json``
+prints for the same file and options; error messages with the line the
+command line prints.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+import warnings
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from partfeeder.web.work import Limits
+from tests.web.conftest import DATA, cli
+
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore")
+    from fastapi.testclient import TestClient
+
+
+@pytest.fixture(scope="module")
+def client():  # type: ignore[no-untyped-def]
+    from partfeeder.web.app import create_app
+
+    limits = Limits(max_upload_bytes=200_000, max_vertices=50, max_trials=400)
+    with TestClient(create_app(workers=2, time_limit=60, limits=limits, test_jobs=True)) as c:
+        yield c
+
+
+def upload(client: TestClient, path: Path, name: str | None = None) -> Any:
+    return client.post("/api/parts", files={"file": (name or path.name, path.read_bytes())})
+
+
+def finish(client: TestClient, job_id: str) -> dict[str, Any]:
+    for _ in range(10):
+        r = client.get(f"/api/jobs/{job_id}", params={"wait": 30})
+        assert r.status_code == 200
+        if r.json()["state"] in ("done", "error", "cancelled"):
+            return r.json()  # type: ignore[no-any-return]
+    raise AssertionError("job did not finish")
+
+
+def design(client: TestClient, part_id: str, device: str, **options: Any) -> dict[str, Any]:
+    r = client.post("/api/jobs", json={"type": "design", "part": part_id, "device": device,
+                                       "options": options})
+    assert r.status_code == 200, r.text
+    return finish(client, r.json()["id"])
+
+
+@pytest.fixture(scope="module")
+def bracket(client: TestClient) -> str:
+    r = client.post("/api/examples/example_part.json")
+    assert r.status_code == 200, r.text
+    return r.json()["id"]  # type: ignore[no-any-return]
+
+
+# ------------------------------------------------------------------ basics
+def test_page_and_static_files(client: TestClient) -> None:
+    r = client.get("/")
+    assert r.status_code == 200 and "text/html" in r.headers["content-type"]
+    assert 'id="design"' in r.text
+    for f in ("app.js", "geometry.js", "scenes.js", "style.css", "vendor/gifenc/gifenc.esm.js",
+              "vendor/gifenc/LICENSE.md"):
+        assert client.get(f"/static/{f}").status_code == 200, f
+    assert client.get("/static/../app.py").status_code == 404
+
+
+def test_health_devices_limits_examples(client: TestClient) -> None:
+    h = client.get("/api/health").json()
+    assert h["ok"] and h["workers"] == 2
+    devs = client.get("/api/devices").json()
+    assert [d["name"] for d in devs] == ["push", "squeeze", "fences", "pull", "trap", "jaw3d",
+                                        "plates"]
+    for d in devs:
+        assert d["part_kind"] in ("planar", "polyhedral")
+        assert d["options"]["type"] == "object" and d["options"]["properties"]
+    fences = next(d for d in devs if d["name"] == "fences")["options"]["properties"]
+    for opt in ("friction", "angles", "alternate", "min_angle", "max_angle", "belt_width",
+                "robust"):
+        assert opt in fences
+    lim = client.get("/api/limits").json()
+    assert lim["max_vertices"] == 50 and ".stl" in lim["formats"]
+    ex = client.get("/api/examples").json()
+    assert {e["name"] for e in ex} == {"example_part.json", "example_wedge.json",
+                                       "example_bracket.stl"}
+
+
+def test_examples_load(client: TestClient) -> None:
+    from partfeeder.io.parts import load_part
+    from partfeeder.mechanics.push import push_function
+
+    info = client.post("/api/examples/example_part.json").json()["info"]
+    part = load_part(DATA / "example_part.json")
+    assert info["kind"] == "planar" and info["name"] == part.name
+    assert info["stable_orientations"] == pytest.approx(push_function(part).stable.tolist())
+    assert info["center_of_mass"] == pytest.approx(part.center_of_mass.tolist())
+    assert len(info["hull"]) == len(part.hull)
+    mesh = client.post("/api/examples/example_bracket.stl").json()["info"]
+    assert mesh["kind"] == "polyhedral" and mesh["name"] == "example_bracket"
+    assert mesh["stable_faces"] and mesh["n_stable_orientations"] > 0
+    r = client.post("/api/examples/passwd")
+    assert r.status_code == 404 and "no example" in r.json()["error"]
+
+
+# ------------------------------------------------------------------- parts
+@pytest.mark.parametrize("fmt,kind,name", [
+    ("json", "planar", "bracket"), ("dxf", "planar", "plate"), ("svg", "planar", "tab"),
+    ("stl", "polyhedral", "tet"), ("obj", "polyhedral", "tet"), ("ply", "polyhedral", "tet"),
+    ("mesh-json", "polyhedral", "tet")])
+def test_upload_every_format(client: TestClient, part_files: dict[str, Path], fmt: str,
+                             kind: str, name: str) -> None:
+    r = upload(client, part_files[fmt])
+    assert r.status_code == 200, r.text
+    info = r.json()["info"]
+    assert info["kind"] == kind and info["name"] == name
+    if kind == "planar":
+        assert info["n"] >= 5 and len(info["stable_orientations"]) >= 1
+    else:
+        assert len(info["hull_vertices"]) == 4 and info["n_hull_facets"] == 4
+    got = client.get(f"/api/parts/{r.json()['id']}").json()
+    assert got["info"] == info
+
+
+def test_upload_errors_match_the_cli(client: TestClient, part_files: dict[str, Path]) -> None:
+    broken = part_files["broken"]
+    code, _, err = cli(["push", broken.name], broken.parent)
+    assert code == 2
+    r = upload(client, broken)
+    assert r.status_code == 400
+    assert r.json()["error"] == err.strip().removeprefix("partfeeder: ")
+    # a self-intersecting polygon, through the upload and the drawing endpoints
+    bow = {"name": "bow", "vertices": [[0, 0], [4, 4], [4, 0], [0, 4]]}
+    f = broken.parent / "bow.json"
+    f.write_text(json.dumps(bow))
+    code, _, err = cli(["push", f.name], f.parent)
+    assert code == 2
+    assert upload(client, f).json()["error"] == err.strip().removeprefix("partfeeder: ")
+    r = client.post("/api/parts/polygon", json=bow)
+    assert r.status_code == 400 and r.json()["error"] == err.strip().removeprefix("partfeeder: ")
+    # not a watertight mesh
+    g = broken.parent / "open.obj"
+    g.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\n")
+    code, _, err = cli(["jaw3d", g.name], g.parent)
+    assert code == 2
+    assert upload(client, g).json()["error"] == err.strip().removeprefix("partfeeder: ")
+    # the server keeps serving
+    assert client.get("/api/health").json()["ok"]
+
+
+def test_upload_refusals(client: TestClient, part_files: dict[str, Path]) -> None:
+    r = client.post("/api/parts", files={"file": ("part.exe", b"MZ")})
+    assert r.status_code == 400 and "unknown part format" in r.json()["error"]
+    r = client.post("/api/parts", files={"file": ("part.json", b"")})
+    assert r.status_code == 400 and "empty" in r.json()["error"]
+    r = client.post("/api/parts", files={"file": ("big.stl", b"x" * 300_000)})
+    assert r.status_code == 413 and "too large" in r.json()["error"]
+    r = client.post("/api/parts", data={"nothing": "here"})
+    assert r.status_code == 400 and r.json()["error"].startswith("bad request")
+    many = [[10 * math.cos(k / 60 * 6.283), 10 * math.sin(k / 60 * 6.283)] for k in range(60)]
+    r = client.post("/api/parts/polygon", json={"vertices": many})
+    assert r.status_code == 400 and "at most 50" in r.json()["error"]
+    # client file names are names, never paths
+    r = upload(client, part_files["json"], name="../../../etc/evil.json")
+    assert r.status_code == 200 and r.json()["info"]["file"] == "evil.json"
+    assert client.get("/api/parts/nonexistent").status_code == 404
+
+
+def test_drawn_polygon_and_centre_of_mass(client: TestClient) -> None:
+    sq = [[0, 0], [20, 0], [20, 10], [0, 10]]
+    r = client.post("/api/parts/polygon", json={"name": "slab", "units": "cm", "vertices": sq,
+                                                "center_of_mass": [6, 4]})
+    assert r.status_code == 200, r.text
+    info = r.json()["info"]
+    assert info["name"] == "slab" and info["units"] == "cm"
+    assert info["center_of_mass"] == [6, 4]
+    r = client.post("/api/parts/polygon", json={"vertices": sq, "center_of_mass": [50, 50]})
+    assert r.status_code == 400
+    assert r.json()["error"] == "part 'drawn': center_of_mass (50, 50) is not inside the part"
+    assert client.post("/api/parts/polygon", json={"name": "x"}).status_code == 400
+
+
+# ----------------------------------------------------------------- designs
+@pytest.mark.parametrize("device,options,args", [
+    ("push", {}, []),
+    ("squeeze", {"grasp": "push-grasp"}, ["--grasp", "push-grasp"]),
+    ("fences", {"friction": 0.3, "alternate": True}, ["--friction", "0.3", "--alternate"]),
+    ("pull", {}, []),
+    ("trap", {"kind": "gap"}, ["--kind", "gap"]),
+])
+def test_design_json_is_the_cli_json(client: TestClient, bracket: str, device: str,
+                                     options: dict[str, Any], args: list[str]) -> None:
+    job = design(client, bracket, device, **options)
+    assert job["state"] == "done", job["error"]
+    res = job["result"]
+    text = client.get(res["download"])
+    assert text.status_code == 200 and text.headers["content-type"] == "application/json"
+    code, out, _ = cli([device, "example_part.json", *args, "--json"], DATA)
+    assert code == 0
+    assert text.content == out.encode()
+    assert res["json"] == out
+    data = json.loads(out)
+    assert data["verified"] is True
+    if device != "pull":
+        tf = res["transfer"][0]
+        assert len(tf["lower"]) == len(tf["upper"]) == len(tf["value"]) >= 1
+
+
+@pytest.mark.slow
+def test_design_of_an_uploaded_mesh_names_it_like_the_cli(client: TestClient,
+                                                           part_files: dict[str, Path]) -> None:
+    pid = upload(client, part_files["stl"]).json()["id"]
+    job = design(client, pid, "jaw3d")
+    assert job["state"] == "done", job["error"]
+    code, out, _ = cli(["jaw3d", part_files["stl"].name, "--json"], part_files["stl"].parent)
+    assert code == 0 and job["result"]["json"] == out
+
+
+def test_design_errors(client: TestClient, bracket: str, part_files: dict[str, Path]) -> None:
+    # infeasible requests: the CLI's message
+    for device, options, args in [
+        ("fences", {"angles": "45"}, ["--angles=45"]),
+        ("fences", {"belt_width": 1.0}, ["--belt-width", "1"]),
+        ("trap", {"kind": "balcony", "feed": 1.0}, ["--kind", "balcony", "--feed", "1"]),
+    ]:
+        job = design(client, bracket, device, **options)
+        code, _, err = cli([device, "example_part.json", *args, "--json"], DATA)
+        assert code == 2 and job["state"] == "error"
+        assert job["error"] == err.strip().removeprefix("partfeeder: ")
+    # refused before any work
+    r = client.post("/api/jobs", json={"type": "design", "part": bracket, "device": "fences",
+                                       "options": {"friction": -1}})
+    assert r.status_code == 400 and "friction" in r.json()["error"]
+    r = client.post("/api/jobs", json={"type": "design", "part": bracket, "device": "fences",
+                                       "options": {"no_such_option": 1}})
+    assert r.status_code == 400 and "no-such-option" in r.json()["error"]
+    r = client.post("/api/jobs", json={"type": "design", "part": bracket, "device": "laser"})
+    assert r.status_code == 400 and "unknown device" in r.json()["error"]
+    r = client.post("/api/jobs", json={"type": "design", "part": "nope", "device": "push"})
+    assert r.status_code == 404
+    r = client.post("/api/jobs", json={"type": "mine bitcoin"})
+    assert r.status_code == 400
+    r = client.post("/api/jobs", json={"type": "validate", "design": "nope"})
+    assert r.status_code == 404
+    # a planar device on a mesh
+    pid = upload(client, part_files["obj"]).json()["id"]
+    job = design(client, pid, "push")
+    assert job["state"] == "error" and "push designs need a polygon" in job["error"]
+    assert client.get("/api/health").json()["ok"]
+
+
+def test_trap_analysis_of_an_uploaded_trap(client: TestClient, bracket: str,
+                                           tmp_path: Path) -> None:
+    trap = {"kind": "gap", "parameters": {"length": 24.2}}
+    job = design(client, bracket, "trap", kind="analyse", analyse=json.dumps(trap))
+    assert job["state"] == "done", job["error"]
+    (tmp_path / "trap.json").write_text(json.dumps(trap))
+    (tmp_path / "example_part.json").write_bytes((DATA / "example_part.json").read_bytes())
+    code, out, _ = cli(["trap", "example_part.json", "--analyse", "trap.json", "--json"], tmp_path)
+    assert code == 0 and job["result"]["json"] == out
+    job = design(client, bracket, "trap", kind="analyse")
+    assert job["state"] == "error" and "trap JSON" in job["error"]
+
+
+# ---------------------------------------------------- validation and files
+def test_validation_streams_progress(client: TestClient, bracket: str) -> None:
+    d = design(client, bracket, "push")
+    r = client.post("/api/jobs", json={"type": "validate", "design": d["id"], "trials": 30})
+    assert r.status_code == 200
+    events = []
+    with client.stream("GET", r.json()["events"]) as s:
+        for line in s.iter_lines():
+            if line.startswith("data:"):
+                events.append(json.loads(line[5:]))
+    kinds = [e["type"] for e in events]
+    assert kinds[0] == "state" and kinds[-1] == "done"
+    prog = [e for e in events if e["type"] == "progress"]
+    assert prog and prog[-1]["done"] == prog[-1]["total"]
+    rep = events[-1]["result"]["report"]
+    tol = rep["tolerance"]
+    assert tol["trials"] == 30 and 0 <= tol["interval"][0] <= tol["success_probability"] \
+        <= tol["interval"][1] <= 1
+    assert events[-1]["result"]["summary"]
+    r = client.post("/api/jobs", json={"type": "validate", "design": d["id"], "trials": 10_000})
+    assert r.status_code == 400 and "trials" in r.json()["error"]
+    r = client.post("/api/jobs", json={"type": "validate", "design": d["id"], "trials": 5,
+                                       "tolerance": "none"})
+    job = finish(client, r.json()["id"])
+    assert job["state"] == "error" and job["error"].startswith("nothing to do")
+
+
+def test_files_of_a_trap(client: TestClient, bracket: str) -> None:
+    d = design(client, bracket, "trap", kind="gap")
+    r = client.post("/api/jobs", json={"type": "files", "design": d["id"]})
+    job = finish(client, r.json()["id"])
+    assert job["state"] == "done", job["error"]
+    names = {f["name"]: f for f in job["result"]["files"]}
+    assert {"trap-gap.json", "trap-gap.dxf", "trap-gap.png", "trap-gap.svg"} <= set(names)
+    dxf = client.get(names["trap-gap.dxf"]["url"])
+    assert dxf.status_code == 200 and b"SECTION" in dxf.content
+    png = client.get(names["trap-gap.png"]["url"])
+    assert png.content[:4] == b"\x89PNG" and png.headers["content-type"] == "image/png"
+    js = client.get(names["trap-gap.json"]["url"])
+    assert js.content.decode() == json.dumps(json.loads(d["result"]["json"]), indent=2)
+    assert client.get(f"/api/jobs/{job['id']}/files/..%2F..%2Fetc%2Fpasswd").status_code == 404
+    assert client.get(f"/api/jobs/{job['id']}/files/nope.png").status_code == 404
+    assert client.get(f"/api/jobs/{d['id']}/files/trap-gap.png").status_code == 404
+
+
+# --------------------------------------------------------------- the pool
+def test_cancel_and_time_limit(client: TestClient) -> None:
+    r = client.post("/api/jobs", json={"type": "sleep", "seconds": 30})
+    jid = r.json()["id"]
+    for _ in range(200):
+        if client.get(f"/api/jobs/{jid}").json()["state"] == "running":
+            break
+        time.sleep(0.05)
+    # while the worker sleeps, the server answers
+    assert client.get("/api/health").json()["running"] >= 1
+    c = client.delete(f"/api/jobs/{jid}")
+    assert c.status_code == 200 and c.json()["cancelled"] is True
+    job = finish(client, jid)
+    assert job["state"] == "cancelled"
+    assert client.delete(f"/api/jobs/{jid}").json()["cancelled"] is False
+    assert client.get("/api/jobs/unknown").status_code == 404
+
+
+def test_time_limit_stops_a_job() -> None:
+    from partfeeder.web.app import create_app
+
+    with TestClient(create_app(workers=1, time_limit=4, test_jobs=True)) as c:
+        jid = c.post("/api/jobs", json={"type": "sleep", "seconds": 20}).json()["id"]
+        job = finish(c, jid)
+        assert job["state"] == "error" and job["error"].startswith("time limit exceeded")
+        # queued jobs are cancelled before they start, and the next job runs
+        a = c.post("/api/jobs", json={"type": "sleep", "seconds": 0.1}).json()["id"]
+        assert finish(c, a)["state"] == "done"
+
+
+def test_concurrent_designs(client: TestClient, bracket: str) -> None:
+    ids = [client.post("/api/jobs", json={"type": "design", "part": bracket, "device": dev,
+                                          "options": {}}).json()["id"]
+           for dev in ("push", "pull", "push", "squeeze")]
+    texts = [finish(client, i) for i in ids]
+    assert all(t["state"] == "done" for t in texts)
+    assert texts[0]["result"]["json"] == texts[2]["result"]["json"]
+
+
+def test_serve_command_refuses_bad_options() -> None:
+    code, _, err = cli(["serve", "--port", "70000"], DATA)
+    assert code == 2 and err.strip() == "partfeeder: --port must be in 1..65535, not 70000"
+    code, _, err = cli(["serve", "--workers", "0"], DATA)
+    assert code == 2 and "--workers" in err
