@@ -346,10 +346,12 @@ function titleOf(dev, d) {
   return t;
 }
 
+const num = (x, p = 4) => (x === null || x === undefined) ? "—" : Math.abs(x) >= 10 ** p ? x.toFixed(0) : x.toPrecision(p);
+
 function table(head, rows, left = []) {
-  let h = "<table><thead><tr>" + head.map((c, i) => `<th class="${left.includes(i) ? "l" : ""}">${esc(c)}</th>`).join("") + "</tr></thead><tbody>";
+  let h = "<div class='scroll'><table><thead><tr>" + head.map((c, i) => `<th class="${left.includes(i) ? "l" : ""}">${esc(c)}</th>`).join("") + "</tr></thead><tbody>";
   for (const r of rows) h += "<tr>" + r.map((c, i) => `<td class="${left.includes(i) ? "l" : ""}">${c}</td>`).join("") + "</tr>";
-  return h + "</tbody></table>";
+  return h + "</tbody></table></div>";
 }
 
 function stepTable(dev, d) {
@@ -360,8 +362,8 @@ function stepTable(dev, d) {
   }
   if (dev === "fences") {
     return table(["fence", "side", "angle", "reorientation", "margin", "position", "length", "possible after"],
-      d.fences.map((f, i) => [i + 1, f.side, deg(f.angle), deg(f.reorientation), deg(f.margin), f.position === undefined ? "—" : f.position.toPrecision(5), f.length === undefined ? "—" : f.length.toPrecision(4), f.possible_orientations.map(deg).join(", ")]), [1, 7])
-      + (d.belt_width ? `<p class="muted">belt width ${d.belt_width.toPrecision(4)}, length ${d.belt_length.toPrecision(5)} ${esc(d.part.units)}</p>` : "");
+      d.fences.map((f, i) => [i + 1, f.side, deg(f.angle), deg(f.reorientation), deg(f.margin), num(f.position, 5), num(f.length), f.possible_orientations.map(deg).join(", ")]), [1, 7])
+      + (d.belt_width ? `<p class="muted">belt width ${num(d.belt_width)}, length ${num(d.belt_length, 5)} ${esc(d.part.units)}</p>` : "");
   }
   if (dev === "pull") {
     return table(["step", "pull direction", "admissible interval", "margin", "possible vertices after"],

@@ -164,8 +164,8 @@ function fencesScene(d, part, transfer) {
   const fx = x, fy = y, rf = rho;
   segs.push({ dur: 1.2, caption: `oriented: final orientation ${deg(d.final_orientation)} (contact direction of the last fence)`, pose: (u) => [rf, G.sub([fx, fy - u * 2 * sh.D], [0, 0])] });
   const view = (c) => {
-    const half = Math.max(W * 0.65, 4 * sh.D);
-    return { minx: Math.min(-0.05 * W, c[0] - half), maxx: Math.max(1.05 * W, c[0] + half), miny: c[1] - half * 0.6, maxy: c[1] + half * 0.6 };
+    const half = Math.max(2.5 * sh.D, Math.min(0.6 * W, 6 * sh.D)); // follow the part
+    return { minx: c[0] - half, maxx: c[0] + half, miny: c[1] - half * 0.6, maxy: c[1] + half * 0.6 };
   };
   const drawBelt = (ctx, v) => {
     poly(ctx, v, [[0, 0], [W, 0], [W, Math.max(L, top)], [0, Math.max(L, top)]], "#e9ecf1", "#9aa6b8");
@@ -192,7 +192,7 @@ function fencesScene(d, part, transfer) {
       el("rect", { x: 0, y: 0, width: W, height: H, fill: "#e9ecf1", stroke: "#9aa6b8", "stroke-width": W / 300 }, g);
       for (const [i, f] of F.entries()) {
         el("path", { d: `M${f.root.join(",")} L${f.end.join(",")} Q${f.ctrl.join(",")} ${f.tip.join(",")}`, fill: "none", stroke: "#1d2330", "stroke-width": W / 80, class: "fence" }, g);
-        const t = el("text", { x: f.root[0] + (f.left ? 1 : -1) * W * 0.03, y: -f.root[1], "font-size": W / 20, transform: "scale(1,-1)", "text-anchor": f.left ? "start" : "end" }, g);
+        const t = el("text", { x: f.root[0] + (f.left ? 1 : -1) * W * 0.03, y: -f.root[1], "font-size": W / 12, transform: "scale(1,-1)", "text-anchor": f.left ? "start" : "end" }, g);
         t.textContent = `${i + 1} ${f.side} ${deg(f.angle)}`;
       }
       return { minx: -0.1 * W, maxx: 1.1 * W, miny: 0, maxy: H };
