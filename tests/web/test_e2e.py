@@ -225,6 +225,15 @@ def test_download_json_is_the_cli_output(page: Any, downloads: Path) -> None:
     assert _downloaded(downloads, "fences-animation*.gif").read_bytes()[:6] == b"GIF89a"
     by_id(page, "dl-svg").click()
     assert b"<svg" in _downloaded(downloads, "fences-layout*.svg").read_bytes()[:300]
+    by_id(page, "dl-dxf").click()
+    import ezdxf
+
+    doc = ezdxf.readfile(_downloaded(downloads, "fences-layout*.dxf"))
+    lines = doc.modelspace().query("LINE")
+    d = json.loads(out)
+    assert len(lines) > 4 * d["n_fences"]
+    ys = [y for e in lines for y in (e.dxf.start.y, e.dxf.end.y)]
+    assert max(ys) >= max(f["position"] for f in d["fences"])  # belt coordinates, y up
 
 
 @pytest.mark.slow

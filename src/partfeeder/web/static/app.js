@@ -499,6 +499,56 @@ function layoutSvgText() {
   return new XMLSerializer().serializeToString(svg);
 }
 
+// the layout's outlines as DXF LINE entities (part units, y up): everything
+// drawn inside the layout's <g transform="scale(1,-1)"> except text
+function layoutDxfText() {
+  const g = $("layout").querySelector("g");
+  const segs = [];
+  const P = (s) => s.trim().split(/[\s]+/).map((q) => q.split(",").map(Number));
+  const chain = (pts, closed) => {
+    for (let i = 0; i + 1 < pts.length; i++) segs.push([pts[i], pts[i + 1]]);
+    if (closed && pts.length > 2) segs.push([pts[pts.length - 1], pts[0]]);
+  };
+  for (const e of g.querySelectorAll("polygon, polyline, line, rect, path")) {
+    if (e.getAttribute("transform")) continue;
+    const a = (k) => parseFloat(e.getAttribute(k));
+    if (e.tagName === "polygon") chain(P(e.getAttribute("points")), true);
+    else if (e.tagName === "polyline") chain(P(e.getAttribute("points")), false);
+    else if (e.tagName === "line") segs.push([[a("x1"), a("y1")], [a("x2"), a("y2")]]);
+    else if (e.tagName === "rect") {
+      const x = a("x"), y = a("y"), w = a("width"), h = a("height");
+      chain([[x, y], [x + w, y], [x + w, y + h], [x, y + h]], true);
+    } else {
+      // M x,y L x,y Q cx,cy x,y (the only commands the layouts draw)
+      const tok = e.getAttribute("d").match(/[MLQ]|-?[\d.]+(?:e[-+]?\d+)?/gi);
+      let cur = null, i = 0;
+      const num = () => parseFloat(tok[i++]);
+      while (i < tok.length) {
+        const c = tok[i++];
+        if (c === "M") cur = [num(), num()];
+        else if (c === "L") { const p = [num(), num()]; segs.push([cur, p]); cur = p; }
+        else if (c === "Q") {
+          const k = [num(), num()], p = [num(), num()];
+          let prev = cur;
+          for (let t = 1; t <= 8; t++) {
+            const u = t / 8, q = [(1 - u) ** 2 * cur[0] + 2 * (1 - u) * u * k[0] + u * u * p[0], (1 - u) ** 2 * cur[1] + 2 * (1 - u) * u * k[1] + u * u * p[1]];
+            segs.push([prev, q]); prev = q;
+          }
+          cur = p;
+        }
+      }
+    }
+  }
+  const units = { mm: 4, cm: 5, m: 6, in: 1 }[pf.design.data.part.units] || 0;
+  const out = ["0", "SECTION", "2", "HEADER", "9", "$INSUNITS", "70", String(units), "0", "ENDSEC", "0", "SECTION", "2", "ENTITIES"];
+  for (const [p, q] of segs) {
+    if (![...p, ...q].every(Number.isFinite)) continue;
+    out.push("0", "LINE", "8", "layout", "10", p[0], "20", p[1], "30", "0", "11", q[0], "21", q[1], "31", "0");
+  }
+  out.push("0", "ENDSEC", "0", "EOF");
+  return out.join("\n") + "\n";
+}
+
 function downloadGif() {
   const sc = pf.scene;
   if (!sc) return;
@@ -613,6 +663,7 @@ async function init() {
   $("dl-gif").addEventListener("click", downloadGif);
   $("dl-svg").addEventListener("click", () => save(new Blob([layoutSvgText()], { type: "image/svg+xml" }), `${pf.design.device}-layout.svg`));
   $("dl-png").addEventListener("click", downloadPng);
+  $("dl-dxf").addEventListener("click", () => save(new Blob([layoutDxfText()], { type: "application/dxf" }), `${pf.design.device}-layout.dxf`));
   G.rotatable($("anim"), () => pf.scene);
 
   try {
