@@ -87,8 +87,9 @@ async def main(n: int, workers: int | None) -> int:
     print(f"| all | {n} | {lat[0]:.1f} s | {statistics.median(lat):.1f} s | {lat[-1]:.1f} s |")
     p = sorted(probe)
     med = 1000 * statistics.median(p)
-    print(f"page + health during the load: {len(p)} probes, median {med:.0f} ms," 95th percentile {1000 * p[int(0.95 * (len(p) - 1))]:.0f} ms, max "
-          f"{1000 * p[-1]:.0f} ms")
+    p95 = 1000 * p[int(0.95 * (len(p) - 1))]
+    print(f"page + health during the load: {len(p)} probes, median {med:.0f} ms, "
+          f"95th percentile {p95:.0f} ms, max {1000 * p[-1]:.0f} ms")
     for d, e in errors:
         print(f"error ({d}): {e}")
     return 1 if errors else 0
