@@ -98,7 +98,6 @@ async def main(n: int, workers: int | None) -> int:
 def screenshot(out: Path) -> int:
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import Select, WebDriverWait
-
     from tests.web.browser import chromium
 
     with live_server() as url, chromium() as d:
