@@ -356,3 +356,16 @@ def test_serve_command_refuses_bad_options() -> None:
     assert code == 2 and err.strip() == "partfeeder: --port must be in 1..65535, not 70000"
     code, _, err = cli(["serve", "--workers", "0"], DATA)
     assert code == 2 and "--workers" in err
+
+
+def test_serve_binds_localhost_by_default(monkeypatch: pytest.MonkeyPatch) -> None:
+    import uvicorn
+
+    seen: dict[str, Any] = {}
+    monkeypatch.setattr(uvicorn, "run", lambda app, **kw: seen.update(kw, app=app))
+    code, _, err = cli(["serve"], DATA)
+    assert code == 0 and seen["host"] == "127.0.0.1" and seen["port"] == 8000
+    assert "http://127.0.0.1:8000/" in err
+    code, _, err = cli(["serve", "--host", "0.0.0.0", "--port", "8123"], DATA)
+    assert code == 0 and seen["host"] == "0.0.0.0" and seen["port"] == 8123
+    assert "other machines can reach this server" in err

@@ -188,6 +188,22 @@ def test_infeasible_request_shows_the_cli_line(page: Any) -> None:
     by_id(page, "opt-angles").clear()
 
 
+def test_cancel_a_design(page: Any) -> None:
+    from selenium.webdriver.support.ui import Select
+
+    pick_example(page, "example_part.json")
+    Select(by_id(page, "device")).select_by_value("trap")
+    Select(by_id(page, "opt-kind")).select_by_value("polygon")
+    by_id(page, "opt-seed").clear()
+    by_id(page, "opt-seed").send_keys("7")
+    by_id(page, "design").click()
+    wait(page, lambda d: by_id(d, "cancel").is_enabled())
+    by_id(page, "cancel").click()
+    wait(page, lambda d: by_id(d, "error").text)
+    assert by_id(page, "error").text == "cancelled"
+    assert by_id(page, "design").is_enabled()
+
+
 def test_validate_to_completion(page: Any) -> None:
     pick_example(page, "example_part.json")
     assert run_design(page, "push") == ""
