@@ -80,6 +80,14 @@ def test_health_devices_limits_examples(client: TestClient) -> None:
     for d in devs:
         assert d["part_kind"] in ("planar", "polyhedral")
         assert d["options"]["type"] == "object" and d["options"]["properties"]
+    from partfeeder.devices import DEVICES
+
+    for d in devs:  # the forms are the devices' option models (plus reading the file)
+        props = d["options"]["properties"]
+        assert set(DEVICES[d["name"]].options.model_fields) <= set(props)
+        assert ("chord_tolerance" if d["part_kind"] == "planar" else "units") in props
+    trap = next(d for d in devs if d["name"] == "trap")["options"]["properties"]
+    assert "analyse" in trap["kind"]["enum"] and "polygon" in trap["kind"]["enum"]
     fences = next(d for d in devs if d["name"] == "fences")["options"]["properties"]
     for opt in ("friction", "angles", "alternate", "min_angle", "max_angle", "belt_width",
                 "robust"):
@@ -238,7 +246,8 @@ def test_design_errors(client: TestClient, bracket: str, part_files: dict[str, P
     assert r.status_code == 400 and "friction" in r.json()["error"]
     r = client.post("/api/jobs", json={"type": "design", "part": bracket, "device": "fences",
                                        "options": {"no_such_option": 1}})
-    assert r.status_code == 400 and "no-such-option" in r.json()["error"]
+    assert r.status_code == 400
+    assert r.json()["error"] == "unknown option 'no_such_option' for device 'fences'"
     r = client.post("/api/jobs", json={"type": "design", "part": bracket, "device": "laser"})
     assert r.status_code == 400 and "unknown device" in r.json()["error"]
     r = client.post("/api/jobs", json={"type": "design", "part": "nope", "device": "push"})
@@ -263,8 +272,11 @@ def test_trap_analysis_of_an_uploaded_trap(client: TestClient, bracket: str,
     (tmp_path / "example_part.json").write_bytes((DATA / "example_part.json").read_bytes())
     code, out, _ = cli(["trap", "example_part.json", "--analyse", "trap.json", "--json"], tmp_path)
     assert code == 0 and job["result"]["json"] == out
-    job = design(client, bracket, "trap", kind="analyse")
-    assert job["state"] == "error" and "trap JSON" in job["error"]
+    r = client.post("/api/jobs", json={"type": "design", "part": bracket, "device": "trap",
+                                       "options": {"kind": "analyse"}})
+    assert r.status_code == 400 and "trap JSON" in r.json()["error"]
+    job = design(client, bracket, "trap", kind="analyse", analyse="{not json")
+    assert job["state"] == "error" and job["error"].startswith("the trap to analyse is not")
 
 
 # ---------------------------------------------------- validation and files

@@ -44,7 +44,8 @@ from fastapi.staticfiles import StaticFiles
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from partfeeder.web import devices_adapter as adapter
+from partfeeder.errors import PartfeederError
+from partfeeder.web import catalog
 from partfeeder.web.jobs import DEFAULT_TIME_LIMIT, Job, JobPool
 from partfeeder.web.work import LIMITS, PART_EXTS, Limits, display_stem
 
@@ -198,11 +199,11 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
         unfinished = sum(1 for j in p.jobs.values() if not j.finished)
         return {"ok": True, "workers": p.max_workers, "running": p.running,
                 "queued": unfinished - p.running, "time_limit": p.time_limit,
-                "devices_api": adapter.has_devices_api()}
+                }
 
     @app.get("/api/devices")
     async def devices() -> list[dict[str, Any]]:
-        return adapter.devices()
+        return catalog.devices()
 
     @app.get("/api/limits")
     async def get_limits() -> dict[str, Any]:
@@ -285,15 +286,15 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
         kind = body.get("type")
         if kind == "design":
             device = body.get("device")
-            if device not in adapter.DEVICE_NAMES:
-                raise ApiError(f"unknown device {device!r}; choose from "
-                               f"{', '.join(adapter.DEVICE_NAMES)}")
+            if device not in catalog.DEVICE_NAMES:
+                raise ApiError(f"unknown device {device!r}; use one of "
+                               f"{', '.join(catalog.DEVICE_NAMES)}")
             options = body.get("options") or {}
             if not isinstance(options, dict):
                 raise ApiError("options must be an object")
             try:
-                options = adapter.validate_options(device, options)
-            except Exception as exc:  # InvalidInput: one line
+                catalog.parse(device, options)
+            except PartfeederError as exc:  # bad options: one line, before any work
                 raise ApiError(str(exc)) from None
             p = get_part(body.get("part"))
             payload = {"device": device, "options": options,

@@ -33,10 +33,11 @@ import numpy as np
 
 # imported here so that the fork server pre-loads them once for every worker
 import partfeeder.cli.main  # noqa: F401
+import partfeeder.devices  # noqa: F401
 import partfeeder.io.mesh
 import partfeeder.io.parts
 from partfeeder.errors import InvalidInput, InvalidPart, PartfeederError
-from partfeeder.web import devices_adapter as adapter
+from partfeeder.web import catalog
 
 __all__ = ["JOBS", "run_job", "part_info", "design", "validate", "files",
            "PLANAR_EXTS", "MESH_EXTS", "Limits", "LIMITS"]
@@ -220,7 +221,7 @@ def part_info(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
     part = payload["part"]
     kind = guess_kind(part["ext"], part["data"])
     with materialised(part) as (path, shown):
-        p = load(path, kind, chord_tolerance=float(payload.get("chord_tolerance", 0.05)))
+        p = load(path, kind)
         _check_limits(p, kind)
         info: dict[str, Any] = {"kind": kind, "file": shown, "name": p.name, "units": p.units}
         if kind == "planar":
@@ -266,34 +267,33 @@ def _transfer(device: str, p: Any, options: dict[str, Any]) -> list[dict[str, An
     return [_step_map(push_function(p), "push function")]
 
 
-def _design_json_text(device: str, path: Path, shown: str, options: dict[str, Any],
-                      aux: Path, progress: Progress) -> str:
-    progress({"task": "design", "done": 0, "total": 1})
-    text = adapter.design_text(device, Path(path.name), options, aux)
-    progress({"task": "design", "done": 1, "total": 1})
-    return text.replace(json.dumps(path.name), json.dumps(shown))
+def _kind_check(device: str, kind: str) -> None:
+    want = catalog.part_kind(device)
+    if want != kind:
+        need = "a polygon (.json, .dxf, .svg)" if want == "planar" \
+            else "a mesh (.stl, .obj, .ply or a 3D .json)"
+        raise InvalidInput(f"{device} designs need {need}; this part is {kind}")
 
 
 def design(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
-    """Design with one device: the ``--json`` text (exactly as the command
-    line prints it) and the transfer functions to plot."""
+    """Design with one device (:func:`partfeeder.devices.design`): the
+    ``--json`` text (exactly as the command line prints it) and the transfer
+    functions to plot."""
     device = payload["device"]
-    options = adapter.validate_options(device, payload.get("options") or {})
+    req = catalog.parse(device, payload.get("options") or {})
     part = payload["part"]
     kind = guess_kind(part["ext"], part["data"])
-    if adapter.part_kind(device) != kind:
-        want = "a polygon (.json, .dxf, .svg)" if adapter.part_kind(device) == "planar" \
-            else "a mesh (.stl, .obj, .ply or a 3D .json)"
-        raise InvalidInput(f"{device} designs need {want}; this part is {kind}")
-    with tempfile.TemporaryDirectory(prefix="partfeeder-aux-") as aux, \
-            materialised(part) as (path, shown):
-        p = load(path, kind, chord_tolerance=float(options.get("chord_tolerance", 0.05)),
-                 units=str(options.get("units", "mm")))
+    _kind_check(device, kind)
+    progress({"task": "design", "done": 0, "total": 1})
+    with materialised(part) as (path, shown):
+        p = load(path, kind, **req.load)
         _check_limits(p, kind)
-        text = _design_json_text(device, path, shown, options, Path(aux), progress)
-        transfer = _transfer(device, p, options) if kind == "planar" else []
-    return {"device": device, "options": options, "json": text, "transfer": transfer,
-            "file": shown}
+        text = catalog.design_text(req, p, shown)
+        transfer = _transfer(device, p, payload.get("options") or {}) \
+            if kind == "planar" else []
+    progress({"task": "design", "done": 1, "total": 1})
+    return {"device": device, "options": payload.get("options") or {}, "json": text,
+            "transfer": transfer, "file": shown}
 
 
 # ------------------------------------------------------------- validation
@@ -336,17 +336,16 @@ def validate(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
 
 # ------------------------------------------------------------------ files
 def files(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
-    """What ``--out`` writes for this design (JSON, DXF, SVG, PNG, GIF), as
-    ``{file name: bytes}``."""
+    """What ``partfeeder DEVICE PART ... --out DIR`` writes for this design
+    (JSON, DXF, SVG, PNG, GIF), as ``{file name: bytes}``."""
     device = payload["device"]
-    options = adapter.validate_options(device, payload.get("options") or {})
+    req = catalog.parse(device, payload.get("options") or {})
     part = payload["part"]
     progress({"task": "render", "done": 0, "total": 1})
     with tempfile.TemporaryDirectory(prefix="partfeeder-out-") as out, \
             tempfile.TemporaryDirectory(prefix="partfeeder-aux-") as aux, \
             materialised(part) as (path, shown):
-        args = adapter.cli_args(device, Path(path.name), options, Path(aux))
-        adapter.run_cli(args + ["--out", out])
+        catalog.run_cli(catalog.cli_args(req, Path(path.name), Path(aux)) + ["--out", out])
         result: dict[str, bytes] = {}
         for f in sorted(Path(out).rglob("*")):
             if f.is_file():
