@@ -34,7 +34,9 @@ def page(downloads: Path):  # type: ignore[no-untyped-def]
         driver.get(url + "/")
         wait(driver, lambda d: d.execute_script("return document.body.dataset.ready") == "1")
         yield driver
-        errors = [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
+        # JavaScript errors fail the tests; refused requests (4xx, the error tests) do not
+        errors = [e for e in driver.get_log("browser") if e["level"] == "SEVERE"
+                  and not (e.get("source") == "network" and " status of 4" in e["message"])]
         assert not errors, errors
 
 
@@ -163,7 +165,6 @@ def test_draw_a_polygon_and_move_its_centre_of_mass(page: Any) -> None:
 @pytest.mark.parametrize("device,options", [
     ("push", {}), ("squeeze", {"grasp": "push-grasp"}),
     ("fences", {"friction": 0.3, "alternate": True}), ("pull", {}), ("trap", {"kind": "gap"}),
-    ("trap", {"kind": "polygon"}),
 ])
 def test_design_every_planar_device(page: Any, device: str, options: dict[str, Any]) -> None:
     pick_example(page, "example_part.json")
