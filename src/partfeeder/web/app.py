@@ -198,8 +198,7 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
         p = pool()
         unfinished = sum(1 for j in p.jobs.values() if not j.finished)
         return {"ok": True, "workers": p.max_workers, "running": p.running,
-                "queued": unfinished - p.running, "time_limit": p.time_limit,
-                }
+                "queued": unfinished - p.running, "time_limit": p.time_limit}
 
     @app.get("/api/devices")
     async def devices() -> list[dict[str, Any]]:

@@ -227,7 +227,7 @@ function resolve(schema, prop) {
   if (prop.anyOf) {
     for (let a of prop.anyOf) {
       if (a.$ref) a = schema.$defs[a.$ref.split("/").pop()];
-      if (a.type === "null") nullable = true; else { type = a.type; en = a.enum || en; }
+      if (a.type === "null") nullable = true; else if (!type) { type = a.type; en = a.enum || en; }
     }
   }
   if (prop.allOf && prop.allOf[0] && prop.allOf[0].$ref) {
