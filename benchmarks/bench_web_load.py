@@ -2,8 +2,10 @@
 
 Starts ``partfeeder serve`` on a free port, uploads the example part and sends
 N (default 20) design requests at once (push, squeeze, fences, pull and trap
-in turn), following each job to its end, while a probe fetches the page and
-``/api/health`` every 0.1 s.  Prints the jobs' latencies, the errors (there
+in turn) as one user, following each job to its end, while a probe fetches
+the page and ``/api/health`` every 0.1 s; one second in, a second user asks
+for one push design (the pool serves users round robin, so it does not wait
+for the first user's queue).  Prints the jobs' latencies, the errors (there
 should be none), and the page's response times during the load (the UI stays
 responsive because designs run in worker processes, never on the event loop).
 
@@ -52,12 +54,13 @@ async def main(n: int, workers: int | None) -> int:
                     probe.append(time.perf_counter() - t)
                     await asyncio.sleep(0.1)
 
-            async def one(k: int) -> tuple[str, float, str | None]:
+            async def one(k: int, who: str = "alice") -> tuple[str, float, str | None]:
                 dev = DEVICES[k % len(DEVICES)]
                 t = time.perf_counter()
                 r = await c.post("/api/jobs", json={"type": "design", "part": part,
                                                     "device": dev,
-                                                    "options": OPTIONS.get(dev, {})})
+                                                    "options": OPTIONS.get(dev, {})},
+                                 headers={"X-Partfeeder-Client": who})
                 if r.status_code != 200:
                     return dev, time.perf_counter() - t, r.text
                 jid = r.json()["id"]
@@ -68,8 +71,10 @@ async def main(n: int, workers: int | None) -> int:
 
             prober = asyncio.create_task(probing())
             t0 = time.perf_counter()
-            results = await asyncio.wait_for(asyncio.gather(*(one(k) for k in range(n))),
-                                             LIMIT)
+            crowd = asyncio.gather(*(one(k) for k in range(n)))
+            await asyncio.sleep(1.0)  # a second user arrives while the first one's queue waits
+            other = await asyncio.wait_for(one(0, "bob"), LIMIT)
+            results = await asyncio.wait_for(crowd, LIMIT)
             wall = time.perf_counter() - t0
             stop.set()
             await prober
@@ -90,9 +95,11 @@ async def main(n: int, workers: int | None) -> int:
     p95 = 1000 * p[int(0.95 * (len(p) - 1))]
     print(f"page + health during the load: {len(p)} probes, median {med:.0f} ms, "
           f"95th percentile {p95:.0f} ms, max {1000 * p[-1]:.0f} ms")
+    print(f"a second user's push design, sent 1 s into the load: {other[1]:.1f} s"
+          + (f" (error: {other[2]})" if other[2] else ""))
     for d, e in errors:
         print(f"error ({d}): {e}")
-    return 1 if errors else 0
+    return 1 if errors or other[2] else 0
 
 
 def screenshot(out: Path) -> int:

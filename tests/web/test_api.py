@@ -354,6 +354,43 @@ def test_time_limit_stops_a_job() -> None:
         assert finish(c, a)["state"] == "done"
 
 
+def test_workers_are_shared_fairly_between_clients() -> None:
+    from partfeeder.web.app import create_app
+
+    with TestClient(create_app(workers=1, time_limit=60, test_jobs=True)) as c:
+        a = [c.post("/api/jobs", json={"type": "sleep", "seconds": 0.3},
+                    headers={"X-Partfeeder-Client": "alice"}).json()["id"] for _ in range(4)]
+        b = c.post("/api/jobs", json={"type": "sleep", "seconds": 0.3},
+                   headers={"X-Partfeeder-Client": "bob"}).json()["id"]
+        assert c.get("/api/health").json()["queued"] >= 3
+        for j in [*a, b]:
+            assert finish(c, j)["state"] == "done"
+        order = {j: c.get(f"/api/jobs/{j}").json()["start_order"] for j in [*a, b]}
+        # bob's one job runs as soon as a worker frees up, not after alice's queue
+        assert order[b] == 1 and sorted(order[j] for j in a) == [0, 2, 3, 4]
+
+
+def test_too_many_jobs_per_client() -> None:
+    from partfeeder.web.app import create_app
+    from partfeeder.web.jobs import MAX_PER_OWNER
+
+    with TestClient(create_app(workers=1, time_limit=60, test_jobs=True)) as c:
+        ids = []
+        for _ in range(MAX_PER_OWNER + 1):
+            r = c.post("/api/jobs", json={"type": "sleep", "seconds": 5},
+                       headers={"X-Partfeeder-Client": "greedy"})
+            if r.status_code != 200:
+                break
+            ids.append(r.json()["id"])
+        assert r.status_code == 429 and r.json()["error"].startswith("too many jobs")
+        assert len(ids) == MAX_PER_OWNER
+        ok = c.post("/api/jobs", json={"type": "sleep", "seconds": 0.01},
+                    headers={"X-Partfeeder-Client": "other"})
+        assert ok.status_code == 200
+        for j in ids:
+            c.delete(f"/api/jobs/{j}")
+
+
 def test_concurrent_designs(client: TestClient, bracket: str) -> None:
     ids = [client.post("/api/jobs", json={"type": "design", "part": bracket, "device": dev,
                                           "options": {}}).json()["id"]

@@ -46,7 +46,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from partfeeder.errors import PartfeederError
 from partfeeder.web import catalog
-from partfeeder.web.jobs import DEFAULT_TIME_LIMIT, Job, JobPool
+from partfeeder.web.jobs import DEFAULT_TIME_LIMIT, Job, JobPool, TooManyJobs
 from partfeeder.web.work import LIMITS, PART_EXTS, Limits, display_stem
 
 __all__ = ["create_app", "EXAMPLES"]
@@ -182,7 +182,10 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
         if len(data) > limits.max_upload_bytes:
             raise ApiError(_too_large_text(limits.max_upload_bytes), 413)
         payload = {"part": {"name": name, "ext": ext, "data": data}}
-        job = await pool().submit("part_info", payload).wait()
+        try:
+            job = await pool().submit("part_info", payload, owner="uploads").wait()
+        except TooManyJobs as exc:
+            raise ApiError(str(exc), 429) from None
         if job.state != "done":
             raise ApiError(job.error or "error")
         pid = store_part(name, ext, data)
@@ -196,9 +199,8 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
     @app.get("/api/health")
     async def health() -> dict[str, Any]:
         p = pool()
-        unfinished = sum(1 for j in p.jobs.values() if not j.finished)
         return {"ok": True, "workers": p.max_workers, "running": p.running,
-                "queued": unfinished - p.running, "time_limit": p.time_limit}
+                "queued": p.queued, "time_limit": p.time_limit}
 
     @app.get("/api/devices")
     async def devices() -> list[dict[str, Any]]:
@@ -280,8 +282,16 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
             return {**job.result, "download": f"/api/jobs/{job.id}/design.json"}
         return job.result
 
+    def submit(http: Request, kind: str, payload: dict[str, Any], **meta: Any) -> Job:
+        owner = http.headers.get("x-partfeeder-client") or \
+            (http.client.host if http.client else "")
+        try:
+            return pool().submit(kind, payload, owner=owner[:64], **meta)
+        except TooManyJobs as exc:
+            raise ApiError(str(exc), 429) from None
+
     @app.post("/api/jobs")
-    async def start_job(body: dict[str, Any]) -> dict[str, Any]:
+    async def start_job(body: dict[str, Any], request: Request) -> dict[str, Any]:
         kind = body.get("type")
         if kind == "design":
             device = body.get("device")
@@ -298,7 +308,7 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
             p = get_part(body.get("part"))
             payload = {"device": device, "options": options,
                        "part": {k: p[k] for k in ("name", "ext", "data")}}
-            job = pool().submit("design", payload, part=body.get("part"), request=payload)
+            job = submit(request, "design", payload, part=body.get("part"), request=payload)
         elif kind == "validate":
             d = done_design(body.get("design"))
             try:
@@ -313,12 +323,12 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
                        "physics": bool(body.get("physics", False)),
                        "robust": bool(body.get("robust", False)),
                        "tolerance": str(body.get("tolerance") or "default")}
-            job = pool().submit("validate", payload, design=d.id)
+            job = submit(request, "validate", payload, design=d.id)
         elif kind == "files":
             d = done_design(body.get("design"))
-            job = pool().submit("files", d.meta["request"], design=d.id)
+            job = submit(request, "files", d.meta["request"], design=d.id)
         elif kind == "sleep" and test_jobs:
-            job = pool().submit("sleep", {"seconds": float(body.get("seconds", 1.0))})
+            job = submit(request, "sleep", {"seconds": float(body.get("seconds", 1.0))})
         else:
             raise ApiError("type must be 'design', 'validate' or 'files'")
         return {"id": job.id, "events": f"/api/jobs/{job.id}/events", **job.public()}

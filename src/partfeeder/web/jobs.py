@@ -5,9 +5,10 @@ from a pre-loaded fork server (:mod:`multiprocessing`, context
 ``"forkserver"``), so that
 
 - the server's event loop never runs geometry or physics,
-- at most ``max_workers`` computations run at once (the others wait in
-  order), so concurrent users share the machine fairly and none blocks the
-  page of another,
+- at most ``max_workers`` computations run at once; the others wait, and a
+  free worker takes the job of the client with the fewest running jobs
+  (then round robin between clients), so one user's queue of designs never holds up another
+  user's, and the event loop keeps answering every page,
 - a computation that exceeds the time limit, or that its user cancels, is
   killed (a thread could not be stopped),
 - a crash in a computation (or a part that sends a solver into a loop) takes
@@ -22,25 +23,33 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import itertools
 import multiprocessing
 import os
 import secrets
 import sys
 import time
 import types
-from collections import OrderedDict
+from collections import Counter, OrderedDict
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["Job", "JobPool", "DEFAULT_TIME_LIMIT", "default_workers"]
+__all__ = ["Job", "JobPool", "TooManyJobs", "DEFAULT_TIME_LIMIT", "default_workers"]
 
 #: seconds a job may run (after it left the queue) before it is killed
 DEFAULT_TIME_LIMIT = 300.0
 
+#: unfinished jobs one client may have
+MAX_PER_OWNER = 64
+
 #: finished jobs kept for their results and downloads (oldest dropped first)
 KEEP_JOBS = 256
+
+
+class TooManyJobs(Exception):
+    """A client has as many unfinished jobs as the pool allows."""
 
 
 def default_workers() -> int:
@@ -86,6 +95,9 @@ class Job:
     events: list[dict[str, Any]] = field(default_factory=list)
     created: float = field(default_factory=time.monotonic)
     meta: dict[str, Any] = field(default_factory=dict)
+    owner: str = ""
+    order: int = 0
+    _go: asyncio.Event = field(default_factory=asyncio.Event, repr=False)
     _changed: asyncio.Event = field(default_factory=asyncio.Event, repr=False)
     _cancel: asyncio.Event = field(default_factory=asyncio.Event, repr=False)
     _task: asyncio.Task[None] | None = field(default=None, repr=False)
@@ -116,7 +128,7 @@ class Job:
         """The job's status as the API reports it (without the result)."""
         last = next((e for e in reversed(self.events) if e["type"] == "progress"), None)
         return {"id": self.id, "kind": self.kind, "state": self.state, "error": self.error,
-                "progress": last}
+                "progress": last, "start_order": self.meta.get("start_order")}
 
 
 class JobPool:
@@ -129,11 +141,18 @@ class JobPool:
     """
 
     def __init__(self, max_workers: int | None = None,
-                 time_limit: float = DEFAULT_TIME_LIMIT) -> None:
+                 time_limit: float = DEFAULT_TIME_LIMIT,
+                 max_per_owner: int = MAX_PER_OWNER) -> None:
         self.max_workers = max_workers or default_workers()
+        self.max_per_owner = max_per_owner
         self.time_limit = float(time_limit)
         self.jobs: OrderedDict[str, Job] = OrderedDict()
-        self._slots = asyncio.Semaphore(self.max_workers)
+        self._waiting: list[Job] = []
+        self._busy = 0
+        self._by_owner: Counter[str] = Counter()
+        self._orders = itertools.count()
+        self._started = itertools.count()
+        self._served: dict[str, int] = {}
         self._ctx = multiprocessing.get_context("forkserver")
         self._ctx.set_forkserver_preload(["partfeeder.web.work"])
         self._readers = ThreadPoolExecutor(self.max_workers + 1,
@@ -141,10 +160,23 @@ class JobPool:
         self._procs: dict[str, Any] = {}
 
     # ------------------------------------------------------------------ API
-    def submit(self, kind: str, payload: dict[str, Any], **meta: Any) -> Job:
+    def submit(self, kind: str, payload: dict[str, Any], owner: str = "",
+               **meta: Any) -> Job:
         """Queue a job of ``kind`` (a function name in
-        :data:`partfeeder.web.work.JOBS`); returns it at once."""
-        job = Job(id=secrets.token_hex(8), kind=kind, meta=meta)
+        :data:`partfeeder.web.work.JOBS`) for ``owner`` (a client); returns it
+        at once.
+
+        Raises
+        ------
+        TooManyJobs
+            If ``owner`` already has :attr:`max_per_owner` unfinished jobs.
+        """
+        mine = sum(1 for j in self.jobs.values() if j.owner == owner and not j.finished)
+        if mine >= self.max_per_owner:
+            raise TooManyJobs(f"too many jobs: {mine} of yours are queued or running (at most "
+                              f"{self.max_per_owner}); wait for them or cancel some")
+        job = Job(id=secrets.token_hex(8), kind=kind, meta=meta, owner=owner,
+                  order=next(self._orders))
         self.jobs[job.id] = job
         self._forget_old()
         job._emit({"type": "state", "state": "queued"})
@@ -170,7 +202,12 @@ class JobPool:
     @property
     def running(self) -> int:
         """Jobs running in a worker now."""
-        return len(self._procs)
+        return self._busy
+
+    @property
+    def queued(self) -> int:
+        """Jobs waiting for a worker."""
+        return len(self._waiting)
 
     async def close(self) -> None:
         """Cancel every unfinished job and stop the reader threads."""
@@ -192,25 +229,37 @@ class JobPool:
 
     async def _run(self, job: Job, payload: dict[str, Any]) -> None:
         loop = asyncio.get_running_loop()
-        try:
-            waiter = loop.create_task(self._slots.acquire())
-            canceller = loop.create_task(job._cancel.wait())
-            await asyncio.wait({waiter, canceller}, return_when=asyncio.FIRST_COMPLETED)
-            canceller.cancel()
-            if job._cancel.is_set():
-                if waiter.done():
-                    self._slots.release()
-                else:
-                    waiter.cancel()
-                self._finish(job, "cancelled", error="cancelled")
-                return
-        except Exception as exc:  # pragma: no cover - defensive
-            self._finish(job, "error", error=f"internal error: {type(exc).__name__}: {exc}")
+        self._waiting.append(job)
+        self._dispatch()
+        go = loop.create_task(job._go.wait())
+        canceller = loop.create_task(job._cancel.wait())
+        await asyncio.wait({go, canceller}, return_when=asyncio.FIRST_COMPLETED)
+        go.cancel()
+        canceller.cancel()
+        if not job._go.is_set():  # cancelled while queued
+            self._waiting.remove(job)
+            self._finish(job, "cancelled", error="cancelled")
             return
         try:
             await self._run_in_worker(job, payload, loop)
         finally:
-            self._slots.release()
+            self._busy -= 1
+            self._by_owner[job.owner] -= 1
+            self._dispatch()
+
+    def _dispatch(self) -> None:
+        """Start waiting jobs while workers are free: the job of the owner
+        with the fewest running jobs, then of the owner served least recently
+        (round robin), then the oldest; so one user's queue of designs never
+        holds up another user's."""
+        while self._busy < self.max_workers and self._waiting:
+            job = min(self._waiting, key=lambda j: (self._by_owner[j.owner],
+                                                    self._served.get(j.owner, -1), j.order))
+            self._waiting.remove(job)
+            self._busy += 1
+            self._by_owner[job.owner] += 1
+            job.meta["start_order"] = self._served[job.owner] = next(self._started)
+            job._go.set()
 
     async def _run_in_worker(self, job: Job, payload: dict[str, Any],
                              loop: asyncio.AbstractEventLoop) -> None:

@@ -18,8 +18,15 @@ const pf = window.pf = {
 };
 
 // ------------------------------------------------------------------ API
+// one id per tab: the server shares its workers fairly between clients
+const CLIENT = sessionStorage.getItem("partfeeder-client") || (() => {
+  const id = Array.from(crypto.getRandomValues(new Uint8Array(8)), (b) => b.toString(16).padStart(2, "0")).join("");
+  sessionStorage.setItem("partfeeder-client", id);
+  return id;
+})();
+
 async function api(method, url, body) {
-  const opts = { method, headers: {} };
+  const opts = { method, headers: { "X-Partfeeder-Client": CLIENT } };
   if (body instanceof FormData) opts.body = body;
   else if (body !== undefined) { opts.body = JSON.stringify(body); opts.headers["Content-Type"] = "application/json"; }
   let r;
