@@ -202,23 +202,18 @@ def cli_args(req: Request, part_file: Path, aux_dir: Path) -> list[str]:
 
 
 def run_cli(args: list[str]) -> str:
-    """Run ``partfeeder ARGS`` in this process; its stdout, or
-    :class:`PartfeederError` with the one line it printed on stderr."""
-    import click
-
-    from partfeeder.cli.main import app
+    """Run ``partfeeder ARGS`` in this process (its console entry point); its
+    stdout, or :class:`PartfeederError` with the one line it printed on
+    stderr (without the ``partfeeder:`` prefix)."""
+    from partfeeder.cli.main import main
 
     out, err = io.StringIO(), io.StringIO()
     code: Any = 0
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
-            code = app(args, standalone_mode=False, prog_name="partfeeder") or 0
+            main(list(args))
         except SystemExit as exc:
             code = exc.code
-        except click.exceptions.Exit as exc:
-            code = exc.exit_code
-        except click.ClickException as exc:
-            raise InvalidInput(exc.format_message().splitlines()[0]) from None
     if code:
         line = (err.getvalue().strip().splitlines() or ["error"])[0]
         raise PartfeederError(line.removeprefix("partfeeder: "))
