@@ -10,7 +10,10 @@ feeder, and summarises the runs the same way for all of them
   :func:`partfeeder.physics.conveyor.run_trials` on the layout of
   :func:`partfeeder.feeders.fences.layout.layout_fences` (spec 3.1);
 - ``partfeeder/plate-design@1``: tilted plates with fences in MuJoCo 4.0.1,
-  :func:`partfeeder.physics.plates.run_drops` (spec 5.4).
+  :func:`partfeeder.physics.plates.run_drops` (spec 5.4);
+- ``partfeeder/trap-design@1``: a vibratory track section with the trap in
+  MuJoCo 4.0.1, :func:`partfeeder.validation.traps.run_trap_physics`
+  (spec 6.1).
 
 A run *succeeds* when the part leaves the feeder in the orientation the design
 predicts (up to its period); for planar parts the final orientation is
@@ -110,10 +113,18 @@ def _plates(data: dict[str, Any], trials: int, seed: int,
     return run_drops(data, trials, seed, progress=progress, **kw)
 
 
+def _traps(data: dict[str, Any], trials: int, seed: int,
+           progress: Callable[[int], None] | None, **kw: Any) -> PhysicsResult:
+    from partfeeder.validation.traps import run_trap_physics
+
+    return run_trap_physics(data, trials, seed, progress=progress, **kw)
+
+
 #: design schema -> physics runner ``(data, trials, seed, progress) -> PhysicsResult``
 ENGINES: dict[str, Callable[..., PhysicsResult]] = {
     "partfeeder/fence-design@1": _fences,
     "partfeeder/plate-design@1": _plates,
+    "partfeeder/trap-design@1": _traps,
 }
 
 

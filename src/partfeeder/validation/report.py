@@ -278,6 +278,10 @@ def summary_lines(rep: dict[str, Any]) -> list[str]:
         lines.append(f"physics ({ph['engine']}): {ph['successes']}/{ph['trials']} runs end in the "
                      f"predicted orientation, {ph['success_rate']:.1%} "
                      f"(Wilson {lo:.1%}–{hi:.1%})")
+        if ph.get("per_orientation"):
+            from partfeeder.validation.traps import trap_physics_lines
+
+            lines += trap_physics_lines(ph)
         lines += [f"physics note: {n}" for n in ph.get("notes", [])]
     return lines
 

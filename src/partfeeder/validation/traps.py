@@ -1,0 +1,272 @@
+"""Trap designs on a physical vibratory track (MuJoCo), against the exact model.
+
+``partfeeder validate TRAP_DESIGN.json --physics --trials N`` runs, for a
+``partfeeder/trap-design@1`` design, the MuJoCo track of
+:mod:`partfeeder.physics.track`:
+
+- per stable orientation (spec §6.1, R.-P. Berretty, *Geometric design of
+  part feeders*, PhD thesis, Utrecht University, 2000): ``N`` runs with the
+  part in that orientation at a random position before the trap (front
+  ``0.05-0.5`` diameters before the first cut-out after a one-diameter
+  run-up, ``0-5 %`` of the track width off the railing, random drive
+  phase); the share fed, fallen and stuck, with Wilson intervals, against
+  the exact analysis's prediction (§6.2);
+- ``N`` runs with the part dropped in a uniformly random in-plane
+  orientation up to 10 % of the track width off the railing, two diameters
+  before the trap: the measured probability of each stable orientation
+  when it reaches the trap (against the quasi-static push-function
+  estimate, :func:`partfeeder.throughput.orientation_probabilities`) and
+  the measured yield (share of all runs fed in the fed orientation).
+
+A run *agrees* when the part is fed (still in its orientation, not flipped)
+where the analysis says fed, and falls where it says rejected; a stuck part
+(jammed in the cut-out) agrees with neither.  Each disagreement is
+attributed to the physical limits of the quasi-static model
+(:func:`physical_limits`): the static margin ``delta`` lost to the track's
+tilt and the railing's friction, and the fall time the part needs over the
+cut-out at its conveying speed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from partfeeder.validation.physics import PhysicsResult
+from partfeeder.validation.tolerance import wilson_interval
+
+__all__ = ["run_trap_physics", "physical_limits", "unsafe_lengths", "trap_physics_lines"]
+
+#: a fed run must end within this angle of its orientation (radians)
+ORIENTATION_SLACK = math.radians(10.0)
+
+G = 9.81
+
+
+def unsafe_lengths(verdicts: list[Any]) -> list[float]:
+    """Per orientation, the longest run of placements along the track over
+    which the exact analysis finds the part unsafe (0 for fed ones); a part
+    that crosses it faster than it can fall passes (:func:`physical_limits`)."""
+    out = []
+    for v in verdicts:
+        out.append(max((b - a for a, b in v.unsafe), default=0.0) if not v.fed else 0.0)
+    return [float(x) for x in out]
+
+
+def physical_limits(thickness: float, height_of_com: float, settings: Any,
+                    scale: float = 1e-3) -> dict[str, float]:
+    """The two limits of the quasi-static model on a real track, for a part
+    of ``thickness`` whose centre of mass is ``height_of_com`` from the
+    railing (part units; ``scale`` metres per unit).
+
+    ``static_margin``
+        With the surface tilted by ``tau`` towards the railing, the railing
+        carries ``m g sin(tau)``; the support's centre of pressure is then
+        not under the centre of mass but anywhere within
+        ``(t / 2) tan(tau)`` of it (the railing's reaction acts somewhere on
+        the part's side face, height 0..t), and the railing's friction
+        ``mu_r m g sin(tau)`` can carry a moment worth another
+        ``mu_r c_y tan(tau)``.  A trap parameter closer than
+        ``delta = tan(tau) (t / 2 + mu_r c_y)`` to its critical value is not
+        decided by the model on a tilted track.
+    ``fall_time``
+        ``sqrt(2 t / g)``: the free-fall time through the part's thickness, a
+        lower bound of the time a part unsafe over a cut-out needs to drop
+        into it.  At conveying speed ``v``, an orientation unsafe over less
+        than ``v * fall_time`` of track crosses the cut-out before it falls.
+    """
+    tau = float(settings.tilt)
+    delta = math.tan(tau) * (0.5 * thickness + settings.railing_friction * height_of_com)
+    return {"static_margin": float(delta),
+            "fall_time": math.sqrt(2.0 * thickness * scale / G)}
+
+
+def _cause(pred_fed: bool, counts: dict[str, int], margin: float, delta: float,
+           unsafe: float, need: float) -> str:
+    if pred_fed:
+        if counts["stuck"]:
+            return "jammed in the cut-out"
+        if margin < delta:
+            return (f"static margin {margin:.3g} below the tilt/railing limit {delta:.3g}: "
+                    "falls although the model feeds it")
+        return "bouncing/sliding off the supported area while hopping (dynamic)"
+    if counts["stuck"] >= max(counts["fed"], 1):
+        return "jams: tips into the cut-out and wedges against its far edge"
+    if unsafe < need:
+        return (f"unsafe over only {unsafe:.3g} of track, less than speed x fall time "
+                f"{need:.3g}: crosses the cut-out before it falls")
+    if margin < delta:
+        return (f"unsafe by less than the tilt/railing limit {delta:.3g}: the railing's "
+                "reaction and friction hold it")
+    return "passes while hopping (dynamic)"
+
+
+def run_trap_physics(data: dict[str, Any], trials: int, seed: int = 0, *,
+                     progress: Callable[[int], None] | None = None,
+                     settings: Any = None, random_trials: int | None = None,
+                     run_random: bool = True) -> PhysicsResult:
+    """Validate a trap design on the MuJoCo track (module docstring).
+
+    ``trials`` runs per stable orientation, plus ``random_trials`` (default
+    ``trials``) runs from random orientations.  ``PhysicsResult.success``
+    holds one entry per per-orientation run (agrees with the analysis);
+    ``extra`` has ``per_orientation``, ``random``, ``track`` and
+    ``conveying_speed``.
+    """
+    import mujoco
+
+    from partfeeder.io.design_json import part_from_design
+    from partfeeder.physics.track import TrackSettings, run_trial, track_scene
+    from partfeeder.throughput import feed_rate, orientation_probabilities
+    from partfeeder.traps import evaluate, trap_from_json
+
+    part = part_from_design(data)
+    trap = trap_from_json(data, part)
+    d = evaluate(part, trap, kind=str(data.get("kind", trap.kind)))
+    s = settings or TrackSettings()
+    scene = track_scene(part, trap, s, units=part.units)
+    model = mujoco.MjModel.from_xml_string(scene.xml)
+    rng = np.random.default_rng(seed)
+    D, W = scene.diameter, scene.track_width
+    unsafe = unsafe_lengths(d.verdicts)
+    want = d.fed_orientation
+    margin = float(data.get("margin") or d.margin or math.nan)
+    success: list[bool] = []
+    finals: list[float | None] = []
+    rows = []
+    speeds: list[float] = []
+    notes: list[str] = []
+    period = d.period
+    for v, p in zip(d.verdicts, d.placements, strict=True):
+        counts = {"fed": 0, "fell": 0, "stuck": 0, "flipped": 0, "turned": 0}
+        offs = []
+        for _ in range(trials):
+            tr = run_trial(scene, v.orientation, model=model,
+                           x_gap=float(rng.uniform(0.05, 0.5)) * D, settle=1.0 * D,
+                           y_offset=float(rng.uniform(0.0, 0.05)) * W,
+                           phase=float(rng.uniform(0, 2 * math.pi)))
+            turned = abs(math.remainder(tr.orientation - v.orientation, period)) > \
+                ORIENTATION_SLACK
+            fed = tr.outcome == "fed" and not tr.flipped and not turned
+            counts["fed" if fed else "stuck" if tr.outcome == "stuck" else "fell"
+                   if tr.outcome == "fell" else "turned"] += 1
+            counts["flipped"] += int(tr.flipped and tr.outcome == "fed")
+            if math.isfinite(tr.speed):
+                speeds.append(tr.speed)
+            if math.isfinite(tr.entry_offset):
+                offs.append(tr.entry_offset)
+            success.append(fed == v.fed and tr.outcome != "stuck")
+            finals.append(tr.orientation if tr.outcome == "fed" else None)
+            if progress is not None:
+                progress(1)
+        n = trials
+        lo, hi = wilson_interval(counts["fed"], n)
+        agree = (counts["fed"] == n) if v.fed else (counts["fell"] == n)
+        rows.append({"orientation": v.orientation, "predicted": "fed" if v.fed else "rejected",
+                     "trials": n, "fed": counts["fed"], "fell": counts["fell"],
+                     "stuck": counts["stuck"], "turned": counts["turned"],
+                     "fed_rate": counts["fed"] / n, "fed_interval": [lo, hi],
+                     "agrees": bool(agree), "unsafe_length": unsafe[len(rows)],
+                     "max_railing_offset": float(max(offs)) if offs else None,
+                     "distance_from_railing": float(p.com[1])})
+    v_mean = float(np.median(speeds)) if speeds else math.nan
+    cy = max(float(p.com[1]) for p in d.placements)
+    lim = physical_limits(scene.thickness, cy, s, scene.scale)
+    delta = lim["static_margin"]
+    need = v_mean * lim["fall_time"] if math.isfinite(v_mean) else math.nan
+    for r in rows:
+        if not r["agrees"]:
+            r["cause"] = _cause(r["predicted"] == "fed", r, margin, delta, r["unsafe_length"],
+                                need)
+            notes.append(f"orientation {math.degrees(r['orientation']):.1f}°: predicted "
+                         f"{r['predicted']}, fed {r['fed']}/{r['trials']}, fell {r['fell']}, "
+                         f"stuck {r['stuck']}: {r['cause']}")
+    extra: dict[str, Any] = {
+        "per_orientation": rows,
+        "conveying_speed": v_mean,
+        "track": {**s.to_dict(), "thickness": scene.thickness, "track_width": W,
+                  "units": part.units},
+        "limits": {"static_margin": delta, "fall_time": lim["fall_time"],
+                   "min_unsafe_length": need, "design_margin": margin},
+    }
+    if run_random:
+        nr = trials if random_trials is None else int(random_trials)
+        probs = orientation_probabilities(part)
+        seen = [0] * len(probs)
+        unsettled = fed_want = fed_other = 0
+        for _ in range(nr):
+            tr = run_trial(scene, float(rng.uniform(0, 2 * math.pi)), model=model,
+                           x_gap=0.05 * D, settle=2.0 * D,
+                           y_offset=float(rng.uniform(0.0, 0.1)) * W,
+                           phase=float(rng.uniform(0, 2 * math.pi)))
+            k = min(range(len(probs)), key=lambda j: abs(math.remainder(
+                tr.entry_orientation - probs[j][0], period)))
+            settled = abs(math.remainder(tr.entry_orientation - probs[k][0], period)) <= \
+                ORIENTATION_SLACK
+            if settled:
+                seen[k] += 1
+            else:
+                unsettled += 1
+            fed = tr.outcome == "fed" and not tr.flipped
+            if fed:
+                ok = want is not None and abs(math.remainder(tr.orientation - want, period)) \
+                    <= ORIENTATION_SLACK
+                fed_want += int(ok)
+                fed_other += int(not ok)
+            if progress is not None:
+                progress(1)
+        y_lo, y_hi = wilson_interval(fed_want, nr)
+        extra["random"] = {
+            "trials": nr,
+            "orientation_probability": [
+                {"orientation": o, "quasi_static": p, "measured": seen[j] / nr,
+                 "interval": list(wilson_interval(seen[j], nr))}
+                for j, (o, p) in enumerate(probs)],
+            "unsettled": unsettled / nr,
+            "yield": fed_want / nr, "yield_interval": [y_lo, y_hi],
+            "fed_wrong_orientation": fed_other / nr,
+        }
+        if math.isfinite(v_mean) and v_mean > 0:
+            fr = feed_rate(v_mean, float(data.get("feed_rate", {}).get("spacing") or 2 * D),
+                           fed_want / nr, "MuJoCo track (random arrivals)")
+            extra["feed_rate"] = fr.to_dict()
+    return PhysicsResult(
+        engine=f"mujoco {mujoco.__version__}",
+        model=("vibratory track section (MuJoCo): railing, surface tilted "
+               f"{math.degrees(s.tilt):.1f}° towards it, the design's cut-out; part extruded to "
+               f"{scene.thickness:.3g} {part.units}, conveyed by a {s.drive.frequency:g} Hz, "
+               f"{s.drive.amplitude * 1e3:g} mm, {math.degrees(s.drive.angle):g}° drive "
+               f"(throw number {s.drive.throw_number:.2f}); fed = past the cut-out in its "
+               "orientation, rejected = fell"),
+        success=tuple(success), finals=tuple(finals), notes=tuple(notes), extra=extra)
+
+
+def trap_physics_lines(ph: dict[str, Any]) -> list[str]:
+    """Lines for people: per orientation prediction against the track, the
+    measured orientation probabilities and yield."""
+    u = ph.get("track", {}).get("units", "")
+    lines = [f"track: conveying speed {ph['conveying_speed']:.3g} {u}/s; static margin lost "
+             f"to tilt and railing {ph['limits']['static_margin']:.3g} {u} (design margin "
+             f"{ph['limits']['design_margin']:.3g}); fall time {ph['limits']['fall_time']:.3g} s"]
+    for r in ph["per_orientation"]:
+        lo, hi = r["fed_interval"]
+        lines.append(f"  {math.degrees(r['orientation']):7.2f}°: predicted {r['predicted']:8s} "
+                     f"fed {r['fed']}/{r['trials']} ({lo:.0%}–{hi:.0%}), fell {r['fell']}, "
+                     f"stuck {r['stuck']}, turned {r['turned']}"
+                     + ("" if r["agrees"] else "  <- disagrees"))
+    rnd = ph.get("random")
+    if rnd:
+        lines.append(f"random arrivals ({rnd['trials']} runs): " + ", ".join(
+            f"{math.degrees(o['orientation']):.1f}° {o['measured']:.0%} (quasi-static "
+            f"{o['quasi_static']:.0%})" for o in rnd["orientation_probability"])
+            + f", unsettled {rnd['unsettled']:.0%}; yield {rnd['yield']:.1%} (Wilson "
+            f"{rnd['yield_interval'][0]:.1%}–{rnd['yield_interval'][1]:.1%}), fed in a wrong "
+            f"orientation {rnd['fed_wrong_orientation']:.1%}")
+        fr = ph.get("feed_rate")
+        if fr:
+            lines.append(f"measured feed rate: {fr['parts_per_minute']:.1f} parts/min at "
+                         f"{fr['speed']:.3g} {u}/s, spacing {fr['spacing']:.3g} {u}")
+    return lines
