@@ -46,8 +46,8 @@ drive direction (0.1-1 mm), drive angle 20° (15-30°), so the throw number
 a short part of each cycle, the usual operating point, ``Gamma`` 1-3).  The measured
 conveying speed at these defaults is in docs/traps.md.
 
-A trial ends when the part is **fed** (its centre of mass a part length
-past the last cut-out, still on the track surface), has **fallen** (centre
+A trial ends when the part is **fed** (its centre of mass 0.6 hull
+diameters past the last cut-out, still on the track surface), has **fallen** (centre
 of mass below the track surface by more than the part's thickness: through
 the cut-out, or off the inner edge ``y > W``, back into the bowl), or is
 **stuck** (it advanced less than a tenth of its diameter in 2 s).
@@ -320,7 +320,7 @@ def track_scene(part: Part, trap: Trap, settings: TrackSettings | None = None,
     tx1 = max(float(T[:, 0].max()) for T in trap.polygons)
     x_start = tx0 - RUN_UP * D
     x_end = tx1 + 2.0 * D
-    x_fed = tx1 + 1.0 * D
+    x_fed = tx1 + 0.6 * D
     strip = shapely.box(x_start, 0.0, x_end, W)
     track = strip.difference(trap.shapely())
     tpieces = convex_pieces(track)

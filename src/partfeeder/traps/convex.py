@@ -201,6 +201,8 @@ def analyse_convex(pp: PlacedPart, trap: Trap,
         # order the crossings along ∂T (ccw) and find where ∂T leaves P
         pts = []
         for i, j in crossing:
+            if dPl[i][0] * dTl[j][1] - dPl[i][1] * dTl[j][0] == 0:
+                return None  # parallel crossing edges: degenerate, use the general path
             x, y, vx, vy = point(i, j, qm)
             (tx, ty), (fx, fy) = Tl[j], dTl[j]
             tpar = ((x - (tx - qm)) * fx + (y - ty) * fy) / (fx * fx + fy * fy)
