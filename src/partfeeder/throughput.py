@@ -49,6 +49,7 @@ __all__ = [
     "feed_rate",
     "orientation_probabilities",
     "trap_feed_rate",
+    "orienting_feed_rate",
     "default_speed",
     "default_spacing",
     "TRACK_SPEED_MM_S",
@@ -229,3 +230,27 @@ def trap_feed_rate(part: Part, fed_orientation: float | None, *, speed: float | 
     v = default_speed(part.units, "track") if speed is None else float(speed)
     sp = default_spacing(part) if spacing is None else float(spacing)
     return feed_rate(v, sp, min(1.0, y), "quasi-static orientation probabilities"), probs
+
+
+def orienting_feed_rate(data: dict[str, Any], speed: float | None = None,
+                        spacing: float | None = None) -> FeedRate:
+    """Feed rate of a sensorless orienting design (fences over a belt, spec
+    ch. 3; plates, spec ch. 5) from its ``--json`` object: every part leaves
+    in the final orientation (yield 1 in the model), at belt ``speed``
+    (default :data:`BELT_SPEED_MM_S` in the part's units) and ``spacing``
+    (default :data:`SPACING_DIAMETERS` diameters of the part's vertices, 2-D
+    or 3-D).
+
+    Examples
+    --------
+    >>> d = {"part": {"units": "mm", "vertices": [[0, 0], [30, 0], [30, 40]]}}
+    >>> orienting_feed_rate(d).parts_per_minute
+    90.0
+    """
+    pd = data.get("part") or {}
+    units = str(pd.get("units", "mm"))
+    v = np.asarray(pd.get("vertices") or pd.get("hull") or [[0.0, 0.0]], dtype=np.float64)
+    D = float(np.max(np.linalg.norm(v[:, None, :] - v[None, :, :], axis=2)))
+    sp = SPACING_DIAMETERS * D if spacing is None else float(spacing)
+    vs = default_speed(units, "belt") if speed is None else float(speed)
+    return feed_rate(vs, sp, 1.0, "model (every part leaves in the final orientation)")

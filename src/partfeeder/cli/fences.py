@@ -117,6 +117,12 @@ def register(app: typer.Typer) -> None:
             "--json", help="Print the design as JSON (CONVENTIONS).")] = False,
         chord_tolerance: Annotated[float, typer.Option(
             help="Chord tolerance for arcs in DXF/SVG.")] = 0.05,
+        speed: Annotated[float | None, typer.Option(
+            "--speed", help="Belt speed for the feed rate, part units/s (default 150 mm/s).")
+        ] = None,
+        spacing: Annotated[float | None, typer.Option(
+            "--spacing", help="Part spacing on the belt, centre to centre (default 2 "
+            "diameters).")] = None,
     ) -> None:
         """Shortest fence design for a conveyor belt: orients the part up to symmetry."""
         from partfeeder.feeders.fences.design import design_and_verify, fences_table_rows
@@ -148,6 +154,10 @@ def register(app: typer.Typer) -> None:
         design, sim, data = design_and_verify(
             part, model, belt_width=belt_width, algorithm=algorithm, alternate=alternate,
             max_same_side=max_same_side, robust=robust, robust_extra=robust_extra)
+        from partfeeder.throughput import orienting_feed_rate
+
+        rate = orienting_feed_rate(data, speed, spacing)
+        data["feed_rate"] = rate.to_dict()
         if out is not None:
             _write_outputs(out, part, design, data)
         if json_out:
@@ -180,6 +190,7 @@ def register(app: typer.Typer) -> None:
                           f", minimum width {data['min_belt_width']:.4g} {part.units}")
         console.print(f"verified: {len(sim.initial)} initial orientations (every basin + random) "
                       f"in the model: {data['model']}")
+        console.print(rate.text(part.units))
         if out is not None:
             console.print(f"JSON and figures written to {out}")
 

@@ -175,6 +175,11 @@ def register(app: typer.Typer) -> None:
             int, typer.Option(help="Random initial orientations for verification.")
         ] = 1000,
         seed: Annotated[int, typer.Option(help="Random seed of the verification.")] = 0,
+        speed: Annotated[float | None, typer.Option(
+            "--speed", help="Feed speed for the feed rate, part units/s (default 150 mm/s).")
+        ] = None,
+        spacing: Annotated[float | None, typer.Option(
+            "--spacing", help="Part spacing, centre to centre (default 2 diameters).")] = None,
     ) -> None:
         """Plate-and-fence design for a polyhedral part (spec 5.4)."""
         from partfeeder.feeders.plates import (
@@ -196,6 +201,10 @@ def register(app: typer.Typer) -> None:
         if not sim.verified:
             raise unverified("plate design", part.name, sim.success_rate)
         data = plate_design_json(design, True, sim.n, str(part_file))
+        from partfeeder.throughput import orienting_feed_rate
+
+        rate = orienting_feed_rate(data, speed, spacing)
+        data["feed_rate"] = rate.to_dict()
         if out is not None:
             from partfeeder.render.push3d import plot_plate_design
 
@@ -230,5 +239,6 @@ def register(app: typer.Typer) -> None:
             f"on stable facet {data['final_face']}, oriented up to {data['oriented_up_to']}"
         )
         console.print(f"verified: {sim.n} initial orientations in the model: {MODEL}")
+        console.print(rate.text(units))
         if out is not None:
             console.print(f"figures and JSON written to {out}")
