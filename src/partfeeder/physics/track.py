@@ -76,6 +76,8 @@ __all__ = [
     "track_scene",
     "run_trial",
     "conveying_speed",
+    "physical_limits",
+    "static_margin_limit",
     "THICKNESS_FACTOR",
     "TRACK_MASS_RATIO",
 ]
@@ -555,3 +557,53 @@ def conveying_speed(scene: TrackScene, orientation: float, *, run_up: float = 2.
     tr = run_trial(scene, orientation, settle=run_up * scene.diameter, max_time=30.0,
                    model=model)
     return tr.speed
+
+
+def physical_limits(thickness: float, height_of_com: float, settings: Any,
+                    scale: float = 1e-3) -> dict[str, float]:
+    """The two limits of the quasi-static model on a real track, for a part
+    of ``thickness`` whose centre of mass is ``height_of_com`` from the
+    railing (part units; ``scale`` metres per unit).
+
+    ``static_margin``
+        With the surface tilted by ``tau`` towards the railing, the railing
+        carries ``m g sin(tau)``; the support's centre of pressure is then
+        not under the centre of mass but anywhere within
+        ``(t / 2) tan(tau)`` of it (the railing's reaction acts somewhere on
+        the part's side face, height 0..t), and the railing's friction
+        ``mu_r m g sin(tau)`` can carry a moment worth another
+        ``mu_r c_y tan(tau)``.  A trap parameter closer than
+        ``delta = tan(tau) (t / 2 + mu_r c_y)`` to its critical value is not
+        decided by the model on a tilted track.
+    ``fall_time``
+        ``sqrt(2 t / g)``: the free-fall time through the part's thickness, a
+        lower bound of the time a part unsafe over a cut-out needs to drop
+        into it.  At conveying speed ``v``, an orientation unsafe over less
+        than ``v * fall_time`` of track crosses the cut-out before it falls.
+    """
+    tau = float(settings.tilt)
+    delta = math.tan(tau) * (0.5 * thickness + settings.railing_friction * height_of_com)
+    return {"static_margin": float(delta),
+            "fall_time": math.sqrt(2.0 * thickness * scale / G)}
+
+
+def static_margin_limit(part: Part, settings: TrackSettings | None = None) -> float:
+    """:func:`physical_limits` ``static_margin`` for ``part`` with the default
+    thickness (or ``settings.thickness``) and its largest distance of the
+    centre of mass from the railing (part units): trap parameters closer than
+    this to a critical value are not decided by the quasi-static model on a
+    tilted track.
+
+    Examples
+    --------
+    >>> r = Part.from_vertices([[0, 0], [40, 0], [40, 20], [0, 20]])
+    >>> round(static_margin_limit(r), 3)
+    0.367
+    """
+    from partfeeder.traps.model import stable_placements
+
+    s = settings or TrackSettings()
+    pl, _ = stable_placements(part)
+    t = float(s.thickness) if s.thickness is not None else \
+        THICKNESS_FACTOR * min(p.height for p in pl)
+    return physical_limits(t, max(float(p.com[1]) for p in pl), s)["static_margin"]

@@ -22,7 +22,7 @@ A run *agrees* when the part is fed (still in its orientation, not flipped)
 where the analysis says fed, and falls where it says rejected; a stuck part
 (jammed in the cut-out) agrees with neither.  Each disagreement is
 attributed to the physical limits of the quasi-static model
-(:func:`physical_limits`): the static margin ``delta`` lost to the track's
+(:func:`partfeeder.physics.track.physical_limits`): the static margin ``delta`` lost to the track's
 tilt and the railing's friction, and the fall time the part needs over the
 cut-out at its conveying speed.
 """
@@ -38,50 +38,20 @@ import numpy as np
 from partfeeder.validation.physics import PhysicsResult
 from partfeeder.validation.tolerance import wilson_interval
 
-__all__ = ["run_trap_physics", "physical_limits", "unsafe_lengths", "trap_physics_lines"]
+__all__ = ["run_trap_physics", "unsafe_lengths", "trap_physics_lines"]
 
 #: a fed run must end within this angle of its orientation (radians)
 ORIENTATION_SLACK = math.radians(10.0)
 
-G = 9.81
-
-
 def unsafe_lengths(verdicts: list[Any]) -> list[float]:
     """Per orientation, the longest run of placements along the track over
     which the exact analysis finds the part unsafe (0 for fed ones); a part
-    that crosses it faster than it can fall passes (:func:`physical_limits`)."""
+    that crosses it faster than it can fall passes
+    (:func:`partfeeder.physics.track.physical_limits`)."""
     out = []
     for v in verdicts:
         out.append(max((b - a for a, b in v.unsafe), default=0.0) if not v.fed else 0.0)
     return [float(x) for x in out]
-
-
-def physical_limits(thickness: float, height_of_com: float, settings: Any,
-                    scale: float = 1e-3) -> dict[str, float]:
-    """The two limits of the quasi-static model on a real track, for a part
-    of ``thickness`` whose centre of mass is ``height_of_com`` from the
-    railing (part units; ``scale`` metres per unit).
-
-    ``static_margin``
-        With the surface tilted by ``tau`` towards the railing, the railing
-        carries ``m g sin(tau)``; the support's centre of pressure is then
-        not under the centre of mass but anywhere within
-        ``(t / 2) tan(tau)`` of it (the railing's reaction acts somewhere on
-        the part's side face, height 0..t), and the railing's friction
-        ``mu_r m g sin(tau)`` can carry a moment worth another
-        ``mu_r c_y tan(tau)``.  A trap parameter closer than
-        ``delta = tan(tau) (t / 2 + mu_r c_y)`` to its critical value is not
-        decided by the model on a tilted track.
-    ``fall_time``
-        ``sqrt(2 t / g)``: the free-fall time through the part's thickness, a
-        lower bound of the time a part unsafe over a cut-out needs to drop
-        into it.  At conveying speed ``v``, an orientation unsafe over less
-        than ``v * fall_time`` of track crosses the cut-out before it falls.
-    """
-    tau = float(settings.tilt)
-    delta = math.tan(tau) * (0.5 * thickness + settings.railing_friction * height_of_com)
-    return {"static_margin": float(delta),
-            "fall_time": math.sqrt(2.0 * thickness * scale / G)}
 
 
 def _cause(pred_fed: bool, counts: dict[str, int], margin: float, delta: float,
@@ -119,7 +89,7 @@ def run_trap_physics(data: dict[str, Any], trials: int, seed: int = 0, *,
     import mujoco
 
     from partfeeder.io.design_json import part_from_design
-    from partfeeder.physics.track import TrackSettings, run_trial, track_scene
+    from partfeeder.physics.track import TrackSettings, physical_limits, run_trial, track_scene
     from partfeeder.throughput import feed_rate, orientation_probabilities
     from partfeeder.traps import evaluate, trap_from_json
 
