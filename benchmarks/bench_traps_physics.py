@@ -110,37 +110,69 @@ def run(trials: int, out: Path, only: list[str] | None = None) -> None:
                   flush=True)
 
 
+def _add_depths(rows: list[dict[str, Any]]) -> None:
+    """Rejection depths (``validation.traps.rejection_depths``) for records
+    written before they were stored: the design is rebuilt (deterministic)."""
+    from partfeeder.traps import design_trap
+    from partfeeder.validation.traps import rejection_depths
+
+    by_name = {p.name: p for p in parts()}
+    for r in rows:
+        po = r["per_orientation"]
+        if all("rejection_depth" in o for o in po) or all(o["agrees"] for o in po):
+            continue
+        d = design_trap(by_name[r["part"]], r["kind"])
+        for o, (dep, tow) in zip(po, rejection_depths(d.placements, d.verdicts, d.trap),
+                                 strict=True):
+            o.setdefault("rejection_depth", dep)
+            o.setdefault("tips_towards_railing", tow)
+
+
 def summarise(path: Path) -> None:
+    from partfeeder.validation.traps import disagreement_cause
+
     rows = [json.loads(x) for x in path.read_text().splitlines() if x.strip()]
+    _add_depths(rows)
     print("| part | trap | margin | delta | orientation | predicted | fed | fell | stuck | "
-          "fed rate (Wilson 95 %) | agrees | cause |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "turned | unsafe length | depth | fed rate (Wilson 95 %) | agrees | cause |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     n_or = n_ok = 0
     for r in rows:
         for o in r["per_orientation"]:
             n_or += 1
             n_ok += int(o["agrees"])
             lo, hi = o["fed_interval"]
+            lim = r["limits"]
+            need = lim["min_unsafe_length"] if lim["min_unsafe_length"] is not None else math.nan
+            tr = r["track"]
+            hold = tr["thickness"] * (tr["friction"] + 0.5 * math.tan(tr["tilt"]))
+            cause = "" if o["agrees"] else disagreement_cause(
+                o, r["margin"], lim["static_margin"], need, hold)
             print(f"| {r['part']} | {r['kind']} | {r['margin']:.3g} | "
                   f"{r['limits']['static_margin']:.2f} | {math.degrees(o['orientation']):.1f}° | "
                   f"{o['predicted']} | {o['fed']} | {o['fell']} | {o['stuck']} | "
+                  f"{o['turned']} | {o['unsafe_length']:.3g} | "
+                  f"{o.get('rejection_depth', math.nan):.3g}"
+                  f"{' R' if o.get('tips_towards_railing') else ''} | "
                   f"{o['fed_rate']:.2f} ({lo:.2f}-{hi:.2f}) | {'yes' if o['agrees'] else 'NO'} | "
-                  f"{o.get('cause', '')} |")
+                  f"{cause} |")
     print(f"\n{n_ok}/{n_or} (design, orientation) pairs agree in every run; "
           f"{len(rows)} designs, {len({r['part'] for r in rows})} parts")
-    print("\n| part | orientation | quasi-static P | measured P (Wilson 95 %) | yield of the "
-          "first design | speed mm/s |")
-    print("|---|---|---|---|---|---|")
+    print("\n| part | orientation | quasi-static P | measured P (Wilson 95 %) | measured P of "
+          "the settled | yield of the first design | speed mm/s |")
+    print("|---|---|---|---|---|---|---|")
     for r in rows:
         rnd = r.get("random")
         if not rnd:
             continue
         for o in rnd["orientation_probability"]:
             lo, hi = o["interval"]
+            n_set = rnd["trials"] * (1 - rnd["unsettled"])
+            ms = o["measured"] * rnd["trials"] / n_set if n_set > 0 else math.nan
             print(f"| {r['part']} | {math.degrees(o['orientation']):.1f}° | "
                   f"{o['quasi_static']:.2f} | {o['measured']:.2f} ({lo:.2f}-{hi:.2f}) | "
-                  f"{r['kind']} {rnd['yield']:.2f} | {r['conveying_speed']:.0f} |")
-        print(f"| {r['part']} | unsettled | | {rnd['unsettled']:.2f} | | |")
+                  f"{ms:.2f} | {r['kind']} {rnd['yield']:.2f} | {r['conveying_speed']:.0f} |")
+        print(f"| {r['part']} | unsettled | | {rnd['unsettled']:.2f} | | | |")
 
 
 def main() -> None:

@@ -25,10 +25,17 @@ def trap_table(d: Any) -> Table:
     t.add_column("result", justify="left")
     t.add_column("falls at x (centre of mass)", justify="right")
     t.add_column("analysis", justify="left")
+    t.add_column("P(arrives)", justify="right")
+    from partfeeder.throughput import orientation_probabilities
+
+    probs = orientation_probabilities(d.part)
     for v, p in zip(d.verdicts, d.placements, strict=True):
+        pr = next((q for o, q in probs if abs(math.remainder(o - v.orientation, 2 * math.pi))
+                   < 1e-6), math.nan)
         t.add_row(deg(v.orientation), f"{p.com[1]:.4g}",
                   "[green]fed[/]" if v.fed else "[red]rejected[/]",
-                  "—" if v.falls_at is None else f"{v.falls_at:.4g}", v.method)
+                  "—" if v.falls_at is None else f"{v.falls_at:.4g}", v.method,
+                  f"{pr:.1%}")
     return t
 
 
@@ -54,7 +61,8 @@ def register(app: typer.Typer) -> None:
         part_file: Annotated[Path, typer.Argument(help="Part file: .json, .dxf or .svg")],
         kind: Annotated[str | None, typer.Option(
             "--kind",
-            help="balcony | reverse-balcony | balcony-pair | gap | canyon | slot | polygon",
+            help="balcony | reverse-balcony | balcony-pair | gap | canyon | slot | polygon | "
+            "any (every kind but polygon; the best by --choose)",
         )] = None,
         analyse_file: Annotated[Path | None, typer.Option(
             "--analyse", help="Analyse the trap in this JSON file instead of designing.")] = None,
@@ -68,6 +76,16 @@ def register(app: typer.Typer) -> None:
         vertices: Annotated[int, typer.Option(
             "--vertices", help="Polygon traps: at most this many vertices.")] = 4,
         seed: Annotated[int, typer.Option("--seed", help="Polygon traps: search seed.")] = 0,
+        choose: Annotated[str, typer.Option(
+            "--choose", help="margin | yield: which orientation (and, with --kind any, which "
+            "kind) to feed; yield = the most probable orientation a trap can feed.")
+        ] = "margin",
+        speed: Annotated[float | None, typer.Option(
+            "--speed", help="Track conveying speed for the feed rate, part units/s (default "
+            "50 mm/s).")] = None,
+        spacing: Annotated[float | None, typer.Option(
+            "--spacing", help="Part spacing on the track, centre to centre (default 2 "
+            "diameters).")] = None,
         json_out: Annotated[bool, typer.Option("--json", help="Print the design as JSON.")] = False,
         out: Annotated[Path | None, typer.Option(
             "--out", help="Write JSON, DXF and figures here.")] = None,
@@ -83,6 +101,7 @@ def register(app: typer.Typer) -> None:
         from partfeeder.traps.tolerance import trap_tolerance
 
         part = load_part(part_file, chord_tolerance=chord_tolerance)
+        cands: list[Any] = []
         if (kind is None) == (analyse_file is None):
             raise InvalidInput("give exactly one of --kind KIND (design) or --analyse TRAP.json")
         if analyse_file is not None:
@@ -101,10 +120,20 @@ def register(app: typer.Typer) -> None:
             trap = trap_from_json(raw, part)
             d = evaluate(part, trap, kind=trap.kind)
         else:
-            if kind not in KINDS:
-                raise InvalidInput(f"unknown trap kind {kind!r}; use one of {', '.join(KINDS)}")
-            d = design_trap(part, kind, track_width, seed=seed, vertices=vertices,
-                            feed=None if feed is None else math.radians(feed))
+            if kind not in (*KINDS, "any"):
+                raise InvalidInput(f"unknown trap kind {kind!r}; use one of {', '.join(KINDS)}"
+                                   " or any")
+            if choose not in ("margin", "yield"):
+                raise InvalidInput(f"--choose must be margin or yield, not {choose!r}")
+            rad = None if feed is None else math.radians(feed)
+            if choose == "yield" or kind == "any":
+                from partfeeder.traps.choice import choose_trap
+
+                d, cands = choose_trap(part, None if kind == "any" else (kind,), track_width,
+                                   criterion=choose, feed=rad, seed=seed, vertices=vertices)
+            else:
+                d = design_trap(part, kind, track_width, seed=seed, vertices=vertices,
+                                feed=rad)
             if not d.verified:
                 raise PartfeederError("internal check failed: design did not verify")
         tt = None
@@ -113,7 +142,9 @@ def register(app: typer.Typer) -> None:
             tt = trap_tolerance(d.trap, d.placements, i).to_dict()
             if d.kind == "gap":
                 tt["shift_up"] = tt["shift_down"] = None  # a gap spans the track
-        data = trap_json(d, tt)
+        data = trap_json(d, tt, speed=speed, spacing=spacing)
+        if cands:
+            data["candidates"] = [c.to_dict() for c in cands]
         files = _write(out, d, data) if out is not None else []
         if json_out:
             emit_json(data)
@@ -139,6 +170,22 @@ def register(app: typer.Typer) -> None:
             fed = [deg(v.orientation) for v in d.verdicts if v.fed]
             console.print(f"[red]no feeding property[/]: fed orientations: "
                           f"{', '.join(fed) if fed else 'none'}")
+        from partfeeder.throughput import FeedRate
+
+        fr = data["feed_rate"]
+        console.print(FeedRate(fr["speed"], fr["spacing"], fr["yield"], fr["basis"])
+                      .text(part.units))
+        lim = data["physical_margin_limit"]
+        if cands:
+            console.print(f"chosen by {choose} among {len(cands)} designs: " + "; ".join(
+                f"{c.kind} feeding {deg(c.orientation)} (yield {c.yield_:.1%}, margin "
+                f"{c.margin:.3g}{'' if c.buildable else ', below the physical limit'})"
+                for c in cands[:6]))
+        if d.verified and math.isfinite(d.margin) and d.margin < lim:
+            console.print(f"[yellow]margin {d.margin:.3g} {part.units} is below "
+                          f"{lim:.3g} {part.units}, the margin a vibrating track tilted "
+                          "towards its railing needs: on a real track this trap may "
+                          "feed or reject the wrong orientations (docs/traps.md)[/]")
         if files:
             console.print(f"written to {out}: {', '.join(files)}")
 

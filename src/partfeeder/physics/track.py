@@ -78,12 +78,20 @@ __all__ = [
     "conveying_speed",
     "physical_limits",
     "static_margin_limit",
+    "railing_hold_depth",
+    "physical_margin_limit",
+    "DYNAMIC_MARGIN_FACTOR",
     "THICKNESS_FACTOR",
     "TRACK_MASS_RATIO",
 ]
 
 #: default part thickness: this factor times the smallest stable height
 THICKNESS_FACTOR = 0.3
+
+#: measured: a fed orientation whose centre of mass is less than this factor
+#: times the part's thickness inside its support's hull falls off the
+#: vibrating track at the default drive (docs/traps.md, "On a vibrating track")
+DYNAMIC_MARGIN_FACTOR = 0.3
 
 #: length of plain track before the first cut-out, in part diameters (room
 #: for a run-up in which the part reaches its conveying speed and the railing)
@@ -607,3 +615,50 @@ def static_margin_limit(part: Part, settings: TrackSettings | None = None) -> fl
     t = float(s.thickness) if s.thickness is not None else \
         THICKNESS_FACTOR * min(p.height for p in pl)
     return physical_limits(t, max(float(p.com[1]) for p in pl), s)["static_margin"]
+
+
+
+def railing_hold_depth(thickness: float, settings: TrackSettings | None = None) -> float:
+    """How far beyond the support's edge the centre of mass of a part tipping
+    *towards the railing* may lie while the railing still holds it (part
+    units, for a part of ``thickness``).
+
+    Tipping towards the railing about the support's edge at ``y = nu``
+    moves the part's upper railing-side edge into the railing, so the part
+    can only tip by sliding away from the railing over that edge; with the
+    centre of mass a horizontal distance ``e`` beyond the edge, the moments
+    about the edge ask the edge's friction for
+    ``m g (e cos(tau) / t - sin(tau) / 2)``, which it supplies up to
+    ``mu m g cos(tau)``.  The part is held (fed although the model rejects
+    it) while ``e <= t (mu + tan(tau) / 2)``.  Parts tipping away from the
+    railing (balconies, the far side of canyons) are not affected.
+
+    Examples
+    --------
+    >>> round(railing_hold_depth(10.0), 3)
+    4.262
+    """
+    s = settings or TrackSettings()
+    return float(thickness) * (s.friction + 0.5 * math.tan(s.tilt))
+
+
+
+def physical_margin_limit(part: Part, settings: TrackSettings | None = None) -> float:
+    """The smallest trap margin (part units) a design needs on the vibrating
+    track: the larger of :func:`static_margin_limit` and
+    :data:`DYNAMIC_MARGIN_FACTOR` times the part's thickness (measured at the
+    default drive, docs/traps.md).
+
+    Examples
+    --------
+    >>> r = Part.from_vertices([[0, 0], [40, 0], [40, 20], [0, 20]])
+    >>> round(physical_margin_limit(r), 3)
+    1.8
+    """
+    from partfeeder.traps.model import stable_placements
+
+    s = settings or TrackSettings()
+    pl, _ = stable_placements(part)
+    t = float(s.thickness) if s.thickness is not None else \
+        THICKNESS_FACTOR * min(p.height for p in pl)
+    return max(static_margin_limit(part, s), DYNAMIC_MARGIN_FACTOR * t)

@@ -53,16 +53,24 @@ __all__ = [
 SCHEMA = "partfeeder/trap-design@1"
 
 
-def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None) -> dict[str, Any]:
+def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None, *,
+              speed: float | None = None, spacing: float | None = None) -> dict[str, Any]:
     """The ``partfeeder/trap-design@1`` object (CONVENTIONS): common fields,
     ``kind``, ``parameters``, ``feasible_region``, ``fed_orientation``,
-    ``orientations`` (``{orientation, fed, falls_at}``), ``verified``."""
+    ``orientations`` (``{orientation, fed, falls_at, probability}``),
+    ``verified``, and ``feed_rate`` (:func:`partfeeder.throughput.trap_feed_rate`
+    at track ``speed`` and part ``spacing``, defaults stated there) with
+    ``physical_margin_limit`` (:func:`partfeeder.physics.track.physical_margin_limit`)."""
     from partfeeder.io.design_json import common_fields
     from partfeeder.mechanics.push import push_function
+    from partfeeder.physics.track import physical_margin_limit
+    from partfeeder.throughput import trap_feed_rate
 
     f = push_function(d.part)
     final = d.fed_orientation if d.fed_orientation is not None else math.nan
     data = common_fields(SCHEMA, d.part, f.stable, d.period, final, d.verified, MODEL)
+    rate, probs = trap_feed_rate(d.part, d.fed_orientation if d.verified else None,
+                                 speed=speed, spacing=spacing)
     if d.fed_orientation is None:
         data["final_orientation"] = None  # no orientation is fed alone
     data.update({
@@ -74,9 +82,13 @@ def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None) -> dict[st
         "fed_orientation": d.fed_orientation,
         "orientations": [
             {"orientation": v.orientation, "fed": v.fed, "falls_at": v.falls_at,
-             "distance_from_railing": float(p.com[1]), "method": v.method}
+             "distance_from_railing": float(p.com[1]), "method": v.method,
+             "probability": next((q for o, q in probs if DEFAULT_TOLERANCE.same_angle(
+                 o, v.orientation)), None)}
             for v, p in zip(d.verdicts, d.placements, strict=True)
         ],
+        "feed_rate": rate.to_dict(),
+        "physical_margin_limit": physical_margin_limit(d.part),
         "trap": d.trap.to_dict(),
         "frame": ("track frame: railing y = 0, parts move in +x; falls_at is the x of the "
                   "centre of mass at the first unsafe placement over the cut-out 'trap'"),

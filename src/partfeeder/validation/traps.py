@@ -38,7 +38,8 @@ import numpy as np
 from partfeeder.validation.physics import PhysicsResult
 from partfeeder.validation.tolerance import wilson_interval
 
-__all__ = ["run_trap_physics", "unsafe_lengths", "trap_physics_lines"]
+__all__ = ["run_trap_physics", "unsafe_lengths", "rejection_depths", "trap_physics_lines",
+           "disagreement_cause"]
 
 #: a fed run must end within this angle of its orientation (radians)
 ORIENTATION_SLACK = math.radians(10.0)
@@ -54,24 +55,81 @@ def unsafe_lengths(verdicts: list[Any]) -> list[float]:
     return [float(x) for x in out]
 
 
-def _cause(pred_fed: bool, counts: dict[str, int], margin: float, delta: float,
-           unsafe: float, need: float) -> str:
+def rejection_depths(placements: list[Any], verdicts: list[Any], trap: Any,
+                     samples: int = 60) -> list[tuple[float, bool]]:
+    """Per orientation, how far the centre of mass gets outside the convex
+    hull of the supported area (the lever arm gravity tips the part with),
+    sampled at ``samples`` placements in every unsafe interval of the exact
+    analysis, and whether the part then tips towards the railing (the hull
+    lies on the side away from the railing).  ``(0, False)`` for fed
+    orientations.  A diagnostic for the physics, not part of the exact
+    analysis."""
+    import shapely
+
+    T = trap.shapely()
+    out = []
+    for p, v in zip(placements, verdicts, strict=True):
+        best, towards = 0.0, False
+        for a, b in v.unsafe:
+            for q in np.linspace(a, b, samples + 2)[1:-1]:
+                S = shapely.Polygon(p.at(float(q))).difference(T)
+                c = shapely.Point(float(q), float(p.com[1]))
+                if S.is_empty:
+                    continue
+                h = S.convex_hull
+                dist = float(h.distance(c))
+                if dist > best:
+                    from shapely.ops import nearest_points
+
+                    n = nearest_points(h, c)[0]
+                    best, towards = dist, bool(n.y > c.y + 0.5 * dist)
+        out.append((best, towards))
+    return out
+
+
+def disagreement_cause(row: dict[str, Any], margin: float, delta: float, need: float,
+                       hold: float = 0.0) -> str:
+    """Why the runs of one orientation (a ``per_orientation`` row) disagree
+    with the exact analysis: the largest group of disagreeing runs, with the
+    physical limit that explains it (module docstring).  ``margin`` is the
+    design's margin, ``delta`` the static margin limit and ``need`` the
+    shortest unsafe length a part at the conveying speed falls over, ``hold``
+    :func:`partfeeder.physics.track.railing_hold_depth`."""
+    pred_fed = row["predicted"] == "fed"
+    unsafe = float(row.get("unsafe_length") or 0.0)
+    bad = {k: int(row[k]) for k in ("fed", "fell", "stuck", "turned")}
     if pred_fed:
-        if counts["stuck"]:
-            return "jammed in the cut-out"
+        bad["fed"] = 0
+        top = max(bad, key=lambda k: bad[k])
+        if top == "stuck":
+            return "jammed: tips into the cut-out and wedges"
+        if top == "turned":
+            return ("turned in the plane: over the cut-out the conveying friction acts on "
+                    "the supported area only, off the centre of mass, and yaws the part "
+                    "(the model keeps its orientation)")
         if margin < delta:
-            return (f"static margin {margin:.3g} below the tilt/railing limit {delta:.3g}: "
-                    "falls although the model feeds it")
-        return "bouncing/sliding off the supported area while hopping (dynamic)"
-    if counts["stuck"] >= max(counts["fed"], 1):
+            return (f"falls: static margin {margin:.3g} below the tilt/railing limit "
+                    f"{delta:.3g}")
+        return "falls: bounces off the supported area while hopping (dynamic)"
+    bad["fell"] = 0
+    top = max(bad, key=lambda k: bad[k])
+    if top == "stuck":
         return "jams: tips into the cut-out and wedges against its far edge"
+    if top == "turned":
+        return ("turns in the plane over the cut-out (friction on the supported area only) "
+                "and passes in another orientation")
+    depth = float(row.get("rejection_depth") or 0.0)
+    if row.get("tips_towards_railing") and depth <= hold:
+        return (f"held by the railing: it would tip towards the railing with its centre of "
+                f"mass only {depth:.3g} beyond the support's edge, within the railing-hold "
+                f"depth t (mu + tan(tilt)/2) = {hold:.3g}")
     if unsafe < need:
-        return (f"unsafe over only {unsafe:.3g} of track, less than speed x fall time "
-                f"{need:.3g}: crosses the cut-out before it falls")
+        return (f"passes: unsafe over only {unsafe:.3g} of track, less than speed x fall "
+                f"time {need:.3g}: crosses the cut-out before it falls")
     if margin < delta:
-        return (f"unsafe by less than the tilt/railing limit {delta:.3g}: the railing's "
-                "reaction and friction hold it")
-    return "passes while hopping (dynamic)"
+        return (f"passes: unsafe by less than the tilt/railing limit {delta:.3g}; the "
+                "railing's reaction and friction hold it")
+    return "passes while hopping over the cut-out (dynamic)"
 
 
 def run_trap_physics(data: dict[str, Any], trials: int, seed: int = 0, *,
@@ -89,7 +147,13 @@ def run_trap_physics(data: dict[str, Any], trials: int, seed: int = 0, *,
     import mujoco
 
     from partfeeder.io.design_json import part_from_design
-    from partfeeder.physics.track import TrackSettings, physical_limits, run_trial, track_scene
+    from partfeeder.physics.track import (
+        TrackSettings,
+        physical_limits,
+        railing_hold_depth,
+        run_trial,
+        track_scene,
+    )
     from partfeeder.throughput import feed_rate, orientation_probabilities
     from partfeeder.traps import evaluate, trap_from_json
 
@@ -102,6 +166,7 @@ def run_trap_physics(data: dict[str, Any], trials: int, seed: int = 0, *,
     rng = np.random.default_rng(seed)
     D, W = scene.diameter, scene.track_width
     unsafe = unsafe_lengths(d.verdicts)
+    depths = rejection_depths(d.placements, d.verdicts, trap)
     want = d.fed_orientation
     margin = float(data.get("margin") or d.margin or math.nan)
     success: list[bool] = []
@@ -140,6 +205,8 @@ def run_trap_physics(data: dict[str, Any], trials: int, seed: int = 0, *,
                      "stuck": counts["stuck"], "turned": counts["turned"],
                      "fed_rate": counts["fed"] / n, "fed_interval": [lo, hi],
                      "agrees": bool(agree), "unsafe_length": unsafe[len(rows)],
+                     "rejection_depth": depths[len(rows)][0],
+                     "tips_towards_railing": depths[len(rows)][1],
                      "max_railing_offset": float(max(offs)) if offs else None,
                      "distance_from_railing": float(p.com[1])})
     v_mean = float(np.median(speeds)) if speeds else math.nan
@@ -147,10 +214,10 @@ def run_trap_physics(data: dict[str, Any], trials: int, seed: int = 0, *,
     lim = physical_limits(scene.thickness, cy, s, scene.scale)
     delta = lim["static_margin"]
     need = v_mean * lim["fall_time"] if math.isfinite(v_mean) else math.nan
+    hold = railing_hold_depth(scene.thickness, s)
     for r in rows:
         if not r["agrees"]:
-            r["cause"] = _cause(r["predicted"] == "fed", r, margin, delta, r["unsafe_length"],
-                                need)
+            r["cause"] = disagreement_cause(r, margin, delta, need, hold)
             notes.append(f"orientation {math.degrees(r['orientation']):.1f}°: predicted "
                          f"{r['predicted']}, fed {r['fed']}/{r['trials']}, fell {r['fell']}, "
                          f"stuck {r['stuck']}: {r['cause']}")
@@ -160,7 +227,8 @@ def run_trap_physics(data: dict[str, Any], trials: int, seed: int = 0, *,
         "track": {**s.to_dict(), "thickness": scene.thickness, "track_width": W,
                   "units": part.units},
         "limits": {"static_margin": delta, "fall_time": lim["fall_time"],
-                   "min_unsafe_length": need, "design_margin": margin},
+                   "min_unsafe_length": need, "design_margin": margin,
+                   "railing_hold_depth": hold},
     }
     if run_random:
         nr = trials if random_trials is None else int(random_trials)
@@ -193,7 +261,9 @@ def run_trap_physics(data: dict[str, Any], trials: int, seed: int = 0, *,
             "trials": nr,
             "orientation_probability": [
                 {"orientation": o, "quasi_static": p, "measured": seen[j] / nr,
-                 "interval": list(wilson_interval(seen[j], nr))}
+                 "interval": list(wilson_interval(seen[j], nr)),
+                 "measured_settled": seen[j] / max(1, nr - unsettled),
+                 "interval_settled": list(wilson_interval(seen[j], nr - unsettled))}
                 for j, (o, p) in enumerate(probs)],
             "unsettled": unsettled / nr,
             "yield": fed_want / nr, "yield_interval": [y_lo, y_hi],
@@ -230,8 +300,9 @@ def trap_physics_lines(ph: dict[str, Any]) -> list[str]:
     rnd = ph.get("random")
     if rnd:
         lines.append(f"random arrivals ({rnd['trials']} runs): " + ", ".join(
-            f"{math.degrees(o['orientation']):.1f}° {o['measured']:.0%} (quasi-static "
-            f"{o['quasi_static']:.0%})" for o in rnd["orientation_probability"])
+            f"{math.degrees(o['orientation']):.1f}° {o['measured']:.0%} (of the settled "
+            f"{o['measured_settled']:.0%}; quasi-static {o['quasi_static']:.0%})"
+            for o in rnd["orientation_probability"])
             + f", unsettled {rnd['unsettled']:.0%}; yield {rnd['yield']:.1%} (Wilson "
             f"{rnd['yield_interval'][0]:.1%}–{rnd['yield_interval'][1]:.1%}), fed in a wrong "
             f"orientation {rnd['fed_wrong_orientation']:.1%}")
