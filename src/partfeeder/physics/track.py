@@ -91,7 +91,7 @@ THICKNESS_FACTOR = 0.3
 #: measured: a fed orientation whose centre of mass is less than this factor
 #: times the part's thickness inside its support's hull falls off the
 #: vibrating track at the default drive (docs/traps.md, "On a vibrating track")
-DYNAMIC_MARGIN_FACTOR = 0.3
+DYNAMIC_MARGIN_FACTOR = 0.2
 
 #: length of plain track before the first cut-out, in part diameters (room
 #: for a run-up in which the part reaches its conveying speed and the railing)
@@ -653,7 +653,7 @@ def physical_margin_limit(part: Part, settings: TrackSettings | None = None) -> 
     --------
     >>> r = Part.from_vertices([[0, 0], [40, 0], [40, 20], [0, 20]])
     >>> round(physical_margin_limit(r), 3)
-    1.8
+    1.2
     """
     from partfeeder.traps.model import stable_placements
 
