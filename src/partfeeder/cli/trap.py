@@ -175,17 +175,14 @@ def register(app: typer.Typer) -> None:
         fr = data["feed_rate"]
         console.print(FeedRate(fr["speed"], fr["spacing"], fr["yield"], fr["basis"])
                       .text(part.units))
-        lim = data["physical_margin_limit"]
+        for w in data["track_warnings"]:
+            console.print(f"[yellow]on a vibrating track: {w}[/] (docs/traps.md)")
         if cands:
             console.print(f"chosen by {choose} among {len(cands)} designs: " + "; ".join(
                 f"{c.kind} feeding {deg(c.orientation)} (yield {c.yield_:.1%}, margin "
                 f"{c.margin:.3g}{'' if c.buildable else ', below the physical limit'})"
                 for c in cands[:6]))
-        if d.verified and math.isfinite(d.margin) and d.margin < lim:
-            console.print(f"[yellow]margin {d.margin:.3g} {part.units} is below "
-                          f"{lim:.3g} {part.units}, the margin a vibrating track tilted "
-                          "towards its railing needs: on a real track this trap may "
-                          "feed or reject the wrong orientations (docs/traps.md)[/]")
+
         if files:
             console.print(f"written to {out}: {', '.join(files)}")
 

@@ -60,7 +60,10 @@ def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None, *,
     ``orientations`` (``{orientation, fed, falls_at, probability}``),
     ``verified``, and ``feed_rate`` (:func:`partfeeder.throughput.trap_feed_rate`
     at track ``speed`` and part ``spacing``, defaults stated there) with
-    ``physical_margin_limit`` (:func:`partfeeder.physics.track.physical_margin_limit`)."""
+    ``physical_margin_limit`` (:func:`partfeeder.physics.track.physical_margin_limit`)
+    and ``track_warnings`` (:func:`partfeeder.validation.traps.track_warnings`;
+    per orientation ``rejection_depth``, ``tips_towards_railing``,
+    ``unsafe_length``)."""
     from partfeeder.io.design_json import common_fields
     from partfeeder.mechanics.push import push_function
     from partfeeder.physics.track import physical_margin_limit
@@ -71,6 +74,9 @@ def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None, *,
     data = common_fields(SCHEMA, d.part, f.stable, d.period, final, d.verified, MODEL)
     rate, probs = trap_feed_rate(d.part, d.fed_orientation if d.verified else None,
                                  speed=speed, spacing=spacing)
+    from partfeeder.validation.traps import track_warnings
+
+    extra, warns = track_warnings(d, speed=rate.speed)
     if d.fed_orientation is None:
         data["final_orientation"] = None  # no orientation is fed alone
     data.update({
@@ -84,11 +90,12 @@ def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None, *,
             {"orientation": v.orientation, "fed": v.fed, "falls_at": v.falls_at,
              "distance_from_railing": float(p.com[1]), "method": v.method,
              "probability": next((q for o, q in probs if DEFAULT_TOLERANCE.same_angle(
-                 o, v.orientation)), None)}
-            for v, p in zip(d.verdicts, d.placements, strict=True)
+                 o, v.orientation)), None), **x}
+            for v, p, x in zip(d.verdicts, d.placements, extra, strict=True)
         ],
         "feed_rate": rate.to_dict(),
         "physical_margin_limit": physical_margin_limit(d.part),
+        "track_warnings": warns,
         "trap": d.trap.to_dict(),
         "frame": ("track frame: railing y = 0, parts move in +x; falls_at is the x of the "
                   "centre of mass at the first unsafe placement over the cut-out 'trap'"),
