@@ -220,7 +220,10 @@ def demo_section(out: Path) -> Any:
             + ", ".join(f"{math.degrees(v.orientation):.1f}° at x={v.falls_at:.2f}"
                         for v in d.verdicts if not v.fed)
             + f"; verified by the exact analysis: {d.verified}; may grow {tt.grow:.2f}, "
-            f"shrink {tt.shrink:.2f}")
+            f"shrink {tt.shrink:.2f}; yield {100 * data['feed_rate']['yield']:.1f} %, "
+            f"{data['feed_rate']['parts_per_minute']:.1f} parts/min at "
+            f"{data['feed_rate']['speed']:g} {part.units}/s and spacing "
+            f"{data['feed_rate']['spacing']:.3g} {part.units}")
         ok &= d.verified
         datas[name] = data
     return Section("Bowl-feeder traps (spec ch. 6)", lines, files, datas, ok)
