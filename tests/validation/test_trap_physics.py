@@ -64,3 +64,18 @@ def test_validate_cli_prints_the_table(tmp_path: Path) -> None:
                             "--tolerance", "none"])
     assert r.exit_code == 0, r.output
     assert "predicted fed" in r.output and "random arrivals" in r.output
+
+
+def test_plot_trap_physics(tmp_path: Path) -> None:
+    from partfeeder.render.traps import plot_trap_physics
+
+    ph = {"per_orientation": [
+        {"orientation": 0.0, "predicted": "fed", "fed_rate": 0.9, "fed_interval": [0.6, 0.98],
+         "agrees": False, "trials": 10},
+        {"orientation": 1.5, "predicted": "rejected", "fed_rate": 0.0,
+         "fed_interval": [0.0, 0.3], "agrees": True, "trials": 10}],
+        "random": {"trials": 10, "unsettled": 0.2, "yield": 0.4, "orientation_probability": [
+            {"orientation": 0.0, "quasi_static": 0.5, "measured_settled": 0.6},
+            {"orientation": 1.5, "quasi_static": 0.5, "measured_settled": 0.4}]}}
+    files = plot_trap_physics(ph, tmp_path / "track")
+    assert [f.suffix for f in files] == [".png", ".svg"] and all(f.stat().st_size for f in files)

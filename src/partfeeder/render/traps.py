@@ -20,7 +20,7 @@ from partfeeder.render._common import save as _save_common
 if TYPE_CHECKING:  # pragma: no cover
     from partfeeder.traps.design import TrapDesign
 
-__all__ = ["plot_trap_design", "plot_trap_region"]
+__all__ = ["plot_trap_design", "plot_trap_region", "plot_trap_physics"]
 
 _TRACK = "#dee2e6"
 _CUT = "#ffffff"
@@ -139,3 +139,49 @@ def plot_trap_region(d: TrapDesign, base: Path) -> list[Path]:
                  f"{math.degrees(d.fed_orientation or 0):.1f}°", fontsize=10)
     ax.legend(fontsize=8, loc="lower right")
     return _save(fig, base)
+
+
+def plot_trap_physics(ph: dict[str, Any], base: Path) -> list[Path]:
+    """The track physics of a trap design (``validation.traps``): per stable
+    orientation the share of runs fed on the MuJoCo track (Wilson 95 %
+    interval) against the exact prediction (0 or 1); and, when random
+    arrivals were run, the measured probability of each stable orientation
+    against the quasi-static push-function estimate."""
+    plt = _pyplot()
+    rows = ph["per_orientation"]
+    rnd = ph.get("random")
+    fig, axes = plt.subplots(1, 2 if rnd else 1, figsize=(11 if rnd else 6, 3.6),
+                             squeeze=False)
+    ax = axes[0][0]
+    x = np.arange(len(rows))
+    lab = [f"{math.degrees(r['orientation']):.1f}°" for r in rows]
+    pred = [1.0 if r["predicted"] == "fed" else 0.0 for r in rows]
+    got = np.array([r["fed_rate"] for r in rows])
+    lo = np.array([r["fed_interval"][0] for r in rows])
+    hi = np.array([r["fed_interval"][1] for r in rows])
+    ax.bar(x - 0.2, pred, 0.4, color=_PART, label="exact analysis")
+    ax.bar(x + 0.2, got, 0.4, color=[_FED if r["agrees"] else _REJ for r in rows],
+           yerr=[got - lo, hi - got], capsize=3, label="MuJoCo track")
+    ax.set_xticks(x, lab)
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel("share fed")
+    ax.set_title(f"fed per orientation ({rows[0]['trials']} runs each; red: disagrees)")
+    ax.legend(loc="upper right", fontsize=8)
+    if rnd:
+        ax2 = axes[0][1]
+        op = rnd["orientation_probability"]
+        x2 = np.arange(len(op))
+        ax2.bar(x2 - 0.2, [o["quasi_static"] for o in op], 0.4, color=_PART,
+                label="quasi-static (push function)")
+        ax2.bar(x2 + 0.2, [o["measured_settled"] for o in op], 0.4, color=_EDGE,
+                label="measured (settled arrivals)")
+        ax2.set_xticks(x2, [f"{math.degrees(o['orientation']):.1f}°" for o in op])
+        ax2.set_ylabel("probability")
+        ax2.set_title(f"arriving orientation ({rnd['trials']} drops, "
+                      f"{100 * rnd['unsettled']:.0f} % unsettled); yield "
+                      f"{100 * rnd['yield']:.0f} %")
+        ax2.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    out = _save(fig, base)
+    plt.close(fig)
+    return out

@@ -325,6 +325,10 @@ def write_outputs(rep: dict[str, Any], out: Path, stem: str = "validation",
         pic = render_frame(scene, str(out / f"{stem}-scene.png"))
         if pic is not None:
             files.append(Path(pic))
+    if ph and ph.get("per_orientation"):
+        from partfeeder.render.traps import plot_trap_physics
+
+        files += plot_trap_physics(ph, out / f"{stem}-track")
     rob = rep.get("robust")
     if rob:
         q = out / f"{stem}-robust-design.json"
