@@ -187,3 +187,37 @@ def test_nonconvex_bracket_against_brute_force() -> None:
     for pp in pl:
         for _ in range(3):
             _check_against_brute_force(pp, _random_trap(rng, pp, convex=False), 800)
+
+
+def test_traps_with_edges_parallel_to_the_part_agree_with_brute_force() -> None:
+    """A trap cut as a shrunken copy of the part has every edge parallel to
+    one of the part's: crossing pairs of parallel edges used to divide by
+    zero in the convex path (now it hands over to the general analysis)."""
+    import math
+
+    import numpy as np
+
+    from partfeeder.geometry import Part
+    from partfeeder.traps.analysis import analyse, brute_force_fed, is_safe
+    from partfeeder.traps.model import PlacedPart, Trap
+
+    rng = np.random.default_rng(3)
+    for _ in range(6):
+        a = np.sort(rng.uniform(0, 2 * math.pi, 5))
+        part = Part.from_vertices(np.c_[np.cos(a), np.sin(a)] * [2.0, 1.0])
+        pp = PlacedPart.of(part, float(part_stable(part)))
+        v = np.asarray(pp.vertices)
+        for k, dy in ((0.5, 0.4), (0.8, 0.1)):
+            T = (v - v.mean(axis=0)) * k + v.mean(axis=0) + [3.0, dy]
+            trap = Trap.from_polygons([T])
+            verdict = analyse(pp, trap)
+            if verdict.fed:
+                assert brute_force_fed(pp, trap, n=1500)[0]
+            else:  # a scan may miss a short unsafe interval: check its middle
+                assert any(not is_safe(pp, trap, 0.5 * (a + b)) for a, b in verdict.unsafe)
+
+
+def part_stable(part):  # type: ignore[no-untyped-def]
+    from partfeeder.traps.model import stable_placements
+
+    return stable_placements(part)[0][0].orientation
