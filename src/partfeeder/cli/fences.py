@@ -66,6 +66,12 @@ def register(app: typer.Typer) -> None:
         solid: SolidOption = None,
         face: FaceOption = None,
         plane: PlaneOption = "xy",
+        speed: Annotated[float | None, typer.Option(
+            "--speed", help="Belt speed for the feed rate, part units/s (default 150 mm/s).")
+        ] = None,
+        spacing: Annotated[float | None, typer.Option(
+            "--spacing", help="Part spacing on the belt, centre to centre (default 2 "
+            "diameters).")] = None,
     ) -> None:
         """Shortest fence design for a conveyor belt: orients the part up to symmetry."""
         from partfeeder.devices import get_device
@@ -76,7 +82,8 @@ def register(app: typer.Typer) -> None:
         opts = dev.parse_options(
             friction=friction, angles=angles, alternate=alternate, min_angle=min_angle,
             max_angle=max_angle, max_same_side=max_same_side, belt_width=belt_width,
-            algorithm=algorithm, exit_angle=exit_angle, robust=robust, robust_extra=robust_extra)
+            algorithm=algorithm, exit_angle=exit_angle, robust=robust, robust_extra=robust_extra,
+            speed=speed, spacing=spacing)
         part = load_part(part_file, chord_tolerance=chord_tolerance, solid=solid,
                          face=face, plane=plane)
         d = dev.design(part, opts)
@@ -113,6 +120,11 @@ def register(app: typer.Typer) -> None:
                           f", minimum width {data['min_belt_width']:.4g} {part.units}")
         console.print(f"verified: {ver.starts} initial orientations (every basin + random) "
                       f"in the model: {ver.model}")
+        from partfeeder.throughput import FeedRate
+
+        fr = data["feed_rate"]
+        console.print(FeedRate(fr["speed"], fr["spacing"], fr["yield"], fr["basis"])
+                      .text(part.units))
         if out is not None:
             console.print(f"JSON and figures written to {out}")
 

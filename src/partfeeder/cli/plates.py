@@ -173,6 +173,11 @@ def register(app: typer.Typer) -> None:
             int, typer.Option(help="Random initial orientations for verification.")
         ] = 1000,
         seed: Annotated[int, typer.Option(help="Random seed of the verification.")] = 0,
+        speed: Annotated[float | None, typer.Option(
+            "--speed", help="Feed speed for the feed rate, part units/s (default 150 mm/s).")
+        ] = None,
+        spacing: Annotated[float | None, typer.Option(
+            "--spacing", help="Part spacing, centre to centre (default 2 diameters).")] = None,
     ) -> None:
         """Plate-and-fence design for a polyhedral part (spec 5.4)."""
         from partfeeder.devices import get_device
@@ -180,7 +185,8 @@ def register(app: typer.Typer) -> None:
         dev = get_device("plates")
         opts = dev.parse_options(min_slope=min_slope, max_slope=max_slope, min_fence=min_fence,
                                  max_fence=max_fence, friction=friction, trials=trials,
-                                 seed=seed)
+                                 seed=seed, speed=speed,
+                                 spacing=spacing)
         part = _load(part_file, units, solid, chord_tolerance)
         d = dev.design(part, opts, source=str(part_file))
         design, data, ver = d.raw, d.to_json(), d.verification
@@ -221,5 +227,10 @@ def register(app: typer.Typer) -> None:
             f"on stable facet {data['final_face']}, oriented up to {data['oriented_up_to']}"
         )
         console.print(f"verified: {ver.starts} initial orientations in the model: {ver.model}")
+        from partfeeder.throughput import FeedRate
+
+        fr = data["feed_rate"]
+        console.print(FeedRate(fr["speed"], fr["spacing"], fr["yield"], fr["basis"])
+                      .text(units))
         if out is not None:
             console.print(f"figures and JSON written to {out}")

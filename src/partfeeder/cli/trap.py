@@ -33,10 +33,17 @@ def trap_table(d: Any) -> Table:
     t.add_column("result", justify="left")
     t.add_column("falls at x (centre of mass)", justify="right")
     t.add_column("analysis", justify="left")
+    t.add_column("P(arrives)", justify="right")
+    from partfeeder.throughput import orientation_probabilities
+
+    probs = orientation_probabilities(d.part)
     for v, p in zip(d.verdicts, d.placements, strict=True):
+        pr = next((q for o, q in probs if abs(math.remainder(o - v.orientation, 2 * math.pi))
+                   < 1e-6), math.nan)
         t.add_row(deg(v.orientation), f"{p.com[1]:.4g}",
                   "[green]fed[/]" if v.fed else "[red]rejected[/]",
-                  "—" if v.falls_at is None else f"{v.falls_at:.4g}", v.method)
+                  "—" if v.falls_at is None else f"{v.falls_at:.4g}", v.method,
+                  f"{pr:.1%}")
     return t
 
 
@@ -66,7 +73,8 @@ def register(app: typer.Typer) -> None:
         part_file: Annotated[Path, typer.Argument(help="Part file: .json, .dxf, .svg or .step")],
         kind: Annotated[str | None, typer.Option(
             "--kind",
-            help="balcony | reverse-balcony | balcony-pair | gap | canyon | slot | polygon",
+            help="balcony | reverse-balcony | balcony-pair | gap | canyon | slot | polygon | "
+            "any (every kind but polygon; the best by --choose)",
         )] = None,
         analyse_file: Annotated[Path | None, typer.Option(
             "--analyse", help="Analyse the trap in this JSON file instead of designing.")] = None,
@@ -80,6 +88,16 @@ def register(app: typer.Typer) -> None:
         vertices: Annotated[int, typer.Option(
             "--vertices", help="Polygon traps: at most this many vertices.")] = 4,
         seed: Annotated[int, typer.Option("--seed", help="Polygon traps: search seed.")] = 0,
+        choose: Annotated[str, typer.Option(
+            "--choose", help="margin | yield: which orientation (and, with --kind any, which "
+            "kind) to feed; yield = the most probable orientation a trap can feed.")
+        ] = "margin",
+        speed: Annotated[float | None, typer.Option(
+            "--speed", help="Track conveying speed for the feed rate, part units/s (default "
+            "50 mm/s).")] = None,
+        spacing: Annotated[float | None, typer.Option(
+            "--spacing", help="Part spacing on the track, centre to centre (default 2 "
+            "diameters).")] = None,
         json_out: Annotated[bool, typer.Option("--json", help="Print the design as JSON.")] = False,
         out: Annotated[Path | None, typer.Option(
             "--out", help="Write JSON, DXF and figures here.")] = None,
@@ -100,11 +118,14 @@ def register(app: typer.Typer) -> None:
         if (kind is None) == (analyse_file is None):
             raise InvalidInput("give exactly one of --kind KIND (design) or --analyse TRAP.json")
         if analyse_file is not None:
-            r = analyse_trap(part, analyse_file, track_width=track_width)
+            r = analyse_trap(part, analyse_file, track_width=track_width, speed=speed,
+                             spacing=spacing)
         else:
             r = get_device("trap").design(part, kind=kind, track_width=track_width, feed=feed,
-                                          vertices=vertices, seed=seed)
+                                          vertices=vertices, seed=seed, choose=choose,
+                                          speed=speed, spacing=spacing)
         d, data, tt = r.raw, r.to_json(), r.extras["tolerance"]
+        cands = r.extras.get("candidates", [])
         files = _write(out, d, data) if out is not None else []
         if json_out:
             emit_json(data)
@@ -130,6 +151,19 @@ def register(app: typer.Typer) -> None:
             fed = [deg(v.orientation) for v in d.verdicts if v.fed]
             console.print(f"[red]no feeding property[/]: fed orientations: "
                           f"{', '.join(fed) if fed else 'none'}")
+        from partfeeder.throughput import FeedRate
+
+        fr = data["feed_rate"]
+        console.print(FeedRate(fr["speed"], fr["spacing"], fr["yield"], fr["basis"])
+                      .text(part.units))
+        for w in data["track_warnings"]:
+            console.print(f"[yellow]on a vibrating track: {w}[/] (docs/traps.md)")
+        if cands:
+            console.print(f"chosen by {choose} among {len(cands)} designs: " + "; ".join(
+                f"{c.kind} feeding {deg(c.orientation)} (yield {c.yield_:.1%}, margin "
+                f"{c.margin:.3g}{'' if c.buildable else ', below the physical limit'})"
+                for c in cands[:6]))
+
         if files:
             console.print(f"written to {out}: {', '.join(files)}")
 

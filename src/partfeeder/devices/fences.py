@@ -9,7 +9,7 @@ from typing import Any
 
 from pydantic import Field, model_validator
 
-from partfeeder.devices.record import Design, Device, Options, Verification, unverified
+from partfeeder.devices.record import Design, Device, FeedRateOptions, Verification, unverified
 from partfeeder.errors import InvalidInput
 
 __all__ = ["FenceOptions", "design_fences", "parse_angles", "parse_exit_angle", "DEVICE"]
@@ -85,7 +85,7 @@ def _text(v: str | float | tuple[float, ...]) -> str:
     return ",".join(repr(float(x)) for x in v)
 
 
-class FenceOptions(Options):
+class FenceOptions(FeedRateOptions):
     """Options of ``partfeeder fences`` (angles in degrees, lengths in part units)."""
 
     friction: float = Field(0.0, description="Coulomb friction coefficient mu between part "
@@ -165,6 +165,9 @@ def _build(part: Any, opts: Any, source: str | None) -> Design:
         raise unverified("fence design", part.name, sim.success_rate)
     layout = belt_layout(design, opts.belt_width)
     data = jsonable(fence_design_json(design, True, belt_width=opts.belt_width, layout=layout))
+    from partfeeder.throughput import orienting_feed_rate
+
+    data["feed_rate"] = orienting_feed_rate(data, opts.speed, opts.spacing).to_dict()
     return Design("fences", part, opts,
                   Verification(len(sim.initial), sim.success_rate, data["model"]),
                   design, data, {"simulation": sim, "layout": layout})

@@ -10,13 +10,13 @@ from typing import Any
 from pydantic import Field, field_validator, model_validator
 
 from partfeeder.devices.jaw3d import check_trials
-from partfeeder.devices.record import Design, Device, Options, Verification, unverified
+from partfeeder.devices.record import Design, Device, FeedRateOptions, Verification, unverified
 from partfeeder.errors import InvalidInput
 
 __all__ = ["PlateOptions", "design_plates", "DEVICE"]
 
 
-class PlateOptions(Options):
+class PlateOptions(FeedRateOptions):
     """Options of ``partfeeder plates`` (angles in degrees)."""
 
     min_slope: float = Field(15.0, description="Smallest plate slope, degrees.")
@@ -62,6 +62,9 @@ def _build(part: Any, opts: Any, source: str | None) -> Design:
     if not sim.verified:
         raise unverified("plate design", part.name, sim.success_rate)
     data = jsonable(plate_design_json(design, True, sim.n, source))
+    from partfeeder.throughput import orienting_feed_rate
+
+    data["feed_rate"] = orienting_feed_rate(data, opts.speed, opts.spacing).to_dict()
     return Design("plates", part, opts, Verification(sim.n, sim.success_rate, MODEL),
                   design, data, {"simulation": sim})
 

@@ -17,11 +17,12 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from partfeeder.errors import InternalCheckFailed, InvalidInput, PartfeederError
 
-__all__ = ["Device", "Design", "Options", "Verification", "unverified", "PartKind"]
+__all__ = ["Device", "Design", "Options", "FeedRateOptions", "Verification", "unverified",
+           "PartKind"]
 
 PartKind = Literal["planar", "polyhedral"]
 
@@ -35,6 +36,26 @@ class Options(BaseModel):
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class FeedRateOptions(Options):
+    """The assumptions of the feed rate a design prints (``feed_rate`` in its
+    JSON, :mod:`partfeeder.throughput`): conveying speed and part spacing."""
+
+    speed: float | None = Field(None, description="Conveying speed for the feed rate, part "
+                                "units/s (default: 150 mm/s on a belt or plates, 50 mm/s on "
+                                "a bowl-feeder track).")
+    spacing: float | None = Field(None, description="Part spacing, centre to centre, part "
+                                  "units (default 2 part diameters).")
+
+    @field_validator("speed", "spacing")
+    @classmethod
+    def _positive(cls, v: float | None) -> float | None:
+        import math
+
+        if v is not None and not (math.isfinite(v) and v > 0):
+            raise InvalidInput(f"--speed and --spacing must be positive numbers, not {v:g}")
+        return v
 
 
 @dataclass(frozen=True)

@@ -12,16 +12,19 @@ from typing import Any
 
 from pydantic import Field, field_validator
 
-from partfeeder.devices.record import Design, Device, Options, Verification
+from partfeeder.devices.record import Design, Device, FeedRateOptions, Verification
 from partfeeder.errors import InternalCheckFailed, InvalidInput
 
 __all__ = ["TrapOptions", "design_trap", "analyse_trap", "DEVICE"]
 
-class TrapOptions(Options):
+class TrapOptions(FeedRateOptions):
     """Options of ``partfeeder trap --kind KIND`` (lengths in part units)."""
 
     kind: str = Field(description="balcony | reverse-balcony | balcony-pair | gap | canyon | "
-                      "slot | polygon")
+                      "slot | polygon | any (every kind but polygon; the best by choose)")
+    choose: str = Field("margin", description="margin | yield: which orientation (and, with "
+                        "kind any, which kind) to feed; yield = the most probable orientation "
+                        "a trap can feed.")
     track_width: float | None = Field(None, description="Track width, part units; default "
                                       "1.25 x the tallest stable orientation.")
     feed: float | None = Field(None, description="Feed this stable orientation (degrees, as "
@@ -34,12 +37,20 @@ class TrapOptions(Options):
     def _kind(cls, v: str) -> str:
         from partfeeder.traps import KINDS as kinds
 
-        if v not in kinds:
-            raise InvalidInput(f"unknown trap kind {v!r}; use one of {', '.join(kinds)}")
+        if v not in (*kinds, "any"):
+            raise InvalidInput(f"unknown trap kind {v!r}; use one of {', '.join(kinds)} or any")
+        return v
+
+    @field_validator("choose")
+    @classmethod
+    def _choose(cls, v: str) -> str:
+        if v not in ("margin", "yield"):
+            raise InvalidInput(f"--choose must be margin or yield, not {v!r}")
         return v
 
 
-def _finish(part: Any, d: Any, opts: Any, device: str = "trap") -> Design:
+def _finish(part: Any, d: Any, opts: Any, device: str = "trap",
+            candidates: list[Any] | None = None) -> Design:
     """The JSON (with the tolerance of a verified trap) and the record."""
     from partfeeder.io.jsonable import jsonable
     from partfeeder.traps import trap_json
@@ -52,19 +63,32 @@ def _finish(part: Any, d: Any, opts: Any, device: str = "trap") -> Design:
         tt = dict(trap_tolerance(d.trap, d.placements, i).to_dict())
         if d.kind == "gap":
             tt["shift_up"] = tt["shift_down"] = None  # a gap spans the track
-    data = jsonable(trap_json(d, tt))
+    data = trap_json(d, tt, speed=opts.speed, spacing=opts.spacing)
+    if candidates:
+        data["candidates"] = [c.to_dict() for c in candidates]
+    data = jsonable(data)
     ver = Verification(len(d.placements), 1.0 if d.verified else 0.0, MODEL)
-    return Design(device, part, opts, ver, d, data, {"tolerance": tt})
+    return Design(device, part, opts, ver, d, data,
+                  {"tolerance": tt, "candidates": candidates or []})
 
 
 def _build(part: Any, opts: Any, source: str | None) -> Design:
     from partfeeder.traps.design import design_trap as plan_trap
 
-    d = plan_trap(part, opts.kind, opts.track_width, seed=opts.seed, vertices=opts.vertices,
-                  feed=None if opts.feed is None else math.radians(opts.feed))
+    rad = None if opts.feed is None else math.radians(opts.feed)
+    cands: list[Any] = []
+    if opts.choose == "yield" or opts.kind == "any":
+        from partfeeder.traps.choice import choose_trap
+
+        d, cands = choose_trap(part, None if opts.kind == "any" else (opts.kind,),
+                               opts.track_width, criterion=opts.choose, feed=rad,
+                               seed=opts.seed, vertices=opts.vertices)
+    else:
+        d = plan_trap(part, opts.kind, opts.track_width, seed=opts.seed,
+                      vertices=opts.vertices, feed=rad)
     if not d.verified:
         raise InternalCheckFailed("internal check failed: design did not verify")
-    return _finish(part, d, opts)
+    return _finish(part, d, opts, candidates=cands)
 
 
 def design_trap(part: Any, kind: str, **options: Any) -> Design:
@@ -86,7 +110,8 @@ def design_trap(part: Any, kind: str, **options: Any) -> Design:
 
 
 def analyse_trap(part: Any, trap: Mapping[str, Any] | str | Path, *,
-                 track_width: float | None = None) -> Design:
+                 track_width: float | None = None, speed: float | None = None,
+                 spacing: float | None = None) -> Design:
     """The exact analysis of a given trap (``partfeeder trap --analyse``):
     ``trap`` is a trap object (docs/formats.md) or the path of a JSON file
     holding one (or a saved trap design).  The result need not feed one
@@ -114,7 +139,7 @@ def analyse_trap(part: Any, trap: Mapping[str, Any] | str | Path, *,
         raw = {**raw, "track_width": track_width, "trap": None}
     t = trap_from_json(raw, part)
     d = evaluate(part, t, kind=t.kind)
-    opts = TrapOptions(kind=t.kind, track_width=track_width)
+    opts = TrapOptions(kind=t.kind, track_width=track_width, speed=speed, spacing=spacing)
     return _finish(part, d, opts)
 
 

@@ -53,16 +53,30 @@ __all__ = [
 SCHEMA = "partfeeder/trap-design@1"
 
 
-def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None) -> dict[str, Any]:
+def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None, *,
+              speed: float | None = None, spacing: float | None = None) -> dict[str, Any]:
     """The ``partfeeder/trap-design@1`` object (docs/formats.md): common fields,
     ``kind``, ``parameters``, ``feasible_region``, ``fed_orientation``,
-    ``orientations`` (``{orientation, fed, falls_at}``), ``verified``."""
+    ``orientations`` (``{orientation, fed, falls_at, probability}``),
+    ``verified``, and ``feed_rate`` (:func:`partfeeder.throughput.trap_feed_rate`
+    at track ``speed`` and part ``spacing``, defaults stated there) with
+    ``physical_margin_limit`` (:func:`partfeeder.physics.track.physical_margin_limit`)
+    and ``track_warnings`` (:func:`partfeeder.validation.traps.track_warnings`;
+    per orientation ``rejection_depth``, ``tips_towards_railing``,
+    ``unsafe_length``)."""
     from partfeeder.io.design_json import common_fields
     from partfeeder.mechanics.push import push_function
+    from partfeeder.physics.track import physical_margin_limit
+    from partfeeder.throughput import trap_feed_rate
 
     f = push_function(d.part)
     final = d.fed_orientation if d.fed_orientation is not None else math.nan
     data = common_fields(SCHEMA, d.part, f.stable, d.period, final, d.verified, MODEL)
+    rate, probs = trap_feed_rate(d.part, d.fed_orientation if d.verified else None,
+                                 speed=speed, spacing=spacing)
+    from partfeeder.validation.traps import track_warnings
+
+    extra, warns = track_warnings(d, speed=rate.speed)
     if d.fed_orientation is None:
         data["final_orientation"] = None  # no orientation is fed alone
     data.update({
@@ -74,9 +88,14 @@ def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None) -> dict[st
         "fed_orientation": d.fed_orientation,
         "orientations": [
             {"orientation": v.orientation, "fed": v.fed, "falls_at": v.falls_at,
-             "distance_from_railing": float(p.com[1]), "method": v.method}
-            for v, p in zip(d.verdicts, d.placements, strict=True)
+             "distance_from_railing": float(p.com[1]), "method": v.method,
+             "probability": next((q for o, q in probs if DEFAULT_TOLERANCE.same_angle(
+                 o, v.orientation)), None), **x}
+            for v, p, x in zip(d.verdicts, d.placements, extra, strict=True)
         ],
+        "feed_rate": rate.to_dict(),
+        "physical_margin_limit": physical_margin_limit(d.part),
+        "track_warnings": warns,
         "trap": d.trap.to_dict(),
         "frame": ("track frame: railing y = 0, parts move in +x; falls_at is the x of the "
                   "centre of mass at the first unsafe placement over the cut-out 'trap'"),
@@ -202,7 +221,10 @@ def demo_section(out: Path) -> Any:
             + ", ".join(f"{math.degrees(v.orientation):.1f}° at x={v.falls_at:.2f}"
                         for v in d.verdicts if not v.fed)
             + f"; verified by the exact analysis: {d.verified}; may grow {tt.grow:.2f}, "
-            f"shrink {tt.shrink:.2f}")
+            f"shrink {tt.shrink:.2f}; yield {100 * data['feed_rate']['yield']:.1f} %, "
+            f"{data['feed_rate']['parts_per_minute']:.1f} parts/min at "
+            f"{data['feed_rate']['speed']:g} {part.units}/s and spacing "
+            f"{data['feed_rate']['spacing']:.3g} {part.units}")
         ok &= d.verified
         datas[name] = data
     return Section("Bowl-feeder traps (spec ch. 6)", lines, files, datas, ok)

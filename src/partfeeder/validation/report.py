@@ -279,6 +279,10 @@ def summary_lines(rep: dict[str, Any]) -> list[str]:
         lines.append(f"physics ({ph['engine']}): {ph['successes']}/{ph['trials']} runs end in the "
                      f"predicted orientation, {ph['success_rate']:.1%} "
                      f"(Wilson {lo:.1%}–{hi:.1%})")
+        if ph.get("per_orientation"):
+            from partfeeder.validation.traps import trap_physics_lines
+
+            lines += trap_physics_lines(ph)
         lines += [f"physics note: {n}" for n in ph.get("notes", [])]
     return lines
 
@@ -322,6 +326,10 @@ def write_outputs(rep: dict[str, Any], out: Path, stem: str = "validation",
         pic = render_frame(scene, str(out / f"{stem}-scene.png"))
         if pic is not None:
             files.append(Path(pic))
+    if ph and ph.get("per_orientation"):
+        from partfeeder.render.traps import plot_trap_physics
+
+        files += plot_trap_physics(ph, out / f"{stem}-track")
     rob = rep.get("robust")
     if rob:
         q = out / f"{stem}-robust-design.json"
