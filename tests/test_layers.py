@@ -16,7 +16,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: layer of each subpackage (higher layers may import lower ones)
 RANK = {
-    "cli": 9, "demo": 8, "devices": 7, "validation": 6, "render": 5, "physics": 4,
+    "web": 9, "cli": 9, "demo": 8, "devices": 7, "validation": 6, "cad": 5.5, "render": 5,
+    "physics": 4, "throughput": 0.8, "limits": 0.2,
     "simulation": 3, "feeders": 2, "traps": 2, "io": 1.5, "planning": 1, "mechanics": 1,
     "geometry": 0.5, "errors": 0, "tolerance": 0, "arrays": 0, "stats": 0,
 }
@@ -27,7 +28,9 @@ KNOWN_UPWARD = {
     ("feeders", "simulation"), ("feeders", "validation"),
     ("io", "feeders"), ("io", "traps"),
     ("simulation", "feeders"),
-    ("traps", "demo"), ("traps", "render"),
+    ("traps", "demo"), ("traps", "render"), ("cad", "demo"),
+    # the physical margin limit and track warnings a trap design reports
+    ("traps", "physics"), ("traps", "validation"),
     ("validation", "demo"),
 }
 

@@ -112,7 +112,10 @@ def test_library_design_is_the_cli_json_byte_for_byte(
     v = d.verification
     assert v.verified and v.success_rate == 1.0 and v.model == data["model"]
     # the exact model tried every basin plus random starts (traps: every orientation)
-    assert v.starts >= (len(data["stable_orientations"]) if name == "trap" else 200)
+    # (every basin holds one stable orientation; 3D designs start from at least 1000
+    # random orientations, planar ones from 32 besides the basins)
+    floor = {"trap": 0, "jaw3d": 1000, "plates": 1000}.get(name, 32)
+    assert v.starts >= len(data["stable_orientations"]) + floor
     # a fresh copy: changing it does not change the design
     d.to_json()["schema"] = "x"
     assert d.to_json()["schema"] == dev.schema

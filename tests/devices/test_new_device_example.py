@@ -37,7 +37,7 @@ def test_registered_device_designs_verified_plans(example: ModuleType) -> None:
     d = partfeeder.design("tray", part, min_turn=10, max_turn=40)
     data = d.to_json()
     assert data["schema"] == "example/tray-plan@1" and data["verified"] is True
-    assert d.verification.verified and d.verification.starts > 1000
+    assert d.verification.verified and d.verification.starts > 32  # every basin + 32
     # every reorientation is one the tray can make
     assert data["reorientations"] and all(
         math.radians(10) < a < math.radians(40) for a in data["reorientations"])

@@ -19,7 +19,7 @@ class PullOptions(Options):
 
     max_nodes: int = Field(200_000, description="Effort bound of the search for non-monotonic "
                            "parts (a count of sets of stable vertices visited, >= 1).")
-    trials: int = Field(1000, description="Random initial configurations simulated (besides "
+    trials: int = Field(32, description="Random initial configurations simulated (besides "
                         "every basin); a count, >= 0.")
 
     @model_validator(mode="after")

@@ -21,7 +21,6 @@ import numpy as np
 from partfeeder.render._common import EDGE, PART, pyplot
 
 if TYPE_CHECKING:  # pragma: no cover
-    from partfeeder.cad.solids import FenceHardware
     from partfeeder.feeders.fences.layout import BeltLayout
     from partfeeder.traps.model import Trap
 
@@ -124,11 +123,12 @@ def fence_drawing(
     *,
     part_name: str,
     units: str,
-    hardware: FenceHardware,
+    hardware: Any,
     parameters: Sequence[tuple[str, str]] = (),
     model: str = "",
 ) -> list[Path]:
-    """Top view of the belt section with every fence dimensioned: its mount
+    """Top view of the belt section with every fence dimensioned (``hardware``
+    a :class:`partfeeder.cad.solids.FenceHardware`): its mount
     position along the rail (from the belt's downstream end), fence angle,
     straight length and tip radius; belt width and length; a title block.
 
