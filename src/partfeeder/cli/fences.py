@@ -89,10 +89,22 @@ def register(app: typer.Typer) -> None:
         alternate: Annotated[bool, typer.Option(
             "--alternate", help="Prefer alternating belt sides (fewest same-side successions, "
             "then fewest fences).")] = False,
-        min_angle: Annotated[float, typer.Option(
-            "--min-angle", help="Smallest |fence angle|, degrees.")] = 0.0,
-        max_angle: Annotated[float, typer.Option(
-            "--max-angle", help="Largest |fence angle|, degrees.")] = 90.0,
+        min_angle: Annotated[float | None, typer.Option(
+            "--min-angle", help="Smallest |fence angle|, degrees (default 10°, with friction "
+            "arctan(mu) + 10°; --shortest: 0).")] = None,
+        max_angle: Annotated[float | None, typer.Option(
+            "--max-angle", help="Largest |fence angle|, degrees (default 80°; --shortest: "
+            "90).")] = None,
+        min_margin: Annotated[float, typer.Option(
+            "--min-margin", help="Every fence margin at least this, degrees (fences are added "
+            "where the shortest design cannot reach it).")] = 2.5,
+        shortest: Annotated[bool, typer.Option(
+            "--shortest", help="The shortest design (fewest fences, angles 0-90°), as the spec's "
+            "algorithm computes it, instead of the design to build.")] = False,
+        physics_trials: Annotated[int, typer.Option(
+            "--physics-trials", help="Pymunk traversals of the laid-out design before it is "
+            "printed (0: skip the physics check).")] = 24,
+        seed: Annotated[int, typer.Option("--seed", help="Seed of the physics check.")] = 0,
         max_same_side: Annotated[int | None, typer.Option(
             "--max-same-side", help="At most K consecutive fences on one side.")] = None,
         belt_width: Annotated[float | None, typer.Option(
@@ -118,14 +130,22 @@ def register(app: typer.Typer) -> None:
         chord_tolerance: Annotated[float, typer.Option(
             help="Chord tolerance for arcs in DXF/SVG.")] = 0.05,
     ) -> None:
-        """Shortest fence design for a conveyor belt: orients the part up to symmetry."""
-        from partfeeder.feeders.fences.design import design_and_verify, fences_table_rows
-        from partfeeder.feeders.fences.model import FenceModel
+        """Fence design for a conveyor belt that orients the part up to symmetry: the
+        design to build (margins, compact belt, checked in physics) or --shortest."""
+        from partfeeder.feeders.fences.design import fences_table_rows
+        from partfeeder.feeders.fences.tradeoff import (
+            design_to_build,
+            practical_model,
+            tradeoff_table_rows,
+        )
         from partfeeder.io.parts import load_part
 
-        for name, v in (("--min-angle", min_angle), ("--max-angle", max_angle)):
-            if not math.isfinite(v) or not 0 <= v <= 90:
+        for name, v in (("--min-angle", min_angle), ("--max-angle", max_angle),
+                        ("--min-margin", min_margin)):
+            if v is not None and (not math.isfinite(v) or not 0 <= v <= 90):
                 raise InvalidInput(f"{name} must be in [0°, 90°], not {v:g}")
+        if physics_trials < 0:
+            raise InvalidInput(f"--physics-trials must be >= 0, not {physics_trials}")
         exit_rad = parse_exit_angle(exit_angle)
         if robust_extra < 0:
             raise InvalidInput(f"--robust-extra must be >= 0, not {robust_extra}")
@@ -135,19 +155,23 @@ def register(app: typer.Typer) -> None:
             raise InvalidInput("--max-same-side must be at least 1")
         if belt_width is not None and not (math.isfinite(belt_width) and belt_width > 0):
             raise InvalidInput("--belt-width must be a positive number")
-        model = FenceModel(
-            friction=friction,
-            min_angle=math.radians(min_angle),
-            max_angle=math.radians(max_angle),
+        if shortest:  # today's shortest design: the whole range of angles
+            min_angle = 0.0 if min_angle is None else min_angle
+            max_angle = 90.0 if max_angle is None else max_angle
+        model = practical_model(
+            friction,
+            min_angle=None if min_angle is None else math.radians(min_angle),
+            max_angle=None if max_angle is None else math.radians(max_angle),
             angles=parse_angles(angles) if angles is not None else None,
             exit_angle=exit_rad,
             # the measured residual is that of ideal tips: build them ideal
             tip_exit_angle=0.0 if exit_angle.strip().lower() == "measured" else None,
         )
         part = load_part(part_file, chord_tolerance=chord_tolerance)
-        design, sim, data = design_and_verify(
-            part, model, belt_width=belt_width, algorithm=algorithm, alternate=alternate,
-            max_same_side=max_same_side, robust=robust, robust_extra=robust_extra)
+        design, sim, data, rec = design_to_build(
+            part, model, floor=math.radians(min_margin), shortest=shortest, algorithm=algorithm,
+            belt_width=belt_width, alternate=alternate, max_same_side=max_same_side,
+            robust=robust, robust_extra=robust_extra, physics_trials=physics_trials, seed=seed)
         if out is not None:
             _write_outputs(out, part, design, data)
         if json_out:
@@ -162,7 +186,8 @@ def register(app: typer.Typer) -> None:
                           f"({design.system.symmetry}-fold): oriented up to symmetry")
         kind = ("most robust fence design" + (
             f" (+{robust_extra} over the shortest)" if robust_extra else " of the shortest length")
-            if design.robust_extra is not None else "fence design")
+            if design.robust_extra is not None else "shortest fence design" if shortest
+            else f"fence design to build ({rec.chosen.label} on the trade-off)")
         t = Table(title=f"{kind}: {design.length} fences ({design.algorithm})")
         for col, just in (("fence", "right"), ("side", "left"), ("angle", "right"),
                           ("reorientation", "right"), ("margin", "right"),
@@ -180,6 +205,26 @@ def register(app: typer.Typer) -> None:
                           f", minimum width {data['min_belt_width']:.4g} {part.units}")
         console.print(f"verified: {len(sim.initial)} initial orientations (every basin + random) "
                       f"in the model: {data['model']}")
+        console.print(f"angles within {deg(model.magnitude_range()[0])}-"
+                      f"{deg(model.magnitude_range()[1])}; margin floor {min_margin:g}°; belt "
+                      f"{data['belt_width_diameters']:.1f} x {data['belt_length_diameters']:.1f} "
+                      "part diameters")
+        tt = Table(title="trade-off (pick another with --min-margin, --alternate, --shortest, "
+                         "--robust-extra K)")
+        for col in ("", "fences", "sides", "smallest margin", "belt width x length", "found as",
+                    "pymunk"):
+            tt.add_column(col)
+        for row in tradeoff_table_rows(rec):
+            tt.add_row(*row)
+        console.print(tt)
+        if rec.physics is not None:
+            console.print(("physics: " if rec.recommended else "[bold red]physics: ")
+                          + f"{rec.physics.sentence()} of the layout as built, parts entering "
+                          f"at random in the entry zone (belt {rec.physics.belt_speed:.0f} "
+                          f"{part.units}/s, mu_belt {rec.physics.mu_belt:g}); "
+                          + ("passes" if rec.physics.passed else "FAILS"))
+        for note in rec.notes:
+            console.print(f"note: {note}")
         if out is not None:
             console.print(f"JSON and figures written to {out}")
 

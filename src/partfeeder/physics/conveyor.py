@@ -55,11 +55,40 @@ __all__ = [
     "slide_along_fence",
     "run_trials",
     "GRAVITY_MM",
+    "scaled_speed",
 ]
 
 TWO_PI = 2.0 * math.pi
 #: standard gravity in millimetres per second squared
 GRAVITY_MM = 9806.65
+#: the reference part diameter (mm) and belt speed (mm/s) of the physics checks
+REFERENCE_DIAMETER = 50.0
+REFERENCE_SPEED = 150.0
+REFERENCE_DT = 0.004
+
+
+def scaled_speed(diameter: float) -> tuple[float, float]:
+    """Belt speed and time step for a part of ``diameter`` (mm): 150 mm/s and
+    4 ms for a 50 mm part, both scaled by ``sqrt(diameter / 50 mm)``.
+
+    Under gravity, a geometry scaled by ``s`` behaves the same (same
+    trajectories up to scale, same outcome) when speeds scale by ``sqrt(s)``
+    and times by ``sqrt(s)`` (Froude similarity; Coulomb friction is scale
+    free), so a 2 mm part at 30 mm/s is checked as a 50 mm part at 150 mm/s.
+    A fixed 150 mm/s would throw millimetre parts around (inertia dominates)
+    where the quasi-static model of spec 2.1 is meant to hold.
+
+    Examples
+    --------
+    >>> scaled_speed(50.0)
+    (150.0, 0.004)
+    >>> [round(x, 4) for x in scaled_speed(2.0)]
+    [30.0, 0.0008]
+    """
+    if not (math.isfinite(diameter) and diameter > 0):
+        raise InvalidInput("the part diameter must be positive")
+    f = math.sqrt(diameter / REFERENCE_DIAMETER)
+    return REFERENCE_SPEED * f, REFERENCE_DT * f
 
 
 @dataclass(frozen=True)

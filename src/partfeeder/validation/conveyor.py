@@ -259,7 +259,7 @@ def run_fence_physics(
     *,
     progress: Callable[[int], None] | None = None,
     mu_belt: float = 0.5,
-    belt_speed: float = 150.0,
+    belt_speed: float | None = None,
     diagnose: bool = True,
     spec: Any = None,
     **kwargs: Any,
@@ -277,7 +277,9 @@ def run_fence_physics(
     progress : callable, optional
         Called with 1 after each run.
     mu_belt, belt_speed : float
-        Part-belt friction and belt speed (part units per second).
+        Part-belt friction and belt speed (part units per second; default
+        :func:`~partfeeder.physics.conveyor.scaled_speed` of the part's
+        diameter, with its time step).
     diagnose : bool
         Diagnose failed runs and calibrate the model (:func:`diagnose_run`,
         :func:`calibrate`).
@@ -296,11 +298,18 @@ def run_fence_physics(
     """
     import pymunk
 
-    from partfeeder.feeders.fences.layout import layout_fences
+    from partfeeder.feeders.fences.design import saved_layout
     from partfeeder.io.design_json import part_from_design
     from partfeeder.physics.conveyor import run_trials, simulate_layout
 
     part = part_from_design(data)
+    from partfeeder.feeders.fences.layout import part_widths
+    from partfeeder.physics.conveyor import scaled_speed
+
+    v_ref, dt_ref = scaled_speed(part_widths(part)[2])
+    if belt_speed is None:
+        belt_speed = v_ref
+        kwargs.setdefault("dt", dt_ref)
     try:
         fences = [(str(f["side"]), float(f["angle"])) for f in data["fences"]]
         expected = float(data["final_orientation"])
@@ -311,10 +320,7 @@ def run_fence_physics(
                                                           data.get("exit_angle"))})
     except (KeyError, TypeError, ValueError) as exc:
         raise InvalidDesign(f"fence design is missing or has a bad field: {exc}") from exc
-    bw = data.get("belt_width")
-    layout = layout_fences(part, fences, exit_angle=tip_exit)
-    if bw is not None and float(bw) > layout.min_belt_width:
-        layout = layout_fences(part, fences, belt_width=float(bw), exit_angle=tip_exit)
+    layout = saved_layout(data, part)
     rng = np.random.default_rng(seed)
     seeds = rng.integers(0, 2**31, trials)
     rs = None
@@ -355,6 +361,7 @@ def run_fence_physics(
         "mu_belt": mu_belt,
         "mu_fence": friction,
         "belt_speed": belt_speed,
+        "dt": float(kwargs.get("dt", 0.004)),
         "tip_exit_angle": exit_angle_json(tip_exit),
         "tip_misalignment": {
             "median": float(np.median(mis)) if mis else None,
@@ -372,7 +379,8 @@ def run_fence_physics(
         chosen = fails + [i for i, g in enumerate(ok) if g][:20]
         for i in chosen:
             run = simulate_layout(part, layout, mu_fence=friction, mu_belt=mu_belt,
-                                  initial_pose=tuple(poses[i]), belt_speed=belt_speed)
+                                  initial_pose=tuple(poses[i]), belt_speed=belt_speed,
+                                  dt=float(kwargs.get("dt", 0.004)))
             d = diagnose_run(part, fences, run, friction=friction)
             diag.append(d)
             if not ok[i]:
@@ -452,7 +460,7 @@ def draw_runs(data: dict[str, Any], physics: dict[str, Any], out: Any, stem: str
     their recorded initial poses (deterministic)."""
     from pathlib import Path
 
-    from partfeeder.feeders.fences.layout import layout_fences
+    from partfeeder.feeders.fences.design import saved_layout
     from partfeeder.io.design_json import part_from_design
     from partfeeder.physics.conveyor import simulate_layout
 
@@ -461,12 +469,7 @@ def draw_runs(data: dict[str, Any], physics: dict[str, Any], out: Any, stem: str
     except ImportError:
         return []
     part = part_from_design(data)
-    fences = [(str(f["side"]), float(f["angle"])) for f in data["fences"]]
-    tip_exit = exit_angles_of({"exit_angle": physics.get("tip_exit_angle")})
-    layout = layout_fences(part, fences, exit_angle=tip_exit)
-    bw = data.get("belt_width")
-    if bw is not None and float(bw) > layout.min_belt_width:
-        layout = layout_fences(part, fences, belt_width=float(bw), exit_angle=tip_exit)
+    layout = saved_layout(data, part)
     ok = physics["run_success"]
     order = [i for i, g in enumerate(ok) if not g] + [i for i, g in enumerate(ok) if g]
     runs = []
@@ -474,7 +477,8 @@ def draw_runs(data: dict[str, Any], physics: dict[str, Any], out: Any, stem: str
         runs.append(simulate_layout(part, layout, mu_fence=float(physics["mu_fence"]),
                                     mu_belt=float(physics["mu_belt"]),
                                     initial_pose=tuple(physics["initial_poses"][i]),
-                                    belt_speed=float(physics["belt_speed"])))
+                                    belt_speed=float(physics["belt_speed"]),
+                                    dt=float(physics.get("dt", 0.004))))
     if not runs:
         return []
     out = Path(out)

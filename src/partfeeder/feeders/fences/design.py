@@ -47,6 +47,7 @@ __all__ = [
     "design_and_verify",
     "fences_from_plan",
     "belt_layout",
+    "saved_layout",
     "physical_traversals",
     "verify_design",
     "fence_design_json",
@@ -331,8 +332,50 @@ def belt_layout(design: FenceDesign, belt_width: float | None = None) -> Any:
         from partfeeder.feeders.fences.layout import layout_fences
     except ImportError:  # pragma: no cover - the layout module ships with fences
         return None
+    from partfeeder.feeders.fences.layout import COMPACT_FACE_RESERVE
+
     return layout_fences(design.part, design.sides, belt_width=belt_width,
-                         exit_angle=design.model.tip_exit)
+                         exit_angle=design.model.tip_exit,
+                         possible=[f.possible for f in design.fences], period=design.period,
+                         face_reserve=COMPACT_FACE_RESERVE)
+
+
+def saved_layout(data: dict[str, Any], part: Part | None = None) -> Any:
+    """The belt layout of a saved ``fence-design@1`` object, as the design
+    command built it: its fences, tip exit direction, the orientations
+    possible after each fence (``possible_orientations``, when present) and
+    its belt width (or the smallest that works).
+
+    Raises
+    ------
+    InvalidDesign
+        If a field is missing or bad.
+    """
+    from partfeeder.feeders.fences.layout import FACE_RESERVE, layout_fences
+    from partfeeder.io.design_json import part_from_design
+
+    part = part_from_design(data) if part is None else part
+    fences = _fences_of(data)
+    try:
+        tip_exit = exit_angles_of({"exit_angle": data.get("tip_exit_angle",
+                                                          data.get("exit_angle"))})
+        period = float(data.get("period", 2 * math.pi))
+        poss = [f.get("possible_orientations") for f in data["fences"]]
+        possible = ([[float(x) for x in p] for p in poss]
+                    if all(isinstance(p, list) for p in poss) else None)
+        bw = data.get("belt_width")
+        bw = None if bw is None else float(bw)
+        # designs saved before the compact layout carry no face_reserve
+        fr = data.get("face_reserve")
+        reserve = FACE_RESERVE if fr is None else float(fr)
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise InvalidDesign(f"fence design is missing or has a bad field: {exc}") from exc
+    kw = {"exit_angle": tip_exit, "possible": possible, "period": period,
+          "face_reserve": reserve}
+    lay = layout_fences(part, fences, **kw)  # type: ignore[arg-type]
+    if bw is not None and bw > lay.min_belt_width:
+        lay = layout_fences(part, fences, belt_width=bw, **kw)  # type: ignore[arg-type]
+    return lay
 
 
 def physical_traversals(
@@ -404,6 +447,7 @@ def fence_design_json(
         "belt_width": belt_width if layout is None else float(layout.belt_width),
         "belt_length": None if layout is None else float(layout.belt_length),
         "min_belt_width": None if layout is None else float(layout.min_belt_width),
+        "face_reserve": None if layout is None else float(layout.face_reserve),
     })
     return d
 

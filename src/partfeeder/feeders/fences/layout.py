@@ -61,9 +61,13 @@ __all__ = [
     "layout_fences",
     "tip_curve",
     "part_widths",
+    "contact_ranges",
+    "CONTACT_SLACK",
     "TIP_SCALE",
     "TIP_END",
     "SETTLE_PUSH",
+    "FACE_RESERVE",
+    "COMPACT_FACE_RESERVE",
     "FENCE_THICKNESS",
     "TIP_FRICTION",
 ]
@@ -82,6 +86,12 @@ TIP_FRICTION = 0.05
 #: thickness of the fence plates behind their faces, in part radii (layout
 #: spacing, DXF outlines and figures)
 FENCE_THICKNESS = 0.12
+#: straight face kept after the settle push, before the tip, in part diameters
+#: (the default of :func:`layout_fences`)
+FACE_RESERVE = 1.0
+#: the face reserve of the layouts the fence designs are built with: half a
+#: diameter, checked in pymunk for every printed design (docs/layout.md)
+COMPACT_FACE_RESERVE = 0.5
 #: normal push distance (in part radii) a fence must give the part after its
 #: first contact so that it has settled on its stable edge (docs/layout.md)
 SETTLE_PUSH = 2.5
@@ -372,10 +382,12 @@ class BeltLayout:
     settle_push: float
     thickness: float
     tip_friction: float = TIP_FRICTION
+    face_reserve: float = FACE_RESERVE
 
     def to_dict(self) -> dict[str, object]:
         """The layout fields for ``--json``."""
         return {
+            "face_reserve": self.face_reserve,
             "belt_width": self.belt_width,
             "belt_length": self.belt_length,
             "min_belt_width": self.min_belt_width,
@@ -388,13 +400,80 @@ class BeltLayout:
         }
 
 
+#: a hull vertex within this many part diameters of the first contact (along
+#: the fence normal) may touch first: an edge within about 3° of the fence
+CONTACT_SLACK = 0.05
+
+
+def contact_ranges(
+    part: Part,
+    sides: Sequence[str],
+    angles: Sequence[float],
+    possible: Sequence[Sequence[float]],
+    period: float,
+    exits: dict[str, float],
+) -> tuple[list[float], list[tuple[float, float] | None]]:
+    """Band widths after each tip and first-contact ranges on each next fence.
+
+    A part leaving fence ``i`` in stable orientation ``s`` (the contact
+    direction of the tip's exit normal, spec 3.1) has its stable edge on the
+    tip's end and lies on the belt side of it, rotated by ``N - s`` with
+    ``N`` the exit normal's world angle.  Travelling down the belt it first
+    touches fence ``i + 1`` at its hull vertex lowest along that fence's
+    normal (and at the vertices within ``CONTACT_SLACK`` diameters of it).
+    Returns, per fence, the across-belt width of the part after it (the
+    largest over its possible orientations and their symmetric copies) and,
+    for every fence after the first, the range of the distance from the
+    previous tip's end to that contact point, measured into the belt.
+
+    Examples
+    --------
+    >>> from partfeeder.geometry import Part
+    >>> bar = Part.from_vertices([[0, 0], [40, 0], [40, 10], [0, 10]])
+    >>> w, c = contact_ranges(bar, ["left", "left"], [-0.6, -0.6], [[math.pi / 2], [math.pi / 2]],
+    ...                       math.pi, {"left": 0.0, "right": 0.0})
+    >>> [round(x, 6) for x in w], c[0], [round(x, 6) for x in c[1]]
+    ([10.0, 10.0], None, [0.0, 0.0])
+    """
+    h = np.asarray(part.hull, dtype=np.float64) - np.asarray(part.center_of_mass)
+    diam = part_widths(part)[2]
+    q = max(1, int(round(2 * math.pi / period)))
+    widths: list[float] = []
+    contact: list[tuple[float, float] | None] = [None]
+    for i, side in enumerate(sides):
+        N = (0.0 if side == "left" else math.pi) + exits[side]
+        nxt = i + 1 < len(sides)
+        if nxt:
+            a = angles[i + 1]
+            n = np.array([-math.sin(a), math.cos(a)])
+        w = 0.0
+        lo, hi = math.inf, -math.inf
+        for s0 in possible[i]:
+            for j in range(q):
+                psi = N - (float(s0) + j * period)
+                c, sn = math.cos(psi), math.sin(psi)
+                P = h @ np.array([[c, sn], [-sn, c]])
+                x = P[:, 0]
+                w = max(w, float(x.max() - x.min()))
+                if nxt:
+                    d = P @ n
+                    near = x[d <= d.min() + CONTACT_SLACK * diam]
+                    t = near - x.min() if side == "left" else x.max() - near
+                    lo, hi = min(lo, float(t.min())), max(hi, float(t.max()))
+        widths.append(w if possible[i] else part_widths(part)[1])
+        if nxt:
+            contact.append((lo, hi) if lo <= hi else None)
+    return widths, contact
+
+
 def _solve_exits(
     sides: Sequence[str],
     delta: Sequence[float],
-    width: float,
+    width: float | Sequence[float],
     clearance: float,
     entry: float,
     belt_width: float | None,
+    contact: Sequence[tuple[float, float] | None] | None = None,
 ) -> tuple[NDArray[np.float64], float]:
     """Exit abscissae ``X_i`` of the tips and the minimum belt width.
 
@@ -403,25 +482,38 @@ def _solve_exits(
     (Bellman-Ford).  With a given ``belt_width`` the returned exits are the
     midpoint of the least and the greatest solution, so spare width is shared
     out evenly; without, the minimum width is used.
+
+    ``width`` is the part's band after each tip (one value or one per fence);
+    ``contact[i]`` (for fences after the first) is the range ``(lo, hi)`` of
+    the across-belt distance, from the previous tip's end into the belt, of
+    the point where the part first touches fence ``i`` (``None``: anywhere in
+    the band, ``(0, width)``).
     """
     k = len(sides)
     R = k + 1
+    ws = [float(width)] * k if isinstance(width, int | float) else [float(w) for w in width]
     cons: list[tuple[int, int, float]] = []
     for i, (s, d) in enumerate(zip(sides, delta, strict=True), start=1):
         prev = sides[i - 2] if i > 1 else None
+        cr = None if contact is None or i == 1 else contact[i - 1]
+        lo_c, hi_c = (0.0, ws[i - 2]) if (cr is None and i > 1) else (cr or (0.0, 0.0))
         if s == "left":
             if prev is None:
                 cons.append((i, 0, entry + d))
-            else:
-                cons.append((i, i - 1, (width if prev == "left" else 0.0) + d))
-            cons.append((R, i, width + clearance))
+            elif prev == "left":  # band [X, X + w] to the right of the tip end
+                cons.append((i, i - 1, hi_c + d))
+            else:  # band [X - w, X]: the first contact is at X - lo_c at most
+                cons.append((i, i - 1, d - lo_c))
+            cons.append((R, i, ws[i - 1] + clearance))
         else:
             if prev is None:
                 cons.append((R, i, entry + d))
+            elif prev == "right":
+                cons.append((i - 1, i, hi_c + d))
             else:
-                cons.append((i - 1, i, (width if prev == "right" else 0.0) + d))
-            cons.append((i, 0, width + clearance))
-    cons.append((R, 0, width + 2 * clearance))
+                cons.append((i - 1, i, d - lo_c))
+            cons.append((i, 0, ws[i - 1] + clearance))
+    cons.append((R, 0, max(ws) + 2 * clearance))
 
     def longest(extra: list[tuple[int, int, float]]) -> NDArray[np.float64] | None:
         dist = np.full(k + 2, -np.inf)
@@ -534,6 +626,9 @@ def layout_fences(
     clearance: float | None = None,
     entry_width: float | None = None,
     thickness: float | None = None,
+    possible: Sequence[Sequence[float]] | None = None,
+    period: float = 2 * math.pi,
+    face_reserve: float = FACE_RESERVE,
     tol: Tolerance = DEFAULT_TOLERANCE,
 ) -> BeltLayout:
     """Place a fence design on a belt (issue 3 item 5; spec 3.1, Fig. 3.1).
@@ -572,6 +667,20 @@ def layout_fences(
     thickness : float, optional
         Fence plate thickness (default ``FENCE_THICKNESS`` part radii); the
         plates keep ``clearance`` from each other.
+    possible : sequence of sequences of float, optional
+        Per fence, the orientations the part can have when it leaves it
+        (contact directions in the part frame, on the circle of ``period``:
+        ``Fence.possible`` of the design).  With them each fence reaches only
+        as far across the belt as the part's first contact point in those
+        orientations needs (:func:`contact_ranges`), and the band each tip
+        leaves is the part's width in them; without, every orientation is
+        assumed (the part's largest hull width, contact anywhere in it).
+    period : float
+        Period of ``possible`` (radians).
+    face_reserve : float
+        Straight face kept after the settle push before the tip starts, in
+        part diameters (``FACE_RESERVE``; the designs use
+        ``COMPACT_FACE_RESERVE``).
 
     Raises
     ------
@@ -603,6 +712,8 @@ def layout_fences(
                       ("tip_scale", tip_scale), ("settle_push", settle_push)):
         if not math.isfinite(val):
             raise InvalidInput(f"{name} must be a finite number")
+    if not (math.isfinite(face_reserve) and face_reserve >= 0):
+        raise InvalidInput("face_reserve must be a number >= 0")
     if tip_scale <= 0 or settle_push < 0:
         raise InvalidInput("tip_scale must be positive and settle_push non-negative")
     if belt_width is not None and not (math.isfinite(belt_width) and belt_width > 0):
@@ -648,9 +759,15 @@ def layout_fences(
         tips.append((pts, rmin))
         ca, sa = math.cos(a), abs(math.sin(a))
         # catch + settle on the face, a diameter of face left, then the tip
-        delta.append(P * sa + diam * ca + float(pts[-1, 0]))
+        delta.append(P * sa + face_reserve * diam * ca + float(pts[-1, 0]))
 
-    X, w_min = _solve_exits(sides, delta, w_hi, c, entry, belt_width)
+    widths: list[float] = [w_hi] * len(sides)
+    contact: list[tuple[float, float] | None] | None = None
+    if possible is not None:
+        if len(possible) != len(sides):
+            raise InvalidInput("possible needs one list of orientations per fence")
+        widths, contact = contact_ranges(part, sides, angles, possible, period, exits)
+    X, w_min = _solve_exits(sides, delta, widths, c, entry, belt_width, contact)
     W = w_min if belt_width is None else float(belt_width)
 
     placed: list[list[object]] = []
@@ -686,7 +803,7 @@ def layout_fences(
         placed.append([s, a, pos, L, rmin, poly])
         y_exit_prev = float(poly[-1, 1])
         xe = float(poly[-1, 0])
-        band_prev = (xe, xe + w_hi) if s == "left" else (xe - w_hi, xe)
+        band_prev = (xe, xe + widths[k]) if s == "left" else (xe - widths[k], xe)
 
     entry_y = float(placed[0][2]) + c  # entry zone above the first mount
     # the belt ends upstream at the end of the entry zone or behind the
@@ -716,4 +833,5 @@ def layout_fences(
         clearance=float(c),
         settle_push=float(P),
         thickness=float(th),
+        face_reserve=float(face_reserve),
     )

@@ -1,0 +1,725 @@
+"""The fence design to build: the trade-off a practitioner makes, checked in physics.
+
+Spec 3.2-3.3 compute a *shortest* fence design and pick the midpoint of each
+admissible interval; spec 3.8 notes that quality requirements (steep and
+shallow fences, cascades of fences on one side that need a wide belt) can be
+added to the same graph.  A shortest design is often not the one to build:
+its smallest margin (how far a fence angle may be off and still act as
+planned) can be a fraction of a degree, and physics leaves the quasi-static
+model within about a degree of an unstable equilibrium (docs/validation.md).
+This module designs over the same transfer system
+(:func:`~partfeeder.feeders.fences.model.fence_system`, spec Theorem 3.5) with
+the objectives traded off when a feeder is built:
+
+- the number of fences;
+- the smallest margin (the DP below maximises it, leximin, spec 3.2's edge
+  intervals);
+- fence angles within practical bounds (:func:`practical_model`), and with
+  friction a clearance above the friction angle ``arctan mu`` (spec 3.6);
+- belt width and length of the built layout
+  (:func:`~partfeeder.feeders.fences.layout.layout_fences`): the number of
+  same-side successions drives the width, because every further fence on the
+  same side must reach past the part's band after the previous tip.
+
+:func:`candidate_designs` returns, for each number of fences from the
+shortest up to ``max_extra`` more, the most robust design and the narrowest
+design whose margins all reach the floor; :func:`recommend` orders them
+(margin floor first, a compact belt next, then fewest fences, then the
+narrowest belt), runs each in the pymunk belt
+(:func:`~partfeeder.physics.conveyor.run_trials`, seeded) until one passes,
+and reports the Pareto table.  A design that fails physics is never
+recommended.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from partfeeder.errors import InvalidInput, NoDesignExists
+from partfeeder.feeders.fences.design import FenceDesign, design_fences, fences_from_plan
+from partfeeder.feeders.fences.model import FenceModel, fence_system
+from partfeeder.geometry.part import Part
+from partfeeder.planning import Plan, TransferSystem, build_plan
+from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
+
+__all__ = [
+    "DEFAULT_MIN_ANGLE",
+    "DEFAULT_MAX_ANGLE",
+    "FRICTION_CLEARANCE",
+    "DEFAULT_MIN_MARGIN",
+    "COMPACT_WIDTH",
+    "PHYSICS_TRIALS",
+    "PASS_RATE",
+    "MAX_EXTRA",
+    "practical_model",
+    "layered_plan",
+    "Candidate",
+    "PhysicsCheck",
+    "Recommendation",
+    "candidate_designs",
+    "physics_check",
+    "recommend",
+    "design_to_build",
+    "tradeoff_table_rows",
+]
+
+#: smallest ``|fence angle|`` by default (radians).  A frictionless part slides
+#: along a fence at ``sin|angle|`` of the belt speed: at 10° it still moves off
+#: at 17% of the belt speed; closer to 0° the fence stands almost across the
+#: belt, parts dwell on it (a stream piles up) and a fence friction above
+#: ``tan|angle|`` (0.18 at 10°) stalls them (spec 3.6).
+DEFAULT_MIN_ANGLE = math.radians(10.0)
+#: largest ``|fence angle|`` by default: the fence pushes the part at
+#: ``cos|angle|`` of the belt speed, 17% at 80°, and the face needed to push it
+#: a settling distance grows like ``1/cos|angle|`` (5.8x at 80°, 11x at 85°):
+#: steeper fences make long, slow belts.  The symmetric bounds keep both
+#: components of the part's motion on a fence at 17% of the belt speed or more.
+DEFAULT_MAX_ANGLE = math.radians(80.0)
+#: with friction, ``|fence angle|`` at least ``arctan mu`` plus this: the part
+#: slides along the fence at ``sin(|angle| - arctan mu) / cos(arctan mu)`` of
+#: the belt speed, 18% at 10° of clearance, and an error of 0.1 in mu moves
+#: the friction angle by up to 5.7°.
+FRICTION_CLEARANCE = math.radians(10.0)
+#: the physical floor for every margin (radians).  Quasi-static pushing and
+#: pymunk disagree only when a fence meets the part within about 0.8° of an
+#: unstable equilibrium (docs/validation.md); the tractrix tips leave the edge
+#: up to about 0.25° off the belt direction; fences are mounted to about
+#: ±0.5°; 2.5° covers their sum with a reserve for the part's own tolerances.
+DEFAULT_MIN_MARGIN = math.radians(2.5)
+#: belts wider than this many part diameters are used only when no design
+#: within ``MAX_EXTRA`` more fences is narrower (the output then says so)
+COMPACT_WIDTH = 6.0
+#: pymunk traversals per design before it is printed
+PHYSICS_TRIALS = 24
+#: a design passes physics when at least this fraction of traversals ends in
+#: the predicted orientation (24 trials: at most one failure)
+PASS_RATE = 0.95
+#: designs with up to this many fences more than the shortest are considered
+MAX_EXTRA = 4
+#: at most this many designs of the trade-off are run in physics
+MAX_PHYSICS_TRIES = 3
+
+
+def practical_model(
+    friction: float = 0.0,
+    *,
+    min_angle: float | None = None,
+    max_angle: float | None = None,
+    angles: tuple[float, ...] | None = None,
+    exit_angle: Any = 0.0,
+    tip_exit_angle: Any = None,
+) -> FenceModel:
+    """A :class:`FenceModel` with the practical default angle bounds.
+
+    ``min_angle`` defaults to ``max(DEFAULT_MIN_ANGLE, arctan(mu) +
+    FRICTION_CLEARANCE)`` and ``max_angle`` to :data:`DEFAULT_MAX_ANGLE`
+    (radians); given values are kept as they are (the user's bounds).
+
+    Examples
+    --------
+    >>> m = practical_model(0.3)
+    >>> round(math.degrees(m.min_angle), 2), round(math.degrees(m.max_angle), 1)
+    (26.7, 80.0)
+    >>> round(math.degrees(practical_model().min_angle), 1)
+    10.0
+    """
+    if not (math.isfinite(friction) and friction >= 0):
+        raise InvalidInput(f"friction must be a number >= 0, not {friction}")
+    lo = (max(DEFAULT_MIN_ANGLE, math.atan(friction) + FRICTION_CLEARANCE)
+          if min_angle is None else float(min_angle))
+    hi = DEFAULT_MAX_ANGLE if max_angle is None else float(max_angle)
+    return FenceModel(friction=friction, min_angle=lo, max_angle=hi, angles=angles,
+                      exit_angle=exit_angle, tip_exit_angle=tip_exit_angle)
+
+
+Label = tuple[int, tuple[float, ...]]
+
+
+def layered_plan(
+    system: TransferSystem,
+    length: int,
+    *,
+    floor: float = 0.0,
+    narrow: bool = False,
+    max_run: int | None = None,
+    tol: Tolerance = DEFAULT_TOLERANCE,
+    _cache: dict[Any, list[Any]] | None = None,
+) -> Plan | None:
+    """A plan of exactly ``length`` actions over a monotonic system, best by
+    (same-mode successions, leximin margins), every margin at least ``floor``.
+
+    A layered dynamic programme over the interval nodes of spec 3.2 (nodes
+    ``(interval, mode)``, edges labelled with their admissible reorientation
+    cells, :func:`partfeeder.validation.robust.interval_edges`).  A label is
+    the number of same-mode successions and the sorted margins; appending the
+    same edge to two paths keeps their order, so one label per node is
+    exact.  ``narrow``: fewest successions first, then leximin-largest
+    margins; else leximin first (the most robust plan; with ``floor = 0`` and
+    no ``max_run`` this is :func:`~partfeeder.validation.robust.most_robust_plan`).
+    ``max_run`` bounds consecutive actions of one mode (checked on the
+    result; ``None`` if the best violates it).
+
+    Returns ``None`` when no plan of that length meets the floor.
+
+    Examples
+    --------
+    >>> from partfeeder.geometry import Part
+    >>> sq = Part.from_vertices([[0, 0], [4, 0], [4, 1], [1, 2], [0, 1]])
+    >>> sysm = fence_system(sq, practical_model())
+    >>> p = layered_plan(sysm, 4, floor=math.radians(2.5), narrow=True)
+    >>> p is not None and p.min_margin >= math.radians(2.5)
+    True
+    """
+    from partfeeder.validation.robust import interval_edges
+
+    if length < 1:
+        return None
+    cache = {} if _cache is None else _cache
+    trs = {mode: [t for t in system.transitions if t.source == mode] for mode in system.modes}
+
+    def edges(node: Any) -> list[Any]:
+        if node not in cache:
+            out = []
+            for tr in trs[node[1]]:
+                out += [(tr.target, a, mg, (d, tr.target))
+                        for a, mg, d in interval_edges(system, tr, node[0], tol)]
+            cache[node] = out
+        return cache[node]
+
+    def key(lab: Label) -> tuple[Any, ...]:
+        return (-lab[0], lab[1]) if narrow else (lab[1], -lab[0])
+
+    layers: list[dict[Any, tuple[Label, Any, tuple[str, float | None]]]] = [{}]
+    for mode in system.modes:
+        starts, lengths = system.initial_cuts(mode)
+        for a, b in zip(starts, lengths, strict=True):
+            layers[0][((int(a), int(b)), mode)] = ((0, ()), None, (mode, None))
+    for _ in range(1, length):
+        nxt: dict[Any, tuple[Label, Any, tuple[str, float | None]]] = {}
+        for node, (lab, _p, _a) in layers[-1].items():
+            for target, alpha, mg, child in edges(node):
+                if mg < floor:
+                    continue
+                new = (lab[0] + (target == node[1]), tuple(sorted((*lab[1], mg))))
+                if child not in nxt or key(new) > key(nxt[child][0]):
+                    nxt[child] = (new, node, (target, alpha))
+        if not nxt:
+            return None
+        layers.append(nxt)
+    goals = [n for n in layers[-1] if n[0][1] == 0]
+    if not goals:
+        return None
+    node: Any = max(goals, key=lambda n: key(layers[-1][n][0]))
+    actions: list[tuple[str, float | None]] = []
+    path: list[Any] = []
+    for layer in reversed(layers):
+        _lab, parent, act = layer[node]
+        actions.append(act)
+        path.append(node[0])
+        node = parent
+    actions.reverse()
+    path.reverse()
+    plan = build_plan(system, actions, path, tol)
+    if max_run is not None and _longest_run([s.mode for s in plan.steps]) > max_run:
+        return None
+    return plan
+
+
+def _longest_run(modes: Sequence[str]) -> int:
+    best = run = 0
+    prev = None
+    for m in modes:
+        run = run + 1 if m == prev else 1
+        best = max(best, run)
+        prev = m
+    return best
+
+
+def _successions(sides: Sequence[str]) -> int:
+    return sum(a == b for a, b in zip(sides[:-1], sides[1:], strict=False))
+
+
+@dataclass(frozen=True, eq=False)
+class Candidate:
+    """One design on the trade-off, laid out.
+
+    Attributes
+    ----------
+    design : FenceDesign
+    layout : BeltLayout or None
+        ``None`` if the design does not fit a requested belt width.
+    label : str
+        How it was found: ``"shortest"``, ``"most robust"``, ``"narrowest"``
+        (fewest same-side successions with every margin at the floor), or an
+        explicit choice.
+    min_margin : float
+        Smallest margin (radians; ``inf`` for a one-fence design).
+    friction_clearance : float or None
+        Smallest ``|angle| - arctan mu`` over the fences (``None`` without
+        friction).
+    diameter : float
+        The part's diameter (belt sizes are also reported in diameters).
+    """
+
+    design: FenceDesign
+    layout: Any
+    label: str
+    min_margin: float
+    friction_clearance: float | None
+    diameter: float
+    note: str | None = None
+
+    @property
+    def n_fences(self) -> int:
+        return self.design.length
+
+    @property
+    def belt_width(self) -> float:
+        return math.inf if self.layout is None else float(self.layout.belt_width)
+
+    @property
+    def min_belt_width(self) -> float:
+        return math.inf if self.layout is None else float(self.layout.min_belt_width)
+
+    @property
+    def belt_length(self) -> float:
+        return math.inf if self.layout is None else float(self.layout.belt_length)
+
+    @property
+    def width_diameters(self) -> float:
+        return self.min_belt_width / self.diameter
+
+    def row(self) -> dict[str, Any]:
+        """The trade-off table row (JSON; lengths in part units, angles in radians)."""
+        d = self.design
+        return {
+            "label": self.label,
+            "n_fences": d.length,
+            "sides": [f.side for f in d.fences],
+            "angles": [f.angle for f in d.fences],
+            "min_margin": None if math.isinf(self.min_margin) else self.min_margin,
+            "friction_clearance": self.friction_clearance,
+            "same_side_successions": _successions([f.side for f in d.fences]),
+            "belt_width": None if self.layout is None else self.belt_width,
+            "min_belt_width": None if self.layout is None else self.min_belt_width,
+            "belt_length": None if self.layout is None else self.belt_length,
+            "belt_width_diameters": None if self.layout is None else self.width_diameters,
+            "belt_length_diameters": (None if self.layout is None
+                                      else self.belt_length / self.diameter),
+            "note": self.note,
+        }
+
+
+def _candidate(design: FenceDesign, label: str, belt_width: float | None) -> Candidate:
+    from partfeeder.feeders.fences.design import belt_layout
+    from partfeeder.feeders.fences.layout import part_widths
+
+    diam = part_widths(design.part)[2]
+    note = None
+    try:
+        layout = belt_layout(design, belt_width)
+    except InvalidInput as exc:
+        layout, note = None, str(exc)
+    mm = design.plan.min_margin if design.length > 1 else math.inf
+    fr = design.model.friction_angle
+    clear = (min(abs(f.angle) for f in design.fences) - fr) if design.model.friction > 0 else None
+    return Candidate(design, layout, label, float(mm), clear, float(diam), note)
+
+
+def _design(part: Part, model: FenceModel, system: TransferSystem, plan: Plan,
+            name: str) -> FenceDesign:
+    return FenceDesign(part, model, system, plan, fences_from_plan(plan, model), name)
+
+
+def candidate_designs(
+    part: Part,
+    model: FenceModel,
+    *,
+    floor: float = DEFAULT_MIN_MARGIN,
+    max_extra: int = MAX_EXTRA,
+    max_run: int | None = None,
+    belt_width: float | None = None,
+    tol: Tolerance = DEFAULT_TOLERANCE,
+) -> list[Candidate]:
+    """The designs on the trade-off, laid out (spec 3.2, 3.8).
+
+    For each number of fences ``n`` from the shortest design's ``k`` to ``k
+    + max_extra``: the most robust design of ``n`` fences and the design of
+    ``n`` fences with the fewest same-side successions among those whose
+    every margin reaches ``floor`` (the narrowest belt, found by
+    :func:`layered_plan`), plus the shortest design itself.  Duplicates are
+    dropped.  The search stops one length after the first design that
+    reaches the floor with a compact belt (:data:`COMPACT_WIDTH`).
+
+    Raises
+    ------
+    NoDesignExists
+        If no fence design exists under ``model``.
+    """
+    system = fence_system(part, model, tol)
+    shortest = design_fences(part, model, tol=tol)
+    k = shortest.length
+    out = [_candidate(shortest, "shortest", belt_width)]
+    seen = {_signature(shortest)}
+    cache: dict[Any, list[Any]] = {}
+    stop_at: int | None = None
+    for n in range(k, k + max_extra + 1):
+        if stop_at is not None and n > stop_at:
+            break
+        for narrow, fl, label in ((False, 0.0, "most robust"), (True, floor, "narrowest")):
+            plan = layered_plan(system, n, floor=fl, narrow=narrow, max_run=max_run, tol=tol,
+                                _cache=cache)
+            if plan is None:
+                continue
+            d = _design(part, model, system, plan, label.replace(" ", "-"))
+            sig = _signature(d)
+            if sig in seen:
+                continue
+            seen.add(sig)
+            c = _candidate(d, label, belt_width)
+            out.append(c)
+            if (stop_at is None and c.min_margin >= floor - tol.angle and c.layout is not None
+                    and c.width_diameters <= COMPACT_WIDTH):
+                stop_at = n + 1
+    return out
+
+
+def _signature(d: FenceDesign) -> tuple[tuple[str, float], ...]:
+    return tuple((f.side, round(f.angle, 9)) for f in d.fences)
+
+
+def pareto(cands: Sequence[Candidate]) -> list[Candidate]:
+    """The candidates not dominated in (fewer fences, larger smallest margin,
+    narrower belt, shorter belt), sorted by number of fences then width."""
+    ok = [c for c in cands if c.layout is not None]
+
+    def dominated(a: Candidate) -> bool:
+        for b in ok:
+            if b is a:
+                continue
+            le = (b.n_fences <= a.n_fences and b.min_margin >= a.min_margin
+                  and b.min_belt_width <= a.min_belt_width and b.belt_length <= a.belt_length)
+            lt = (b.n_fences < a.n_fences or b.min_margin > a.min_margin
+                  or b.min_belt_width < a.min_belt_width or b.belt_length < a.belt_length)
+            if le and lt:
+                return True
+        return False
+
+    return sorted((c for c in ok if not dominated(c)),
+                  key=lambda c: (c.n_fences, c.min_belt_width, -c.min_margin))
+
+
+def order(cands: Sequence[Candidate], floor: float, *, alternate: bool = False,
+          tol: Tolerance = DEFAULT_TOLERANCE) -> list[Candidate]:
+    """Candidates in the order they are offered: every margin at the floor
+    first, then a compact belt (at most :data:`COMPACT_WIDTH` diameters), then
+    (``alternate``: fewest same-side successions) fewest fences, then the
+    narrowest belt, then the largest margin.  Designs that do not fit the
+    belt are left out."""
+    def key(c: Candidate) -> tuple[Any, ...]:
+        succ = _successions([f.side for f in c.design.fences])
+        return (c.min_margin < floor - tol.angle, c.width_diameters > COMPACT_WIDTH,
+                succ if alternate else 0, c.n_fences, round(c.min_belt_width, 9),
+                -c.min_margin)
+
+    return sorted((c for c in cands if c.layout is not None), key=key)
+
+
+@dataclass(frozen=True)
+class PhysicsCheck:
+    """Pymunk traversals of one laid-out design (:func:`physics_check`)."""
+
+    trials: int
+    successes: int
+    seed: int
+    mu_belt: float
+    belt_speed: float
+    engine: str
+    confidence: float = 0.95
+
+    @property
+    def success_rate(self) -> float:
+        return self.successes / self.trials if self.trials else math.nan
+
+    @property
+    def interval(self) -> tuple[float, float]:
+        from partfeeder.validation.tolerance import wilson_interval
+
+        return wilson_interval(self.successes, self.trials, self.confidence)
+
+    @property
+    def passed(self) -> bool:
+        return self.trials > 0 and self.success_rate >= PASS_RATE - 1e-12
+
+    def to_dict(self) -> dict[str, Any]:
+        lo, hi = self.interval
+        return {"engine": self.engine, "trials": self.trials, "successes": self.successes,
+                "success_rate": self.success_rate, "interval": [lo, hi],
+                "confidence": self.confidence, "pass_rate": PASS_RATE, "passed": self.passed,
+                "seed": self.seed, "mu_belt": self.mu_belt, "belt_speed": self.belt_speed,
+                "entry": "random rotation and position in the layout's entry zone"}
+
+    def sentence(self) -> str:
+        lo, hi = self.interval
+        return (f"{self.successes}/{self.trials} pymunk traversals ({self.success_rate:.0%}, "
+                f"{self.confidence:.0%} Wilson interval {lo:.0%}-{hi:.0%})")
+
+
+def physics_check(design: FenceDesign, layout: Any, trials: int = PHYSICS_TRIALS,
+                  seed: int = 0, *, mu_belt: float = 0.5,
+                  belt_speed: float | None = None) -> PhysicsCheck:
+    """Run the laid-out design ``trials`` times through the pymunk belt
+    (:func:`~partfeeder.physics.conveyor.run_trials`: random rotation and
+    position in the entry zone, seeded; part-fence friction the design's;
+    belt speed and time step :func:`~partfeeder.physics.conveyor.scaled_speed`
+    of the part's diameter unless ``belt_speed`` is given).
+
+    Raises
+    ------
+    ImportError
+        If pymunk is not installed.
+    """
+    import pymunk
+
+    from partfeeder.feeders.fences.layout import part_widths
+    from partfeeder.physics.conveyor import run_trials, scaled_speed
+
+    v, dt = scaled_speed(part_widths(design.part)[2])
+    if belt_speed is not None:
+        v = float(belt_speed)
+    r = run_trials(design.part, layout, trials, seed, expected=design.final_orientation,
+                   period=design.period, mu_fence=design.model.friction, mu_belt=mu_belt,
+                   belt_speed=v, dt=dt)
+    belt_speed = v
+    return PhysicsCheck(trials, int(r.ok.sum()), seed, mu_belt, belt_speed,
+                        f"pymunk {pymunk.version}")
+
+
+@dataclass(eq=False)
+class Recommendation:
+    """The result of :func:`recommend`."""
+
+    chosen: Candidate
+    physics: PhysicsCheck | None
+    candidates: list[Candidate]
+    floor: float
+    tried: list[tuple[Candidate, PhysicsCheck]] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    recommended: bool = True
+    mode: str = "trade-off"
+
+    def tradeoff_rows(self) -> list[dict[str, Any]]:
+        """The Pareto rows (plus the chosen design if it is not on the front)."""
+        front = pareto(self.candidates)
+        if self.chosen not in front and self.chosen.layout is not None:
+            front.append(self.chosen)
+        rows = []
+        tried = {id(c): p for c, p in self.tried}
+        for c in front:
+            r = c.row()
+            r["chosen"] = c is self.chosen
+            p = tried.get(id(c))
+            r["physics"] = None if p is None else {"trials": p.trials, "successes": p.successes,
+                                                   "passed": p.passed}
+            rows.append(r)
+        return rows
+
+    def json_fields(self) -> dict[str, Any]:
+        """Fields added to the ``fence-design@1`` object."""
+        return {
+            "selection": self.mode,
+            "min_margin_floor": self.floor,
+            "recommended": self.recommended,
+            "physics": None if self.physics is None else self.physics.to_dict(),
+            "physics_tried": [{"label": c.label, "n_fences": c.n_fences,
+                               **p.to_dict()} for c, p in self.tried],
+            "tradeoff": self.tradeoff_rows(),
+            "notes": list(self.notes),
+            "belt_width_diameters": self.chosen.width_diameters,
+            "belt_length_diameters": self.chosen.belt_length / self.chosen.diameter,
+        }
+
+
+def recommend(
+    part: Part,
+    model: FenceModel,
+    *,
+    floor: float = DEFAULT_MIN_MARGIN,
+    belt_width: float | None = None,
+    alternate: bool = False,
+    max_same_side: int | None = None,
+    explicit: FenceDesign | None = None,
+    explicit_label: str = "shortest",
+    physics_trials: int = PHYSICS_TRIALS,
+    seed: int = 0,
+    max_extra: int = MAX_EXTRA,
+    progress: Callable[[str], None] | None = None,
+    tol: Tolerance = DEFAULT_TOLERANCE,
+) -> Recommendation:
+    """The fence design to build for ``part`` under ``model``.
+
+    Parameters
+    ----------
+    part, model
+        The part and the fence model (use :func:`practical_model` for the
+        practical angle bounds).
+    floor : float
+        Every margin at least this (radians, :data:`DEFAULT_MIN_MARGIN`).
+    belt_width : float, optional
+        Lay out on this belt (designs that need more are left out).
+    alternate : bool
+        Fewest same-side successions first (spec 3.8's alternating designs).
+    max_same_side : int, optional
+        Only designs with at most this many consecutive fences on one side.
+    explicit : FenceDesign, optional
+        Check this design only (``--shortest``, ``--robust``, ...): it is
+        laid out, run in physics and reported with the trade-off, but not
+        replaced.
+    physics_trials : int
+        Pymunk traversals per design (0: no physics check); at most
+        :data:`MAX_PHYSICS_TRIES` designs are run, in trade-off order, until
+        one passes (:data:`PASS_RATE`).
+    seed : int
+        Seed of the physics runs.
+
+    Raises
+    ------
+    NoDesignExists
+        If no design exists under the model, or none fits ``belt_width``.
+    """
+    if not (math.isfinite(floor) and floor >= 0):
+        raise InvalidInput(f"the margin floor must be a number >= 0, not {floor}")
+    if physics_trials < 0:
+        raise InvalidInput(f"physics trials must be >= 0, not {physics_trials}")
+    say = progress or (lambda _s: None)
+    notes: list[str] = []
+    cands = candidate_designs(part, model, floor=floor, max_extra=max_extra,
+                              max_run=max_same_side, belt_width=belt_width, tol=tol)
+    if explicit is not None:
+        ex = _candidate(explicit, explicit_label, belt_width)
+        if ex.layout is None:
+            raise NoDesignExists(f"the {explicit_label} design does not fit: {ex.note}")
+        cands = [ex, *[c for c in cands if _signature(c.design) != _signature(explicit)]]
+        queue = [ex]
+        mode = explicit_label
+    else:
+        queue = order(cands, floor, alternate=alternate, tol=tol)
+        if max_same_side is not None:
+            queue = [c for c in queue if _longest_run([f.side for f in c.design.fences])
+                     <= max_same_side]
+        if not queue:
+            why = {c.note for c in cands if c.note}
+            raise NoDesignExists("no fence design on the trade-off fits"
+                                 + (f": {'; '.join(sorted(why))}" if why else ""))
+        mode = "trade-off"
+    first = queue[0]
+    if explicit is None and first.min_margin < floor - tol.angle:
+        best = max(c.min_margin for c in cands)
+        notes.append(f"no design with up to {max_extra} fences more than the shortest reaches "
+                     f"the margin floor {math.degrees(floor):.2f}° (best "
+                     f"{math.degrees(best):.2f}°)")
+    tried: list[tuple[Candidate, PhysicsCheck]] = []
+    chosen, phys, recommended = first, None, True
+    if physics_trials > 0:
+        try:
+            for c in queue[:1 if explicit is not None else MAX_PHYSICS_TRIES]:
+                say(f"pymunk: {c.label} design, {c.n_fences} fences")
+                p = physics_check(c.design, c.layout, physics_trials, seed)
+                tried.append((c, p))
+                if p.passed:
+                    chosen, phys = c, p
+                    break
+            else:
+                recommended = False
+                chosen, phys = max(tried, key=lambda t: (t[1].successes, -t[0].n_fences))
+                if explicit is not None:
+                    notes.append(f"this {explicit_label} design FAILS physics: "
+                                 f"{phys.sentence()}; the default design (no option) is checked "
+                                 "in physics and passes or says why not")
+                else:
+                    notes.append(f"NO design on the trade-off passed physics: the best, "
+                                 f"{chosen.n_fences} fences, reached {phys.sentence()}, below "
+                                 f"{PASS_RATE:.0%}; this is not a design to build")
+            if recommended and len(tried) > 1:
+                notes.append("designs ahead on the trade-off failed physics: " + "; ".join(
+                    f"{c.n_fences} fences ({c.label}) {p.successes}/{p.trials}"
+                    for c, p in tried[:-1]))
+        except ImportError as exc:
+            notes.append(f"physics check not run ({exc}): install pymunk (a core dependency) "
+                         "to check designs before building them")
+    if chosen.width_diameters > COMPACT_WIDTH:
+        narrow = min(c.width_diameters for c in cands if c.layout is not None)
+        notes.append(f"this request forces a wide belt: {chosen.width_diameters:.1f} part "
+                     f"diameters (the narrowest design considered needs {narrow:.1f})")
+    return Recommendation(chosen, phys, cands, floor, tried, notes, recommended, mode)
+
+
+def design_to_build(
+    part: Part,
+    model: FenceModel,
+    *,
+    floor: float = DEFAULT_MIN_MARGIN,
+    shortest: bool = False,
+    algorithm: str = "output-sensitive",
+    alternate: bool = False,
+    max_same_side: int | None = None,
+    robust: bool = False,
+    robust_extra: int = 0,
+    belt_width: float | None = None,
+    physics_trials: int = PHYSICS_TRIALS,
+    seed: int = 0,
+    n_random: int = 1000,
+    progress: Callable[[str], None] | None = None,
+) -> tuple[FenceDesign, Any, dict[str, Any], Recommendation]:
+    """Design, verify in the exact model, lay out and check in physics: what
+    ``partfeeder fences`` prints.  Returns (design, exact simulation, JSON
+    object, recommendation).
+
+    By default the design comes from :func:`recommend` (the trade-off);
+    ``shortest`` (today's shortest design, spec 3.3) and ``robust`` /
+    ``robust_extra`` (the most robust of the shortest length plus K) choose
+    one design explicitly, which is still laid out, checked in physics and
+    reported with the trade-off.  A design that does not verify in its exact
+    model is an internal error (never printed).
+    """
+    from partfeeder.errors import PartfeederError
+    from partfeeder.feeders.fences.design import fence_design_json, verify_design
+
+    explicit = None
+    label = "shortest"
+    if shortest or robust or robust_extra > 0:
+        explicit = design_fences(part, model, algorithm=algorithm, robust=robust,
+                                 robust_extra=robust_extra)
+        label = ("shortest" if explicit.robust_extra is None else
+                 "most robust" + (f" (+{robust_extra})" if robust_extra else ""))
+    rec = recommend(part, model, floor=floor, belt_width=belt_width, alternate=alternate,
+                    max_same_side=max_same_side, explicit=explicit, explicit_label=label,
+                    physics_trials=physics_trials, seed=seed, progress=progress)
+    design = rec.chosen.design
+    sim = verify_design(design, n_random=n_random, seed=seed)
+    if not sim.verified:
+        raise PartfeederError(
+            f"internal check failed: the fence design for {part.name!r} did not verify "
+            f"({sim.success_rate:.1%} of initial orientations) — please report this part")
+    data = fence_design_json(design, True, belt_width=belt_width, layout=rec.chosen.layout)
+    data.update(rec.json_fields())
+    return design, sim, data, rec
+
+
+def tradeoff_table_rows(rec: Recommendation) -> list[tuple[str, ...]]:
+    """Rows (choice, fences, sides, smallest margin, belt width x length in
+    part units and diameters, physics) of the Pareto table for people."""
+    rows = []
+    for r in rec.tradeoff_rows():
+        mm = "—" if r["min_margin"] is None else f"{math.degrees(r['min_margin']):.2f}°"
+        size = (f"{r['min_belt_width']:.4g} x {r['belt_length']:.4g} "
+                f"({r['belt_width_diameters']:.1f} x {r['belt_length_diameters']:.1f} D)")
+        ph = r["physics"]
+        phys = "—" if ph is None else f"{ph['successes']}/{ph['trials']}"
+        sides = "".join("L" if s == "left" else "R" for s in r["sides"])
+        rows.append(("*" if r["chosen"] else "", str(r["n_fences"]), sides, mm, size, r["label"],
+                     phys))
+    return rows
