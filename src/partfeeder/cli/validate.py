@@ -21,7 +21,7 @@ def register(app: typer.Typer) -> None:
             "--trials", help="Monte Carlo instances and physics runs.")] = 200,
         physics: Annotated[bool, typer.Option(
             "--physics", help="Also run the design in a physics engine "
-                              "(fences: pymunk; plates: MuJoCo).")] = False,
+                              "(fences, push, squeeze, pull: pymunk; plates: MuJoCo).")] = False,
         physics_tolerance: Annotated[bool, typer.Option(
             "--physics-tolerance", help="With --physics: every run on a feeder built with the "
                                         "--tolerance errors (fence angles, mount positions, "

@@ -10,7 +10,11 @@ feeder, and summarises the runs the same way for all of them
   :func:`partfeeder.physics.conveyor.run_trials` on the layout of
   :func:`partfeeder.feeders.fences.layout.layout_fences` (spec 3.1);
 - ``partfeeder/plate-design@1``: tilted plates with fences in MuJoCo 4.0.1,
-  :func:`partfeeder.physics.plates.run_drops` (spec 5.4).
+  :func:`partfeeder.physics.plates.run_drops` (spec 5.4);
+- ``partfeeder/push-plan@1``, ``squeeze-plan@1`` (squeeze and push-grasp),
+  ``pull-plan@1``: a jaw, a parallel-jaw gripper and the inside-out pulling
+  finger on a table with footprint support friction in pymunk,
+  :func:`partfeeder.physics.planar.run_planar_plan` (spec 2.2, 2.3, 4.1).
 
 A run *succeeds* when the part leaves the feeder in the orientation the design
 predicts (up to its period); for planar parts the final orientation is
@@ -110,10 +114,58 @@ def _plates(data: dict[str, Any], trials: int, seed: int,
     return run_drops(data, trials, seed, progress=progress, **kw)
 
 
+def _planar(data: dict[str, Any], trials: int, seed: int,
+            progress: Callable[[int], None] | None, **kw: Any) -> PhysicsResult:
+    """Push, squeeze / push-grasp and pull plans in pymunk
+    (:func:`partfeeder.physics.planar.run_planar_plan`)."""
+    import pymunk
+
+    from partfeeder.physics.planar import run_planar_plan
+
+    runs = run_planar_plan(data, trials, seed, progress=progress, **kw)
+    if data.get("schema") == "partfeeder/pull-plan@1":
+        success = pull_success(list(runs.finals), data)
+    else:
+        success = planar_success(list(runs.finals), data)
+    notes = []
+    mm = data.get("min_margin")
+    fails = len(success) - sum(success)
+    if fails and isinstance(mm, int | float):
+        notes.append(
+            f"{fails} of {len(success)} runs left the predicted orientation; the plan's smallest "
+            f"margin is {math.degrees(mm):.2f}°: each action starts from the physical result of "
+            "the previous one, whose residual misalignment (and, for large margins, the "
+            "dynamics near unstable equilibria that quasi-static models ignore) adds up; plans "
+            "with margins below about 1° are at risk (--robust-extra K)")
+    return PhysicsResult(f"pymunk {pymunk.version}", runs.model, success, runs.finals,
+                         tuple(notes), runs.extra)
+
+
+def pull_success(finals: list[float | None], data: dict[str, Any]) -> tuple[bool, ...]:
+    """Classify final pull directions (centre of mass to finger) by the
+    nearest stable vertex direction, against the plan's final orientation
+    modulo its period."""
+    dirs = np.asarray(data["stable_orientations"], dtype=np.float64)
+    expected = float(data["final_orientation"])
+    period = float(data.get("period", 2 * math.pi))
+    out = []
+    for f in finals:
+        if f is None or not math.isfinite(f):
+            out.append(False)
+            continue
+        d = np.abs(np.mod(dirs - f + math.pi, 2 * math.pi) - math.pi)
+        v = float(dirs[int(np.argmin(d))])
+        out.append(bool(abs((v - expected + period / 2) % period - period / 2) <= 1e-6))
+    return tuple(out)
+
+
 #: design schema -> physics runner ``(data, trials, seed, progress) -> PhysicsResult``
 ENGINES: dict[str, Callable[..., PhysicsResult]] = {
     "partfeeder/fence-design@1": _fences,
     "partfeeder/plate-design@1": _plates,
+    "partfeeder/push-plan@1": _planar,
+    "partfeeder/squeeze-plan@1": _planar,
+    "partfeeder/pull-plan@1": _planar,
 }
 
 
@@ -130,9 +182,7 @@ def run_physics(
     Raises
     ------
     InvalidInput
-        ``trials < 1``, or no physics engine models this kind of design
-        (push plans: a jaw is the spec's idealisation itself; use the
-        tolerance analysis).
+        ``trials < 1``, or no physics engine models this kind of design.
     InvalidDesign
         The design's engine is not installed in this version.
     """

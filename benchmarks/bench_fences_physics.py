@@ -1,0 +1,128 @@
+"""The default fence design in physics over ordinary parts (seeded).
+
+For each part: ``partfeeder fences PART`` as printed (the design to build:
+:func:`partfeeder.feeders.fences.tradeoff.design_to_build`, with its own
+pymunk check), then an independent set of pymunk traversals of the same
+layout (the one written to DXF) from random entry poses with other seeds.
+Prints one row per part and the totals: success rate with its Wilson
+interval, median and largest belt width in part diameters, belt length.
+
+Usage::
+
+    python benchmarks/bench_fences_physics.py [N_PARTS] [TRAVERSALS] [--friction MU]
+
+Defaults: 40 parts (the demo bracket, a notched plate, L, T, U and Z brackets,
+Goldberg's quadrilateral, random convex and random star-shaped polygons,
+all scaled to 40-80 mm), 30 traversals each.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from tests.parts import random_convex, random_star  # noqa: E402
+
+from partfeeder.feeders.fences.layout import part_widths  # noqa: E402
+from partfeeder.feeders.fences.tradeoff import (  # noqa: E402
+    design_to_build,
+    physics_check,
+    practical_model,
+)
+from partfeeder.geometry import Part  # noqa: E402
+from partfeeder.io.parts import load_part  # noqa: E402
+from partfeeder.validation.tolerance import wilson_interval  # noqa: E402
+
+DATA = Path(__file__).resolve().parents[1] / "src" / "partfeeder" / "data"
+
+
+def scaled(part: Part, diameter: float, name: str) -> Part:
+    v = np.asarray(part.vertices, dtype=float)
+    return Part.from_vertices(v * (diameter / part_widths(part)[2]), name=name)
+
+
+def ordinary_parts(n: int, seed: int = 0) -> list[Part]:
+    """The demo parts, brackets, Goldberg's quadrilateral, then random convex
+    and star-shaped polygons (alternately) up to ``n`` parts."""
+    fixed = [
+        load_part(DATA / "example_part.json"),
+        Part.from_vertices([[0, 0], [60, 0], [60, 25], [35, 25], [30, 18], [25, 25], [0, 25]],
+                           name="notched-plate"),
+        Part.from_vertices([[0, 0], [50, 0], [50, 10], [10, 10], [10, 30], [0, 30]],
+                           name="L-bracket-50x30"),
+        Part.from_vertices([[0, 0], [60, 0], [60, 8], [34, 8], [34, 40], [26, 40], [26, 8],
+                            [0, 8]], name="T-bracket"),
+        Part.from_vertices([[0, 0], [50, 0], [50, 30], [40, 30], [40, 10], [10, 10], [10, 30],
+                            [0, 30]], name="U-channel"),
+        Part.from_vertices([[0, 0], [30, 0], [30, 10], [12, 10], [12, 40], [-10, 40],
+                            [-10, 30], [2, 30], [2, 10], [0, 10]], name="Z-bracket"),
+        Part.from_vertices([[0, 0], [90, 0], [70, 60], [10, 100]], name="goldberg-quad"),
+        Part.from_vertices([[0, 0], [60, 0], [45, 25], [15, 25]], name="trapezoid"),
+        Part.from_vertices([[0, 0], [70, 0], [20, 35]], name="scalene-triangle"),
+        Part.from_vertices([[0, 0], [40, 0], [40, 30], [20, 45], [0, 30]], name="house"),
+    ]
+    rng = np.random.default_rng(seed)
+    out = fixed[:n]
+    k = 0
+    while len(out) < n:
+        d = float(rng.uniform(40, 80))
+        if k % 2 == 0:
+            p = scaled(random_convex(rng, int(rng.integers(5, 10))), d, f"convex-{k}")
+        else:
+            p = scaled(random_star(rng, int(rng.integers(6, 11))), d, f"star-{k}")
+        out.append(p)
+        k += 1
+    return out
+
+
+def main() -> None:
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    mu = 0.0
+    if "--friction" in sys.argv:
+        mu = float(sys.argv[sys.argv.index("--friction") + 1])
+        args = [a for a in args if a != sys.argv[sys.argv.index("--friction") + 1]]
+    n_parts = int(args[0]) if args else 40
+    n_trav = int(args[1]) if len(args) > 1 else 30
+    parts = ordinary_parts(n_parts)
+    print(f"{'part':<18} {'fences':>6} {'sides':<8} {'margin':>7} {'W/D':>5} {'L/D':>5} "
+          f"{'check':>6} {'bench':>7} {'s':>5}")
+    tot_ok = tot_n = 0
+    widths, lengths, failed_check, rates = [], [], [], []
+    t_all = time.perf_counter()
+    for i, part in enumerate(parts):
+        t0 = time.perf_counter()
+        design, _sim, data, rec = design_to_build(part, practical_model(mu), seed=0)
+        c = rec.chosen
+        bench = physics_check(design, c.layout, n_trav, seed=1000 + i)
+        tot_ok += bench.successes
+        tot_n += bench.trials
+        rates.append(bench.success_rate)
+        widths.append(c.width_diameters)
+        lengths.append(c.belt_length / c.diameter)
+        if not rec.recommended:
+            failed_check.append(part.name)
+        sides = "".join("L" if f.side == "left" else "R" for f in design.fences)
+        mm = "—" if math.isinf(c.min_margin) else f"{math.degrees(c.min_margin):.2f}°"
+        chk = "—" if rec.physics is None else f"{rec.physics.successes}/{rec.physics.trials}"
+        print(f"{part.name:<18} {design.length:>6} {sides:<8} {mm:>7} {c.width_diameters:>5.1f} "
+              f"{lengths[-1]:>5.1f} {chk:>6} {bench.successes:>3}/{bench.trials:<3} "
+              f"{time.perf_counter() - t0:>5.0f}", flush=True)
+    lo, hi = wilson_interval(tot_ok, tot_n)
+    print()
+    print(f"parts {len(parts)}, friction {mu:g}: {tot_ok}/{tot_n} traversals in the predicted "
+          f"orientation = {tot_ok / tot_n:.1%} (95% Wilson {lo:.1%}-{hi:.1%}); parts below 95%: "
+          f"{sum(r < 0.95 for r in rates)}")
+    print(f"belt width: median {np.median(widths):.2f}, max {max(widths):.2f} part diameters; "
+          f"belt length: median {np.median(lengths):.1f}, max {max(lengths):.1f} diameters")
+    print(f"designs not passing their own check: {len(failed_check)} {failed_check}; "
+          f"total {time.perf_counter() - t_all:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
