@@ -81,10 +81,12 @@ def test_boundary_distance_is_zero_on_an_unstable_equilibrium(plate: tuple[Part,
     assert 0 < entry_boundary_distance(part, fences, 0, phi + 0.01, 0.0) <= 0.01 + 1e-9
 
 
-def test_push_plans_have_no_physics(plate: tuple[Part, dict]) -> None:
-    from partfeeder.errors import InvalidInput
+def test_unknown_schemas_have_no_physics(plate: tuple[Part, dict]) -> None:
+    from partfeeder.errors import InvalidDesign, InvalidInput
 
     with pytest.raises(InvalidInput, match="no physics engine"):
+        run_physics({"schema": "partfeeder/trap-design@1"}, 1)
+    with pytest.raises(InvalidDesign, match="part"):  # push plans run, but need their part
         run_physics({"schema": "partfeeder/push-plan@1"}, 1)
     with pytest.raises(InvalidInput, match="at least 1"):
         run_physics(plate[1], 0)

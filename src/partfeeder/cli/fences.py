@@ -101,17 +101,17 @@ def register(app: typer.Typer) -> None:
         shortest: Annotated[bool, typer.Option(
             "--shortest", help="The shortest design (fewest fences, angles 0-90°), as the spec's "
             "algorithm computes it, instead of the design to build.")] = False,
-        physics_trials: Annotated[int, typer.Option(
+        physics_trials: Annotated[int | None, typer.Option(
             "--physics-trials", help="Pymunk traversals of the laid-out design before it is "
-            "printed (0: skip the physics check).")] = 24,
+            "printed (default 24; 0: skip the physics check).")] = None,
         seed: Annotated[int, typer.Option("--seed", help="Seed of the physics check.")] = 0,
         max_same_side: Annotated[int | None, typer.Option(
             "--max-same-side", help="At most K consecutive fences on one side.")] = None,
         belt_width: Annotated[float | None, typer.Option(
             "--belt-width", help="Belt width (part units); refused if too small.")] = None,
-        algorithm: Annotated[str, typer.Option(
-            "--algorithm", help="graph | output-sensitive | bfs (all give shortest "
-            "designs).")] = "output-sensitive",
+        algorithm: Annotated[str | None, typer.Option(
+            "--algorithm", help="graph | output-sensitive | bfs: the shortest design by this "
+            "algorithm (implies --shortest; all give designs of equal length).")] = None,
         exit_angle: Annotated[str, typer.Option(
             "--exit-angle", help="Measured direction of the part's edge leaving a fence tip, "
             "degrees ccw from the belt direction (0: the ideal tip): one value, LEFT,RIGHT per "
@@ -144,6 +144,8 @@ def register(app: typer.Typer) -> None:
                         ("--min-margin", min_margin)):
             if v is not None and (not math.isfinite(v) or not 0 <= v <= 90):
                 raise InvalidInput(f"{name} must be in [0°, 90°], not {v:g}")
+        if physics_trials is None:
+            from partfeeder.feeders.fences.tradeoff import PHYSICS_TRIALS as physics_trials
         if physics_trials < 0:
             raise InvalidInput(f"--physics-trials must be >= 0, not {physics_trials}")
         exit_rad = parse_exit_angle(exit_angle)
@@ -155,6 +157,7 @@ def register(app: typer.Typer) -> None:
             raise InvalidInput("--max-same-side must be at least 1")
         if belt_width is not None and not (math.isfinite(belt_width) and belt_width > 0):
             raise InvalidInput("--belt-width must be a positive number")
+        shortest = shortest or algorithm is not None
         if shortest:  # today's shortest design: the whole range of angles
             min_angle = 0.0 if min_angle is None else min_angle
             max_angle = 90.0 if max_angle is None else max_angle
@@ -169,7 +172,8 @@ def register(app: typer.Typer) -> None:
         )
         part = load_part(part_file, chord_tolerance=chord_tolerance)
         design, sim, data, rec = design_to_build(
-            part, model, floor=math.radians(min_margin), shortest=shortest, algorithm=algorithm,
+            part, model, floor=math.radians(min_margin), shortest=shortest,
+            algorithm=algorithm or "output-sensitive",
             belt_width=belt_width, alternate=alternate, max_same_side=max_same_side,
             robust=robust, robust_extra=robust_extra, physics_trials=physics_trials, seed=seed)
         if out is not None:

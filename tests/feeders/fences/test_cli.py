@@ -62,7 +62,16 @@ def test_options_reach_the_design(part_file: Path) -> None:
     sides = [f["side"] for f in d["fences"]]
     assert all(a != b for a, b in zip(sides, sides[1:], strict=False))
     d = _json([str(part_file), "--alternate"])
-    assert d["algorithm"] == "dijkstra"
+    alt = [f["side"] for f in d["fences"]]
+    plain = [f["side"] for f in _json([str(part_file)])["fences"]]
+    assert d["selection"] == "trade-off" and d["min_margin"] >= math.radians(2.5)
+
+    def succ(s: list[str]) -> int:
+        return sum(a == b for a, b in zip(s, s[1:], strict=False))
+
+    assert succ(alt) <= succ(plain)
+    d = _json([str(part_file), "--algorithm", "bfs", "--max-same-side", "2"])
+    assert d["algorithm"] == "dijkstra" and d["selection"] == "shortest"
     d = _json([str(part_file), "--exit-angle", "3"])
     assert d["exit_angle"] == pytest.approx(math.radians(3)) and d["verified"]
 
@@ -80,7 +89,8 @@ def test_out_dir_and_simulate(part_file: Path, tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--friction", "3"], "no stable edge"),
+    (["--friction", "3"], "no fence angle is admissible"),
+    (["--friction", "3", "--min-angle", "72", "--max-angle", "89"], "no stable edge"),
     (["--friction", "-1"], "friction"),
     (["--angles", "45"], "no fence design"),
     (["--angles", "abc"], "not a number"),

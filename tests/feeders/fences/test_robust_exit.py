@@ -235,15 +235,17 @@ def _json(args: list[str]) -> dict:  # type: ignore[type-arg]
 
 
 def test_cli_fences_robust(part_file: Path):
-    short = _json(["fences", str(part_file)])
-    rob = _json(["fences", str(part_file), "--robust"])
-    more = _json(["fences", str(part_file), "--robust-extra", "1"])
+    short = _json(["fences", str(part_file), "--shortest"])
+    rob = _json(["fences", str(part_file), "--robust", "--min-angle", "0", "--max-angle", "90"])
+    more = _json(["fences", str(part_file), "--robust-extra", "1", "--min-angle", "0",
+                  "--max-angle", "90"])
     assert rob["n_fences"] == short["n_fences"] and rob["algorithm"] == "most-robust"
     assert rob["min_margin"] >= short["min_margin"]
     assert more["n_fences"] == short["n_fences"] + 1 and more["robust_extra"] == 1
     assert math.degrees(more["min_margin"]) > 6
     assert all(d["verified"] for d in (short, rob, more))
-    r = runner.invoke(app, ["fences", str(part_file), "--robust-extra", "1"])
+    r = runner.invoke(app, ["fences", str(part_file), "--robust-extra", "1", "--min-angle", "0",
+                            "--max-angle", "90"])
     assert r.exit_code == 0 and "most robust fence design (+1" in r.stdout
     assert "smallest margin 6.66°" in r.stdout
 

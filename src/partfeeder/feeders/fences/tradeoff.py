@@ -34,6 +34,7 @@ recommended.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -92,8 +93,10 @@ DEFAULT_MIN_MARGIN = math.radians(2.5)
 #: belts wider than this many part diameters are used only when no design
 #: within ``MAX_EXTRA`` more fences is narrower (the output then says so)
 COMPACT_WIDTH = 6.0
-#: pymunk traversals per design before it is printed
-PHYSICS_TRIALS = 24
+#: pymunk traversals per design before it is printed (the environment variable
+#: ``PARTFEEDER_FENCE_PHYSICS_TRIALS`` changes the default: the test suite
+#: sets it low, since every CLI call would otherwise run the belt 24 times)
+PHYSICS_TRIALS = int(os.environ.get("PARTFEEDER_FENCE_PHYSICS_TRIALS", "24"))
 #: a design passes physics when at least this fraction of traversals ends in
 #: the predicted orientation (24 trials: at most one failure)
 PASS_RATE = 0.95
@@ -364,6 +367,14 @@ def candidate_designs(
     k = shortest.length
     out = [_candidate(shortest, "shortest", belt_width)]
     seen = {_signature(shortest)}
+    if max_run is not None:
+        try:
+            capped = design_fences(part, model, max_same_side=max_run, tol=tol)
+        except NoDesignExists:
+            capped = None
+        if capped is not None and _signature(capped) not in seen:
+            seen.add(_signature(capped))
+            out.append(_candidate(capped, f"shortest, at most {max_run} per side", belt_width))
     cache: dict[Any, list[Any]] = {}
     stop_at: int | None = None
     for n in range(k, k + max_extra + 1):
@@ -688,11 +699,17 @@ def design_to_build(
     from partfeeder.errors import PartfeederError
     from partfeeder.feeders.fences.design import fence_design_json, verify_design
 
+    if (robust or robust_extra > 0) and (alternate or max_same_side is not None):
+        raise InvalidInput("the most robust design cannot be combined with the quality costs "
+                           "--alternate / --max-same-side (bound angles with --min-angle/"
+                           "--max-angle instead)")
     explicit = None
     label = "shortest"
     if shortest or robust or robust_extra > 0:
         explicit = design_fences(part, model, algorithm=algorithm, robust=robust,
-                                 robust_extra=robust_extra)
+                                 robust_extra=robust_extra,
+                                 alternate=alternate and not (robust or robust_extra > 0),
+                                 max_same_side=max_same_side)
         label = ("shortest" if explicit.robust_extra is None else
                  "most robust" + (f" (+{robust_extra})" if robust_extra else ""))
     rec = recommend(part, model, floor=floor, belt_width=belt_width, alternate=alternate,

@@ -1,0 +1,151 @@
+"""The design to build: trade-off, compact layout, physics before printing."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from partfeeder.cli.main import app
+from partfeeder.feeders.fences.layout import layout_fences
+from partfeeder.feeders.fences.model import fence_system
+from partfeeder.feeders.fences.tradeoff import (
+    DEFAULT_MIN_MARGIN,
+    candidate_designs,
+    layered_plan,
+    order,
+    practical_model,
+    recommend,
+)
+from partfeeder.geometry import Part
+from partfeeder.validation.robust import most_robust_plan
+from tests.parts import bracket, random_convex, random_star
+
+runner = CliRunner()
+
+
+def _succ(modes: list[str]) -> int:
+    return sum(a == b for a, b in zip(modes, modes[1:], strict=False))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_layered_plan_matches_most_robust_and_respects_floor(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    part = random_convex(rng, 7) if seed % 2 else random_star(rng, 8)
+    sysm = fence_system(part, practical_model())
+    k = most_robust_plan(sysm).length
+    for n in (k, k + 1):
+        ref = most_robust_plan(sysm, length=n)
+        mine = layered_plan(sysm, n)
+        # the same leximin optimum (an independent implementation of it)
+        assert mine is not None and mine.min_margin == pytest.approx(ref.min_margin, abs=1e-9)
+        narrow = layered_plan(sysm, n, floor=DEFAULT_MIN_MARGIN, narrow=True)
+        if narrow is None:
+            continue
+        assert all(s.margin >= DEFAULT_MIN_MARGIN - 1e-12 for s in narrow.steps[1:])
+        assert _succ([s.mode for s in narrow.steps]) <= _succ([s.mode for s in mine.steps])
+        assert set(narrow.run().tolist()) == {narrow.final_state}
+        # and it verifies in the exact (continuous) fence simulation
+        from partfeeder.feeders.fences.design import FenceDesign, fences_from_plan, verify_design
+
+        m = practical_model()
+        d = FenceDesign(part, m, sysm, narrow, fences_from_plan(narrow, m), "narrowest")
+        assert verify_design(d, n_random=100).verified
+
+
+def test_practical_bounds_and_friction_clearance() -> None:
+    m = practical_model(0.3)
+    assert m.min_angle == pytest.approx(math.atan(0.3) + math.radians(10))
+    assert practical_model(min_angle=0.0, max_angle=math.pi / 2).magnitude_range() == \
+        (0.0, math.pi / 2)
+
+
+def test_exact_first_contacts_never_widen_the_belt() -> None:
+    for seed in range(4):
+        rng = np.random.default_rng(seed)
+        part = random_star(rng, 8)
+        for c in candidate_designs(part, practical_model(), max_extra=1):
+            d = c.design
+            plain = layout_fences(part, d.sides, face_reserve=c.layout.face_reserve)
+            assert c.layout.min_belt_width <= plain.min_belt_width + 1e-9
+
+
+def test_bracket_default_is_compact_robust_and_passes_physics() -> None:
+    rec = recommend(bracket(), practical_model(), physics_trials=3, seed=1)
+    c = rec.chosen
+    assert c.min_margin >= DEFAULT_MIN_MARGIN
+    assert c.width_diameters <= 5.0
+    assert rec.physics is not None and rec.physics.trials == 3 and rec.physics.passed
+    lo, hi = rec.physics.interval
+    assert lo < rec.physics.success_rate <= hi
+    # the shortest design is on the table and is worse on margin or width
+    short = next(x for x in rec.candidates if x.label == "shortest")
+    assert short.min_margin < DEFAULT_MIN_MARGIN or short.width_diameters > c.width_diameters
+    assert order(rec.candidates, DEFAULT_MIN_MARGIN)[0] is c
+
+
+def test_a_design_failing_physics_is_not_recommended(monkeypatch: pytest.MonkeyPatch) -> None:
+    import partfeeder.feeders.fences.tradeoff as T
+
+    def fail(design, layout, trials, seed, **kw):  # type: ignore[no-untyped-def]
+        return T.PhysicsCheck(trials, 0, seed, 0.5, 150.0, "pymunk")
+
+    monkeypatch.setattr(T, "physics_check", fail)
+    rec = recommend(bracket(), practical_model(), physics_trials=4)
+    assert not rec.recommended and len(rec.tried) == T.MAX_PHYSICS_TRIES
+    assert any("NO design on the trade-off passed physics" in n for n in rec.notes)
+
+
+def _write(tmp: Path, verts: list[list[float]]) -> Path:
+    p = tmp / "L.json"
+    p.write_text(json.dumps({"name": "L-bracket", "units": "mm", "vertices": verts}))
+    return p
+
+
+def test_l_bracket_newcomer_cases_pass_physics(tmp_path: Path) -> None:
+    f = _write(tmp_path, [[0, 0], [50, 0], [50, 10], [10, 10], [10, 30], [0, 30]])
+    for extra in ([], ["--friction", "0.3", "--belt-width", "400"]):
+        r = runner.invoke(app, ["fences", str(f), "--alternate", "--physics-trials", "3",
+                                "--json", *extra])
+        assert r.exit_code == 0, r.output
+        d = json.loads(r.stdout)
+        assert d["recommended"] and d["physics"]["passed"] and d["physics"]["trials"] == 3
+        assert d["min_margin"] >= DEFAULT_MIN_MARGIN
+        mu = d["friction"]
+        assert all(abs(x["angle"]) >= math.atan(mu) + math.radians(10) - 1e-9
+                   for x in d["fences"])
+        assert any(row["chosen"] for row in d["tradeoff"])
+        if extra:
+            assert d["belt_width"] == 400.0
+
+
+def test_shortest_keeps_the_spec_design(tmp_path: Path) -> None:
+    f = _write(tmp_path, [[0, 0], [50, 0], [50, 10], [10, 10], [10, 30], [0, 30]])
+    r = runner.invoke(app, ["fences", str(f), "--shortest", "--physics-trials", "0", "--json"])
+    d = json.loads(r.stdout)
+    from partfeeder.feeders.fences.design import design_fences
+    from partfeeder.feeders.fences.model import FenceModel
+    from partfeeder.io.parts import load_part
+
+    ref = design_fences(load_part(f), FenceModel())
+    assert [(x["side"], x["angle"]) for x in d["fences"]] == [(s, a) for s, a in ref.sides]
+    assert d["selection"] == "shortest" and d["physics"] is None
+
+
+def test_table_and_notes_are_printed(tmp_path: Path) -> None:
+    f = _write(tmp_path, [[0, 0], [50, 0], [50, 10], [10, 10], [10, 30], [0, 30]])
+    r = runner.invoke(app, ["fences", str(f), "--physics-trials", "2"])
+    assert r.exit_code == 0, r.output
+    assert "trade-off" in r.stdout and "Wilson" in r.stdout and "part diameters" in r.stdout
+
+
+def test_unit_scale_parts_are_checked_at_their_own_speed() -> None:
+    # a 2-unit part and the same part at 50 units: the same physics outcome
+    part = Part.from_vertices([[0, 0], [2, 0], [2, 0.4], [0.4, 0.4], [0.4, 1.2], [0, 1.2]])
+    rec = recommend(part, practical_model(), physics_trials=2, seed=3)
+    assert rec.physics is not None and rec.physics.belt_speed < 50
+    assert rec.physics.passed
