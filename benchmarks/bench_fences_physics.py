@@ -10,6 +10,13 @@ interval, median and largest belt width in part diameters, belt length.
 Usage::
 
     python benchmarks/bench_fences_physics.py [N_PARTS] [TRAVERSALS] [--friction MU]
+        [--check N] [--range A:B] [--jsonl FILE]
+    python benchmarks/bench_fences_physics.py --merge FILE ...
+
+``--check N``: the design's own pymunk check before it is printed (default
+24, as ``partfeeder fences``); ``--range A:B`` runs parts A..B-1 of the list
+(to split a run), ``--jsonl`` appends one JSON line per part, ``--merge``
+prints the totals of such files.
 
 Defaults: 40 parts (the demo bracket, a notched plate, L, T, U and Z brackets,
 Goldberg's quadrilateral, random convex and random star-shaped polygons,
@@ -81,47 +88,78 @@ def ordinary_parts(n: int, seed: int = 0) -> list[Part]:
     return out
 
 
+def _opt(name: str, default: str | None) -> str | None:
+    if name in sys.argv:
+        return sys.argv[sys.argv.index(name) + 1]
+    return default
+
+
+def summary(rows: list[dict]) -> None:
+    """Totals over per-part rows (from this run or merged JSON-lines files)."""
+    ok = sum(r["ok"] for r in rows)
+    n = sum(r["n"] for r in rows)
+    lo, hi = wilson_interval(ok, n)
+    widths = [r["width_d"] for r in rows]
+    lengths = [r["length_d"] for r in rows]
+    print(f"parts {len(rows)}: {ok}/{n} traversals in the predicted orientation = "
+          f"{ok / n:.1%} (95% Wilson {lo:.1%}-{hi:.1%}); parts below 95%: "
+          f"{sum(r['ok'] < 0.95 * r['n'] for r in rows)}")
+    print(f"belt width: median {np.median(widths):.2f}, max {max(widths):.2f} part diameters "
+          f"(above 5: {sum(w > 5 for w in widths)}); belt length: median "
+          f"{np.median(lengths):.1f}, max {max(lengths):.1f} diameters")
+    bad = [r["part"] for r in rows if not r["recommended"]]
+    floor = [r["part"] for r in rows if r["margin"] is not None and r["margin"] < 2.5]
+    print(f"designs failing their own check: {len(bad)} {bad}; below the 2.5° floor (none "
+          f"reaches it): {floor}")
+
+
 def main() -> None:
+    import json
+
+    if "--merge" in sys.argv:
+        rows = []
+        for f in sys.argv[sys.argv.index("--merge") + 1:]:
+            rows += [json.loads(line) for line in Path(f).read_text().splitlines() if line]
+        summary(rows)
+        return
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    mu = 0.0
-    if "--friction" in sys.argv:
-        mu = float(sys.argv[sys.argv.index("--friction") + 1])
-        args = [a for a in args if a != sys.argv[sys.argv.index("--friction") + 1]]
+    for name in ("--friction", "--check", "--range", "--jsonl"):
+        v = _opt(name, None)
+        if v is not None:
+            args = [a for a in args if a != v]
+    mu = float(_opt("--friction", "0") or 0)
+    check = int(_opt("--check", "24") or 24)
     n_parts = int(args[0]) if args else 40
     n_trav = int(args[1]) if len(args) > 1 else 30
-    parts = ordinary_parts(n_parts)
+    a, b = (int(x) for x in (_opt("--range", f"0:{n_parts}") or "").split(":"))
+    out = _opt("--jsonl", None)
+    parts = ordinary_parts(n_parts)[a:b]
     print(f"{'part':<18} {'fences':>6} {'sides':<8} {'margin':>7} {'W/D':>5} {'L/D':>5} "
           f"{'check':>6} {'bench':>7} {'s':>5}")
-    tot_ok = tot_n = 0
-    widths, lengths, failed_check, rates = [], [], [], []
-    t_all = time.perf_counter()
-    for i, part in enumerate(parts):
+    rows = []
+    for i, part in enumerate(parts, start=a):
         t0 = time.perf_counter()
-        design, _sim, data, rec = design_to_build(part, practical_model(mu), seed=0)
+        design, _sim, data, rec = design_to_build(part, practical_model(mu), seed=0,
+                                                  physics_trials=check)
         c = rec.chosen
         bench = physics_check(design, c.layout, n_trav, seed=1000 + i)
-        tot_ok += bench.successes
-        tot_n += bench.trials
-        rates.append(bench.success_rate)
-        widths.append(c.width_diameters)
-        lengths.append(c.belt_length / c.diameter)
-        if not rec.recommended:
-            failed_check.append(part.name)
         sides = "".join("L" if f.side == "left" else "R" for f in design.fences)
-        mm = "—" if math.isinf(c.min_margin) else f"{math.degrees(c.min_margin):.2f}°"
+        mm = None if math.isinf(c.min_margin) else math.degrees(c.min_margin)
         chk = "—" if rec.physics is None else f"{rec.physics.successes}/{rec.physics.trials}"
-        print(f"{part.name:<18} {design.length:>6} {sides:<8} {mm:>7} {c.width_diameters:>5.1f} "
-              f"{lengths[-1]:>5.1f} {chk:>6} {bench.successes:>3}/{bench.trials:<3} "
-              f"{time.perf_counter() - t0:>5.0f}", flush=True)
-    lo, hi = wilson_interval(tot_ok, tot_n)
+        row = {"part": part.name, "fences": design.length, "sides": sides, "margin": mm,
+               "width_d": c.width_diameters, "length_d": c.belt_length / c.diameter,
+               "check": chk, "recommended": rec.recommended, "ok": bench.successes,
+               "n": bench.trials, "seconds": time.perf_counter() - t0}
+        rows.append(row)
+        if out:
+            with open(out, "a") as fh:
+                fh.write(json.dumps(row) + "\n")
+        print(f"{part.name:<18} {design.length:>6} {sides:<8} "
+              f"{'—' if mm is None else f'{mm:.2f}°':>7} {c.width_diameters:>5.1f} "
+              f"{row['length_d']:>5.1f} {chk:>6} {bench.successes:>3}/{bench.trials:<3} "
+              f"{row['seconds']:>5.0f}", flush=True)
     print()
-    print(f"parts {len(parts)}, friction {mu:g}: {tot_ok}/{tot_n} traversals in the predicted "
-          f"orientation = {tot_ok / tot_n:.1%} (95% Wilson {lo:.1%}-{hi:.1%}); parts below 95%: "
-          f"{sum(r < 0.95 for r in rates)}")
-    print(f"belt width: median {np.median(widths):.2f}, max {max(widths):.2f} part diameters; "
-          f"belt length: median {np.median(lengths):.1f}, max {max(lengths):.1f} diameters")
-    print(f"designs not passing their own check: {len(failed_check)} {failed_check}; "
-          f"total {time.perf_counter() - t_all:.0f} s")
+    summary(rows)
 
 
 if __name__ == "__main__":

@@ -123,10 +123,12 @@ def _planar(data: dict[str, Any], trials: int, seed: int,
     from partfeeder.physics.planar import run_planar_plan
 
     runs = run_planar_plan(data, trials, seed, progress=progress, **kw)
-    if data.get("schema") == "partfeeder/pull-plan@1":
-        success = pull_success(list(runs.finals), data)
-    else:
+    if data.get("schema") == "partfeeder/push-plan@1":
         success = planar_success(list(runs.finals), data)
+    else:
+        # a squeeze can end with jaw 1 on a vertex (the flush edge on jaw 2),
+        # a pull on a vertex: classify by the nearest stable orientation
+        success = stable_success(list(runs.finals), data)
     notes = []
     mm = data.get("min_margin")
     fails = len(success) - sum(success)
@@ -141,10 +143,19 @@ def _planar(data: dict[str, Any], trials: int, seed: int,
                          tuple(notes), runs.extra)
 
 
-def pull_success(finals: list[float | None], data: dict[str, Any]) -> tuple[bool, ...]:
-    """Classify final pull directions (centre of mass to finger) by the
-    nearest stable vertex direction, against the plan's final orientation
-    modulo its period."""
+def stable_success(finals: list[float | None], data: dict[str, Any]) -> tuple[bool, ...]:
+    """Classify final orientations by the nearest of the plan's
+    ``stable_orientations`` (squeeze: contact directions of jaw 1; pull:
+    directions from the centre of mass to the stable vertex), against the
+    plan's final orientation modulo its period.
+
+    Examples
+    --------
+    >>> d = {"stable_orientations": [0.5, 2.0, 3.641592653589793], "final_orientation": 0.5,
+    ...      "period": 3.141592653589793}
+    >>> stable_success([0.51, 3.6, 2.1, None], d)
+    (True, True, False, False)
+    """
     dirs = np.asarray(data["stable_orientations"], dtype=np.float64)
     expected = float(data["final_orientation"])
     period = float(data.get("period", 2 * math.pi))

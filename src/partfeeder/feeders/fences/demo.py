@@ -1,4 +1,4 @@
-"""Demo section: a verified fence design for the example part (spec ch. 3)."""
+"""Demo section: the fence design to build for the example part (spec ch. 3)."""
 
 from __future__ import annotations
 
@@ -36,14 +36,14 @@ def _margins(design: Any) -> str:
 
 
 def demo_section(out: Path) -> Any:
-    """Frictionless and frictional shortest fence designs of the example part,
-    and the most robust frictionless design with one more fence (its
-    smallest margin against the shortest's: docs/validation.md, physics leaves
-    the model within about 0.8° of an unstable equilibrium), each verified in
-    its exact model, with the layout drawing when available."""
+    """The fence design to build for the example part, frictionless and with
+    friction 0.3 (:func:`partfeeder.feeders.fences.tradeoff.design_to_build`:
+    margin floor, practical angles, compact belt, checked on the pymunk belt
+    before it is printed), and the spec's shortest design for comparison,
+    each verified in its exact model, with its trade-off and physics figures
+    and the layout drawing."""
     from partfeeder.demo import Section
-    from partfeeder.feeders.fences.design import design_and_verify
-    from partfeeder.feeders.fences.model import FenceModel
+    from partfeeder.feeders.fences.tradeoff import design_to_build, practical_model
     from partfeeder.io.parts import example_part
 
     part = example_part()
@@ -51,21 +51,28 @@ def demo_section(out: Path) -> Any:
     files: list[str] = []
     data: dict[str, Any] = {}
     ok = True
-    cases = ((0.0, 0, "fence-design", "mu=0"), (0.3, 0, "fence-design-friction", "mu=0.3"),
-             (0.0, 1, "fence-design-robust", "mu=0, most robust, +1 fence"))
-    for mu, extra, name, label in cases:
-        design, sim, d = design_and_verify(
-            part, FenceModel(friction=mu), **({"robust_extra": extra} if extra else {}))
+    cases = ((0.0, False, "fence-design", "mu=0, design to build"),
+             (0.3, False, "fence-design-friction", "mu=0.3, design to build"),
+             (0.0, True, "fence-design-shortest", "mu=0, shortest (spec 3.3)"))
+    for mu, shortest, name, label in cases:
+        model = practical_model(mu, **({"min_angle": 0.0, "max_angle": math.pi / 2}
+                                       if shortest else {}))
+        design, sim, d, rec = design_to_build(part, model, shortest=shortest,
+                                              physics_trials=12, seed=0)
         (out / f"{name}.json").write_text(json.dumps(d, indent=2))
         files.append(f"{name}.json")
         data[name.replace("-", "_")] = d
-        ok &= sim.verified
+        ok &= sim.verified and (shortest or rec.recommended)
         fences = ", ".join(f"{f.side} {math.degrees(f.angle):.1f}°" for f in design.fences)
         lines.append(f"{label}: {design.length} fences ({fences}); margins {_margins(design)}; "
                      f"final orientation {math.degrees(design.final_orientation):.1f}°; "
                      f"verified from {len(sim.initial)} initial orientations: {sim.verified}")
-        if d.get("belt_length") is not None:
-            lines.append(f"{label}: belt width {d['belt_width']:.1f}, length "
-                         f"{d['belt_length']:.1f} {part.units}")
+        lines.append(f"{label}: belt {d['belt_width']:.0f} x {d['belt_length']:.0f} {part.units} "
+                     f"({d['belt_width_diameters']:.1f} x {d['belt_length_diameters']:.1f} part "
+                     "diameters)")
+        if rec.physics is not None:
+            lines.append(f"{label}: physics {rec.physics.sentence()}"
+                         + ("" if rec.physics.passed else " — FAILS"))
+        lines += [f"{label}: note: {n}" for n in rec.notes]
         files += _layout_figure(part, design, d, out / f"{name}-layout")
     return Section("Conveyor fence design (spec ch. 3)", lines, files, data, ok)
