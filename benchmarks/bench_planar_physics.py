@@ -91,8 +91,9 @@ def main() -> None:
             ok += res.successes
             n += res.trials
             acts = len(data.get("reorientations", [])) + 1
-            print(f"{'':8}{part.name:<12} {acts:>7} {mdeg:>7.2f}° {res.successes:>2}/{res.trials:<3} "
-                  f"{time.perf_counter() - t0:>5.0f}", flush=True)
+            print(f"{'':8}{part.name:<12} {acts:>7} {mdeg:>7.2f}° "
+                  f"{res.successes:>2}/{res.trials:<3} {time.perf_counter() - t0:>5.0f}",
+                  flush=True)
         lo, hi = wilson_interval(ok, n)
         split = ", ".join(f"margin {k}: {a}/{b}" for k, (a, b) in by_margin.items() if b)
         print(f"{device}: {ok}/{n} = {ok / max(n, 1):.1%} (95% Wilson {lo:.1%}-{hi:.1%}); {split}")

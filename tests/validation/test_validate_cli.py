@@ -70,7 +70,6 @@ def test_text_output(push_file: Path) -> None:
     (["--trials", "0"], "at least 1"),
     (["--tolerance", "angle=x"], "is not a number"),
     (["--tolerance", "none"], "nothing to do"),
-    (["--physics", "--trials", "2"], "no physics engine for designs of schema"),
     (["--robust-extra", "-1"], ">= 0"),
 ])
 def test_one_line_errors(push_file: Path, extra: list[str], msg: str) -> None:
@@ -114,3 +113,11 @@ def test_sensitivity(push_file: Path) -> None:
     # 2° of action error dwarfs the 0.34° margin: the angle alone fails more often
     assert sens["angle"]["successes"] < sens["vertex"]["successes"]
     assert rep["tolerance"]["successes"] <= min(s["successes"] for s in sens.values()) + 5
+
+
+def test_push_plans_run_in_physics(push_file: Path) -> None:
+    res = runner.invoke(app, ["validate", str(push_file), "--physics", "--trials", "2",
+                              "--tolerance", "none", "--json"])
+    assert res.exit_code == 0, res.stderr
+    ph = json.loads(res.stdout)["physics"]
+    assert ph["trials"] == 2 and ph["engine"].startswith("pymunk") and "jaw" in ph["model"]

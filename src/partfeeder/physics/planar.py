@@ -185,7 +185,8 @@ class TableScene:
         self.body.angular_velocity = 0.0
 
 
-def _extent(local: NDArray[np.float64], angle: float, n: NDArray[np.float64]) -> tuple[float, float]:
+def _extent(local: NDArray[np.float64], angle: float,
+            n: NDArray[np.float64]) -> tuple[float, float]:
     c, s = math.cos(angle), math.sin(angle)
     P = local @ np.array([[c, s], [-s, c]])
     d = P @ n

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tests.parts import bracket, random_convex, random_star
 from typer.testing import CliRunner
 
 from partfeeder.cli.main import app
@@ -23,7 +24,6 @@ from partfeeder.feeders.fences.tradeoff import (
 )
 from partfeeder.geometry import Part
 from partfeeder.validation.robust import most_robust_plan
-from tests.parts import bracket, random_convex, random_star
 
 runner = CliRunner()
 
