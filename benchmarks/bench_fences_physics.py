@@ -122,11 +122,15 @@ def main() -> None:
             rows += [json.loads(line) for line in Path(f).read_text().splitlines() if line]
         summary(rows)
         return
-    args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    for name in ("--friction", "--check", "--range", "--jsonl"):
-        v = _opt(name, None)
-        if v is not None:
-            args = [a for a in args if a != v]
+    argv = sys.argv[1:]
+    args = []
+    i = 0
+    while i < len(argv):  # positional arguments, skipping each option and its value
+        if argv[i] in ("--friction", "--check", "--range", "--jsonl"):
+            i += 2
+            continue
+        args.append(argv[i])
+        i += 1
     mu = float(_opt("--friction", "0") or 0)
     check = int(_opt("--check", "24") or 24)
     n_parts = int(args[0]) if args else 40

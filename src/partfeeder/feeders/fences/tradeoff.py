@@ -92,7 +92,7 @@ FRICTION_CLEARANCE = math.radians(10.0)
 DEFAULT_MIN_MARGIN = math.radians(2.5)
 #: belts wider than this many part diameters are used only when no design
 #: within ``MAX_EXTRA`` more fences is narrower (the output then says so)
-COMPACT_WIDTH = 6.0
+COMPACT_WIDTH = 5.0
 #: pymunk traversals per design before it is printed (the environment variable
 #: ``PARTFEEDER_FENCE_PHYSICS_TRIALS`` changes the default: the test suite
 #: sets it low, since every CLI call would otherwise run the belt 24 times)
