@@ -385,8 +385,10 @@ def physical_traversals(
     """Pymunk traversals of the laid-out belt (``physics.conveyor``), one per
     initial rotation, entering in the layout's entry zone; for figures (spec
     Fig. 3.1), not for verification (that is the exact model's job)."""
-    from partfeeder.physics.conveyor import simulate_layout
+    from partfeeder.feeders.fences.layout import part_widths
+    from partfeeder.physics.conveyor import scaled_speed, simulate_layout
 
+    v, dt = scaled_speed(part_widths(design.part)[2])
     first_left = design.fences[0].side == "left"
     runs = []
     for k, angle in enumerate(angles):
@@ -394,7 +396,8 @@ def physical_traversals(
         x = x if first_left else layout.belt_width - x
         y = layout.entry_y + 1.5 * layout.part_radius
         runs.append(simulate_layout(design.part, layout, mu_fence=design.model.friction,
-                                    mu_belt=mu_belt, initial_pose=(x, y, float(angle))))
+                                    mu_belt=mu_belt, initial_pose=(x, y, float(angle)),
+                                    belt_speed=v, dt=dt))
     return runs
 
 
