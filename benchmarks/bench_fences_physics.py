@@ -10,7 +10,7 @@ interval, median and largest belt width in part diameters, belt length.
 Usage::
 
     python benchmarks/bench_fences_physics.py [N_PARTS] [TRAVERSALS] [--friction MU]
-        [--check N] [--range A:B] [--jsonl FILE]
+        [--check N] [--range A:B] [--only NAME,...] [--jsonl FILE]
     python benchmarks/bench_fences_physics.py --merge FILE ...
 
 ``--check N``: the design's own pymunk check before it is printed (default
@@ -126,7 +126,7 @@ def main() -> None:
     args = []
     i = 0
     while i < len(argv):  # positional arguments, skipping each option and its value
-        if argv[i] in ("--friction", "--check", "--range", "--jsonl"):
+        if argv[i] in ("--friction", "--check", "--range", "--jsonl", "--only"):
             i += 2
             continue
         args.append(argv[i])
@@ -137,11 +137,14 @@ def main() -> None:
     n_trav = int(args[1]) if len(args) > 1 else 30
     a, b = (int(x) for x in (_opt("--range", f"0:{n_parts}") or "").split(":"))
     out = _opt("--jsonl", None)
-    parts = ordinary_parts(n_parts)[a:b]
+    only = _opt("--only", None)
+    named = list(enumerate(ordinary_parts(n_parts)))[a:b]
+    if only:
+        named = [(i, p) for i, p in named if p.name in only.split(",")]
     print(f"{'part':<18} {'fences':>6} {'sides':<8} {'margin':>7} {'W/D':>5} {'L/D':>5} "
           f"{'check':>6} {'bench':>7} {'s':>5}")
     rows = []
-    for i, part in enumerate(parts, start=a):
+    for i, part in named:
         t0 = time.perf_counter()
         design, _sim, data, rec = design_to_build(part, practical_model(mu), seed=0,
                                                   physics_trials=check)

@@ -426,13 +426,15 @@ def pareto(cands: Sequence[Candidate]) -> list[Candidate]:
 def order(cands: Sequence[Candidate], floor: float, *, alternate: bool = False,
           tol: Tolerance = DEFAULT_TOLERANCE) -> list[Candidate]:
     """Candidates in the order they are offered: every margin at the floor
-    first, then a compact belt (at most :data:`COMPACT_WIDTH` diameters), then
-    (``alternate``: fewest same-side successions) fewest fences, then the
-    narrowest belt, then the largest margin.  Designs that do not fit the
-    belt are left out."""
+    first, then a compact belt (at most :data:`COMPACT_WIDTH` diameters; when
+    none is, the narrowest belt), then (``alternate``: fewest same-side
+    successions) fewest fences, then the narrowest belt, then the largest
+    margin.  Designs that do not fit the belt are left out."""
     def key(c: Candidate) -> tuple[Any, ...]:
         succ = _successions([f.side for f in c.design.fences])
-        return (c.min_margin < floor - tol.angle, c.width_diameters > COMPACT_WIDTH,
+        wide = c.width_diameters > COMPACT_WIDTH
+        # without a compact design, the narrowest belt comes before fewer fences
+        return (c.min_margin < floor - tol.angle, wide, round(c.min_belt_width, 9) if wide else 0,
                 succ if alternate else 0, c.n_fences, round(c.min_belt_width, 9),
                 -c.min_margin)
 
