@@ -117,10 +117,13 @@ def main() -> None:
     import json
 
     if "--merge" in sys.argv:
-        rows = []
+        by_part: dict[str, dict] = {}  # a later file's row of a part replaces an earlier one
         for f in sys.argv[sys.argv.index("--merge") + 1:]:
-            rows += [json.loads(line) for line in Path(f).read_text().splitlines() if line]
-        summary(rows)
+            for line in Path(f).read_text().splitlines():
+                if line:
+                    r = json.loads(line)
+                    by_part[r["part"]] = r
+        summary(list(by_part.values()))
         return
     argv = sys.argv[1:]
     args = []
