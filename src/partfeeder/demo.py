@@ -37,6 +37,7 @@ SECTIONS: list[str] = [
     "partfeeder.feeders.plates:demo_section",
     "partfeeder.validation:demo_section",
     "partfeeder.cad.export:demo_section",
+    "partfeeder.physics.planar:demo_section",
 ]
 
 

@@ -35,17 +35,29 @@ def register(app: typer.Typer) -> None:
         alternate: Annotated[bool, typer.Option(
             "--alternate", help="Prefer alternating belt sides (fewest same-side successions, "
             "then fewest fences).")] = False,
-        min_angle: Annotated[float, typer.Option(
-            "--min-angle", help="Smallest |fence angle|, degrees.")] = 0.0,
-        max_angle: Annotated[float, typer.Option(
-            "--max-angle", help="Largest |fence angle|, degrees.")] = 90.0,
+        min_angle: Annotated[float | None, typer.Option(
+            "--min-angle", help="Smallest |fence angle|, degrees (default 10°, with friction "
+            "arctan(mu) + 10°; --shortest: 0).")] = None,
+        max_angle: Annotated[float | None, typer.Option(
+            "--max-angle", help="Largest |fence angle|, degrees (default 80°; --shortest: "
+            "90).")] = None,
+        min_margin: Annotated[float, typer.Option(
+            "--min-margin", help="Every fence margin at least this, degrees (fences are added "
+            "where the shortest design cannot reach it).")] = 2.5,
+        shortest: Annotated[bool, typer.Option(
+            "--shortest", help="The shortest design (fewest fences, angles 0-90°), as the spec's "
+            "algorithm computes it, instead of the design to build.")] = False,
+        physics_trials: Annotated[int | None, typer.Option(
+            "--physics-trials", help="Pymunk traversals of the laid-out design before it is "
+            "printed (default 24; 0: skip the physics check).")] = None,
+        seed: Annotated[int, typer.Option("--seed", help="Seed of the physics check.")] = 0,
         max_same_side: Annotated[int | None, typer.Option(
             "--max-same-side", help="At most K consecutive fences on one side.")] = None,
         belt_width: Annotated[float | None, typer.Option(
             "--belt-width", help="Belt width (part units); refused if too small.")] = None,
-        algorithm: Annotated[str, typer.Option(
-            "--algorithm", help="graph | output-sensitive | bfs (all give shortest "
-            "designs).")] = "output-sensitive",
+        algorithm: Annotated[str | None, typer.Option(
+            "--algorithm", help="graph | output-sensitive | bfs: the shortest design by this "
+            "algorithm (implies --shortest; all give designs of equal length).")] = None,
         exit_angle: Annotated[str, typer.Option(
             "--exit-angle", help="Measured direction of the part's edge leaving a fence tip, "
             "degrees ccw from the belt direction (0: the ideal tip): one value, LEFT,RIGHT per "
@@ -73,21 +85,27 @@ def register(app: typer.Typer) -> None:
             "--spacing", help="Part spacing on the belt, centre to centre (default 2 "
             "diameters).")] = None,
     ) -> None:
-        """Shortest fence design for a conveyor belt: orients the part up to symmetry."""
+        """Fence design for a conveyor belt that orients the part up to symmetry: the
+        design to build (margins, compact belt, checked in physics) or --shortest."""
         from partfeeder.devices import get_device
         from partfeeder.feeders.fences.design import fences_table_rows
+        from partfeeder.feeders.fences.tradeoff import tradeoff_table_rows
         from partfeeder.io.parts import load_part
 
         dev = get_device("fences")
         opts = dev.parse_options(
             friction=friction, angles=angles, alternate=alternate, min_angle=min_angle,
-            max_angle=max_angle, max_same_side=max_same_side, belt_width=belt_width,
-            algorithm=algorithm, exit_angle=exit_angle, robust=robust, robust_extra=robust_extra,
-            speed=speed, spacing=spacing)
+            max_angle=max_angle, min_margin=min_margin, shortest=shortest,
+            physics_trials=physics_trials, seed=seed, max_same_side=max_same_side,
+            belt_width=belt_width, algorithm=algorithm, exit_angle=exit_angle, robust=robust,
+            robust_extra=robust_extra, speed=speed, spacing=spacing)
         part = load_part(part_file, chord_tolerance=chord_tolerance, solid=solid,
                          face=face, plane=plane)
         d = dev.design(part, opts)
         design, data, ver = d.raw, d.to_json(), d.verification
+        rec = d.extras["recommendation"]
+        model = opts.fence_model()
+        shortest = opts.is_shortest
         if out is not None:
             _write_outputs(out, part, design, data)
         if json_out:
@@ -102,7 +120,8 @@ def register(app: typer.Typer) -> None:
                           f"({design.system.symmetry}-fold): oriented up to symmetry")
         kind = ("most robust fence design" + (
             f" (+{robust_extra} over the shortest)" if robust_extra else " of the shortest length")
-            if design.robust_extra is not None else "fence design")
+            if design.robust_extra is not None else "shortest fence design" if shortest
+            else f"fence design to build ({rec.chosen.label} on the trade-off)")
         t = Table(title=f"{kind}: {design.length} fences ({design.algorithm})")
         for col, just in (("fence", "right"), ("side", "left"), ("angle", "right"),
                           ("reorientation", "right"), ("margin", "right"),
@@ -119,7 +138,27 @@ def register(app: typer.Typer) -> None:
             console.print(f"belt: width {data['belt_width']:.4g}, length {data['belt_length']:.4g}"
                           f", minimum width {data['min_belt_width']:.4g} {part.units}")
         console.print(f"verified: {ver.starts} initial orientations (every basin + random) "
-                      f"in the model: {ver.model}")
+                      f"in the model: {data['model']}")
+        console.print(f"angles within {deg(model.magnitude_range()[0])}-"
+                      f"{deg(model.magnitude_range()[1])}; margin floor {min_margin:g}°; belt "
+                      f"{data['belt_width_diameters']:.1f} x {data['belt_length_diameters']:.1f} "
+                      "part diameters")
+        tt = Table(title="trade-off (pick another with --min-margin, --alternate, --shortest, "
+                         "--robust-extra K)")
+        for col in ("", "fences", "sides", "smallest margin", "belt width x length", "found as",
+                    "pymunk"):
+            tt.add_column(col)
+        for row in tradeoff_table_rows(rec):
+            tt.add_row(*row)
+        console.print(tt)
+        if rec.physics is not None:
+            console.print(("physics: " if rec.recommended else "[bold red]physics: ")
+                          + f"{rec.physics.sentence()} of the layout as built, parts entering "
+                          f"at random in the entry zone (belt {rec.physics.belt_speed:.0f} "
+                          f"{part.units}/s, mu_belt {rec.physics.mu_belt:g}); "
+                          + ("passes" if rec.physics.passed else "FAILS"))
+        for note in rec.notes:
+            console.print(f"note: {note}")
         from partfeeder.throughput import FeedRate
 
         fr = data["feed_rate"]

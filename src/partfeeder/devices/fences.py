@@ -9,7 +9,7 @@ from typing import Any
 
 from pydantic import Field, model_validator
 
-from partfeeder.devices.record import Design, Device, FeedRateOptions, Verification, unverified
+from partfeeder.devices.record import Design, Device, FeedRateOptions, Verification
 from partfeeder.errors import InvalidInput
 
 __all__ = ["FenceOptions", "design_fences", "parse_angles", "parse_exit_angle", "DEVICE"]
@@ -95,14 +95,27 @@ class FenceOptions(FeedRateOptions):
         "comma-separated text); negative = left fence, positive = right fence.")
     alternate: bool = Field(False, description="Prefer alternating belt sides (fewest "
                             "same-side successions, then fewest fences).")
-    min_angle: float = Field(0.0, description="Smallest |fence angle|, degrees.")
-    max_angle: float = Field(90.0, description="Largest |fence angle|, degrees.")
+    min_angle: float | None = Field(None, description="Smallest |fence angle|, degrees "
+                                    "(default 10°, or arctan mu + 10° with friction; "
+                                    "shortest: 0).")
+    max_angle: float | None = Field(None, description="Largest |fence angle|, degrees "
+                                    "(default 80°; shortest: 90).")
+    min_margin: float = Field(2.5, description="Every fence margin at least this, degrees "
+                              "(fences are added where the shortest design cannot reach it).")
+    shortest: bool = Field(False, description="The shortest design (fewest fences, angles "
+                           "0-90°), as the spec's algorithm computes it, instead of the design "
+                           "to build.")
+    physics_trials: int | None = Field(None, description="Pymunk traversals of the laid-out "
+                                       "design before it is printed (default 24; 0: skip the "
+                                       "physics check).")
+    seed: int = Field(0, description="Seed of the physics check.")
     max_same_side: int | None = Field(None, description="At most this many consecutive fences "
                                       "on one side (a count, >= 1).")
     belt_width: float | None = Field(None, description="Belt width, part units; refused if "
                                      "too small.")
-    algorithm: str = Field("output-sensitive", description="graph | output-sensitive | bfs "
-                           "(all give shortest designs).")
+    algorithm: str | None = Field(None, description="graph | output-sensitive | bfs: the "
+                                  "shortest design by this algorithm (implies shortest; all "
+                                  "give designs of equal length).")
     exit_angle: str | float | tuple[float, float] = Field(
         "0", description="Measured direction of the part's edge leaving a fence tip, degrees "
         "ccw from the belt direction (0: the ideal tip): one value, (LEFT, RIGHT) per belt "
@@ -115,9 +128,12 @@ class FenceOptions(FeedRateOptions):
 
     @model_validator(mode="after")
     def _check(self) -> FenceOptions:
-        for name, v in (("--min-angle", self.min_angle), ("--max-angle", self.max_angle)):
-            if not math.isfinite(v) or not 0 <= v <= 90:
+        for name, v in (("--min-angle", self.min_angle), ("--max-angle", self.max_angle),
+                        ("--min-margin", self.min_margin)):
+            if v is not None and (not math.isfinite(v) or not 0 <= v <= 90):
                 raise InvalidInput(f"{name} must be in [0°, 90°], not {v:g}")
+        if self.physics_trials is not None and self.physics_trials < 0:
+            raise InvalidInput(f"--physics-trials must be >= 0, not {self.physics_trials}")
         parse_exit_angle(_text(self.exit_angle))
         if self.robust_extra < 0:
             raise InvalidInput(f"--robust-extra must be >= 0, not {self.robust_extra}")
@@ -131,16 +147,29 @@ class FenceOptions(FeedRateOptions):
         self.fence_model()  # angles, and the model's own checks
         return self
 
-    def fence_model(self) -> Any:
-        """The :class:`~partfeeder.feeders.fences.model.FenceModel` of these options."""
-        from partfeeder.feeders.fences.model import FenceModel
+    @property
+    def is_shortest(self) -> bool:
+        """Whether today's shortest design is asked for (``shortest`` or an
+        explicit ``algorithm``)."""
+        return self.shortest or self.algorithm is not None
 
+    def fence_model(self) -> Any:
+        """The :class:`~partfeeder.feeders.fences.model.FenceModel` of these
+        options: practical angle bounds by default
+        (:func:`partfeeder.feeders.fences.tradeoff.practical_model`), the
+        whole range for the shortest design."""
+        from partfeeder.feeders.fences.tradeoff import practical_model
+
+        lo, hi = self.min_angle, self.max_angle
+        if self.is_shortest:  # today's shortest design: the whole range of angles
+            lo = 0.0 if lo is None else lo
+            hi = 90.0 if hi is None else hi
         measured = isinstance(self.exit_angle, str) and \
             self.exit_angle.strip().lower() == "measured"
-        return FenceModel(
-            friction=self.friction,
-            min_angle=math.radians(self.min_angle),
-            max_angle=math.radians(self.max_angle),
+        return practical_model(
+            self.friction,
+            min_angle=None if lo is None else math.radians(lo),
+            max_angle=None if hi is None else math.radians(hi),
             angles=parse_angles(_text(self.angles)) if self.angles is not None else None,
             exit_angle=parse_exit_angle(_text(self.exit_angle)),
             # the measured residual is that of ideal tips: build them ideal
@@ -149,28 +178,27 @@ class FenceOptions(FeedRateOptions):
 
 
 def _build(part: Any, opts: Any, source: str | None) -> Design:
-    from partfeeder.feeders.fences.design import (
-        belt_layout,
-        fence_design_json,
-        verify_design,
-    )
-    from partfeeder.feeders.fences.design import design_fences as plan_fences
+    """The design to build (:func:`~partfeeder.feeders.fences.tradeoff.design_to_build`:
+    margins, practical angles, compact belt, checked in pymunk), or the
+    shortest design, verified in the exact model and laid out."""
+    from partfeeder.feeders.fences.design import belt_layout
+    from partfeeder.feeders.fences.tradeoff import PHYSICS_TRIALS, design_to_build
     from partfeeder.io.jsonable import jsonable
-
-    design = plan_fences(part, opts.fence_model(), algorithm=opts.algorithm,
-                         alternate=opts.alternate, max_same_side=opts.max_same_side,
-                         robust=opts.robust, robust_extra=opts.robust_extra)
-    sim = verify_design(design, n_random=1000, seed=0)
-    if not sim.verified:
-        raise unverified("fence design", part.name, sim.success_rate)
-    layout = belt_layout(design, opts.belt_width)
-    data = jsonable(fence_design_json(design, True, belt_width=opts.belt_width, layout=layout))
     from partfeeder.throughput import orienting_feed_rate
 
+    trials = PHYSICS_TRIALS if opts.physics_trials is None else opts.physics_trials
+    design, sim, data, rec = design_to_build(
+        part, opts.fence_model(), floor=math.radians(opts.min_margin),
+        shortest=opts.is_shortest, algorithm=opts.algorithm or "output-sensitive",
+        belt_width=opts.belt_width, alternate=opts.alternate,
+        max_same_side=opts.max_same_side, robust=opts.robust,
+        robust_extra=opts.robust_extra, physics_trials=trials, seed=opts.seed)
+    data = jsonable(data)
     data["feed_rate"] = orienting_feed_rate(data, opts.speed, opts.spacing).to_dict()
+    layout = getattr(rec.chosen, "layout", None) or belt_layout(design, opts.belt_width)
     return Design("fences", part, opts,
                   Verification(len(sim.initial), sim.success_rate, data["model"]),
-                  design, data, {"simulation": sim, "layout": layout})
+                  design, data, {"simulation": sim, "layout": layout, "recommendation": rec})
 
 
 def design_fences(part: Any, **options: Any) -> Design:

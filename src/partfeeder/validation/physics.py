@@ -14,6 +14,10 @@ feeder, and summarises the runs the same way for all of them
 - ``partfeeder/trap-design@1``: a vibratory track section with the trap in
   MuJoCo 4.0.1, :func:`partfeeder.validation.traps.run_trap_physics`
   (spec 6.1).
+- ``partfeeder/push-plan@1``, ``squeeze-plan@1`` (squeeze and push-grasp),
+  ``pull-plan@1``: a jaw, a parallel-jaw gripper and the inside-out pulling
+  finger on a table with footprint support friction in pymunk,
+  :func:`partfeeder.physics.planar.run_planar_plan` (spec 2.2, 2.3, 4.1).
 
 A run *succeeds* when the part leaves the feeder in the orientation the design
 predicts (up to its period); for planar parts the final orientation is
@@ -56,11 +60,70 @@ def _traps(data: dict[str, Any], trials: int, seed: int,
     return run_trap_physics(data, trials, seed, progress=progress, **kw)
 
 
+def _planar(data: dict[str, Any], trials: int, seed: int,
+            progress: Callable[[int], None] | None, **kw: Any) -> PhysicsResult:
+    """Push, squeeze / push-grasp and pull plans in pymunk
+    (:func:`partfeeder.physics.planar.run_planar_plan`)."""
+    import pymunk
+
+    from partfeeder.physics.planar import run_planar_plan
+
+    runs = run_planar_plan(data, trials, seed, progress=progress, **kw)
+    if data.get("schema") == "partfeeder/push-plan@1":
+        success = planar_success(list(runs.finals), data)
+    else:
+        # a squeeze can end with jaw 1 on a vertex (the flush edge on jaw 2),
+        # a pull on a vertex: classify by the nearest stable orientation
+        success = stable_success(list(runs.finals), data)
+    notes = []
+    mm = data.get("min_margin")
+    fails = len(success) - sum(success)
+    if fails and isinstance(mm, int | float):
+        notes.append(
+            f"{fails} of {len(success)} runs left the predicted orientation; the plan's smallest "
+            f"margin is {math.degrees(mm):.2f}°: each action starts from the physical result of "
+            "the previous one, whose residual misalignment (and, for large margins, the "
+            "dynamics near unstable equilibria that quasi-static models ignore) adds up; plans "
+            "with margins below about 1° are at risk (--robust-extra K)")
+    return PhysicsResult(f"pymunk {pymunk.version}", runs.model, success, runs.finals,
+                         tuple(notes), runs.extra)
+
+
+def stable_success(finals: list[float | None], data: dict[str, Any]) -> tuple[bool, ...]:
+    """Classify final orientations by the nearest of the plan's
+    ``stable_orientations`` (squeeze: contact directions of jaw 1; pull:
+    directions from the centre of mass to the stable vertex), against the
+    plan's final orientation modulo its period.
+
+    Examples
+    --------
+    >>> d = {"stable_orientations": [0.5, 2.0, 3.641592653589793], "final_orientation": 0.5,
+    ...      "period": 3.141592653589793}
+    >>> stable_success([0.51, 3.6, 2.1, None], d)
+    (True, True, False, False)
+    """
+    dirs = np.asarray(data["stable_orientations"], dtype=np.float64)
+    expected = float(data["final_orientation"])
+    period = float(data.get("period", 2 * math.pi))
+    out = []
+    for f in finals:
+        if f is None or not math.isfinite(f):
+            out.append(False)
+            continue
+        d = np.abs(np.mod(dirs - f + math.pi, 2 * math.pi) - math.pi)
+        v = float(dirs[int(np.argmin(d))])
+        out.append(bool(abs((v - expected + period / 2) % period - period / 2) <= 1e-6))
+    return tuple(out)
+
+
 #: design schema -> physics runner ``(data, trials, seed, progress) -> PhysicsResult``
 ENGINES: dict[str, Callable[..., PhysicsResult]] = {
     "partfeeder/fence-design@1": _fences,
     "partfeeder/plate-design@1": _plates,
     "partfeeder/trap-design@1": _traps,
+    "partfeeder/push-plan@1": _planar,
+    "partfeeder/squeeze-plan@1": _planar,
+    "partfeeder/pull-plan@1": _planar,
 }
 
 
@@ -77,9 +140,7 @@ def run_physics(
     Raises
     ------
     InvalidInput
-        ``trials < 1``, or no physics engine models this kind of design
-        (push plans: a jaw is the spec's idealisation itself; use the
-        tolerance analysis).
+        ``trials < 1``, or no physics engine models this kind of design.
     InvalidDesign
         The design's engine is not installed in this version.
     """

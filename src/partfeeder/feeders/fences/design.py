@@ -48,6 +48,7 @@ __all__ = [
     "design_and_verify",
     "fences_from_plan",
     "belt_layout",
+    "saved_layout",
     "physical_traversals",
     "verify_design",
     "fence_design_json",
@@ -339,8 +340,50 @@ def belt_layout(design: FenceDesign, belt_width: float | None = None) -> Any:
         from partfeeder.feeders.fences.layout import layout_fences
     except ImportError:  # pragma: no cover - the layout module ships with fences
         return None
+    from partfeeder.feeders.fences.layout import COMPACT_FACE_RESERVE
+
     return layout_fences(design.part, design.sides, belt_width=belt_width,
-                         exit_angle=design.model.tip_exit)
+                         exit_angle=design.model.tip_exit,
+                         possible=[f.possible for f in design.fences], period=design.period,
+                         face_reserve=COMPACT_FACE_RESERVE)
+
+
+def saved_layout(data: dict[str, Any], part: Part | None = None) -> Any:
+    """The belt layout of a saved ``fence-design@1`` object, as the design
+    command built it: its fences, tip exit direction, the orientations
+    possible after each fence (``possible_orientations``, when present) and
+    its belt width (or the smallest that works).
+
+    Raises
+    ------
+    InvalidDesign
+        If a field is missing or bad.
+    """
+    from partfeeder.feeders.fences.layout import FACE_RESERVE, layout_fences
+    from partfeeder.io.design_json import part_from_design
+
+    part = part_from_design(data) if part is None else part
+    fences = _fences_of(data)
+    try:
+        tip_exit = exit_angles_of({"exit_angle": data.get("tip_exit_angle",
+                                                          data.get("exit_angle"))})
+        period = float(data.get("period", 2 * math.pi))
+        poss = [f.get("possible_orientations") for f in data["fences"]]
+        possible = ([[float(x) for x in p] for p in poss]
+                    if all(isinstance(p, list) for p in poss) else None)
+        bw = data.get("belt_width")
+        bw = None if bw is None else float(bw)
+        # designs saved before the compact layout carry no face_reserve
+        fr = data.get("face_reserve")
+        reserve = FACE_RESERVE if fr is None else float(fr)
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise InvalidDesign(f"fence design is missing or has a bad field: {exc}") from exc
+    kw = {"exit_angle": tip_exit, "possible": possible, "period": period,
+          "face_reserve": reserve}
+    lay = layout_fences(part, fences, **kw)  # type: ignore[arg-type]
+    if bw is not None and bw > lay.min_belt_width:
+        lay = layout_fences(part, fences, belt_width=bw, **kw)  # type: ignore[arg-type]
+    return lay
 
 
 def physical_traversals(
@@ -350,8 +393,10 @@ def physical_traversals(
     """Pymunk traversals of the laid-out belt (``physics.conveyor``), one per
     initial rotation, entering in the layout's entry zone; for figures (spec
     Fig. 3.1), not for verification (that is the exact model's job)."""
-    from partfeeder.physics.conveyor import simulate_layout
+    from partfeeder.feeders.fences.layout import part_widths
+    from partfeeder.physics.conveyor import scaled_speed, simulate_layout
 
+    v, dt = scaled_speed(part_widths(design.part)[2])
     first_left = design.fences[0].side == "left"
     runs = []
     for k, angle in enumerate(angles):
@@ -359,7 +404,8 @@ def physical_traversals(
         x = x if first_left else layout.belt_width - x
         y = layout.entry_y + 1.5 * layout.part_radius
         runs.append(simulate_layout(design.part, layout, mu_fence=design.model.friction,
-                                    mu_belt=mu_belt, initial_pose=(x, y, float(angle))))
+                                    mu_belt=mu_belt, initial_pose=(x, y, float(angle)),
+                                    belt_speed=v, dt=dt))
     return runs
 
 
@@ -412,6 +458,7 @@ def fence_design_json(
         "belt_width": belt_width if layout is None else float(layout.belt_width),
         "belt_length": None if layout is None else float(layout.belt_length),
         "min_belt_width": None if layout is None else float(layout.min_belt_width),
+        "face_reserve": None if layout is None else float(layout.face_reserve),
     })
     return d
 
