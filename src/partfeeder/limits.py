@@ -123,7 +123,8 @@ def check_options(options: dict[str, object]) -> None:
     L = LIMITS
 
     def opt(name: str) -> str:
-        return "--" + name.replace("_", "-")
+        flag = "--" + name.replace("_", "-")
+        return f"{flag} (the chord tolerance)" if name == "chord_tolerance" else flag
 
     ints = {
         "seed": (0, L.seed),

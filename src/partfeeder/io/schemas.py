@@ -109,9 +109,8 @@ class PushPlanDesign(_Design2D):
 
     @model_validator(mode="after")
     def _lengths(self) -> PushPlanDesign:
-        if self.pushes is not None and self.pushes != len(self.reorientations) + 1:
-            raise ValueError(f"pushes ({self.pushes}) must be one more than the "
-                             f"{len(self.reorientations)} reorientations")
+        # ``pushes`` is informative: an edited plan (a reorientation dropped) is
+        # re-simulated as it stands, and fails there (exit 1), not here
         if self.symmetry_order is not None and abs(
                 TWO_PI / self.symmetry_order - self.period) > 1e-9 * TWO_PI:
             raise ValueError(f"period {self.period!r} is not 2*pi/symmetry_order "
@@ -230,7 +229,8 @@ def validate_design(data: Any) -> None:
     try:
         model.model_validate(data)
     except ValidationError as exc:
-        raise InvalidDesign(f"design ({schema}): {_first_error(exc)}") from None
+        raise InvalidDesign(f"design ({schema}) is missing or has a bad field: "
+                            f"{_first_error(exc)}") from None
 
 
 # ------------------------------------------------------------------ trap files
@@ -299,7 +299,7 @@ def validate_trap_file(data: Any, track_width: float | None = None) -> None:
     >>> validate_trap_file({"kind": "canyon", "parameters": {"lower": 3, "upper": 2}})
     Traceback (most recent call last):
     ...
-    partfeeder.errors.InvalidDesign: trap file: canyon parameters: lower (3.0) must be below upper (2.0)
+    partfeeder.errors.InvalidDesign: trap file is malformed: canyon parameters: lower (3.0) must be below upper (2.0)
     >>> validate_trap_file({"vertices": [[0, 0], [1, 0], [0, 1]]})
     Traceback (most recent call last):
     ...
@@ -328,7 +328,8 @@ def validate_trap_file(data: Any, track_width: float | None = None) -> None:
     try:
         p = TRAP_PARAMETERS[kind].model_validate(params)
     except ValidationError as exc:
-        raise InvalidDesign(f"trap file: {kind} parameters: {_first_error(exc)}") from None
+        raise InvalidDesign(f"trap file is malformed: {kind} parameters: "
+                            f"{_first_error(exc)}") from None
     if W is not None:
         for f in ("width", "lower", "upper"):
             v = getattr(p, f, None)

@@ -301,7 +301,7 @@ class FenceModel:
             why = (f"friction mu={self.friction:g} needs |fence angle| > "
                    f"{math.degrees(self.friction_angle):.2f}°")
             raise NoDesignExists(
-                f"no fence angle is admissible: {why} and the bounds allow "
+                f"no fence design exists: no fence angle is admissible: {why} and the bounds allow "
                 f"[{math.degrees(self.min_angle):.2f}°, {math.degrees(self.max_angle):.2f}°]"
             )
         return lo, hi
