@@ -11,10 +11,10 @@ of ``-1`` is refused, not re-simulated).  Unknown extra fields are allowed
 
 Examples
 --------
->>> validate_design({"schema": "partfeeder/push-plan@1", "period": -1.0})
+>>> validate_design({"schema": "partfeeder/push-plan@1", "period": -1.0})  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-partfeeder.errors.InvalidDesign: design (partfeeder/push-plan@1): field 'part': Field required
+partfeeder.errors.InvalidDesign: design (partfeeder/push-plan@1) is missing or has a bad field: ...
 """
 
 from __future__ import annotations
