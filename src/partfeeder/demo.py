@@ -29,12 +29,12 @@ class Section:
 
 #: "module:function" of every demo section, in order
 SECTIONS: list[str] = [
-    "partfeeder.feeders.jaw:demo_section",
-    "partfeeder.traps:demo_section",
-    "partfeeder.feeders.gripper:demo_section",
-    "partfeeder.feeders.fences:demo_section",
-    "partfeeder.feeders.finger:demo_section",
-    "partfeeder.feeders.plates:demo_section",
+    "partfeeder.demos.push:demo_section",
+    "partfeeder.demos.traps:demo_section",
+    "partfeeder.demos.squeeze:demo_section",
+    "partfeeder.demos.fences:demo_section",
+    "partfeeder.demos.pull:demo_section",
+    "partfeeder.demos.plates:demo_section",
     "partfeeder.validation:demo_section",
 ]
 

@@ -10,7 +10,8 @@ import numpy as np
 from typer.testing import CliRunner
 
 from partfeeder.cli.main import app
-from partfeeder.feeders.finger import demo_section, resimulate
+from partfeeder.demos.pull import demo_section
+from partfeeder.feeders.finger import resimulate
 from partfeeder.simulation.designs import resimulate as resimulate_any
 
 runner = CliRunner()

@@ -200,7 +200,7 @@ def test_resimulate_round_trip_and_errors() -> None:
 
 
 def test_demo_section(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    from partfeeder.feeders.gripper import demo_section
+    from partfeeder.demos.squeeze import demo_section
 
     sec = demo_section(tmp_path / "demo")
     assert sec.verified

@@ -38,8 +38,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -64,9 +63,6 @@ from partfeeder.planning import (
 )
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
-if TYPE_CHECKING:  # pragma: no cover
-    from partfeeder.demo import Section
-
 __all__ = [
     "PullResponse",
     "Feedability",
@@ -81,7 +77,6 @@ __all__ = [
     "pull_steps",
     "pull_plan_json",
     "resimulate",
-    "demo_section",
     "SCHEMA",
     "MODEL",
     "DEFAULT_MAX_NODES",
@@ -537,46 +532,3 @@ def resimulate(data: dict[str, Any], n_random: int = 1000, seed: int = 0) -> dic
         "success_rate": sim.success_rate,
         "verified": sim.verified,
     }
-
-
-def demo_section(out: Path) -> Section:
-    """Demo: pull plans for a convex part and for the (non-convex) example part."""
-    import json
-
-    from partfeeder.demo import Section
-    from partfeeder.io.parts import example_part
-
-    out.mkdir(parents=True, exist_ok=True)
-    lines: list[str] = []
-    files: list[str] = []
-    data: dict[str, Any] = {}
-    ok = True
-    convex = Part.from_vertices([[0, 0], [5, 0], [6, 2], [2, 4], [0, 3]], name="pentagon")
-    for tag, part in (("pull-plan-convex", convex), ("pull-plan", example_part())):
-        try:
-            pp = plan_pull(part)
-        except NoDesignExists as exc:
-            lines.append(f"part {part.name!r}: {exc}")
-            continue
-        sim = verify(pp)
-        ok &= sim.verified
-        d = pull_plan_json(pp, sim.verified)
-        (out / f"{tag}.json").write_text(json.dumps(d, indent=2))
-        files.append(f"{tag}.json")
-        try:
-            from partfeeder.render.pull import plot_pull_model, plot_pull_plan
-
-            files += [p.name for p in plot_pull_model(pp.model, pp.functions, out / f"{tag}-model")]
-            files += [p.name for p in plot_pull_plan(pp, out / f"{tag}-steps")]
-        except ImportError:  # pragma: no cover
-            pass
-        data[tag.replace("-", "_")] = d
-        lines.append(
-            f"part {part.name!r}: {pp.model.m} stable vertices, pull functions "
-            f"{'monotonic (Thm 4.5 holds)' if pp.monotonicity.monotone else 'not monotonic'}; "
-            f"{pp.plan.length} pulls ({pp.planner}), directions "
-            + ", ".join(f"{math.degrees(a):.1f}°" for a in pp.reorientations)
-            + f"; final vertex ({pp.final_vertex[0]:.4g}, {pp.final_vertex[1]:.4g}); verified "
-            f"from {len(sim.final)} initial configurations: {sim.verified}")
-    return Section("Pull plans for an inside-out pulling finger (spec ch. 4)", lines, files, data,
-                   ok)

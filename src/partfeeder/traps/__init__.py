@@ -21,7 +21,6 @@ functions); the decision is the exact analysis of spec 6.2.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Any
 
 from partfeeder.errors import InvalidDesign, InvalidInput
@@ -47,7 +46,6 @@ __all__ = [
     "trap_json",
     "trap_from_json",
     "resimulate",
-    "demo_section",
 ]
 
 SCHEMA = "partfeeder/trap-design@1"
@@ -164,44 +162,3 @@ def resimulate(data: dict[str, Any], n_random: int = 1000, seed: int = 0) -> dic
                             for r in rows) / max(1, len(rows)),
         "verified": bool(d.verified and match and agree),
     }
-
-
-def demo_section(out: Path) -> Any:
-    """Demo: a gap and a canyon for the example bracket, with figures and DXF."""
-    import json
-
-    from partfeeder.demo import Section
-    from partfeeder.io.parts import example_part
-    from partfeeder.traps.tolerance import trap_tolerance
-
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    part = example_part()
-    lines, files, datas, ok = [], [], {}, True
-    for kind in ("gap", "canyon"):
-        d = design_trap(part, kind)
-        i = [v.fed for v in d.verdicts].index(True)
-        tt = trap_tolerance(d.trap, d.placements, i, rel_tol=1e-2)
-        data = trap_json(d, tt.to_dict())
-        name = f"trap-{kind}"
-        (out / f"{name}.json").write_text(json.dumps(data, indent=2))
-        files.append(f"{name}.json")
-        try:
-            from partfeeder.io.trap_dxf import write_trap_dxf
-            from partfeeder.render.traps import plot_trap_design
-
-            files += [p.name for p in plot_trap_design(d, out / name)]
-            files.append(write_trap_dxf(d.trap, out / f"{name}.dxf", units=part.units).name)
-        except ImportError:
-            pass
-        par = ", ".join(f"{k} {v:.2f}" for k, v in d.parameters.items())
-        lines.append(
-            f"{kind} ({par} {part.units}, track width {d.track_width:.1f}): feeds "
-            f"{math.degrees(d.fed_orientation or 0):.1f}° only; rejects "
-            + ", ".join(f"{math.degrees(v.orientation):.1f}° at x={v.falls_at:.2f}"
-                        for v in d.verdicts if not v.fed)
-            + f"; verified by the exact analysis: {d.verified}; may grow {tt.grow:.2f}, "
-            f"shrink {tt.shrink:.2f}")
-        ok &= d.verified
-        datas[name] = data
-    return Section("Bowl-feeder traps (spec ch. 6)", lines, files, datas, ok)

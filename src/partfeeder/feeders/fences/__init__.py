@@ -5,7 +5,6 @@ to fences, JSON, re-simulation), ``layout`` (belt layout, by the layout
 module), ``demo`` (the demo section).
 """
 
-from partfeeder.feeders.fences.demo import demo_section
 from partfeeder.feeders.fences.design import (
     FenceDesign,
     design_fences,
@@ -32,7 +31,6 @@ __all__ = [
     "fences_from_plan",
     "resimulate",
     "verify_design",
-    "demo_section",
     "SIDES",
     "MEASURED_EXIT_ANGLES",
     "FenceModel",
