@@ -102,6 +102,11 @@ TRAP_KINDS = ("balcony", "reverse-balcony", "balcony-pair", "gap", "canyon", "sl
 
 
 
+#: commands (or trap kinds) whose designs take tens of seconds: run by CI, not by
+#: ``pytest -m "not slow"``
+SLOW_COMMANDS = ("jaw3d", "plates", "polygon")
+
+
 def _cases() -> list[Any]:
     c: list[Any] = []
 
@@ -109,7 +114,9 @@ def _cases() -> list[Any]:
         args: tuple[str, ...], parts: tuple[str, ...], marks: dict[str, Any] | None = None
     ) -> None:
         for p in parts:
-            m = (marks or {}).get(p, ())
+            m = list((marks or {}).get(p, ()))
+            if args[0] in SLOW_COMMANDS or args[-1] in SLOW_COMMANDS:
+                m.append(pytest.mark.slow)  # tens of seconds each: 3D search, polygon traps
             c.append(pytest.param(args, p, id=" ".join((*args, p)), marks=m))
 
     planar = tuple(PLANAR)
@@ -131,7 +138,8 @@ def _cases() -> list[Any]:
 
 
 CASES = _cases()
-UNMARKED = [pytest.param(*c.values, id=c.id) for c in CASES]
+UNMARKED = [pytest.param(*c.values, id=c.id, marks=[m for m in c.marks if m.name == "slow"])
+            for c in CASES]
 
 #: requests that have no design: exit 2 with one line, like bad input
 INFEASIBLE = [
@@ -824,6 +832,7 @@ def _entry_point(args: list[str], cwd: Path) -> subprocess.CompletedProcess[str]
                           env=env, capture_output=True, text=True, timeout=60, check=False)
 
 
+@pytest.mark.slow  # one fresh interpreter per command
 @pytest.mark.parametrize("args", [*PLANAR_COMMANDS[:1], ("fences",), ("pull",),
                                   ("trap", "--kind", "gap"), *MESH_COMMANDS, ("simulate",),
                                   ("validate",)], ids=" ".join)

@@ -169,6 +169,7 @@ def test_push_json_field_by_field(tmp_path: Path, make, period: float,  # type: 
         assert len(d["stable_orientations"]) <= 4
 
 
+@pytest.mark.slow  # figures / a thousand re-simulations
 def test_text_output_and_figures(tmp_path: Path) -> None:
     out = tmp_path / "out"
     res = runner.invoke(app, ["push", str(part_file(tmp_path, rectangle())), "--out", str(out)])
@@ -180,6 +181,7 @@ def test_text_output_and_figures(tmp_path: Path) -> None:
         assert (out / f).stat().st_size > 0
 
 
+@pytest.mark.slow  # figures / a thousand re-simulations
 def test_simulate_a_saved_plan(tmp_path: Path) -> None:
     part = square_off_center()
     d = _push_json(tmp_path, part)

@@ -53,6 +53,7 @@ def test_push_grasp_breaks_symmetry_that_squeezing_cannot(tmp_path: Path) -> Non
     assert pg["period"] == pytest.approx(2 * math.pi) and pg["squeezes"] == 4
 
 
+@pytest.mark.slow  # figures / a thousand re-simulations
 def test_out_writes_figures_and_json(tmp_path: Path) -> None:
     f = part_file(tmp_path, rectangle())
     res = runner.invoke(app, ["squeeze", str(f), "--grasp", "push-grasp", "--out",
