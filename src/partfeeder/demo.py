@@ -29,14 +29,14 @@ class Section:
 
 #: "module:function" of every demo section, in order
 SECTIONS: list[str] = [
-    "partfeeder.feeders.jaw:demo_section",
-    "partfeeder.traps:demo_section",
-    "partfeeder.feeders.gripper:demo_section",
-    "partfeeder.feeders.fences:demo_section",
-    "partfeeder.feeders.finger:demo_section",
-    "partfeeder.feeders.plates:demo_section",
+    "partfeeder.demos.push:demo_section",
+    "partfeeder.demos.traps:demo_section",
+    "partfeeder.demos.squeeze:demo_section",
+    "partfeeder.demos.fences:demo_section",
+    "partfeeder.demos.pull:demo_section",
+    "partfeeder.demos.plates:demo_section",
     "partfeeder.validation:demo_section",
-    "partfeeder.cad.export:demo_section",
+    "partfeeder.demos.cad:demo_section",
     "partfeeder.physics.planar:demo_section",
 ]
 
@@ -50,7 +50,7 @@ _TITLES = {
     "finger": "pull plans for an inside-out finger (ch. 4)",
     "plates": "plates with fences for a polyhedral part (ch. 5)",
     "validation": "validation in physics and under tolerances",
-    "export": "STEP solids and drawings",
+    "cad": "STEP solids and drawings",
     "batch": "batch run over the example parts",
 }
 
