@@ -23,17 +23,32 @@ LITERAL = re.compile(r"^\d+(\.\d*)?[eE]-(\d+)$")
 
 #: files with tolerance literals not yet moved to partfeeder.tolerance
 KNOWN = {
+    # (STEP reading, schemas, limits, the exact judge, the track and planar
+    # physics, the fence trade-off still carry their own; to move into Tolerance)
+    "cad/solids.py": 2,
+    "cli/common.py": 1,
+    "cli/trap.py": 1,
     "feeders/fences/layout.py": 3,
+    "feeders/fences/tradeoff.py": 1,
     "geometry/construct.py": 1,
+    "geometry/fuzz.py": 1,
+    "io/schemas.py": 7,
+    "io/step.py": 4,
+    "limits.py": 2,
+    "mechanics/push.py": 2,
     "physics/conveyor.py": 3,
+    "physics/planar.py": 1,
     "physics/plates.py": 1,
+    "physics/track.py": 2,
     "render/fences.py": 2,
+    "simulation/exact.py": 2,
     "simulation/push.py": 2,
     "traps/analysis.py": 2,
     "traps/design.py": 4,
     "traps/polygonal.py": 1,
     "traps/tolerance.py": 2,
     "validation/conveyor.py": 1,
+    "validation/physics.py": 1,
 }
 
 

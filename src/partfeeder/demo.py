@@ -37,7 +37,7 @@ SECTIONS: list[str] = [
     "partfeeder.demos.plates:demo_section",
     "partfeeder.validation:demo_section",
     "partfeeder.demos.cad:demo_section",
-    "partfeeder.physics.planar:demo_section",
+    "partfeeder.demos.planar:demo_section",
 ]
 
 
@@ -51,6 +51,7 @@ _TITLES = {
     "plates": "plates with fences for a polyhedral part (ch. 5)",
     "validation": "validation in physics and under tolerances",
     "cad": "STEP solids and drawings",
+    "planar": "planar plans in physics (pymunk)",
     "batch": "batch run over the example parts",
 }
 

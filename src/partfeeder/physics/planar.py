@@ -204,7 +204,7 @@ def push_action(part: Part, angle: float, *, mu_table: float = 0.5, mu_jaw: floa
     """Push a part at rest (rotation ``angle``) with a straight jaw moving
     along +y for ``push`` part radii beyond first contact (spec 2.2.1's
     basic push).  Returns the part's rotation afterwards; the orientation
-    (contact direction of the jaw, CONVENTIONS) is ``pi/2 - rotation``.
+    (contact direction of the jaw, docs/formats.md) is ``pi/2 - rotation``.
     """
     v0, dt0 = scaled_speed(_diameter(part))
     v = v0 if speed is None else float(speed)
@@ -397,39 +397,3 @@ def run_planar_plan(
     extra = {"mu_table": mu_table, "mu_jaw": mu_jaw, "speed": v, "grip": grip,
              "initial_rotations": initial}
     return PlanarRuns(tuple(finals), tuple(initial), model, extra)
-
-
-def demo_section(out: Any) -> Any:
-    """Demo: the example part's push, squeeze, push-grasp and pull plans run
-    in pymunk (10 seeded runs each; ``validate DESIGN.json --physics``)."""
-    import json
-    from pathlib import Path
-
-    from partfeeder.demo import Section
-    from partfeeder.feeders.finger import MODEL as FINGER
-    from partfeeder.feeders.finger import plan_pull, pull_plan_json
-    from partfeeder.feeders.gripper import plan_grasp, squeeze_plan_json
-    from partfeeder.feeders.jaw import MODEL as JAW
-    from partfeeder.feeders.jaw import plan_push, push_plan_json
-    from partfeeder.io.parts import example_part
-    from partfeeder.validation.physics import run_physics
-
-    part = example_part()
-    designs = {
-        "push": push_plan_json(plan_push(part), True, JAW),
-        "squeeze": squeeze_plan_json(plan_grasp(part, "squeeze"), True),
-        "push-grasp": squeeze_plan_json(plan_grasp(part, "push-grasp"), True),
-        "pull": pull_plan_json(plan_pull(part), True, FINGER),
-    }
-    lines, data = [], {}
-    for name, d in designs.items():
-        res = run_physics(d, 10, seed=0)
-        lo, hi = res.interval
-        mm = d.get("min_margin")
-        lines.append(f"{name} plan ({len(d['reorientations']) + 1} actions, smallest margin "
-                     f"{math.degrees(mm):.2f}°): {res.successes}/{res.trials} pymunk runs end in "
-                     f"the predicted orientation (95% Wilson {lo:.0%}-{hi:.0%})")
-        data[name.replace("-", "_")] = res.to_dict()
-    (Path(out) / "planar-physics.json").write_text(json.dumps(data, indent=2))
-    lines.append("where physics and the model disagree and why: docs/validation.md")
-    return Section("Planar plans in physics (pymunk)", lines, ["planar-physics.json"], data, True)
