@@ -1,0 +1,490 @@
+"""Tasks of a batch: one (part, device) pair each, and the worker side that
+turns a task into one row of results.
+
+A task is a small picklable record (:class:`Task`); :func:`run_chunk` runs a
+list of them and never raises: every failure, from an unreadable file to an
+internal error of a planner, becomes the task's row with a one-line message.
+The same function runs in-process, in local worker processes and on Dask
+workers, so the rows do not depend on the executor.
+
+Every design is made by :mod:`partfeeder.devices` (``design(name, part,
+**options)``): planned, verified in its exact model and described by the
+JSON of the single-part command.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import socket
+import tempfile
+import time
+from collections import OrderedDict
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import ValidationError
+
+from partfeeder.batch import _designers as devices
+from partfeeder.batch.catalogue import Entry
+from partfeeder.errors import InvalidInput, NoDesignExists, PartfeederError
+
+__all__ = [
+    "DeviceSpec", "Task", "TaskResult", "parse_devices", "resolve_options", "check_options",
+    "make_tasks", "run_chunk", "run_task", "design_file_name", "FEASIBLE", "INFEASIBLE",
+    "ERROR", "NOT_APPLICABLE", "warm_up",
+]
+
+#: row ``status`` values
+FEASIBLE, INFEASIBLE, ERROR, NOT_APPLICABLE = "feasible", "infeasible", "error", "n/a"
+
+#: ``device:VARIANT`` sets this option of the device (``trap:gap`` is kind=gap)
+VARIANT_OPTION = {"trap": "kind", "squeeze": "grasp"}
+
+_PLAN_LENGTH = {
+    "partfeeder/push-plan@1": "pushes",
+    "partfeeder/squeeze-plan@1": "squeezes",
+    "partfeeder/fence-design@1": "n_fences",
+    "partfeeder/pull-plan@1": "pulls",
+    "partfeeder/jaw3d-plan@1": "pushes",
+    "partfeeder/plate-design@1": "n_fences",
+}
+
+
+@dataclass(frozen=True)
+class DeviceSpec:
+    """One entry of ``--devices``: a device and optionally its variant.
+
+    Examples
+    --------
+    >>> s = parse_devices("push,trap:gap")[1]
+    >>> s.label, s.name, s.fixed
+    ('trap:gap', 'trap', {'kind': 'gap'})
+    """
+
+    label: str
+    name: str
+    fixed: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def part_kind(self) -> str:
+        return str(devices.get_device(self.name).part_kind)
+
+
+def parse_devices(text: str) -> list[DeviceSpec]:
+    """Device specs from ``"push,fences,trap:gap"`` (order kept, repeats dropped).
+
+    Raises
+    ------
+    InvalidInput
+        An unknown device, a variant of a device that has none, or a trap
+        without its kind.
+
+    Examples
+    --------
+    >>> [s.label for s in parse_devices("push, fences,push")]
+    ['push', 'fences']
+    >>> parse_devices("trap")
+    Traceback (most recent call last):
+    ...
+    partfeeder.errors.InvalidInput: --devices: trap needs its kind, e.g. trap:gap or trap:balcony
+    """
+    out: list[DeviceSpec] = []
+    for tok in (t.strip() for t in text.split(",")):
+        if not tok:
+            continue
+        name, _, variant = tok.partition(":")
+        devices.get_device(name)
+        if variant:
+            if name not in VARIANT_OPTION:
+                raise InvalidInput(f"--devices: {name} has no variants (got {tok!r})")
+            fixed = {VARIANT_OPTION[name]: variant}
+        elif name == "trap":
+            raise InvalidInput("--devices: trap needs its kind, e.g. trap:gap or trap:balcony")
+        else:
+            fixed = {}
+        spec = DeviceSpec(tok, name, fixed)
+        if spec.label not in {s.label for s in out}:
+            out.append(spec)
+    if not out:
+        raise InvalidInput("--devices needs at least one device")
+    return out
+
+
+def resolve_options(spec: DeviceSpec, *layers: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
+    """The options of ``spec`` for one part: each layer (global options file,
+    then the part's own options) by device name, then by label; the variant
+    of the label last.
+
+    Examples
+    --------
+    >>> s = parse_devices("trap:gap")[0]
+    >>> resolve_options(s, {"trap": {"seed": 1}, "trap:gap": {"track_width": 9}})
+    {'seed': 1, 'track_width': 9, 'kind': 'gap'}
+    """
+    opts: dict[str, Any] = {}
+    for layer in layers:
+        opts.update(layer.get(spec.name, {}))
+        if spec.label != spec.name:
+            opts.update(layer.get(spec.label, {}))
+    opts.update(spec.fixed)
+    return opts
+
+
+def check_options(spec: DeviceSpec, options: Mapping[str, Any]) -> None:
+    """Validate ``options`` against the device's option model.
+
+    Raises
+    ------
+    InvalidInput
+        One line naming the device and the option.
+    """
+    dev = devices.get_device(spec.name)
+    try:
+        dev.options(**options)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(x) for x in err.get("loc", ())) or "options"
+        raise InvalidInput(f"{spec.label} option {loc}: {err.get('msg')}") from None
+
+
+@dataclass(frozen=True)
+class Task:
+    """One (part, device) pair and everything a worker needs to run it.
+
+    ``data`` holds the part file's bytes when the workers may not see the
+    catalogue's file system (Dask); ``key`` identifies the task's result
+    (file content, manifest fields, device, options, physics trials).
+    """
+
+    entry: Entry
+    device: DeviceSpec
+    options: dict[str, Any]
+    physics: int
+    key: str
+    design_file: str
+    data: bytes | None = None
+
+
+@dataclass(frozen=True)
+class TaskResult:
+    """A row of results and the design's JSON object (``None`` without one)."""
+
+    row: dict[str, Any]
+    design: dict[str, Any] | None
+
+
+def _safe(text: str) -> str:
+    s = "".join(c if c.isalnum() or c in "-_.~" else "_" for c in text.replace("/", "__"))
+    return s.strip(".") or "_"
+
+
+def design_file_name(part_id: str, label: str) -> str:
+    """Where a design's JSON goes, relative to the results folder.
+
+    Examples
+    --------
+    >>> design_file_name("sub/a.json", "trap:gap")
+    'designs/sub__a.json/trap-gap.json'
+    """
+    return f"designs/{_safe(part_id)}/{_safe(label.replace(':', '-'))}.json"
+
+
+def _file_digest(path: Path) -> tuple[str | None, bytes | None]:
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return None, None
+    return hashlib.sha256(data).hexdigest(), data
+
+
+def make_tasks(
+    entries: Sequence[Entry],
+    specs: Sequence[DeviceSpec],
+    options: Mapping[str, Mapping[str, Any]] | None = None,
+    *,
+    physics: int = 0,
+    ship_data: bool = False,
+) -> list[Task]:
+    """Every (part, device) task, sorted by part id then device order.
+
+    Parameters
+    ----------
+    options : mapping
+        Global device options by device name or label (the options file).
+    physics : int
+        Physics trials per design (0: none).
+    ship_data : bool
+        Put each part file's bytes into its tasks (for workers on other machines).
+    """
+    from partfeeder import batch
+
+    glob = options or {}
+    tasks: list[Task] = []
+    for e in entries:
+        digest, data = _file_digest(e.path)
+        for s in specs:
+            opts = resolve_options(s, glob, e.options)
+            key = hashlib.sha256(json.dumps(
+                {"version": batch.RESULTS_VERSION, "file": digest, "entry": e.overrides(),
+                 "problem": e.problem, "device": s.label, "options": opts, "physics": physics},
+                sort_keys=True, default=str).encode()).hexdigest()[:24]
+            tasks.append(Task(e, s, opts, physics, key, design_file_name(e.id, s.label),
+                              data if ship_data else None))
+    return tasks
+
+
+# ------------------------------------------------------------------ worker side
+def warm_up() -> None:
+    """Import the planners once (worker initializer), so the first task of a
+    worker does not pay them."""
+    import partfeeder.feeders.fences.design  # noqa: F401
+    import partfeeder.feeders.finger  # noqa: F401
+    import partfeeder.feeders.gripper  # noqa: F401
+    import partfeeder.feeders.jaw  # noqa: F401
+    import partfeeder.io.mesh  # noqa: F401
+    import partfeeder.io.parts  # noqa: F401
+    import partfeeder.simulation.push  # noqa: F401
+    import partfeeder.traps.design  # noqa: F401
+
+
+_WORKER = f"{socket.gethostname()}:{os.getpid()}"
+_CACHE: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
+_CACHE_SIZE = 32
+
+
+def part_kind_of(path: Path, data: bytes | None = None) -> str | None:
+    """``"planar"`` or ``"polyhedral"`` from a part file's suffix (JSON: from
+    its vertices), ``None`` when the file does not say (unreadable, broken)."""
+    ext = path.suffix.lower()
+    if ext in (".dxf", ".svg"):
+        return "planar"
+    if ext in (".stl", ".obj", ".ply"):
+        return "polyhedral"
+    if ext != ".json":
+        return None
+    try:
+        obj = json.loads(data if data is not None else path.read_bytes())
+        v = obj["vertices"][0]
+        return {2: "planar", 3: "polyhedral"}.get(len(v))
+    except (OSError, ValueError, KeyError, IndexError, TypeError):
+        return None
+
+
+def _load(entry: Entry, kind: str, data: bytes | None) -> Any:
+    """The entry's part (planar :class:`~partfeeder.geometry.Part` or
+    :class:`~partfeeder.geometry.polyhedron.Polyhedron`), manifest overrides
+    applied; part files shipped as ``data`` are read from a temporary copy
+    with the same file name (messages name the original path)."""
+    if data is None:
+        return _load_path(entry, kind, entry.path)
+    with tempfile.TemporaryDirectory(prefix="partfeeder-batch-") as tmp:
+        p = Path(tmp) / entry.path.name
+        p.write_bytes(data)
+        try:
+            return _load_path(entry, kind, p)
+        except PartfeederError as exc:
+            raise type(exc)(str(exc).replace(str(p), str(entry.path))) from None
+
+
+def _load_path(entry: Entry, kind: str, path: Path) -> Any:
+    from partfeeder.io.parts import DEFAULT_CHORD_TOLERANCE
+
+    changed = entry.name is not None or entry.center_of_mass is not None or \
+        entry.units is not None
+    if kind == "polyhedral":
+        from partfeeder.geometry.polyhedron import Polyhedron
+        from partfeeder.io.mesh import load_polyhedron
+
+        p = load_polyhedron(path, units=entry.units or "mm")
+        if not changed:
+            return p
+        return Polyhedron.from_mesh(
+            p.vertices, p.faces, name=entry.name or p.name, units=entry.units or p.units,
+            center_of_mass=entry.center_of_mass if entry.center_of_mass is not None
+            else (p.center_of_mass if p.com_given else None))
+    from partfeeder.geometry import Part
+    from partfeeder.io.parts import load_part
+
+    q = load_part(path, chord_tolerance=entry.chord_tolerance or DEFAULT_CHORD_TOLERANCE)
+    if not changed:
+        return q
+    return Part.from_vertices(
+        q.vertices, name=entry.name or q.name, units=entry.units or q.units,
+        center_of_mass=entry.center_of_mass if entry.center_of_mass is not None
+        else (q.center_of_mass if q.com_given else None))
+
+
+def _cached_part(entry: Entry, kind: str, data: bytes | None) -> Any:
+    digest = None if data is None else hashlib.sha256(data).hexdigest()
+    key = (str(entry.path), kind, json.dumps(entry.overrides(), sort_keys=True), digest)
+    if key in _CACHE:
+        _CACHE.move_to_end(key)
+        hit = _CACHE[key]
+    else:
+        try:
+            hit = _load(entry, kind, data)
+        except PartfeederError as exc:
+            hit = exc
+        _CACHE[key] = hit
+        if len(_CACHE) > _CACHE_SIZE:
+            _CACHE.popitem(last=False)
+    if isinstance(hit, Exception):
+        raise hit
+    return hit
+
+
+def one_line(exc: BaseException) -> str:
+    """The one-line message of an error (an unexpected one names its type)."""
+    msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    if isinstance(exc, PartfeederError):
+        return msg
+    return f"internal error: {type(exc).__name__}: {msg}"
+
+
+def _diameter(part: Any) -> float:
+    pts = np.asarray(getattr(part, "hull_vertices", None) if hasattr(part, "hull_vertices")
+                     else part.hull, dtype=np.float64)
+    d = pts[:, None, :] - pts[None, :, :]
+    return float(np.sqrt(np.max(np.einsum("ijk,ijk->ij", d, d))))
+
+
+def _margin(data: Mapping[str, Any]) -> float | None:
+    if data.get("min_margin") is not None:
+        return float(data["min_margin"])
+    ms = [s.get("margin") for s in data.get("steps") or () if isinstance(s, dict)]
+    ms += [f.get("margin") for p in data.get("plates") or () for f in p.get("fences", ())]
+    ms = [float(m) for m in ms if m is not None]
+    return min(ms) if ms else None
+
+
+def _size(data: Mapping[str, Any]) -> tuple[float | None, float | None]:
+    schema = data.get("schema")
+    if schema == "partfeeder/fence-design@1":
+        return data.get("belt_width"), data.get("belt_length")
+    if schema == "partfeeder/plate-design@1":
+        plates = data.get("plates") or []
+        return (max((float(p["width"]) for p in plates), default=None),
+                sum(float(p["length"]) for p in plates) if plates else None)
+    if schema == "partfeeder/trap-design@1":
+        return data.get("track_width"), None
+    return None, None
+
+
+def _jsonable(o: Any) -> Any:
+    if isinstance(o, float):
+        return o if math.isfinite(o) else None
+    if isinstance(o, dict):
+        return {str(k): _jsonable(v) for k, v in o.items()}
+    if isinstance(o, list | tuple):
+        return [_jsonable(v) for v in o]
+    if isinstance(o, np.ndarray):
+        return _jsonable(o.tolist())
+    if isinstance(o, np.generic):
+        return _jsonable(o.item())
+    return o
+
+
+def empty_row(task: Task) -> dict[str, Any]:
+    """A row with the task's identity and every result column empty."""
+    from partfeeder.batch.results import COLUMNS
+
+    row: dict[str, Any] = dict.fromkeys(COLUMNS)
+    row.update(part_id=task.entry.id, device=task.device.label, source=str(task.entry.path),
+               part_name=task.entry.name or task.entry.path.stem, task_key=task.key,
+               physics_trials=task.physics or None)
+    return row
+
+
+def run_task(task: Task) -> TaskResult:
+    """Load the task's part, design and verify, optionally run physics: one row.
+
+    Never raises (except ``KeyboardInterrupt``): failures are rows with
+    ``status`` ``"error"`` and a one-line ``error``; a part the device cannot
+    orient is ``"infeasible"`` with the reason; a part of the other kind
+    (planar vs polyhedral) is ``"n/a"``.
+    """
+    t0 = time.perf_counter()
+    row = empty_row(task)
+    design = None
+    try:
+        design = _run(task, row)
+    except NoDesignExists as exc:
+        row.update(status=INFEASIBLE, feasible=False, reason=one_line(exc))
+    except Exception as exc:  # noqa: BLE001 - one part never stops the batch
+        row.update(status=ERROR, feasible=None, error=one_line(exc))
+    row["seconds"] = time.perf_counter() - t0
+    row["worker"] = _WORKER
+    return TaskResult(row, design)
+
+
+def _run(task: Task, row: dict[str, Any]) -> dict[str, Any] | None:
+    if task.entry.problem is not None:
+        raise InvalidInput(task.entry.problem)
+    want = task.device.part_kind
+    kind = part_kind_of(task.entry.path, task.data)
+    row["part_kind"] = kind
+    if kind is not None and kind != want:
+        row.update(status=NOT_APPLICABLE, feasible=None,
+                   reason=f"{task.device.name} designs {want} parts; this part is {kind}")
+        return None
+    part = _cached_part(task.entry, want, task.data)
+    row.update(part_kind=want, part_name=part.name, units=part.units,
+               part_diameter=_diameter(part))
+    d = devices.design(task.device.name, part, **task.options)
+    data = _jsonable(d.to_json())
+    ver = d.verification
+    starts = getattr(ver, "starts", None)
+    width, length = _size(data)
+    period = data.get("period")
+    sym = data.get("symmetry_order")
+    if sym is None and isinstance(period, float) and period > 0:
+        sym = round(2 * math.pi / period)
+    trap = data.get("schema") == "partfeeder/trap-design@1"
+    key = _PLAN_LENGTH.get(str(data.get("schema")))
+    row.update(
+        status=FEASIBLE, feasible=True,
+        plan_length=None if key is None or data.get(key) is None else int(data[key]),
+        min_margin=data.get("margin") if trap else _margin(data),
+        margin_units=part.units if trap else "rad",
+        period=period, symmetry=None if sym is None else int(sym),
+        feeder_width=None if width is None else float(width),
+        feeder_length=None if length is None else float(length),
+        verified_starts=None if starts is None else int(
+            starts if isinstance(starts, int | np.integer) else len(starts)),
+        verified_success_rate=float(getattr(ver, "success_rate", 1.0)),
+        model=str(data.get("model") or getattr(ver, "model", "")),
+        design_file=task.design_file,
+    )
+    if row["feeder_length"] is not None and row["part_diameter"]:
+        row["feeder_length_diameters"] = row["feeder_length"] / row["part_diameter"]
+    if task.physics > 0:
+        _physics(task, data, row)
+    return data
+
+
+def _physics(task: Task, data: dict[str, Any], row: dict[str, Any]) -> None:
+    from partfeeder.validation.physics import ENGINES, run_physics
+
+    if data.get("schema") not in ENGINES:
+        row["physics_note"] = (f"no physics engine for {task.device.name} designs (physics "
+                               f"covers {', '.join(ENGINES)})")
+        return
+    try:
+        res = run_physics(data, task.physics, seed=0)
+    except Exception as exc:  # noqa: BLE001 - physics trouble is a note, not a lost design
+        row["physics_note"] = one_line(exc)
+        return
+    row["physics_success_rate"] = float(res.success_rate)
+    row["physics_engine"] = str(res.engine)
+
+
+def run_chunk(tasks: Sequence[Task]) -> list[TaskResult]:
+    """Run tasks one after the other in this process (one unit of work of an
+    executor); never raises."""
+    return [run_task(t) for t in tasks]
