@@ -11,8 +11,9 @@ the executor.
   ``concurrent.futures.ProcessPoolExecutor``; workers are forked from this
   process after the planners are imported, so imports are paid once.  A
   worker that dies (a crash in a native library) does not stop the batch:
-  its chunk is re-run one task at a time in a fresh pool, and the task that
-  kills a worker twice becomes an error row.
+  the tasks lost with it run again one per unit in a fresh pool, and if a
+  worker dies again, one at a time in a pool of one, where the task that
+  kills its worker is found and becomes an error row.
 - :class:`DaskExecutor` (``--scheduler tcp://HOST:8786`` or ``--dask-local
   N``): ``Client.submit`` per chunk with Dask's ``retries`` (a task whose
   worker dies is re-run elsewhere), results through
@@ -25,8 +26,8 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
-from collections.abc import Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from collections.abc import Generator, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
@@ -119,43 +120,36 @@ class ProcessExecutor(Executor):
             warm_up()  # forked workers inherit the imports
         self._pool: ProcessPoolExecutor | None = None
 
-    def _new_pool(self) -> ProcessPoolExecutor:
+    def run(self, chunks: Sequence[Sequence[Task]]) -> Iterator[list[TaskResult]]:
+        suspects = yield from self._round(chunks, self.workers)
+        if suspects:  # a worker died: every task it took down with it runs again, alone
+            suspects = yield from self._round([[t] for t in suspects], self.workers)
+        for t in suspects:  # it happened twice: one task at a time finds the culprit
+            left = yield from self._round([[t]], 1)
+            if left:
+                yield failed(left, "internal error: the worker process running this task "
+                                   "died (a crash in a native library?)")
+
+    def _round(self, chunks: Sequence[Sequence[Task]],
+               workers: int) -> Generator[list[TaskResult], None, list[Task]]:
+        """Run ``chunks`` in a fresh pool; returns the tasks lost to a dead worker."""
         if self._pool is not None:
             self._pool.shutdown(wait=False, cancel_futures=True)
-        self._pool = ProcessPoolExecutor(self.workers, mp_context=self._ctx,
-                                         initializer=warm_up)
-        return self._pool
-
-    def run(self, chunks: Sequence[Sequence[Task]]) -> Iterator[list[TaskResult]]:
-        pending: list[tuple[Sequence[Task], int]] = [(c, 0) for c in chunks]
-        while pending:
-            pool = self._new_pool()
-            futures: dict[Future[list[TaskResult]], tuple[Sequence[Task], int]] = {
-                pool.submit(run_chunk, c): (c, n) for c, n in pending}
-            pending = []
-            broken = False
-            while futures:
-                done, _ = wait(futures, return_when=FIRST_COMPLETED)
-                for f in done:
-                    c, n = futures.pop(f)
-                    try:
-                        yield f.result()
-                    except BrokenProcessPool:
-                        broken = True
-                        if len(c) > 1:  # find the task that kills its worker
-                            pending += [([t], n) for t in c]
-                        elif n < 1:
-                            pending.append((c, n + 1))
-                        else:
-                            yield failed(c, "internal error: the worker process running this "
-                                            "task died twice (a crash in a native library?)")
-                if broken:  # every other future of the pool fails too: re-run them
-                    for f, (c, n) in futures.items():
-                        if f.done() and f.exception() is None:
-                            yield f.result()
-                        else:
-                            pending.append((c, n))
-                    futures = {}
+        self._pool = pool = ProcessPoolExecutor(workers, mp_context=self._ctx,
+                                                initializer=warm_up)
+        futures = {pool.submit(run_chunk, c): c for c in chunks}
+        lost: list[Task] = []
+        while futures:
+            done, _ = wait(futures, return_when=FIRST_COMPLETED)
+            for f in done:
+                c = futures.pop(f)
+                try:
+                    res = f.result()
+                except BrokenProcessPool:
+                    lost += c
+                    continue
+                yield res
+        return lost
 
     def close(self) -> None:
         if self._pool is not None:

@@ -112,6 +112,11 @@ class ResultStore:
                     if isinstance(r, dict) and "task_key" in r:
                         self.rows[str(r["task_key"])] = r
         self._fh = self.path.open("a", encoding="utf-8")
+        if self.path.stat().st_size:
+            with self.path.open("rb") as fh:
+                fh.seek(-1, 2)
+                if fh.read(1) != b"\n":
+                    self._fh.write("\n")  # end the line an interrupted run cut short
 
     def finished(self, key: str) -> dict[str, Any] | None:
         """The finished row of a task, if any (a feasible row whose design

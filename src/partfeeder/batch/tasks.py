@@ -231,7 +231,8 @@ def make_tasks(
         for s in specs:
             opts = resolve_options(s, glob, e.options)
             key = hashlib.sha256(json.dumps(
-                {"version": batch.RESULTS_VERSION, "file": digest, "entry": e.overrides(),
+                {"version": batch.RESULTS_VERSION, "id": e.id, "path": str(e.path),
+                 "file": digest, "entry": e.overrides(),
                  "problem": e.problem, "device": s.label, "options": opts, "physics": physics},
                 sort_keys=True, default=str).encode()).hexdigest()[:24]
             tasks.append(Task(e, s, opts, physics, key, design_file_name(e.id, s.label),

@@ -32,6 +32,7 @@ COMMAND_MODULES = (
     "plates",
     "simulate",
     "validate",
+    "batch",
 )
 
 for _name in COMMAND_MODULES:
