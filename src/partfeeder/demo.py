@@ -36,6 +36,7 @@ SECTIONS: list[str] = [
     "partfeeder.feeders.finger:demo_section",
     "partfeeder.feeders.plates:demo_section",
     "partfeeder.validation:demo_section",
+    "partfeeder.batch:demo_section",
 ]
 
 

@@ -191,7 +191,7 @@ def test_a_worker_that_dies_is_an_error_row_and_the_batch_goes_on(
     (tmp_path / "planar").mkdir()
     for p, name in ((triangle(), "triangle"), (hexagon(), "hexagon"), (triangle(), "other")):
         part_file(tmp_path / "planar", p, name)
-    with ProcessExecutor(2) as ex:
+    with ProcessExecutor(2, start_method="fork") as ex:
         res = run_batch(tmp_path / "planar", "push,pull", tmp_path / "crash", executor=ex,
                         chunk_size=4, report=False)
     r = _by(res.rows, "hexagon.json", "push")

@@ -9,7 +9,8 @@ the executor.
 - :class:`SerialExecutor` (``--jobs 1``): in this process.
 - :class:`ProcessExecutor` (``--jobs N``, the default with all cores):
   ``concurrent.futures.ProcessPoolExecutor``; workers are forked from this
-  process after the planners are imported, so imports are paid once.  A
+  process (or from a fork server) after the planners are imported, so
+  imports are paid once.  A
   worker that dies (a crash in a native library) does not stop the batch:
   the tasks lost with it run again one per unit in a fresh pool, and if a
   worker dies again, one at a time in a pool of one, where the task that
@@ -26,12 +27,21 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
+import threading
 from collections.abc import Generator, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from partfeeder.batch.tasks import ERROR, Task, TaskResult, empty_row, run_chunk, warm_up
+from partfeeder.batch.tasks import (
+    ERROR,
+    PRELOAD,
+    Task,
+    TaskResult,
+    empty_row,
+    run_chunk,
+    warm_up,
+)
 from partfeeder.errors import InvalidInput
 
 __all__ = ["Executor", "SerialExecutor", "ProcessExecutor", "DaskExecutor", "chunked",
@@ -68,7 +78,7 @@ def failed(tasks: Sequence[Task], message: str) -> list[TaskResult]:
     out = []
     for t in tasks:
         row = empty_row(t)
-        row.update(status=ERROR, error=message, seconds=0.0, worker="")
+        row.update(status=ERROR, error=message, seconds=0.0, cpu_seconds=0.0, worker="")
         out.append(TaskResult(row, None))
     return out
 
@@ -110,15 +120,29 @@ class ProcessExecutor(Executor):
 
     name = "processes"
 
-    def __init__(self, jobs: int) -> None:
+    def __init__(self, jobs: int, start_method: str | None = None) -> None:
         if jobs < 1:
             raise InvalidInput(f"--jobs must be at least 1, not {jobs}")
         self.workers = jobs
-        methods = multiprocessing.get_all_start_methods()
-        self._ctx = multiprocessing.get_context("fork" if "fork" in methods else None)
-        if "fork" in methods:
-            warm_up()  # forked workers inherit the imports
+        self._start = start_method
         self._pool: ProcessPoolExecutor | None = None
+
+    def _context(self) -> Any:
+        """``fork`` after importing the planners (workers inherit them) while
+        this process has one thread; with other threads alive (a progress bar)
+        forking could copy a held lock, so ``forkserver`` with the planners
+        preloaded; ``spawn`` where neither exists."""
+        methods = multiprocessing.get_all_start_methods()
+        method = self._start
+        if method is None:
+            method = ("fork" if "fork" in methods and threading.active_count() == 1 else
+                      "forkserver" if "forkserver" in methods else "spawn")
+        ctx = multiprocessing.get_context(method)
+        if method == "fork":
+            warm_up()
+        elif method == "forkserver":
+            ctx.set_forkserver_preload(list(PRELOAD))
+        return ctx
 
     def run(self, chunks: Sequence[Sequence[Task]]) -> Iterator[list[TaskResult]]:
         suspects = yield from self._round(chunks, self.workers)
@@ -135,7 +159,7 @@ class ProcessExecutor(Executor):
         """Run ``chunks`` in a fresh pool; returns the tasks lost to a dead worker."""
         if self._pool is not None:
             self._pool.shutdown(wait=False, cancel_futures=True)
-        self._pool = pool = ProcessPoolExecutor(workers, mp_context=self._ctx,
+        self._pool = pool = ProcessPoolExecutor(workers, mp_context=self._context(),
                                                 initializer=warm_up)
         futures = {pool.submit(run_chunk, c): c for c in chunks}
         lost: list[Task] = []

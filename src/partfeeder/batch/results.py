@@ -60,11 +60,12 @@ COLUMNS: dict[str, tuple[str, str]] = {
     "design_file": ("string", "the design's JSON, relative to the results folder"),
     "task_key": ("string", "hash of what the row depends on (resuming)"),
     "seconds": ("float64", "wall time of the task on its worker"),
+    "cpu_seconds": ("float64", "CPU time of the task on its worker"),
     "worker": ("string", "host:pid of the worker"),
 }
 
 #: columns that depend on where and when a row was computed, not on the part
-TIMING_COLUMNS = ("seconds", "worker")
+TIMING_COLUMNS = ("seconds", "cpu_seconds", "worker")
 
 ROWS = "rows.jsonl"
 
@@ -148,22 +149,30 @@ def _plain(row: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def write_tables(rows: Sequence[Mapping[str, Any]], out: Path) -> list[Path]:
-    """``results.parquet`` and ``results.csv`` of ``rows`` (already sorted)."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
+    """``results.csv`` and, with pyarrow installed (the ``batch`` extra),
+    ``results.parquet`` of ``rows`` (already sorted)."""
+    written = [_write_csv(rows, out)]
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:  # pragma: no cover - the batch extra is not installed
+        return written
     types = {"string": pa.string(), "bool": pa.bool_(), "int64": pa.int64(),
              "float64": pa.float64()}
     schema = pa.schema([pa.field(c, types[t]) for c, (t, _) in COLUMNS.items()])
     cols = {c: [_plain(r).get(c) for r in rows] for c in COLUMNS}
     table = pa.table(cols, schema=schema)
     pq.write_table(table, out / "results.parquet")
+    return [out / "results.parquet", *written]
+
+
+def _write_csv(rows: Sequence[Mapping[str, Any]], out: Path) -> Path:
     with (out / "results.csv").open("w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow(COLUMNS)
         for r in rows:
             w.writerow(["" if r.get(c) is None else r.get(c) for c in COLUMNS])
-    return [out / "results.parquet", out / "results.csv"]
+    return out / "results.csv"
 
 
 def read_table(out: Path) -> list[dict[str, Any]]:

@@ -37,7 +37,7 @@ from partfeeder.errors import InvalidInput, NoDesignExists, PartfeederError
 __all__ = [
     "DeviceSpec", "Task", "TaskResult", "parse_devices", "resolve_options", "check_options",
     "make_tasks", "run_chunk", "run_task", "design_file_name", "FEASIBLE", "INFEASIBLE",
-    "ERROR", "NOT_APPLICABLE", "warm_up",
+    "ERROR", "NOT_APPLICABLE", "warm_up", "PRELOAD",
 ]
 
 #: row ``status`` values
@@ -241,17 +241,27 @@ def make_tasks(
 
 
 # ------------------------------------------------------------------ worker side
+#: modules a worker imports before its first task (the planners and readers)
+PRELOAD = (
+    "partfeeder.batch.tasks",
+    "partfeeder.feeders.fences.design",
+    "partfeeder.feeders.finger",
+    "partfeeder.feeders.gripper",
+    "partfeeder.feeders.jaw",
+    "partfeeder.io.mesh",
+    "partfeeder.io.parts",
+    "partfeeder.simulation.push",
+    "partfeeder.traps.design",
+)
+
+
 def warm_up() -> None:
     """Import the planners once (worker initializer), so the first task of a
     worker does not pay them."""
-    import partfeeder.feeders.fences.design  # noqa: F401
-    import partfeeder.feeders.finger  # noqa: F401
-    import partfeeder.feeders.gripper  # noqa: F401
-    import partfeeder.feeders.jaw  # noqa: F401
-    import partfeeder.io.mesh  # noqa: F401
-    import partfeeder.io.parts  # noqa: F401
-    import partfeeder.simulation.push  # noqa: F401
-    import partfeeder.traps.design  # noqa: F401
+    import importlib
+
+    for m in PRELOAD:
+        importlib.import_module(m)
 
 
 _WORKER = f"{socket.gethostname()}:{os.getpid()}"
@@ -410,7 +420,7 @@ def run_task(task: Task) -> TaskResult:
     orient is ``"infeasible"`` with the reason; a part of the other kind
     (planar vs polyhedral) is ``"n/a"``.
     """
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     row = empty_row(task)
     design = None
     try:
@@ -420,6 +430,7 @@ def run_task(task: Task) -> TaskResult:
     except Exception as exc:  # noqa: BLE001 - one part never stops the batch
         row.update(status=ERROR, feasible=None, error=one_line(exc))
     row["seconds"] = time.perf_counter() - t0
+    row["cpu_seconds"] = time.thread_time() - c0
     row["worker"] = _WORKER
     return TaskResult(row, design)
 
