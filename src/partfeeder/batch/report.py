@@ -94,6 +94,7 @@ def _figures(summary: list[dict[str, Any]], out: Path) -> list[Path]:
 
         matplotlib.use("Agg", force=False)
         import matplotlib.pyplot as plt
+        from matplotlib.ticker import MaxNLocator
     except ImportError:  # pragma: no cover - matplotlib is a core dependency
         return []
     figs = out / "figures"
@@ -128,6 +129,7 @@ def _figures(summary: list[dict[str, Any]], out: Path) -> list[Path]:
             ax.set_title(s["device"], fontsize=9)
             ax.set_xlabel("plan length (actions)", fontsize=8)
             ax.set_ylabel("parts", fontsize=8)
+            ax.yaxis.set_major_locator(MaxNLocator(integer=True))
         for ax in list(axes.flat)[len(with_len):]:
             ax.axis("off")
         fig.suptitle("plan lengths of the feasible designs", fontsize=10)
@@ -212,13 +214,17 @@ def write_report(result: Any) -> list[Path]:
             md.append(f"| {_cell(r['part_id'])} | {r['device']} | {r['physics_trials']} | "
                       f"{100 * r['physics_success_rate']:.0f}% | {r.get('physics_engine')} |")
     errs = [r for r in rows if r["status"] == ERROR]
-    md += ["", f"## Errors ({len(errs)})", ""]
-    if errs:
-        md += ["| part | device | error |", "|---|---|---|"]
-        for r in errs[:200]:
-            md.append(f"| {_cell(r['part_id'])} | {r['device']} | {_cell(r.get('error') or '')} |")
-        if len(errs) > 200:
-            md.append(f"| … | | {len(errs) - 200} more in results.csv |")
+    grouped: dict[tuple[str, str], list[str]] = defaultdict(list)
+    for r in errs:
+        grouped[(r["part_id"], r.get("error") or "")].append(r["device"])
+    md += ["", f"## Errors ({len(errs)} rows, {len({r['part_id'] for r in errs})} parts)", ""]
+    if grouped:
+        md += ["| part | devices | error |", "|---|---|---|"]
+        for k, ((pid, err), devs) in enumerate(grouped.items()):
+            if k == 200:
+                md.append(f"| … | | {len(grouped) - 200} more in results.csv |")
+                break
+            md.append(f"| {_cell(pid)} | {', '.join(devs)} | {_cell(err)} |")
     else:
         md.append("none")
     md.append("")
