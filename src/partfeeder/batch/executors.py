@@ -27,6 +27,7 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
+import signal
 import threading
 from collections.abc import Generator, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -105,6 +106,13 @@ class Executor:
         self.close()
 
 
+def _worker_init() -> None:
+    """Local workers leave Ctrl-C to the calling process (which stops them),
+    and import the planners."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    warm_up()
+
+
 class SerialExecutor(Executor):
     """Every task in this process, one after the other."""
 
@@ -160,7 +168,7 @@ class ProcessExecutor(Executor):
         if self._pool is not None:
             self._pool.shutdown(wait=False, cancel_futures=True)
         self._pool = pool = ProcessPoolExecutor(workers, mp_context=self._context(),
-                                                initializer=warm_up)
+                                                initializer=_worker_init)
         futures = {pool.submit(run_chunk, c): c for c in chunks}
         lost: list[Task] = []
         while futures:
@@ -179,6 +187,15 @@ class ProcessExecutor(Executor):
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        if exc_type is not None and self._pool is not None:  # interrupted: stop the workers now
+            procs = list(getattr(self._pool, "_processes", {}).values())
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            for p in procs:
+                p.terminate()
+            self._pool = None
+        self.close()
 
 
 class DaskExecutor(Executor):

@@ -368,9 +368,9 @@ def _diameter(part: Any) -> float:
 def _margin(data: Mapping[str, Any]) -> float | None:
     if data.get("min_margin") is not None:
         return float(data["min_margin"])
-    ms = [s.get("margin") for s in data.get("steps") or () if isinstance(s, dict)]
-    ms += [f.get("margin") for p in data.get("plates") or () for f in p.get("fences", ())]
-    ms = [float(m) for m in ms if m is not None]
+    raw = [s.get("margin") for s in data.get("steps") or () if isinstance(s, dict)]
+    raw += [f.get("margin") for p in data.get("plates") or () for f in p.get("fences", ())]
+    ms = [float(m) for m in raw if m is not None]
     return min(ms) if ms else None
 
 
