@@ -5,7 +5,7 @@ Layout of ``RESULTS_DIR``::
     rows.jsonl          every finished row, appended as it arrives (the resume log)
     results.parquet     the rows of the last run, sorted by part id then device
     results.csv         the same table as CSV
-    designs/<part>/<device>.json   every design's JSON (as ``--json`` prints it)
+    designs/<part>/<device>.json   every design's JSON (the object ``--json`` prints)
     report.md, figures/ the report (:mod:`partfeeder.batch.report`)
     batch.json          what was run: catalogue, devices, options, executor, timings
 
@@ -129,12 +129,12 @@ class ResultStore:
             return None
         return r
 
-    def add(self, row: Mapping[str, Any], design: Mapping[str, Any] | None = None) -> None:
-        """Record a finished row (and write its design's JSON first)."""
+    def add(self, row: Mapping[str, Any], design: str | None = None) -> None:
+        """Record a finished row (and write its design's JSON text first)."""
         if design is not None and row.get("design_file"):
             p = self.out / str(row["design_file"])
             p.parent.mkdir(parents=True, exist_ok=True)
-            p.write_text(json.dumps(design, indent=2))
+            p.write_text(design, encoding="utf-8")
         self.rows[str(row["task_key"])] = dict(row)
         self._fh.write(json.dumps(_plain(row), sort_keys=True) + "\n")
         self._fh.flush()
@@ -160,7 +160,8 @@ def write_tables(rows: Sequence[Mapping[str, Any]], out: Path) -> list[Path]:
     types = {"string": pa.string(), "bool": pa.bool_(), "int64": pa.int64(),
              "float64": pa.float64()}
     schema = pa.schema([pa.field(c, types[t]) for c, (t, _) in COLUMNS.items()])
-    cols = {c: [_plain(r).get(c) for r in rows] for c in COLUMNS}
+    plain = [_plain(r) for r in rows]
+    cols = {c: [r.get(c) for r in plain] for c in COLUMNS}
     table = pa.table(cols, schema=schema)
     pq.write_table(table, out / "results.parquet")
     return [out / "results.parquet", *written]

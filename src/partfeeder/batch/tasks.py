@@ -173,10 +173,12 @@ class Task:
 
 @dataclass(frozen=True)
 class TaskResult:
-    """A row of results and the design's JSON object (``None`` without one)."""
+    """A row of results and the design's JSON text (``None`` without one):
+    the object the single-part command prints, written compactly by the
+    worker (the C encoder; the caller only writes the bytes)."""
 
     row: dict[str, Any]
-    design: dict[str, Any] | None
+    design: str | None
 
 
 def _safe(text: str) -> str:
@@ -412,6 +414,14 @@ def empty_row(task: Task) -> dict[str, Any]:
     return row
 
 
+def _failed(task: Task, row: dict[str, Any], **what: Any) -> dict[str, Any]:
+    """A fresh row for a task that failed: what is known of the part, and ``what``."""
+    out = empty_row(task)
+    out.update({k: row[k] for k in ("part_kind", "part_name", "units", "part_diameter")})
+    out.update(what)
+    return out
+
+
 def run_task(task: Task) -> TaskResult:
     """Load the task's part, design and verify, optionally run physics: one row.
 
@@ -424,11 +434,12 @@ def run_task(task: Task) -> TaskResult:
     row = empty_row(task)
     design = None
     try:
-        design = _run(task, row)
+        data = _run(task, row)
+        design = None if data is None else json.dumps(data, allow_nan=False)
     except NoDesignExists as exc:
-        row.update(status=INFEASIBLE, feasible=False, reason=one_line(exc))
+        row = _failed(task, row, status=INFEASIBLE, feasible=False, reason=one_line(exc))
     except Exception as exc:  # noqa: BLE001 - one part never stops the batch
-        row.update(status=ERROR, feasible=None, error=one_line(exc))
+        row = _failed(task, row, status=ERROR, feasible=None, error=one_line(exc))
     row["seconds"] = time.perf_counter() - t0
     row["cpu_seconds"] = time.thread_time() - c0
     row["worker"] = _WORKER
