@@ -182,10 +182,10 @@ def test_a_worker_that_dies_is_an_error_row_and_the_batch_goes_on(
         pytest.skip("needs fork to inject the crash into the workers")
     real = batch_tasks.devices.design
 
-    def crashing(name, part, **kw):  # type: ignore[no-untyped-def]
+    def crashing(name, part, *args, **kw):  # type: ignore[no-untyped-def]
         if part.name == "regular-6" and name == "push":
             os._exit(3)  # what a segfault in a native library looks like to the pool
-        return real(name, part, **kw)
+        return real(name, part, *args, **kw)
 
     monkeypatch.setattr(batch_tasks.devices, "design", crashing)
     (tmp_path / "planar").mkdir()
@@ -211,17 +211,20 @@ def test_manifest_overrides_and_per_part_options(tmp_path: Path) -> None:
         f"{tri.name},heavy-corner,1.2;0.5,\n"
         f"{tri.name},outside,9;9,\n"
         "missing.json,gone,,\n"
+        f"{tri.name},bad-option,,\"{{\"\"push\"\": {{\"\"robust_extra\"\": -1}}}}\"\n"
         f"{tri.name},badcom,x;y,\n")
     res = run_batch(man, "push", tmp_path / "out", report=False)
     rows = {r["part_id"]: r for r in res.rows}
-    assert sorted(rows) == ["badcom", "gone", "heavy-corner", "outside", "plain", "robust"]
+    assert sorted(rows) == ["bad-option", "badcom", "gone", "heavy-corner", "outside", "plain",
+                            "robust"]
+    assert rows["bad-option"]["error"] == "push options: --robust-extra must be >= 0, not -1"
     assert rows["robust"]["plan_length"] == rows["plain"]["plan_length"] + 1
     assert rows["plain"]["part_name"] == "plain"
     shifted = json.loads((res.out / rows["heavy-corner"]["design_file"]).read_text())
     assert shifted["part"]["center_of_mass"] == [1.2, 0.5]
     assert "not inside the part" in rows["outside"]["error"]
     assert "no such file" in rows["gone"]["error"]
-    assert "center_of_mass" in rows["badcom"]["error"] and "entry 6" in rows["badcom"]["error"]
+    assert "center_of_mass" in rows["badcom"]["error"] and "entry 7" in rows["badcom"]["error"]
     js = tmp_path / "parts.json"
     js.write_text(json.dumps({"parts": [{"path": tri.name, "id": "t1"},
                                         {"path": tri.name, "id": "t1"}]}))
@@ -237,9 +240,9 @@ def test_bad_devices_and_options_stop_before_anything_runs(catalogue: Path,
         run_batch(catalogue, "push,jaw", tmp_path)
     with pytest.raises(InvalidInput, match="trap needs its kind"):
         run_batch(catalogue, "trap", tmp_path)
-    with pytest.raises(InvalidInput, match="fences option friction"):
+    with pytest.raises(InvalidInput, match="fences options: --friction must be a number"):
         run_batch(catalogue, "fences", tmp_path, options={"fences": {"friction": -1}})
-    with pytest.raises(InvalidInput, match="push option colour"):
+    with pytest.raises(InvalidInput, match="unknown option 'colour' for device 'push'"):
         run_batch(catalogue, "push", tmp_path, options={"push": {"colour": 1}})
     assert not (tmp_path / "rows.jsonl").exists()
 

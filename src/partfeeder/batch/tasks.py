@@ -28,9 +28,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydantic import ValidationError
 
-from partfeeder.batch import _designers as devices
+from partfeeder import devices
 from partfeeder.batch.catalogue import Entry
 from partfeeder.errors import InvalidInput, NoDesignExists, PartfeederError
 
@@ -137,20 +136,19 @@ def resolve_options(spec: DeviceSpec, *layers: Mapping[str, Mapping[str, Any]]) 
 
 
 def check_options(spec: DeviceSpec, options: Mapping[str, Any]) -> None:
-    """Validate ``options`` against the device's option model.
+    """Validate ``options`` with the device's option model
+    (:meth:`partfeeder.devices.Device.parse_options`).
 
     Raises
     ------
     InvalidInput
         One line naming the device and the option.
     """
-    dev = devices.get_device(spec.name)
     try:
-        dev.options(**options)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        loc = ".".join(str(x) for x in err.get("loc", ())) or "options"
-        raise InvalidInput(f"{spec.label} option {loc}: {err.get('msg')}") from None
+        devices.get_device(spec.name).parse_options(dict(options))
+    except InvalidInput as exc:
+        msg = str(exc)
+        raise InvalidInput(msg if spec.name in msg else f"{spec.label} options: {msg}") from None
 
 
 @dataclass(frozen=True)
@@ -389,20 +387,6 @@ def _size(data: Mapping[str, Any]) -> tuple[float | None, float | None]:
     return None, None
 
 
-def _jsonable(o: Any) -> Any:
-    if isinstance(o, float):
-        return o if math.isfinite(o) else None
-    if isinstance(o, dict):
-        return {str(k): _jsonable(v) for k, v in o.items()}
-    if isinstance(o, list | tuple):
-        return [_jsonable(v) for v in o]
-    if isinstance(o, np.ndarray):
-        return _jsonable(o.tolist())
-    if isinstance(o, np.generic):
-        return _jsonable(o.item())
-    return o
-
-
 def empty_row(task: Task) -> dict[str, Any]:
     """A row with the task's identity and every result column empty."""
     from partfeeder.batch.results import COLUMNS
@@ -449,6 +433,7 @@ def run_task(task: Task) -> TaskResult:
 def _run(task: Task, row: dict[str, Any]) -> dict[str, Any] | None:
     if task.entry.problem is not None:
         raise InvalidInput(task.entry.problem)
+    check_options(task.device, task.options)  # a part's own options may be bad
     want = task.device.part_kind
     kind = part_kind_of(task.entry.path, task.data)
     row["part_kind"] = kind
@@ -459,8 +444,8 @@ def _run(task: Task, row: dict[str, Any]) -> dict[str, Any] | None:
     part = _cached_part(task.entry, want, task.data)
     row.update(part_kind=want, part_name=part.name, units=part.units,
                part_diameter=_diameter(part))
-    d = devices.design(task.device.name, part, **task.options)
-    data = _jsonable(d.to_json())
+    d = devices.design(task.device.name, part, task.options, source=str(task.entry.path))
+    data = d.to_json()
     ver = d.verification
     starts = getattr(ver, "starts", None)
     width, length = _size(data)
