@@ -359,10 +359,15 @@ def one_line(exc: BaseException) -> str:
 
 
 def _diameter(part: Any) -> float:
-    pts = np.asarray(getattr(part, "hull_vertices", None) if hasattr(part, "hull_vertices")
-                     else part.hull, dtype=np.float64)
-    d = pts[:, None, :] - pts[None, :, :]
-    return float(np.sqrt(np.max(np.einsum("ijk,ijk->ij", d, d))))
+    """Largest distance between two hull vertices (in blocks: meshes may have
+    thousands)."""
+    pts = np.asarray(part.hull_vertices if hasattr(part, "hull_vertices") else part.hull,
+                     dtype=np.float64)
+    best = 0.0
+    for i in range(0, len(pts), 512):
+        d = pts[i:i + 512, None, :] - pts[None, :, :]
+        best = max(best, float(np.max(np.einsum("ijk,ijk->ij", d, d))))
+    return math.sqrt(best)
 
 
 def _margin(data: Mapping[str, Any]) -> float | None:
