@@ -19,8 +19,9 @@ Manifest
     ``center_of_mass`` (``[x, y]`` or ``[x, y, z]``; in CSV a JSON list or
     ``x;y[;z]``), ``chord_tolerance`` (arcs of DXF/SVG outlines) and
     ``options`` (per-device options, ``{"fences": {"friction": 0.3}}``; in
-    CSV a JSON object).  A part's id is its ``id``, else its ``name``, else
-    its path; repeated ids get ``~2``, ``~3``, ...
+    CSV a JSON object); for STEP files ``solid``, ``face`` and ``plane``.  A
+    part's id is its ``id``, else its ``name``, else its path; repeated ids get
+    ``~2``, ``~3``, ...
 """
 
 from __future__ import annotations
@@ -37,10 +38,12 @@ from partfeeder.errors import InvalidInput
 
 __all__ = ["Entry", "PART_SUFFIXES", "read_catalogue"]
 
-#: file suffixes a folder catalogue picks up (planar: json, dxf, svg; meshes: stl, obj, ply)
-PART_SUFFIXES = (".json", ".dxf", ".svg", ".stl", ".obj", ".ply")
+#: file suffixes a folder catalogue picks up (planar: json, dxf, svg; meshes: stl, obj,
+#: ply; STEP solids: polyhedral devices take the solid, planar ones its footprint)
+PART_SUFFIXES = (".json", ".dxf", ".svg", ".stl", ".obj", ".ply", ".step", ".stp")
 
-_MANIFEST_KEYS = {"path", "id", "name", "units", "center_of_mass", "chord_tolerance", "options"}
+_MANIFEST_KEYS = {"path", "id", "name", "units", "center_of_mass", "chord_tolerance", "options",
+                  "solid", "face", "plane"}
 
 
 @dataclass(frozen=True)
@@ -61,6 +64,9 @@ class Entry:
         Chord tolerance for arcs in DXF/SVG outlines (part units).
     options : dict
         Per-device options of this part (``{"fences": {"friction": 0.3}}``).
+    solid, face, plane
+        What of a STEP file is the part (:func:`partfeeder.io.step.load_step_part`:
+        which solid, a planar face, the footprint's plane).
     problem : str or None
         Why the manifest row cannot be used (becomes the part's error rows).
     """
@@ -72,6 +78,9 @@ class Entry:
     center_of_mass: tuple[float, ...] | None = None
     chord_tolerance: float | None = None
     options: dict[str, dict[str, Any]] = field(default_factory=dict)
+    solid: int | str | None = None
+    face: int | None = None
+    plane: str | None = None
     problem: str | None = None
 
     def overrides(self) -> dict[str, Any]:
@@ -79,7 +88,8 @@ class Entry:
         return {"name": self.name, "units": self.units,
                 "center_of_mass": None if self.center_of_mass is None
                 else list(self.center_of_mass),
-                "chord_tolerance": self.chord_tolerance}
+                "chord_tolerance": self.chord_tolerance, "solid": self.solid,
+                "face": self.face, "plane": self.plane}
 
 
 def read_catalogue(source: str | Path, *, exclude: Iterable[Path] = ()) -> list[Entry]:
@@ -193,8 +203,10 @@ def _entries(rows: list[Any], base: Path, where: str) -> list[Entry]:
             com = _com(r.get("center_of_mass"))
             chord = _positive(r.get("chord_tolerance"), "chord_tolerance")
             options = _options(r.get("options"))
+            solid, face = _solid(r.get("solid")), _index(r.get("face"), "face")
         except ValueError as exc:
             com, chord, options, problem = None, None, {}, f"{line}: {exc}"
+            solid = face = None
         ident = str(r.get("id") or r.get("name") or r["path"])
         seen[ident] = seen.get(ident, 0) + 1
         if seen[ident] > 1:
@@ -203,7 +215,8 @@ def _entries(rows: list[Any], base: Path, where: str) -> list[Entry]:
             id=ident, path=path,
             name=None if r.get("name") is None else str(r["name"]),
             units=None if r.get("units") is None else str(r["units"]),
-            center_of_mass=com, chord_tolerance=chord, options=options, problem=problem))
+            center_of_mass=com, chord_tolerance=chord, options=options, solid=solid, face=face,
+            plane=None if r.get("plane") is None else str(r["plane"]), problem=problem))
     return out
 
 
@@ -220,6 +233,22 @@ def _com(v: Any) -> tuple[float, ...] | None:
     if len(c) not in (2, 3) or not all(math.isfinite(x) for x in c):
         raise ValueError(f"center_of_mass {v!r} must be 2 or 3 finite numbers")
     return c
+
+
+def _solid(v: Any) -> int | str | None:
+    if v is None or isinstance(v, int):
+        return v
+    text = str(v).strip()
+    return int(text) if text.lstrip("-").isdigit() else text
+
+
+def _index(v: Any, what: str) -> int | None:
+    if v is None:
+        return None
+    try:
+        return int(v)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} {v!r} is not an integer") from None
 
 
 def _positive(v: Any, what: str) -> float | None:

@@ -271,7 +271,8 @@ _CACHE_SIZE = 32
 
 def part_kind_of(path: Path, data: bytes | None = None) -> str | None:
     """``"planar"`` or ``"polyhedral"`` from a part file's suffix (JSON: from
-    its vertices), ``None`` when the file does not say (unreadable, broken)."""
+    its vertices), ``None`` when the file does not say (unreadable, broken)
+    or is both (a STEP solid: the device's kind of part is read from it)."""
     ext = path.suffix.lower()
     if ext in (".dxf", ".svg"):
         return "planar"
@@ -312,7 +313,8 @@ def _load_path(entry: Entry, kind: str, path: Path) -> Any:
         from partfeeder.geometry.polyhedron import Polyhedron
         from partfeeder.io.mesh import load_polyhedron
 
-        p = load_polyhedron(path, units=entry.units or "mm")
+        p = load_polyhedron(path, units=entry.units or "mm", solid=entry.solid,
+                            chord_tolerance=entry.chord_tolerance)
         if not changed:
             return p
         return Polyhedron.from_mesh(
@@ -322,7 +324,8 @@ def _load_path(entry: Entry, kind: str, path: Path) -> Any:
     from partfeeder.geometry import Part
     from partfeeder.io.parts import load_part
 
-    q = load_part(path, chord_tolerance=entry.chord_tolerance or DEFAULT_CHORD_TOLERANCE)
+    q = load_part(path, chord_tolerance=entry.chord_tolerance or DEFAULT_CHORD_TOLERANCE,
+                  solid=entry.solid, face=entry.face, plane=entry.plane or "xy")
     if not changed:
         return q
     return Part.from_vertices(
