@@ -138,7 +138,7 @@ def test_local_processes_and_dask_give_the_same_rows(catalogue: Path, serial,  #
     with ProcessExecutor(2) as ex:
         procs = run_batch(catalogue, DEVICES, tmp_path / "procs", executor=ex, chunk_size=2,
                           report=False)
-    with DaskExecutor(local=2, processes=False) as ex:
+    with DaskExecutor(local=2, processes=False, resources={"slots": 1}) as ex:
         dask = run_batch(catalogue, DEVICES, tmp_path / "dask", executor=ex, report=False)
     assert procs.computed == dask.computed == len(serial.rows)
     assert comparable(procs.rows) == comparable(serial.rows)

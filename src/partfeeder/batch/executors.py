@@ -17,7 +17,7 @@ the executor.
   kills its worker is found and becomes an error row.
 - :class:`DaskExecutor` (``--scheduler tcp://HOST:8786`` or ``--dask-local
   N``): ``Client.submit`` per chunk with Dask's ``retries`` (a task whose
-  worker dies is re-run elsewhere), results through
+  worker dies is re-run elsewhere) and optionally ``resources``, results through
   ``distributed.as_completed``; part files travel inside the tasks, so
   workers need no access to the catalogue.
 """
@@ -102,7 +102,7 @@ class Executor:
     def __enter__(self) -> Executor:
         return self
 
-    def __exit__(self, *exc: object) -> None:
+    def __exit__(self, exc_type: object, *exc: object) -> None:
         self.close()
 
 
@@ -211,12 +211,17 @@ class DaskExecutor(Executor):
         LocalCluster workers as processes (default) or threads of this process.
     retries : int
         Dask re-runs a chunk this many times when its worker dies.
+    resources : dict, optional
+        Worker resources each chunk needs (``{"cores": 1}``): the chunks run
+        only on workers started with them (``dask worker --resources cores=4``),
+        at most as many at once as the resources allow.
     """
 
     name = "dask"
 
     def __init__(self, scheduler: str | None = None, local: int | None = None, *,
-                 processes: bool = True, retries: int = 2) -> None:
+                 processes: bool = True, retries: int = 2,
+                 resources: dict[str, float] | None = None) -> None:
         try:
             from distributed import Client, LocalCluster
         except ImportError as exc:  # pragma: no cover - a declared dependency
@@ -227,13 +232,15 @@ class DaskExecutor(Executor):
         if retries < 0:
             raise InvalidInput(f"--retries must be >= 0, not {retries}")
         self.retries = retries
+        self.resources = dict(resources) if resources else None
         self._cluster: Any = None
         if local is not None:
             if local < 1:
                 raise InvalidInput(f"--dask-local must be at least 1, not {local}")
             self._cluster = LocalCluster(
                 n_workers=local, threads_per_worker=1, processes=processes,
-                dashboard_address=None, silence_logs=logging.ERROR)
+                dashboard_address=None, silence_logs=logging.ERROR,
+                resources=self.resources)  # its workers have what the chunks need
             self.client = Client(self._cluster)
             self.address = "LocalCluster"
         else:
@@ -255,7 +262,8 @@ class DaskExecutor(Executor):
 
         futures = []
         for c in chunks:
-            futures.append(self.client.submit(run_chunk, c, pure=False, retries=self.retries))
+            futures.append(self.client.submit(run_chunk, c, pure=False, retries=self.retries,
+                                              resources=self.resources))
         chunk_of = {f.key: c for f, c in zip(futures, chunks, strict=True)}
         for fut, res in as_completed(futures, with_results=True, raise_errors=False):
             c = chunk_of[fut.key]

@@ -43,6 +43,31 @@ def _progress_bar() -> Any:
                     disable=not err_console.is_terminal)
 
 
+def _resources(text: str | None) -> dict[str, float] | None:
+    """``--dask-resources NAME=N,...``.
+
+    Examples
+    --------
+    >>> _resources("cores=1, mem=2.5")
+    {'cores': 1.0, 'mem': 2.5}
+    """
+    from partfeeder.errors import InvalidInput
+
+    if text is None:
+        return None
+    out = {}
+    for tok in (t.strip() for t in text.split(",") if t.strip()):
+        name, eq, value = tok.partition("=")
+        try:
+            v = float(value)
+        except ValueError:
+            v = math.nan
+        if not eq or not name.strip() or not (math.isfinite(v) and v > 0):
+            raise InvalidInput(f"--dask-resources: {tok!r} is not NAME=N with N > 0")
+        out[name.strip()] = v
+    return out or None
+
+
 def register(app: typer.Typer) -> None:
     @app.command("batch")
     @guarded
@@ -77,6 +102,9 @@ def register(app: typer.Typer) -> None:
             "workers.")] = None,
         retries: Annotated[int, typer.Option(
             "--retries", help="Dask: re-run a chunk this often when its worker dies.")] = 2,
+        dask_resources: Annotated[str | None, typer.Option(
+            "--dask-resources", help="Dask: worker resources each unit of work needs, "
+            "NAME=N,... (workers started with dask worker --resources).")] = None,
         chunk_size: Annotated[int | None, typer.Option(
             "--chunk-size", help="Tasks per unit of work (default: about 8 units per "
             "worker, at most 16 tasks).")] = None,
@@ -121,7 +149,8 @@ def register(app: typer.Typer) -> None:
                        dataclasses.replace(e, chord_tolerance=chord_tolerance) for e in entries]
         ex: Executor
         if scheduler is not None or dask_local is not None:
-            ex = DaskExecutor(scheduler, dask_local, retries=retries)
+            ex = DaskExecutor(scheduler, dask_local, retries=retries,
+                              resources=_resources(dask_resources))
         else:
             n = default_jobs() if jobs is None else jobs
             ex = SerialExecutor() if n == 1 else ProcessExecutor(n)
