@@ -35,7 +35,7 @@ def _progress_bar() -> Any:
 
         def render(self, task: Any) -> Text:
             s = task.finished_speed or task.speed
-            return Text("—/s" if s is None else f"{s:.3g} rows/s", style="progress.data.speed")
+            return Text("— rows/s" if s is None else f"{s:.3g} rows/s", style="progress.data.speed")
 
     return Progress("[progress.description]{task.description}", BarColumn(),
                     MofNCompleteColumn(), TaskProgressColumn(), RateColumn(),
@@ -155,7 +155,7 @@ def register(app: typer.Typer) -> None:
             n = default_jobs() if jobs is None else jobs
             ex = SerialExecutor() if n == 1 else ProcessExecutor(n)
         with ex, _progress_bar() as bar:
-            task = bar.add_task(f"batch ({ex.describe()})", total=None)
+            task = bar.add_task("batch", total=None)
 
             def progress(done: int, total: int) -> None:
                 if bar.tasks[0].total is None:
