@@ -185,14 +185,22 @@ def _safe(text: str) -> str:
 
 
 def design_file_name(part_id: str, label: str) -> str:
-    """Where a design's JSON goes, relative to the results folder.
+    """Where a design's JSON goes, relative to the results folder: one folder
+    per part (``/`` in its id becomes ``__``; an id that needed other changes,
+    or held ``__`` itself, gets a hash of itself so that no two parts share
+    a folder).
 
     Examples
     --------
     >>> design_file_name("sub/a.json", "trap:gap")
     'designs/sub__a.json/trap-gap.json'
+    >>> design_file_name("B 104", "push")
+    'designs/B_104-31a3f562/push.json'
     """
-    return f"designs/{_safe(part_id)}/{_safe(label.replace(':', '-'))}.json"
+    folder = _safe(part_id)
+    if folder != part_id.replace("/", "__") or "__" in part_id:
+        folder += "-" + hashlib.sha256(part_id.encode()).hexdigest()[:8]
+    return f"designs/{folder}/{_safe(label.replace(':', '-'))}.json"
 
 
 def _file_digest(path: Path) -> tuple[str | None, bytes | None]:
