@@ -73,6 +73,7 @@ def run_batch(
     retry_errors: bool = False,
     progress: Progress | None = None,
     report: bool = True,
+    label: str | None = None,
 ) -> BatchResult:
     """Design every device for every part of a catalogue.
 
@@ -97,6 +98,8 @@ def run_batch(
         Recompute finished rows whose status is ``error``.
     report : bool
         Write ``report.md`` and its figures.
+    label : str, optional
+        What the catalogue was, for ``batch.json`` (default: its path).
 
     Raises
     ------
@@ -146,7 +149,7 @@ def run_batch(
                          [s.label for s in specs])
     result.files = write_tables(ordered, out)
     (out / "batch.json").write_text(json.dumps({
-        "catalogue": None if not isinstance(catalogue, str | Path) else str(catalogue),
+        "catalogue": label or (None if not isinstance(catalogue, str | Path) else str(catalogue)),
         "parts": len(entries), "devices": result.devices, "options": opts,
         "physics": physics, "executor": result.executor, "rows": len(ordered),
         "computed": result.computed, "reused": reused, "seconds": seconds,

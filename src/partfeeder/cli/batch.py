@@ -165,7 +165,7 @@ def register(app: typer.Typer) -> None:
 
             res = run_batch(entries, specs, out, options=options, physics=physics,
                             executor=ex, chunk_size=chunk_size, retry_errors=retry_errors,
-                            progress=progress, report=report)
+                            progress=progress, report=report, label=str(catalogue))
         summary = device_summary(res.rows, res.devices)
         if json_out:
             emit_json({"schema": "partfeeder/batch@1", "out": str(out), "rows": len(res.rows),
