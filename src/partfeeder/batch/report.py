@@ -60,7 +60,8 @@ def device_summary(rows: Sequence[dict[str, Any]], devices: Sequence[str]) -> li
 
 
 def hardest_parts(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Readable parts sorted by how few devices feed them (then by id)."""
+    """Readable parts, hardest first: by the share of the devices that apply
+    to them that feed them, then by how few feed them, then by id."""
     by: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for r in rows:
         by[r["part_id"]].append(r)
@@ -72,7 +73,8 @@ def hardest_parts(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
         out.append({"part_id": pid, "fed": [r["device"] for r in judged if r["feasible"]],
                     "not_fed": [(r["device"], r.get("reason") or "") for r in judged
                                 if not r["feasible"]]})
-    out.sort(key=lambda p: (len(p["fed"]), -len(p["not_fed"]), p["part_id"]))
+    out.sort(key=lambda p: (len(p["fed"]) / (len(p["fed"]) + len(p["not_fed"])),
+                            len(p["fed"]), p["part_id"]))
     return out
 
 
@@ -184,7 +186,7 @@ def write_report(result: Any) -> list[Path]:
     for p in figs:
         if p.suffix == ".png":
             md += ["", f"![{p.stem}](figures/{p.name})"]
-    md += ["", "## Hardest parts", "", "Fed by the fewest devices:", "",
+    md += ["", "## Hardest parts", "", "Fed by the smallest share of the devices that apply to them:", "",
            "| part | fed by | not fed by (reason) |", "|---|---|---|"]
     for h in hardest_parts(rows)[:_TOP]:
         nf = "; ".join(f"{d}: {_cell(why[:90])}" for d, why in h["not_fed"]) or "—"
