@@ -186,7 +186,8 @@ def write_report(result: Any) -> list[Path]:
     for p in figs:
         if p.suffix == ".png":
             md += ["", f"![{p.stem}](figures/{p.name})"]
-    md += ["", "## Hardest parts", "", "Fed by the smallest share of the devices that apply to them:", "",
+    md += ["", "## Hardest parts", "",
+           "Fed by the smallest share of the devices that apply to them:", "",
            "| part | fed by | not fed by (reason) |", "|---|---|---|"]
     for h in hardest_parts(rows)[:_TOP]:
         nf = "; ".join(f"{d}: {_cell(why[:90])}" for d, why in h["not_fed"]) or "—"
