@@ -20,6 +20,7 @@ from partfeeder.batch.catalogue import read_catalogue
 from partfeeder.batch.executors import DaskExecutor, ProcessExecutor, SerialExecutor
 from partfeeder.batch.results import TIMING_COLUMNS, comparable, read_table
 from partfeeder.cli.main import app
+from partfeeder.devices import design
 from partfeeder.errors import InvalidInput
 from partfeeder.feeders.finger import plan_pull
 from partfeeder.feeders.jaw import plan_push
@@ -94,6 +95,9 @@ def test_rows_match_the_single_part_planners(serial) -> None:  # type: ignore[no
         assert r["status"] == "feasible" and r["plan_length"] == pp.plan.length
         assert r["symmetry"] == pp.plan.system.symmetry
         assert math.isclose(r["period"], pp.period)
+        # the design file is the object the library (and `partfeeder push --json`) gives
+        ref = design("push", p).to_json()
+        assert json.loads((serial.out / r["design_file"]).read_text()) == ref
     hexa = _by(rows, "planar/hexagon.json", "push")
     assert hexa["symmetry"] == 6 and hexa["plan_length"] == 1
     assert math.isclose(hexa["period"], math.pi / 3)
