@@ -7,7 +7,7 @@ import json
 import math
 import sys
 from collections.abc import Callable, Sequence
-from typing import Any, TypeVar
+from typing import Annotated, Any, TypeVar
 
 import typer
 from rich.console import Console
@@ -18,6 +18,7 @@ from partfeeder.errors import InternalCheckFailed, PartfeederError
 from partfeeder.io.jsonable import jsonable as _clean
 
 __all__ = [
+    "SolidOption", "FaceOption", "PlaneOption",
     "console", "err_console", "guarded", "emit_json", "fail", "deg", "length", "unverified",
     "plan_table",
 ]
@@ -44,8 +45,19 @@ def guarded(func: F) -> F:
 
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
+        import warnings
+
+        import numpy as np
+
         try:
-            return func(*args, **kwargs)
+            from partfeeder.limits import check_options
+
+            check_options(kwargs)
+            # library warnings (numpy overflow, svgpathtools, ...) never reach
+            # the terminal: the one line below, or the result, is the answer
+            with warnings.catch_warnings(record=True), np.errstate(all="ignore"):
+                warnings.simplefilter("always")
+                return func(*args, **kwargs)
         except typer.Exit:
             raise
         except InternalCheckFailed as exc:
@@ -54,6 +66,10 @@ def guarded(func: F) -> F:
             fail(str(exc), 2)
         except KeyboardInterrupt:
             fail("interrupted", 130)
+        except RecursionError:
+            fail("input is nested too deeply", 2)
+        except MemoryError:
+            fail("input is too large for memory", 2)
         except Exception as exc:  # noqa: BLE001 - last line of defence: no tracebacks
             fail(f"internal error: {type(exc).__name__}: {exc}", 1)
 
@@ -132,6 +148,32 @@ def plan_table(title: str, plan: Any, state_names: Sequence[str], *,
             deg(st.reorientation) if st.reorientation is not None else "— (unknown start)",
             iv,
             "—" if st.reorientation is None else deg(st.margin),
-            ", ".join(state_names[i] for i in st.possible),
+            _state_list([state_names[i] for i in st.possible]),
         )
     return t
+
+
+def _state_list(names: Sequence[str], most: int = 8) -> str:
+    """Names joined by commas; a longer list as its count, first and last few
+    (a table of hundreds of names per row is unreadable and slow to render).
+
+    >>> _state_list(["a", "b"]), _state_list([str(k) for k in range(20)])
+    ('a, b', '20 states: 0, 1, 2, 3, …, 17, 18, 19')
+    """
+    if len(names) <= most:
+        return ", ".join(names)
+    return f"{len(names)} states: {', '.join(names[:4])}, …, {', '.join(names[-3:])}"
+
+
+#: STEP files: which solid (all part commands)
+SolidOption = Annotated[str | None, typer.Option(
+    "--solid", help="STEP files: the solid to use, by index (from 0) or product name; "
+    "needed when the file holds several.")]
+#: STEP files: a planar face instead of the footprint (planar commands)
+FaceOption = Annotated[int | None, typer.Option(
+    "--face", help="STEP files: use planar face N (from 0) of the solid, seen from outside, "
+    "instead of its footprint.")]
+#: STEP files: the plane of the footprint (planar commands)
+PlaneOption = Annotated[str, typer.Option(
+    "--plane", help="STEP files: the plane of the solid's footprint: xy (seen from +z), "
+    "yz (from +x) or zx (from +y).")]

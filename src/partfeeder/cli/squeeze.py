@@ -7,12 +7,20 @@ from pathlib import Path
 
 import typer
 
-from partfeeder.cli.common import console, deg, emit_json, guarded
+from partfeeder.cli.common import (
+    FaceOption,
+    PlaneOption,
+    SolidOption,
+    console,
+    deg,
+    emit_json,
+    guarded,
+)
 
 __all__ = ["register"]
 
 # option singletons (ruff B008)
-_PART_ARG = typer.Argument(..., help="Part file: .json, .dxf or .svg")
+_PART_ARG = typer.Argument(..., help="Part file: .json, .dxf, .svg or .step")
 _GRASP_OPT = typer.Option(
     "squeeze", "--grasp", help="'squeeze' (both jaws at once) or 'push-grasp' (jaw 1 pushes first)."
 )
@@ -32,6 +40,9 @@ def register(app: typer.Typer) -> None:
         json_out: bool = _JSON_OPT,
         out: Path | None = _OUT_OPT,
         chord_tolerance: float = _CHORD_OPT,
+        solid: SolidOption = None,
+        face: FaceOption = None,
+        plane: PlaneOption = "xy",
     ) -> None:
         """Shortest squeeze or push-grasp plan for a parallel-jaw gripper: orients
         the part up to the period of its squeeze (at most 180°) or push-grasp function."""
@@ -39,10 +50,12 @@ def register(app: typer.Typer) -> None:
         from partfeeder.devices import get_device
         from partfeeder.feeders.gripper import goldberg_plan
         from partfeeder.io.parts import load_part
+        from partfeeder.planning import PLANNERS
 
         dev = get_device("squeeze")
         opts = dev.parse_options(grasp=grasp)
-        part = load_part(part_file, chord_tolerance=chord_tolerance)
+        part = load_part(part_file, chord_tolerance=chord_tolerance, solid=solid,
+                         face=face, plane=plane)
         d = dev.design(part, opts)
         gp, data, ver = d.raw, d.to_json(), d.verification
         if out is not None:
@@ -66,6 +79,7 @@ def register(app: typer.Typer) -> None:
                                       gp.plan, gp.plan.system.positions))
         console.print(f"final orientation {deg(gp.final_orientation)} (contact direction of "
                       f"jaw 1; up to period {deg(gp.period)})")
+        console.print(f"planner: {PLANNERS[gp.plan.planner]}")
         greedy = goldberg_plan(part, grasp)
         console.print(f"Goldberg's greedy algorithm: {greedy.length} actions (cross-check)")
         console.print(f"verified: {ver.starts} initial orientations (every basin + random) "

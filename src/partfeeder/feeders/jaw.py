@@ -1,7 +1,7 @@
 """Push plans for a pushing jaw (spec 2.2.2, Definition 2.4).
 
 A basic push action reorients the jaw by ``alpha`` and pushes: a part in
-stable orientation ``s`` ends in ``push(s + alpha)`` (CONVENTIONS).  Every
+stable orientation ``s`` ends in ``push(s + alpha)`` (docs/formats.md).  Every
 reorientation is admissible, so the transfer system has one mode and one
 transition over the whole circle; the generic planner does the rest.
 """
@@ -20,7 +20,9 @@ from partfeeder.planning import Plan, ShiftResponse, TransferSystem, Transition,
 from partfeeder.planning.plan import OrientingPlan
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
-__all__ = ["quotient", "step_system", "jaw_system", "PushPlan", "plan_push"]
+__all__ = [
+    "quotient", "quotient_tolerance", "step_system", "jaw_system", "PushPlan", "plan_push",
+]
 
 
 def quotient(f: StepFunction, tol: Tolerance = DEFAULT_TOLERANCE) -> tuple[StepFunction, int]:
@@ -38,6 +40,18 @@ def quotient(f: StepFunction, tol: Tolerance = DEFAULT_TOLERANCE) -> tuple[StepF
         f.stable[:m], f.lower[:m], circumference=f.circumference / q, tol=tol
     )
     return fq, q
+
+
+def quotient_tolerance(f: StepFunction, q: int, tol: Tolerance = DEFAULT_TOLERANCE) -> Tolerance:
+    """The tolerance to plan with on the quotient of ``f`` by its ``q``-fold
+    symmetry: the margin grows by the function's deviation from that period
+    (at most ``tol.symmetry``), so that a plan made on one period keeps
+    ``tol.margin`` on every period of the real, nearly symmetric part."""
+    if q <= 1:
+        return tol
+    from dataclasses import replace
+
+    return replace(tol, margin=tol.margin + f.symmetry_deviation(q))
 
 
 def step_system(
@@ -124,12 +138,13 @@ def plan_push(
     if isinstance(robust_extra, bool) or not isinstance(robust_extra, int) or robust_extra < 0:
         raise InvalidInput(f"robust_extra must be an integer >= 0, not {robust_extra!r}")
     f = push_function(part, tol)
-    system = jaw_system(part, tol)
-    plan = find_plan(system, method, tol)
+    system = step_system(f, name="push", tol=tol)
+    ptol = quotient_tolerance(f, system.symmetry, tol)
+    plan = find_plan(system, method, ptol)
     if robust or robust_extra > 0:
         from partfeeder.validation.robust import most_robust_plan
 
-        plan = most_robust_plan(system, tol, length=plan.length + robust_extra)
+        plan = most_robust_plan(system, ptol, length=plan.length + robust_extra)
     return PushPlan(part, f, plan)
 
 
@@ -163,7 +178,7 @@ def plan_steps_json(
 
 
 def push_plan_json(pp: PushPlan, verified: bool, model: str) -> dict[str, object]:
-    """The ``partfeeder/push-plan@1`` object (CONVENTIONS)."""
+    """The ``partfeeder/push-plan@1`` object (docs/formats.md)."""
     from partfeeder.io.design_json import common_fields
 
     d = common_fields(SCHEMA, pp.part, pp.function.stable, pp.period, pp.final_orientation,
@@ -176,6 +191,7 @@ def push_plan_json(pp: PushPlan, verified: bool, model: str) -> dict[str, object
             "oriented_up_to_symmetry": pp.symmetric,
             "steps": plan_steps_json(pp.plan),
             "min_margin": pp.plan.min_margin if pp.plan.length > 1 else None,
+            "planner": pp.plan.planner or None,
         }
     )
     return d
@@ -189,7 +205,7 @@ def resimulate(data: dict[str, object], n_random: int = 1000, seed: int = 0) -> 
 
     part = part_from_design(data)
     try:
-        reo = [float(a) for a in data["reorientations"]]  # type: ignore[union-attr]
+        reo = [float(a) for a in data["reorientations"]]  # type: ignore[union-attr,attr-defined]
         period = float(data["period"])  # type: ignore[arg-type]
         final = float(data["final_orientation"])  # type: ignore[arg-type]
     except (KeyError, TypeError, ValueError) as exc:

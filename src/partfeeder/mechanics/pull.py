@@ -28,7 +28,7 @@ on (the distance to ``c`` keeps increasing, so this ends).  Such a vertex is
 in counter-clockwise order along the rim (spec's ``v_1, ..., v_m``).
 
 A *pull direction* ``theta`` from stable vertex ``v`` is measured
-counter-clockwise from the current pull direction ``c -> v`` (CONVENTIONS,
+counter-clockwise from the current pull direction ``c -> v`` (docs/formats.md,
 spec 4.1.2), in ``[0, 2*pi)``.  ``tau_v(theta)`` is the rim point the finger
 first meets on the ray from ``v`` (``v`` itself when the ray leaves the part
 at once), and the *pull function* ``varpi_v(theta)`` is the stable vertex the
@@ -359,8 +359,8 @@ def pull_model(part: Part, tol: Tolerance = DEFAULT_TOLERANCE) -> PullModel:
             if cur in state_of:
                 break
             ww = v[cur] - c
-            k, u, _d = base.cast(v[cur][None], [math.atan2(ww[1], ww[0])], [cur])
-            if k[0] < 0:  # pragma: no cover - a ray into the interior meets the rim
+            k, u, _d = base.cast(v[cur][None], [math.atan2(ww[1], ww[0])], [cur])  # type: ignore[assignment]
+            if k[0] < 0:  # type: ignore[index]  # pragma: no cover - a ray into the interior meets the rim
                 raise InvalidPart(f"part {part.name!r}: the finger left the part at vertex {cur}")
             cur = int(base.slide(k, u)[0])
         settle[int(j)] = state_of[cur]

@@ -81,7 +81,7 @@ def _nearest_on_polygon(
         elif t >= 1 - eps / math.sqrt(L2):
             q, feat = b, ((i + 1) % n,)
         else:
-            q, feat = a + t * d, (i, (i + 1) % n)
+            q, feat = a + t * d, (i, (i + 1) % n)  # type: ignore[assignment]
         dist = float(np.hypot(*(p - q)))
         if dist < best[0] - eps or (abs(dist - best[0]) <= eps and len(feat) > len(best[1])):
             best = (dist, feat)
@@ -124,7 +124,7 @@ class JawSimulator:
             S = np.flatnonzero(z <= z.min() + eps)
             pivot: tuple[int, ...]
             if len(S) >= 3:
-                from partfeeder.geometry.polyhedron import _hull2d_indices
+                from partfeeder.geometry.polyhedron import hull2d_indices as _hull2d_indices
 
                 ring = [int(S[i]) for i in _hull2d_indices(P[S, :2], eps * eps)]
                 poly = P[ring, :2]

@@ -54,7 +54,7 @@ SCHEMA = "partfeeder/trap-design@1"
 
 
 def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None) -> dict[str, Any]:
-    """The ``partfeeder/trap-design@1`` object (CONVENTIONS): common fields,
+    """The ``partfeeder/trap-design@1`` object (docs/formats.md): common fields,
     ``kind``, ``parameters``, ``feasible_region``, ``fed_orientation``,
     ``orientations`` (``{orientation, fed, falls_at}``), ``verified``."""
     from partfeeder.io.design_json import common_fields
@@ -92,8 +92,9 @@ def trap_from_json(data: dict[str, Any], part: Part, tol: Tolerance = DEFAULT_TO
                    ) -> Trap:
     """The trap of a design object or of a trap file ``{"kind", "parameters",
     "track_width"}`` (``track_width`` optional); stored cut-out polygons win."""
-    if not isinstance(data, dict):
-        raise InvalidDesign("trap file must hold a JSON object")
+    from partfeeder.io.schemas import validate_trap_file
+
+    validate_trap_file(data)  # every field, before any is used
     kind = str(data.get("kind", "polygon"))
     params = data.get("parameters")
     if params is None and "vertices" in data:
@@ -159,8 +160,8 @@ def resimulate(data: dict[str, Any], n_random: int = 1000, seed: int = 0) -> dic
         "random_placements": n_random,
         # orientations whose outcome is as designed (the wanted one fed, the others
         # rejected) and confirmed by the random placements
-        "success_rate": sum(r["agrees"] and (r["fed"] == (want is not None and
-                            DEFAULT_TOLERANCE.same_angle(float(want), r["orientation"])))
+        "success_rate": sum(r["agrees"] and (r["fed"] == (want is not None and  # type: ignore[misc]
+                            DEFAULT_TOLERANCE.same_angle(float(want), r["orientation"])))  # type: ignore[arg-type]
                             for r in rows) / max(1, len(rows)),
         "verified": bool(d.verified and match and agree),
     }

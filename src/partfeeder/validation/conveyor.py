@@ -21,7 +21,7 @@ the edge it should settle on at fence ``i + 1``.  The disagreement is
   finish the rotation);
 - ``skipped fence`` / ``jammed`` when the part missed a fence or never left.
 
-Calibration (issue 7 item 4): the measured tip misalignments give the
+Calibration: the measured tip misalignments give the
 effective exit angle of the fence model (``FenceModel.exit_angle``; spec 3.1
 assumes 0), and a grid search over the model's ``(friction, exit_angle)``
 finds the pair under which the exact model best reproduces the physics runs.
@@ -272,7 +272,7 @@ def run_fence_physics(
         A ``partfeeder/fence-design@1`` object.  Part-fence friction is the
         design's ``friction``; the layout is recomputed with the design's
         belt width (or the smallest that works) and tip exit direction
-        ``exit_angle`` (CONVENTIONS; default 0, the spec's ideal tip).
+        ``exit_angle`` (docs/formats.md; default 0, the spec's ideal tip).
     trials, seed : int
     progress : callable, optional
         Called with 1 after each run.
@@ -306,7 +306,7 @@ def run_fence_physics(
         expected = float(data["final_orientation"])
         period = float(data["period"])
         friction = float(data.get("friction") or 0.0)
-        # CONVENTIONS: a fence's tip ends pointing along the design's exit_angle
+        # docs/formats.md: a fence's tip ends pointing along the design's exit_angle
         tip_exit = exit_angles_of({"exit_angle": data.get("tip_exit_angle",
                                                           data.get("exit_angle"))})
     except (KeyError, TypeError, ValueError) as exc:
@@ -372,7 +372,7 @@ def run_fence_physics(
         chosen = fails + [i for i, g in enumerate(ok) if g][:20]
         for i in chosen:
             run = simulate_layout(part, layout, mu_fence=friction, mu_belt=mu_belt,
-                                  initial_pose=tuple(poses[i]), belt_speed=belt_speed)
+                                  initial_pose=tuple(poses[i]), belt_speed=belt_speed)  # type: ignore[arg-type]
             d = diagnose_run(part, fences, run, friction=friction)
             diag.append(d)
             if not ok[i]:
@@ -395,12 +395,12 @@ def run_fence_physics(
         steps = [st for d in diag for st in d["steps"]]
         if steps:
             bad = [dist for dist, agree in steps if not agree]
-            good = [dist for dist, agree in steps if agree]
-            extra["steps_agreeing"] = len(good)
+            good = [dist for dist, agree in steps if agree]  # type: ignore[assignment]
+            extra["steps_agreeing"] = len(good)  # type: ignore[arg-type]
             extra["steps_disagreeing"] = len(bad)
             if bad:
                 thr = max(bad)
-                below = sum(1 for g in good if g <= thr)
+                below = sum(1 for g in good if g <= thr)  # type: ignore[attr-defined,misc]
                 extra["physical_margin"] = thr
                 notes.append(
                     f"fence-to-fence steps: the model and physics disagree on {len(bad)} of "

@@ -1,6 +1,6 @@
 """The ``partfeeder/validation@1`` report, and the validation demo section.
 
-One report per design file.  Fields (angles in radians, CONVENTIONS):
+One report per design file.  Fields (angles in radians, docs/formats.md):
 
 - ``schema``: ``"partfeeder/validation@1"``; ``design_schema``; ``part`` (name);
 - ``model``: the design's exact idealised model; ``verified``: whether the
@@ -338,7 +338,7 @@ def demo_section(out):  # type: ignore[no-untyped-def]
     from partfeeder.io.parts import example_part
 
     data = push_plan_json(plan_push(example_part()), True, MODEL)
-    spec = ToleranceSpec.parse("angle=0.5deg,vertex=0.2%,com=0.2%")
+    spec = ToleranceSpec.parse("none,angle=0.5deg,vertex=0.2%,com=0.2%")
     rep = validate_design(data, trials=100, seed=0, spec=spec, robust=True, robust_extra=1)
     files = [p.name for p in write_outputs(rep, out, "validation-push", data)]
     lines = summary_lines(rep)
@@ -360,5 +360,5 @@ def demo_section(out):  # type: ignore[no-untyped-def]
             section_data["validation_fences_robust"] = rrep
         except Exception as exc:  # noqa: BLE001 - the demo reports, it does not crash
             lines.append(f"fence design validation skipped: {type(exc).__name__}: {exc}")
-    return Section("Validation: tolerances and physics (issue 7)", lines, files, section_data,
+    return Section("Validation: tolerances and physics", lines, files, section_data,
                    verified)

@@ -1,4 +1,4 @@
-"""Monte Carlo tolerance analysis of saved designs (issue 7).
+"""Monte Carlo tolerance analysis of saved designs.
 
 The spec's designs are exact for the nominal part and the nominal actions
 (push reorientations, spec 2.2.2; fence angles, spec 3.1; friction, spec
@@ -44,6 +44,7 @@ import numpy as np
 
 from partfeeder.errors import InvalidDesign, InvalidInput, InvalidPart
 from partfeeder.geometry.part import Part
+from partfeeder.stats import wilson_interval
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
@@ -65,7 +66,8 @@ TWO_PI = 2.0 * math.pi
 FIELDS = {
     "vertex": "each hull vertex coordinate, uniform in [-t, t] (part units; '%' of the diameter)",
     "com": "the centre of mass, each coordinate uniform in [-t, t] (part units; '%')",
-    "angle": "every action angle (reorientation, fence angle), uniform in [-t, t] (rad; 'deg')",
+    "angle": "every action angle (reorientation, fence angle), uniform in [-t, t] (degrees; "
+             "'rad' for radians)",
     "position": "every fence position along the belt, uniform in [-t, t] (part units; '%')",
     "mu": "the friction coefficient, uniform in [-t, t], clipped at 0",
 }
@@ -89,9 +91,11 @@ class ToleranceSpec:
 
     Examples
     --------
-    >>> s = ToleranceSpec.parse("vertex=1%,angle=0.5deg,mu=0.02")
+    >>> s = ToleranceSpec.parse("vertex=1%,angle=0.5,mu=0.02")
     >>> s.vertex, round(s.angle, 6), s.mu, s.relative
-    (0.01, 0.008727, 0.02, ('vertex',))
+    (0.01, 0.008727, 0.02, ('vertex', 'com', 'position'))
+    >>> ToleranceSpec.parse("none,angle=1").vertex  # only the angles vary
+    0.0
     >>> s.resolve(50.0).vertex
     0.5
     >>> ToleranceSpec.parse("bogus=1")
@@ -109,11 +113,14 @@ class ToleranceSpec:
 
     @classmethod
     def parse(cls, text: str | None) -> ToleranceSpec:
-        """Parse ``"vertex=0.1,com=0.5%,angle=0.5deg,position=1,mu=0.05"``.
+        """Parse ``"vertex=0.1,com=0.5%,angle=0.5,position=1,mu=0.05"``.
 
-        Lengths take an optional ``%`` (of the part's diameter), angles an
-        optional ``deg`` (default radians).  ``None`` or ``"default"`` gives
-        :data:`DEFAULT_SPEC`; ``"none"`` gives all zeros.
+        Lengths are in part units, or ``%`` of the part's diameter; angles
+        are in degrees like every angle on the command line (``rad`` for
+        radians; ``deg`` may be written).  Tolerances not named keep their
+        default (:data:`DEFAULT_SPEC`); a leading ``none`` starts from zeros
+        instead (``"none,angle=1"``: only the angles vary).  ``None`` or
+        ``"default"`` gives :data:`DEFAULT_SPEC`; ``"none"`` gives all zeros.
 
         Raises
         ------
@@ -124,11 +131,13 @@ class ToleranceSpec:
             return DEFAULT_SPEC
         if text.strip().lower() in ("", "none", "0"):
             return cls()
-        vals: dict[str, float] = {}
-        rel: list[str] = []
-        for item in text.split(","):
-            if not item.strip():
-                continue
+        items = [x.strip() for x in text.split(",") if x.strip()]
+        base = cls() if items and items[0].lower() == "none" else DEFAULT_SPEC
+        if items and items[0].lower() == "none":
+            items = items[1:]
+        vals: dict[str, float] = {f: getattr(base, f) for f in FIELDS}
+        rel: list[str] = list(base.relative)
+        for item in items:
             if "=" not in item:
                 raise InvalidInput(f"tolerance {item.strip()!r} is not NAME=VALUE")
             name, raw = (x.strip().lower() for x in item.split("=", 1))
@@ -144,22 +153,34 @@ class ToleranceSpec:
             unit = m.group(2)
             if not math.isfinite(v) or v < 0:
                 raise InvalidInput(f"tolerance {name}={raw!r} must be a finite number >= 0")
+            if name in rel:
+                rel.remove(name)
             if unit == "%":
                 if name not in ("vertex", "com", "position"):
                     raise InvalidInput(f"tolerance {name} cannot be given in %")
                 v /= 100.0
                 rel.append(name)
-            elif unit == "deg":
-                if name != "angle":
-                    raise InvalidInput(f"tolerance {name} cannot be given in deg")
-                v = math.radians(v)
+            elif unit in ("deg", "rad") and name != "angle":
+                raise InvalidInput(f"tolerance {name} cannot be given in {unit}")
+            elif name == "angle" and unit != "rad":
+                v = math.radians(v)  # degrees, as every angle on the command line
             vals[name] = v
-        return cls(**vals, relative=tuple(rel))
+        return cls(**vals, relative=tuple(f for f in FIELDS if f in rel))
 
     def resolve(self, diameter: float) -> ToleranceSpec:
         """Absolute tolerances for a part of the given diameter."""
         d = {f: getattr(self, f) * (diameter if f in self.relative else 1.0)
              for f in ("vertex", "com", "angle", "position", "mu")}
+        # a tolerance beyond the part's own size is not a manufacturing
+        # tolerance (and overflows the sampling): one line, not a hang
+        for f in ("vertex", "com", "position"):
+            if d[f] > diameter:
+                raise InvalidInput(f"tolerance {f}={d[f]:.3g} exceeds the part's diameter "
+                                   f"({diameter:.3g}); give it in part units or in %")
+        if d["angle"] > math.pi:
+            raise InvalidInput(f"tolerance angle={d['angle']:.3g} rad exceeds pi")
+        if d["mu"] > 10.0:
+            raise InvalidInput(f"tolerance mu={d['mu']:.3g} exceeds 10")
         return ToleranceSpec(**d)
 
     def to_dict(self) -> dict[str, float]:
@@ -177,36 +198,6 @@ class ToleranceSpec:
 #: ±0.05 on the friction coefficient.
 DEFAULT_SPEC = ToleranceSpec(vertex=0.005, com=0.005, angle=math.radians(0.5), position=0.005,
                              mu=0.05, relative=("vertex", "com", "position"))
-
-
-def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
-    """Wilson score interval for a binomial proportion.
-
-    Unlike the normal approximation it stays inside ``[0, 1]`` and is useful
-    at 0 or ``n`` successes, which is exactly where good designs sit.
-
-    Examples
-    --------
-    >>> lo, hi = wilson_interval(200, 200)
-    >>> round(lo, 4), hi
-    (0.9812, 1.0)
-    >>> wilson_interval(0, 0)
-    (0.0, 1.0)
-    """
-    if n <= 0:
-        return 0.0, 1.0
-    if not 0 < confidence < 1:
-        raise InvalidInput("confidence must be in (0, 1)")
-    from statistics import NormalDist
-
-    z = NormalDist().inv_cdf(0.5 + confidence / 2)
-    p = successes / n
-    den = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / den
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
-    lo = 0.0 if successes == 0 else max(0.0, centre - half)
-    hi = 1.0 if successes == n else min(1.0, centre + half)
-    return lo, hi
 
 
 # ------------------------------------------------------------------ margins
@@ -326,7 +317,7 @@ def _perturb_plates(data: dict[str, Any], rng: np.random.Generator,
 
 def _perturb_quaternions(data: dict[str, Any], rng: np.random.Generator,
                          spec: ToleranceSpec) -> list[str]:
-    """Generic-jaw actions (unit quaternions, CONVENTIONS polyhedral parts):
+    """Generic-jaw actions (unit quaternions, docs/formats.md polyhedral parts):
     each composed with a rotation by a uniform angle in ``[0, t]`` about a
     uniformly random axis."""
     acts = data.get("actions")
@@ -348,7 +339,7 @@ def _perturb_quaternions(data: dict[str, Any], rng: np.random.Generator,
 
 
 #: designs whose final orientation is a contact direction of a hull edge
-#: (CONVENTIONS): their runs are classified by :func:`classify_final`, which
+#: (docs/formats.md): their runs are classified by :func:`classify_final`, which
 #: tolerates a perturbed part.  Other designs (squeeze: gripper directions;
 #: pull: vertices; plates: quaternions) are judged by their re-simulation's
 #: own verdict, which is exact only for the nominal part, so part-shape

@@ -1,5 +1,5 @@
 """Fence designs: plan, fences, verification and the ``--json`` object
-(spec 3.1-3.8, CONVENTIONS "Conveyor fences").
+(spec 3.1-3.8, docs/formats.md "Conveyor fences").
 
 :func:`design_fences` builds the fence transfer system
 (:func:`~partfeeder.feeders.fences.model.fence_system`), asks one of the
@@ -36,6 +36,7 @@ from partfeeder.geometry.part import Part
 from partfeeder.planning import Plan, TransferSystem, shortest_plan
 from partfeeder.planning.graph import cheapest_plan, graph_plan
 from partfeeder.planning.output_sensitive import output_sensitive_plan
+from partfeeder.simulation.push import VERIFY_RANDOM_STARTS
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
@@ -95,7 +96,7 @@ class Fence:
     side : str
         ``"left"`` or ``"right"`` belt side.
     angle : float
-        Fence angle (radians, CONVENTIONS).
+        Fence angle (radians, docs/formats.md).
     reorientation : float or None
         Reorientation of the push direction into this fence (``None`` for the
         first, which meets an unknown orientation).
@@ -305,7 +306,7 @@ def _plan(
     return ALGORITHMS[algorithm](system, tol), algorithm
 
 
-def verify_design(design: FenceDesign, n_random: int = 1000, seed: int = 0):  # type: ignore[no-untyped-def]
+def verify_design(design: FenceDesign, n_random: int = VERIFY_RANDOM_STARTS, seed: int = 0):  # type: ignore[no-untyped-def]
     """Simulate ``design`` in its exact model (every basin + random starts)."""
     from partfeeder.simulation.fences import simulate_fence_design
 
@@ -325,8 +326,15 @@ def belt_layout(design: FenceDesign, belt_width: float | None = None) -> Any:
     Raises
     ------
     InvalidInput
-        If ``belt_width`` is too small for the design (from the layout).
+        If ``belt_width`` is too small for the design (from the layout), or
+        wider than ``LIMITS.belt_width`` part diameters.
     """
+    if belt_width is not None:
+        from partfeeder.limits import LIMITS
+
+        diam = 2.0 * design.part.scale
+        LIMITS.check_float("--belt-width", belt_width, 0.0, LIMITS.belt_width * diam,
+                           open_lo=True)
     try:
         from partfeeder.feeders.fences.layout import layout_fences
     except ImportError:  # pragma: no cover - the layout module ships with fences
@@ -358,7 +366,7 @@ def physical_traversals(
 def fence_design_json(
     design: FenceDesign, verified: bool, *, belt_width: float | None = None, layout: Any = None
 ) -> dict[str, Any]:
-    """The ``partfeeder/fence-design@1`` object (CONVENTIONS).
+    """The ``partfeeder/fence-design@1`` object (docs/formats.md).
 
     ``layout`` is a ``BeltLayout`` (from ``feeders.fences.layout``) or
     ``None``; without one ``position`` and ``length`` are ``None``.
@@ -413,7 +421,7 @@ def design_and_verify(
     model: FenceModel | None = None,
     *,
     belt_width: float | None = None,
-    n_random: int = 1000,
+    n_random: int = VERIFY_RANDOM_STARTS,
     seed: int = 0,
     **kwargs: Any,
 ) -> tuple[FenceDesign, Any, dict[str, Any]]:
@@ -483,6 +491,13 @@ def resimulate(data: dict[str, Any], n_random: int = 1000, seed: int = 0) -> dic
     }
 
 
+def _names(names: list[str], most: int = 8) -> str:
+    """Comma-separated; a longer list as its count, first and last few."""
+    if len(names) <= most:
+        return ", ".join(names)
+    return f"{len(names)} states: {', '.join(names[:4])}, …, {', '.join(names[-3:])}"
+
+
 def fences_table_rows(design: FenceDesign) -> Sequence[tuple[str, ...]]:
     """Rows (fence, side, angle, reorientation, margin, possible after) for people."""
     def deg(a: float | None) -> str:
@@ -492,5 +507,5 @@ def fences_table_rows(design: FenceDesign) -> Sequence[tuple[str, ...]]:
     for k, f in enumerate(design.fences):
         rows.append((str(k + 1), f.side, deg(f.angle),
                      "— (unknown start)" if f.reorientation is None else deg(f.reorientation),
-                     deg(f.margin), ", ".join(deg(p) for p in f.possible)))
+                     deg(f.margin), _names([deg(p) for p in f.possible])))
     return rows

@@ -8,7 +8,7 @@ and fits between every tip and the opposite rail.  It reports the belt
 length and the smallest belt width the design needs, and refuses a width
 that is too small.
 
-Belt coordinates are those of CONVENTIONS.md: ``x`` across the belt from the
+Belt coordinates are those of docs/formats.md: ``x`` across the belt from the
 left rail (``x = 0``) to the right rail (``x = belt_width``), ``y`` along the
 belt, upstream positive (the belt moves towards ``-y``).  A fence of angle
 ``theta`` (the angle from ``+y`` to its upstream normal, ccw positive; left
@@ -205,13 +205,13 @@ def tip_curve(
 
 @dataclass(frozen=True)
 class PlacedFence:
-    """One fence of a :class:`BeltLayout`, in belt coordinates (CONVENTIONS).
+    """One fence of a :class:`BeltLayout`, in belt coordinates (docs/formats.md).
 
     Attributes
     ----------
     side : {"left", "right"}
     angle : float
-        Fence angle (radians, CONVENTIONS).
+        Fence angle (radians, docs/formats.md).
     position : float
         ``y`` of the mount point on the rail.
     length : float
@@ -292,13 +292,18 @@ class PlacedFence:
 
         face = shapely.LineString(np.asarray(self.points))
         # the face is on the left of the drawing direction for left fences
-        back = shapely.offset_curve(face, -thickness if self.side == "left" else thickness)
-        b = np.asarray(back.coords)
-        if np.dot(b[-1] - b[0], self.points[-1] - self.points[0]) < 0:
-            b = b[::-1]
-        poly = shapely.Polygon(np.concatenate([np.asarray(self.points), b[::-1]]))
-        if not poly.is_valid:
-            poly = shapely.make_valid(poly)
+        side = -thickness if self.side == "left" else thickness
+        back = shapely.offset_curve(face, side)
+        if back.geom_type == "LineString" and not back.is_empty:
+            b = np.asarray(back.coords)
+            if np.dot(b[-1] - b[0], self.points[-1] - self.points[0]) < 0:
+                b = b[::-1]
+            poly = shapely.Polygon(np.concatenate([np.asarray(self.points), b[::-1]]))
+            if not poly.is_valid:
+                poly = shapely.make_valid(poly)
+        else:  # a tip curved tighter than the thickness: the offset splits
+            poly = shapely.buffer(face, side, single_sided=True)
+            b = np.asarray(poly.exterior.coords)
         if belt_width is not None:
             y0 = float(min(self.points[:, 1].min(), b[:, 1].min())) - thickness
             y1 = float(max(self.points[:, 1].max(), b[:, 1].max())) + thickness
@@ -310,7 +315,7 @@ class PlacedFence:
         return np.asarray(poly.exterior.coords)[:-1]
 
     def to_dict(self) -> dict[str, object]:
-        """The layout fields of this fence for ``--json`` (CONVENTIONS)."""
+        """The layout fields of this fence for ``--json`` (docs/formats.md)."""
         return {
             "side": self.side,
             "angle": self.angle,
@@ -327,7 +332,7 @@ class PlacedFence:
 
 @dataclass(frozen=True)
 class BeltLayout:
-    """Fences placed on a belt (CONVENTIONS belt coordinates).
+    """Fences placed on a belt (docs/formats.md belt coordinates).
 
     Attributes
     ----------
@@ -468,21 +473,27 @@ def _solve_exits(
 
 def _below(upper: NDArray[np.float64], lower: NDArray[np.float64]) -> float:
     """How far ``lower`` (a polyline) must move down so that it lies below
-    ``upper`` at every shared abscissa (0 if it already does)."""
+    ``upper`` at every shared abscissa (0 if it already does); every point of
+    one polyline against every segment of the other in one array pass."""
+    if (float(upper[:, 1].min()) >= float(lower[:, 1].max())
+            or float(upper[:, 0].max()) < float(lower[:, 0].min())
+            or float(lower[:, 0].max()) < float(upper[:, 0].min())):
+        return 0.0  # already below, or no shared abscissa
     need = 0.0
     for a, b in ((upper, lower), (lower, upper)):
         # points of one polyline against the segments of the other
         p0, p1 = b[:-1], b[1:]
         xlo = np.minimum(p0[:, 0], p1[:, 0])
         xhi = np.maximum(p0[:, 0], p1[:, 0])
-        for q in a:
-            m = (xlo <= q[0]) & (q[0] <= xhi) & (xhi > xlo)
-            if not np.any(m):
-                continue
-            t = (q[0] - p0[m, 0]) / (p1[m, 0] - p0[m, 0])
-            y = p0[m, 1] + t * (p1[m, 1] - p0[m, 1])
-            gap = (q[1] - y) if a is upper else (y - q[1])
-            need = max(need, float(-gap.min()))
+        qx = a[:, 0][:, None]
+        m = (xlo <= qx) & (qx <= xhi) & (xhi > xlo)
+        if not np.any(m):
+            continue
+        dx = np.where(xhi > xlo, p1[:, 0] - p0[:, 0], 1.0)
+        t = (qx - p0[:, 0]) / dx
+        y = p0[:, 1] + t * (p1[:, 1] - p0[:, 1])
+        gap = (a[:, 1][:, None] - y) if a is upper else (y - a[:, 1][:, None])
+        need = max(need, float(-gap[m].min()))
     return need
 
 
@@ -500,9 +511,18 @@ def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[
     earlier plate; bisection to a hundredth of the gap."""
     import shapely
 
+    arr = np.asarray(outlines, dtype=object)
+    boxes = shapely.bounds(arr) if len(outlines) else np.zeros((0, 4))
+
     def ok(p: float) -> bool:
         o = _outline(local + np.array([0.0, p]), side, thickness, width)
-        return all(shapely.distance(o, q) >= gap for q in outlines)
+        # plates whose bounding boxes are gap apart keep the gap: only the
+        # others need the exact distance
+        b = shapely.bounds(o)
+        dx = np.maximum(0.0, np.maximum(boxes[:, 0] - b[2], b[0] - boxes[:, 2]))
+        dy = np.maximum(0.0, np.maximum(boxes[:, 1] - b[3], b[1] - boxes[:, 3]))
+        near = np.hypot(dx, dy) < gap
+        return bool(np.all(shapely.distance(o, arr[near]) >= gap))
 
     if not outlines or ok(pos):
         return pos
@@ -536,7 +556,7 @@ def layout_fences(
     thickness: float | None = None,
     tol: Tolerance = DEFAULT_TOLERANCE,
 ) -> BeltLayout:
-    """Place a fence design on a belt (issue 3 item 5; spec 3.1, Fig. 3.1).
+    """Place a fence design on a belt (spec 3.1, Fig. 3.1).
 
     Each fence ``i`` gets a straight face long enough that a part leaving the
     previous tip anywhere in its lateral band (or entering the belt within
@@ -552,7 +572,7 @@ def layout_fences(
     ----------
     part : Part
     fences : sequence of (side, angle)
-        Sides ``"left"``/``"right"`` and fence angles (radians, CONVENTIONS).
+        Sides ``"left"``/``"right"`` and fence angles (radians, docs/formats.md).
     belt_width : float, optional
         Lay out on this belt; default: the smallest width that works.
     exit_angle : float or (float, float)
@@ -656,6 +676,7 @@ def layout_fences(
     placed: list[list[object]] = []
     polys: list[NDArray[np.float64]] = []
     outlines: list[object] = []
+    boxes: list[tuple[float, float, float, float]] = []  # (min x, min y, max x, max y) of polys
     y_exit_prev = 0.0
     band_prev: tuple[float, float] = (0.0, entry) if sides[0] == "left" else (W - entry, W)
     for k, (s, a) in enumerate(zip(sides, angles, strict=True)):
@@ -676,19 +697,25 @@ def layout_fences(
             near = lo_b if s == "left" else W - hi_b  # band side nearest this rail
             pos = y_exit_prev - diam - c + max(near, 0.0) * sa / ca
             cand = local + np.array([0.0, pos])
-            drop = max((_below(q, cand) for q in polys), default=0.0)
+            # only plates not already above it and sharing abscissae can
+            # push it down (_below is 0 for the others)
+            bb = np.asarray(boxes)
+            near = np.flatnonzero((bb[:, 1] < cand[:, 1].max()) & (bb[:, 2] >= cand[:, 0].min())
+                                  & (bb[:, 0] <= cand[:, 0].max()))
+            drop = max((_below(polys[i], cand) for i in near), default=0.0)
             if drop > 0:
                 pos -= drop + c
             pos = _separate(local, pos, s, outlines, th, c, W)
         poly = local + np.array([0.0, pos])
         outlines.append(_outline(poly, s, th, W))
         polys.append(poly)
+        boxes.append((*poly.min(axis=0), *poly.max(axis=0)))
         placed.append([s, a, pos, L, rmin, poly])
         y_exit_prev = float(poly[-1, 1])
         xe = float(poly[-1, 0])
         band_prev = (xe, xe + w_hi) if s == "left" else (xe - w_hi, xe)
 
-    entry_y = float(placed[0][2]) + c  # entry zone above the first mount
+    entry_y = float(placed[0][2]) + c  # type: ignore[arg-type]  # entry zone above the first mount
     # the belt ends upstream at the end of the entry zone or behind the
     # highest fence plate, whichever is higher: a steep fence on the far rail
     # can be mounted upstream of the first fence (found on the bracket's most
@@ -698,7 +725,7 @@ def layout_fences(
     bottom = y_exit_prev - diam - c
     shift = -bottom
     out = []
-    for s, a, pos, L, rmin, poly in placed:
+    for s, a, pos, L, rmin, poly in placed:  # type: ignore[assignment]
         pp = np.asarray(poly) + np.array([0.0, shift])
         out.append(PlacedFence(side=str(s), angle=float(a), position=float(pos) + shift,  # type: ignore[arg-type]
                                length=float(L), tip_radius=float(rmin),  # type: ignore[arg-type]
