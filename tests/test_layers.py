@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: layer of each subpackage (higher layers may import lower ones)
 RANK = {
-    "cli": 9, "demo": 8, "devices": 7, "validation": 6, "render": 5, "physics": 4,
+    "cli": 9, "batch": 8.5, "demo": 8, "devices": 7, "validation": 6, "render": 5, "physics": 4,
     "simulation": 3, "feeders": 2, "traps": 2, "io": 1.5, "planning": 1, "mechanics": 1,
     "geometry": 0.5, "errors": 0, "tolerance": 0, "arrays": 0, "stats": 0,
 }
