@@ -461,7 +461,9 @@ def _run(task: Task, row: dict[str, Any]) -> dict[str, Any] | None:
     row.update(part_kind=want, part_name=part.name, units=part.units,
                part_diameter=_diameter(part))
     d = devices.design(task.device.name, part, task.options, source=str(task.entry.path))
-    data = d.to_json()
+    # the design's JSON object, read and serialised here but never changed: the
+    # record's own (plain) data rather than to_json()'s deep copy of it
+    data = d.data if isinstance(getattr(d, "data", None), dict) else d.to_json()
     ver = d.verification
     starts = getattr(ver, "starts", None)
     width, length = _size(data)
