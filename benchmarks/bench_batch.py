@@ -19,6 +19,8 @@ every executor are compared (timing columns excluded) and must be equal.
 largest cumulative time), to see what dominates a design.
 
 Run:  nice -n 10 python benchmarks/bench_batch.py [--parts 1000] [--modes serial,jobs2,dask2]
+      (or one mode at a time with ``--root DIR --modes jobs2``: the rows of every
+      mode run into DIR are compared)
 """
 
 from __future__ import annotations
@@ -67,16 +69,21 @@ def main() -> None:
     ap.add_argument("--family", choices=("convex", "simple"), default="convex")
     ap.add_argument("--vertices", type=int, default=20)
     ap.add_argument("--profile", action="store_true", help="cProfile the serial run")
+    ap.add_argument("--root", type=Path, default=None,
+                    help="keep the catalogue and results here (run the modes one at a time; "
+                    "the rows of every mode found there are compared)")
     args = ap.parse_args()
 
     from partfeeder.batch import run_batch
-    from partfeeder.batch.results import comparable
+    from partfeeder.batch.results import comparable, read_table
 
-    tmp = Path(tempfile.mkdtemp(prefix="bench-batch-"))
+    tmp = args.root or Path(tempfile.mkdtemp(prefix="bench-batch-"))
     try:
         cat = tmp / "catalogue"
-        cat.mkdir()
-        write_catalogue(cat, args.parts, args.family, args.vertices)
+        if not (cat.is_dir() and len(list(cat.glob("*.json"))) == args.parts):
+            shutil.rmtree(cat, ignore_errors=True)
+            cat.mkdir(parents=True)
+            write_catalogue(cat, args.parts, args.family, args.vertices)
         print(f"{args.parts} random {args.family} {args.vertices}-gons x {args.devices}, "
               f"every design verified in its exact model (seed {SEED})")
         print(f"{'executor':<10} {'rows':>6} {'start s':>8} {'batch s':>8} {'designs/s':>10} "
@@ -89,6 +96,7 @@ def main() -> None:
             ex = executor(mode)
             start = time.perf_counter() - t0
             prof = cProfile.Profile() if args.profile and mode == "serial" else None
+            shutil.rmtree(tmp / f"out-{mode}", ignore_errors=True)  # no resuming here
             try:
                 if prof is not None:
                     prof.enable()
@@ -117,9 +125,15 @@ def main() -> None:
                 pstats.Stats(prof, stream=s).sort_stats("cumulative").print_stats(18)
                 print("\n".join(line for line in s.getvalue().splitlines()
                                 if line.strip())[:6000])
+        if args.root is not None:  # every mode's rows kept here, from this run or earlier ones
+            tables = {p.name[4:]: comparable(read_table(p)) for p in sorted(tmp.glob("out-*"))}
+            first = next(iter(tables.values()))
+            same = all(t == first for t in tables.values())
+            print(f"modes with results in {tmp}: {', '.join(tables)}")
         print("rows identical across executors (timing columns excluded):", same)
     finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+        if args.root is None:
+            shutil.rmtree(tmp, ignore_errors=True)
 
 
 if __name__ == "__main__":
