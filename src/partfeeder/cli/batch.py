@@ -84,7 +84,7 @@ def register(app: typer.Typer) -> None:
             "polygon), jaw3d, plates.")] = DEFAULT_DEVICES,
         options_file: Annotated[Path | None, typer.Option(
             "--options", help="Device options, TOML or JSON: one table per device, e.g. "
-            "[fences] friction = 0.2.")] = None,
+            "\\[fences] friction = 0.2.")] = None,
         set_: Annotated[list[str] | None, typer.Option(
             "--set", help="One device option, DEVICE.OPTION=VALUE (e.g. fences.friction=0.2); "
             "repeatable; wins over --options.")] = None,
