@@ -38,6 +38,7 @@ SECTIONS: list[str] = [
     "partfeeder.validation:demo_section",
     "partfeeder.demos.cad:demo_section",
     "partfeeder.demos.planar:demo_section",
+    "partfeeder.batch:demo_section",
 ]
 
 

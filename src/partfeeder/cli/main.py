@@ -33,6 +33,7 @@ COMMAND_MODULES = (
     "simulate",
     "validate",
     "serve",
+    "batch",
 )
 
 
