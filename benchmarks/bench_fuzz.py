@@ -202,11 +202,22 @@ def _judge_fences(part: Any, out: dict[str, Any]) -> None:
         out.setdefault("margin_low", f"fences {plan.min_margin:.3g}")
 
 
-def run(n: int, start: int, devices: tuple[str, ...], verbose: bool) -> dict[str, Counter]:
+def run(n: int, start: int, devices: tuple[str, ...], verbose: bool,
+        checkpoint: str | None = None) -> dict[str, Counter]:
+    """Judge parts ``start .. start + n - 1``; with ``checkpoint``, the counts
+    so far are written there (JSON) every 100 parts, so that a long run
+    interrupted on a busy machine still reports what it judged."""
     names = sorted(FAMILIES)
     table: dict[str, Counter] = defaultdict(Counter)
     examples: dict[str, list[str]] = defaultdict(list)
+    t0 = time.perf_counter()
     for i in range(start, start + n):
+        if checkpoint and (i - start) % 100 == 0 and i > start:
+            with open(checkpoint, "w") as f:
+                json.dump({"start": start, "done": i - start, "devices": list(devices),
+                           "seconds": time.perf_counter() - t0,
+                           "table": {k: dict(v) for k, v in table.items()},
+                           "examples": examples}, f, indent=1)
         fam = names[i % len(names)]
         data = fuzz_part(fam, i // len(names))
         res = judge(data, devices)
@@ -235,7 +246,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--verbose", action="store_true")
     a = ap.parse_args(argv)
     t0 = time.perf_counter()
-    table = run(a.parts, a.start, tuple(a.devices.split(",")), a.verbose)
+    table = run(a.parts, a.start, tuple(a.devices.split(",")), a.verbose,
+                checkpoint=a.json)
     dt = time.perf_counter() - t0
     reasons = table.pop("_reasons", Counter())
     print(f"fuzz: parts {a.start}..{a.start + a.parts - 1}, devices {a.devices}, "

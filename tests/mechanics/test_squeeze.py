@@ -201,5 +201,5 @@ def test_step_map_of_a_step_function() -> None:
     phi = np.linspace(-7, 7, 301)
     np.testing.assert_array_equal(m(phi), f(phi))
     g = StepFunction.from_steps([0.5, 2.0, 3.6416, 5.1416], [0.0, 1.5, 3.1416, 4.6416])
-    mq, q = StepMap.from_step_function(g).quotient(Tolerance(angle=1e-3))
+    mq, q = StepMap.from_step_function(g).quotient(Tolerance(angle=1e-3, symmetry=1e-2))
     assert q == 2 and mq.n_steps == 2

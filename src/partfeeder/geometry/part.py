@@ -7,8 +7,10 @@ downstream trusts the type.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
+from fractions import Fraction
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -390,6 +392,27 @@ class Part:
         )
 
     # ------------------------------------------------------------- properties
+    @functools.cached_property
+    def exact_center_of_mass(self) -> tuple[Fraction, Fraction]:
+        """The centre of mass as exact rationals: the given one's floats, or
+        the exact area centroid of the polygon (the float
+        :attr:`center_of_mass` is its rounding).  Decisions that rounding
+        could flip (is the centre of mass exactly above a vertex?) use this,
+        :func:`partfeeder.mechanics.push.edge_feet`."""
+        if self.com_given:
+            return Fraction(float(self.center_of_mass[0])), Fraction(float(self.center_of_mass[1]))
+        pts = [(Fraction(float(x)), Fraction(float(y))) for x, y in np.asarray(self.vertices)]
+        x0, y0 = pts[0]
+        a = cx = cy = Fraction(0)
+        for i in range(len(pts)):
+            (xa, ya), (xb, yb) = pts[i], pts[(i + 1) % len(pts)]
+            xa, ya, xb, yb = xa - x0, ya - y0, xb - x0, yb - y0
+            cr = xa * yb - xb * ya
+            a += cr
+            cx += (xa + xb) * cr
+            cy += (ya + yb) * cr
+        return x0 + cx / (3 * a), y0 + cy / (3 * a)
+
     @property
     def n(self) -> int:
         """Number of (cleaned) polygon vertices."""

@@ -54,14 +54,15 @@ def half_steps(part: Part, offset: float = 0.0) -> tuple[np.ndarray, np.ndarray]
     return left, right
 
 
-def _exact_side(c: np.ndarray, a: np.ndarray, b: np.ndarray, u: np.ndarray | None,
+def _exact_side(c: tuple, a: np.ndarray, b: np.ndarray, u: np.ndarray | None,
                 end: int) -> int:
     """Exact sign of the centre of mass's parameter ``t`` (``end = 0``) or of
     ``t - 1`` (``end = 1``) along edge ``a -> b``, in rational arithmetic on
-    the floats (``u`` the push direction, ``None`` for the perpendicular)."""
+    the floats (``c`` the exact centre of mass, ``u`` the push direction,
+    ``None`` for the perpendicular)."""
     from fractions import Fraction
 
-    cx, cy = Fraction(float(c[0])), Fraction(float(c[1]))
+    cx, cy = c
     ax, ay = Fraction(float(a[0])), Fraction(float(a[1]))
     bx, by = Fraction(float(b[0])), Fraction(float(b[1]))
     px, py = (cx - ax, cy - ay) if end == 0 else (cx - bx, cy - by)
@@ -83,8 +84,9 @@ def edge_feet(part: Part, offset: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     mass along the push direction (the contact direction rotated by
     ``offset``) meets the edge line; ``side[e]`` is ``-1`` when ``t <= 0``,
     ``+1`` when ``t >= 1`` and ``0`` when ``0 < t < 1``, decided *exactly*
-    (rational arithmetic on the floats) wherever the float ``t`` is within
-    its rounding error bound of ``0`` or ``1``.  Without offset the
+    (rational arithmetic on the floats and the exact centre of mass,
+    :attr:`~partfeeder.geometry.part.Part.exact_center_of_mass`) wherever the
+    float ``t`` is within its rounding error bound of ``0`` or ``1``.  Without offset the
     projection is the exact perpendicular foot.
     """
     h = np.asarray(part.hull)
@@ -107,11 +109,13 @@ def edge_feet(part: Part, offset: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     mag = np.max(np.abs(h), axis=1) + np.max(np.abs(nxt), axis=1) + float(np.max(np.abs(c)))
     band = 1e3 * np.finfo(np.float64).eps * (mag / L) * (1.0 + np.abs(t)) + 1e-12
     side = np.where(t <= 0, -1, np.where(t >= 1, 1, 0)).astype(np.int64)
-    for k in np.flatnonzero((np.abs(t) <= band) | (np.abs(t - 1) <= band)):
+    close = np.flatnonzero((np.abs(t) <= band) | (np.abs(t - 1) <= band))
+    ce = part.exact_center_of_mass if len(close) else None
+    for k in close:
         uk = None if u is None else u[k]
-        if _exact_side(c, h[k], nxt[k], uk, 0) <= 0:
+        if _exact_side(ce, h[k], nxt[k], uk, 0) <= 0:
             side[k] = -1
-        elif _exact_side(c, h[k], nxt[k], uk, 1) >= 0:
+        elif _exact_side(ce, h[k], nxt[k], uk, 1) >= 0:
             side[k] = 1
         else:
             side[k] = 0
