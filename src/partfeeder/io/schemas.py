@@ -296,7 +296,7 @@ def validate_trap_file(data: Any, track_width: float | None = None) -> None:
     >>> validate_trap_file({"kind": "canyon", "parameters": {"lower": 3, "upper": 2}})
     Traceback (most recent call last):
     ...
-    partfeeder.errors.InvalidDesign: trap file: canyon parameters: lower (3.0) must be below upper (2.0)
+    partfeeder.errors.InvalidDesign: trap file: canyon parameters are missing or malformed: lower (3.0) must be below upper (2.0)
     >>> validate_trap_file({"vertices": [[0, 0], [1, 0], [0, 1]]})
     Traceback (most recent call last):
     ...
@@ -325,7 +325,8 @@ def validate_trap_file(data: Any, track_width: float | None = None) -> None:
     try:
         p = TRAP_PARAMETERS[kind].model_validate(params)
     except ValidationError as exc:
-        raise InvalidDesign(f"trap file: {kind} parameters: {_first_error(exc)}") from None
+        raise InvalidDesign(f"trap file: {kind} parameters are missing or malformed: "
+                            f"{_first_error(exc)}") from None
     if W is not None:
         for f in ("width", "lower", "upper"):
             v = getattr(p, f, None)
