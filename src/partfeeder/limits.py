@@ -130,8 +130,12 @@ def check_options(options: dict[str, object]) -> None:
         "max_nodes": (1, 10**8),
     }
     for name, (lo, hi) in ints.items():
-        if options.get(name) is not None:
-            L.check_int(opt(name), options[name], lo, hi)
+        v = options.get(name)
+        if v is None:
+            continue
+        if name == "trials" and isinstance(v, int) and v < 1:
+            continue  # each command states its own smallest count
+        L.check_int(opt(name), v, lo, hi)
     positive = ("chord_tolerance", "belt_width", "track_width")
     for name in positive:
         if options.get(name) is not None:

@@ -203,6 +203,8 @@ def _first_error(exc: ValidationError) -> str:
     err = exc.errors()[0]
     loc = ".".join(str(x) for x in err.get("loc", ()))
     msg = str(err.get("msg", "invalid")).replace("Value error, ", "")
+    if err.get("type") == "finite_number":
+        msg = "is NaN or infinite"
     if loc and "input" in err and err.get("type") not in ("missing",):
         val = repr(err["input"])
         msg += f" (got {val[:40]}{'...' if len(val) > 40 else ''})"
