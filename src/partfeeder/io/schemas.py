@@ -202,6 +202,8 @@ def _first_error(exc: ValidationError) -> str:
     err = exc.errors()[0]
     loc = ".".join(str(x) for x in err.get("loc", ()))
     msg = str(err.get("msg", "invalid")).replace("Value error, ", "")
+    if err.get("type") == "finite_number":
+        msg = "is NaN or infinite"
     if loc and "input" in err and err.get("type") not in ("missing",):
         raw = err["input"]
         # NaN and infinities by their names (repr gives 'nan', 'inf')
@@ -299,7 +301,7 @@ def validate_trap_file(data: Any, track_width: float | None = None) -> None:
     >>> validate_trap_file({"kind": "canyon", "parameters": {"lower": 3, "upper": 2}})
     Traceback (most recent call last):
     ...
-    partfeeder.errors.InvalidDesign: trap file is malformed: canyon parameters: lower (3.0) must be below upper (2.0)
+    partfeeder.errors.InvalidDesign: trap file: canyon parameters are missing or malformed: lower (3.0) must be below upper (2.0)
     >>> validate_trap_file({"vertices": [[0, 0], [1, 0], [0, 1]]})
     Traceback (most recent call last):
     ...
@@ -328,7 +330,7 @@ def validate_trap_file(data: Any, track_width: float | None = None) -> None:
     try:
         p = TRAP_PARAMETERS[kind].model_validate(params)
     except ValidationError as exc:
-        raise InvalidDesign(f"trap file is malformed: {kind} parameters: "
+        raise InvalidDesign(f"trap file: {kind} parameters are missing or malformed: "
                             f"{_first_error(exc)}") from None
     if W is not None:
         for f in ("width", "lower", "upper"):
