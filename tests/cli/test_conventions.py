@@ -126,7 +126,7 @@ def _cases() -> list[Any]:
     add(("trap", "--kind", "balcony"), ("triangle", "rectangle", "square-off"))
     add(("trap", "--kind", "gap"), ("triangle",))
     add(("jaw3d",), tuple(MESHES))
-    add(("plates",), tuple(MESHES))
+    add(("plates", "--no-physics"), tuple(MESHES))
     return c
 
 

@@ -158,7 +158,7 @@ WEDGE = str(Path(partfeeder.__file__).parent / "data" / "example_wedge.json")
 
 def test_cli_plates(tmp_path):
     runner = CliRunner()
-    r = runner.invoke(app, ["plates", WEDGE, "--json",
+    r = runner.invoke(app, ["plates", WEDGE, "--json", "--no-physics",
                             "--out", str(tmp_path)])
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)

@@ -124,7 +124,7 @@ def test_cli_friction(tmp_path):
     f = tmp_path / "box.json"
     b = box(4.0, 3.0, 1.0)
     f.write_text(json.dumps({"name": "box", "vertices": np.asarray(b.vertices).tolist()}))
-    r = CliRunner().invoke(app, ["plates", str(f), "--json", "--friction", "0.1"])
+    r = CliRunner().invoke(app, ["plates", str(f), "--json", "--friction", "0.1", "--no-physics"])
     assert r.exit_code == 0, r.output
     data = json.loads(r.output)
     assert data["verified"] and data["limits"]["friction"] == 0.1

@@ -65,6 +65,14 @@ def _faces_table(model: Any) -> Table:
     return t
 
 
+def _have_mujoco() -> bool:
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:  # pragma: no cover - MuJoCo is optional
+        return False
+    return True
+
+
 def _quat(q: list[float]) -> str:
     return " ".join(f"{x:+.3f}" for x in q)
 
@@ -175,6 +183,15 @@ def register(app: typer.Typer) -> None:
             int, typer.Option(help="Random initial orientations for verification.")
         ] = 1000,
         seed: Annotated[int, typer.Option(help="Random seed of the verification.")] = 0,
+        physics: Annotated[
+            bool,
+            typer.Option(
+                help="With MuJoCo installed: measure the hand-overs in MuJoCo, drop the part "
+                "--drops times through the design and print it only if >= 90% end in the "
+                "predicted orientation (docs/plates.md). --no-physics: spec 5.4's model only."
+            ),
+        ] = True,
+        drops: Annotated[int, typer.Option(help="Seeded MuJoCo drops of the check.")] = 30,
     ) -> None:
         """Plate-and-fence design for a polyhedral part (spec 5.4)."""
         from partfeeder.feeders.plates import (
@@ -191,11 +208,19 @@ def register(app: typer.Typer) -> None:
             raise InvalidInput("slope and fence limits must be finite numbers of degrees")
         limits = PlateLimits(*(math.radians(v) for v in vals), friction=friction)
         part = _load(part_file, units)
-        design = design_plates(part, limits)
-        sim = verify_design(design, trials, seed)
-        if not sim.verified:
-            raise unverified("plate design", part.name, sim.success_rate)
-        data = plate_design_json(design, True, sim.n, str(part_file))
+        if physics and _have_mujoco():
+            from partfeeder.feeders.plates import physical_design
+
+            if drops < 10:
+                raise InvalidInput(f"--drops must be at least 10, not {drops}")
+            design, data = physical_design(part, limits, drops=drops, seed=seed,
+                                           mesh_file=str(part_file))
+        else:
+            design = design_plates(part, limits)
+            sim = verify_design(design, trials, seed)
+            if not sim.verified:
+                raise unverified("plate design", part.name, sim.success_rate)
+            data = plate_design_json(design, True, sim.n, str(part_file))
         if out is not None:
             from partfeeder.render.push3d import plot_plate_design
 
@@ -214,21 +239,39 @@ def register(app: typer.Typer) -> None:
         t.add_column("plate", justify="right")
         t.add_column("slope", justify="right")
         t.add_column("heading", justify="right")
+        t.add_column(f"length ({part.units})", justify="right")
+        t.add_column(f"width ({part.units})", justify="right")
+        t.add_column(f"drop ({part.units})", justify="right")
         t.add_column("fences (side angle)")
         t.add_column("poses after", justify="right")
-        for i, p in enumerate(design.plates):
+        for i, (p, lay) in enumerate(zip(design.plates, data["plates"], strict=True)):
             t.add_row(
                 str(i + 1),
                 deg(p.slope),
                 deg(p.heading),
+                f"{lay['length']:.4g}",
+                f"{lay['width']:.4g}",
+                f"{lay['drop']:.4g}",
                 ", ".join(f"{fe.side[0].upper()} {deg(fe.angle)}" for fe in p.fences),
                 str(len(p.fences[-1].possible)),
             )
         console.print(t)
+        dmax = max(lay["length"] for lay in data["plates"]) / data["part_diameter"]
+        console.print(f"part diameter {data['part_diameter']:.4g} {part.units}; longest plate "
+                      f"{dmax:.1f} diameters")
         console.print(
             f"final orientation {_quat(data['final_orientation'])} (last fence's frame) "
             f"on stable facet {data['final_face']}, oriented up to {data['oriented_up_to']}"
         )
-        console.print(f"verified: {sim.n} initial orientations in the model: {MODEL}")
+        if "physics" in data:
+            ph = data["physics"]
+            lo, hi = ph["interval"]
+            console.print(
+                f"MuJoCo: {ph['successes']}/{ph['drops']} seeded drops from random orientations "
+                f"end in the predicted orientation ({ph['rate']:.0%}, 95% Wilson {lo:.0%}-"
+                f"{hi:.0%}; plate friction {ph['mu_plate']:g}); model: {data['model']}")
+        else:
+            console.print(f"verified: {sim.n} initial orientations in the model: {MODEL}; "
+                          "not checked in MuJoCo (--no-physics or MuJoCo missing)")
         if out is not None:
             console.print(f"figures and JSON written to {out}")

@@ -89,6 +89,8 @@ __all__ = [
     "transition_action",
     "actions_from_plates",
     "design_plates",
+    "design_plates_measured",
+    "HandoverModel",
     "verify_design",
     "plate_design_json",
     "resimulate",
@@ -198,6 +200,9 @@ class PlateSpec:
     heading: float
     fences: tuple[FenceSpec, ...]
     landing_margin: float | None
+    #: longest measured travel down this plate while the part settles after
+    #: landing (part units; 0 when not measured)
+    travel: float = 0.0
 
     @property
     def frame(self) -> NDArray[np.float64]:
@@ -217,6 +222,10 @@ class PlateDesign(FinalPose3D):
     limits: PlateLimits
     classes: NDArray[np.int64] = field(repr=False)
     method: str = "orient-polyhedron"
+    #: plate friction the hand-overs were measured with (``None``: the
+    #: idealised hand-over of spec 5.4)
+    mu_plate: float | None = None
+    handover_runs: int = 0
 
     @property
     def final_state(self) -> int:
@@ -825,12 +834,14 @@ def _layout(design: PlateDesign) -> list[dict[str, Any]]:
     early).
     """
     from partfeeder.feeders.fences.layout import layout_fences
+    from partfeeder.physics.plates import HandoverGeometry, exit_point
 
     model = design.model
     part = model.part
     hv = np.asarray(part.hull_vertices)
     D = float(np.max(np.linalg.norm(hv[:, None, :] - hv[None, :, :], axis=2)))
     rho = float(np.max(np.linalg.norm(hv - part.center_of_mass, axis=1)))
+    geo = HandoverGeometry(D, rho, TIP_RADIUS * D, APRON * D)
     out: list[dict[str, Any]] = []
     exit_com = np.zeros(3)
     for i, p in enumerate(design.plates):
@@ -844,16 +855,16 @@ def _layout(design: PlateDesign) -> list[dict[str, Any]]:
         W = lay.belt_width
         first = lay.fences[0]
         x_land = 0.5 * lay.entry_width if first.side == "left" else W - 0.5 * lay.entry_width
-        y_land = lay.entry_y + 0.5 * D
-        L = max(lay.belt_length, y_land + APRON * D)
+        # the part settles within ``travel`` of the landing point (measured)
+        y_land = lay.entry_y + max(0.5 * D, p.travel + SETTLE_MARGIN * D)
+        L = y_land + APRON * D
         R = TIP_RADIUS * D
         if i == 0:
             origin = np.zeros(3)
         else:
             # the landing point lies vertically below the previous exit, low
             # enough that this plate's top edge and rails stay below the part
-            drop = rho / math.cos(p.slope) + (L - y_land) * math.sin(p.slope) + 1.25 * D
-            land = exit_com - np.array([0.0, 0.0, drop])
+            land = exit_com - np.array([0.0, 0.0, geo.drop(p.slope)])
             origin = land - x_land * F[:, 0] - y_land * F[:, 1]
         fences = []
         for fe, pf in zip(p.fences, lay.fences, strict=True):
@@ -869,13 +880,10 @@ def _layout(design: PlateDesign) -> list[dict[str, Any]]:
         # where the part leaves this plate: the last tip's exit, then down the
         # fall line and over the curved plate tip, its facet vertical
         last = p.fences[-1]
-        r, h = _exit_offsets(model, last.possible or states)
+        r, _h = _exit_offsets(model, last.possible or states)
         xe = lay.fences[-1].exit_point[0] + (r if last.side == "left" else -r)
-        gam = HALF_PI - p.slope
-        arc = math.sin(gam) * (-F[:, 1]) - (1 - math.cos(gam)) * F[:, 2]
-        end = origin + xe * F[:, 0] + R * arc
-        g = np.array([math.cos(p.heading), math.sin(p.heading), 0.0])
-        exit_com = end + h * g
+        # as in the measured hand-over scenes: the tip's end below the exit
+        exit_com = exit_point(F, origin, p.slope, p.heading, xe, R, 0.0)
         out.append(
             {
                 "index": i,
@@ -891,6 +899,8 @@ def _layout(design: PlateDesign) -> list[dict[str, Any]]:
                 "landing_width": lay.entry_width,
                 "exit_point": [xe, 0.0],
                 "landing_margin": p.landing_margin,
+                # vertical fall of the centre of mass from the previous exit
+                "drop": 0.0 if i == 0 else geo.drop(p.slope),
                 "fences": fences,
             }
         )
@@ -948,6 +958,9 @@ def plate_design_json(
                 "fence_floor": design.limits.fence_floor,
             },
             "plates": _layout(design),
+            "part_diameter": float(np.max(np.linalg.norm(
+                np.asarray(m.part.hull_vertices)[:, None, :]
+                - np.asarray(m.part.hull_vertices)[None, :, :], axis=2))),
             "actions": [quaternion_from_matrix(a) for a in actions_from_plates(design.plates)],
             "n_plates": len(design.plates),
             "method": design.method,
@@ -1045,3 +1058,405 @@ def demo_section(out: Path):  # type: ignore[no-untyped-def]
         {"jaw3d_plan": dj, "plate_design": dp},
         sj.verified and sp.verified,
     )
+
+
+# ------------------------------------------------- measured hand-over design
+#: plate slopes (degrees) and relative headings (degrees from the previous
+#: plate's heading) tried for each hand-over of a physics-measured design
+HANDOVER_SLOPES = (30.0, 40.0, 50.0)
+HANDOVER_HEADINGS = (0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0)
+#: at most this many fences per plate (a plate with more gets long and wide:
+#: every same-side fence in a row reaches further across)
+MAX_FENCES_PER_PLATE = 3
+#: largest ``|fence angle|`` of a measured design: a fence at angle ``a``
+#: needs ``reach / cos(a)`` of face, so steeper ones make long plates
+MAX_FENCE_MEASURED = math.radians(60.0)
+#: the next plate's first fence is placed at least this many diameters below
+#: the landing point, beyond the longest measured settling travel
+SETTLE_MARGIN = 1.0
+#: perturbed runs per pose and candidate plate when confirming a hand-over
+#: (``partfeeder.physics.plates.HANDOVER_PERTURBATIONS``)
+N_PERTURBATIONS = 3
+
+
+@dataclass
+class HandoverModel:
+    """The hand-over from plate to plate as MuJoCo does it (docs/plates.md,
+    "Measured hand-over"): for a state on the previous plate and a plate
+    change (previous slope and last fence side, next slope, relative
+    heading), the part's rotations once it rests on the next plate, one per
+    perturbation (:data:`partfeeder.physics.plates.HANDOVER_PERTURBATIONS`),
+    in the frame of a previous plate with heading 0.
+
+    Measured lazily and cached (in memory and, with ``cache_file``, in a JSON
+    file keyed by the part's hull, friction and speed)."""
+
+    model: JawModel
+    mu_plate: float
+    terminal_speed: float = 0.3
+    cache_file: Path | None = None
+    landings: dict[str, list[list[float] | None]] = field(default_factory=dict)
+    travel: dict[str, float] = field(default_factory=dict)
+    runs: int = 0
+
+    def __post_init__(self) -> None:
+        import json
+
+        part = self.model.part
+        hv = np.asarray(part.hull_vertices)
+        self.D = float(np.max(np.linalg.norm(hv[:, None, :] - hv[None, :, :], axis=2)))
+        self.rho = float(np.max(np.linalg.norm(hv - part.center_of_mass, axis=1)))
+        if self.cache_file is not None and self.cache_file.exists():
+            try:
+                data = json.loads(self.cache_file.read_text())
+                if data.get("key") == self.key:
+                    self.landings.update(data["landings"])
+                    self.travel.update(data["travel"])
+            except (ValueError, KeyError, TypeError):
+                pass
+
+    @property
+    def key(self) -> str:
+        import hashlib
+
+        p = self.model.part
+        h = hashlib.sha256()
+        h.update(np.round(np.asarray(p.hull_vertices, dtype=np.float64), 9).tobytes())
+        h.update(np.round(np.asarray(p.center_of_mass, dtype=np.float64), 9).tobytes())
+        h.update(f"{p.units} {self.mu_plate:.6g} {self.terminal_speed:.6g} v2".encode())
+        return h.hexdigest()[:20]
+
+    def geometry(self) -> Any:
+        from partfeeder.physics.plates import HandoverGeometry
+
+        return HandoverGeometry(self.D, self.rho, TIP_RADIUS * self.D, APRON * self.D)
+
+    def save(self) -> None:
+        import json
+
+        if self.cache_file is None:
+            return
+        self.cache_file.parent.mkdir(parents=True, exist_ok=True)
+        self.cache_file.write_text(json.dumps(
+            {"key": self.key, "landings": self.landings, "travel": self.travel}))
+
+    @staticmethod
+    def _k(s: int, prev_slope: float, side: str, slope: float, dh: float) -> str:
+        return (f"{s}|{math.degrees(prev_slope):.3f}|{side}|{math.degrees(slope):.3f}|"
+                f"{math.degrees(dh) % 360.0:.3f}")
+
+    def measure(self, states: list[int], prev_slope: float, side: str, slope: float,
+                dh: float, n_pert: int = 3) -> dict[int, list[NDArray[np.float64] | None]]:
+        """Landed rotations (previous heading 0) of each state under the first
+        ``n_pert`` perturbations."""
+        from partfeeder.physics.plates import HANDOVER_PERTURBATIONS, measure_handovers
+
+        perts = HANDOVER_PERTURBATIONS[:n_pert]
+        for j, pert in enumerate(perts):
+            todo = [s for s in states
+                    if f"{self._k(s, prev_slope, side, slope, dh)}|{j}" not in self.landings]
+            if not todo:
+                continue
+            poses = [rot_z(_beta_exit(side)) @ self.model.rotation(s) for s in todo]
+            res = measure_handovers(self.model.part, poses, (prev_slope, 0.0), (slope, dh),
+                                    self.geometry(), mu_plate=self.mu_plate,
+                                    terminal_speed=self.terminal_speed, perturbations=(pert,))
+            self.runs += len(todo)
+            for s, row in zip(todo, res, strict=True):
+                k = f"{self._k(s, prev_slope, side, slope, dh)}|{j}"
+                L = row[0]
+                self.landings[k] = None if L.rotation is None else L.rotation.ravel().tolist()
+                self.travel[k] = L.travel if L.rotation is not None else math.nan
+        out: dict[int, list[NDArray[np.float64] | None]] = {}
+        for s in states:
+            base = self._k(s, prev_slope, side, slope, dh)
+            rows = [self.landings[f"{base}|{j}"] for j in range(len(perts))]
+            out[s] = [None if r is None else np.asarray(r).reshape(3, 3) for r in rows]
+        return out
+
+    def max_travel(self, states: list[int], prev_slope: float, side: str, slope: float,
+                   dh: float) -> float:
+        v = [self.travel.get(f"{self._k(s, prev_slope, side, slope, dh)}|{j}", math.nan)
+             for s in states for j in range(3)]
+        v = [x for x in v if math.isfinite(x)]
+        return max(v) if v else 0.0
+
+
+def _landed_state(model: JawModel, R0: NDArray[np.float64], slope: float, dh: float,
+                  side: str, angle: float) -> tuple[int | None, float]:
+    """The model state after the next plate's first fence of a part resting
+    with world rotation ``R0`` (previous heading 0) on the plate ``(slope,
+    dh)``, and the angular distance of its roll from the fence push
+    function's nearest step boundary."""
+    from partfeeder.mechanics.push3d import roll_on_face
+
+    Rj = rot_z(-_beta(side, angle)) @ plate_frame(slope, dh).T @ R0
+    t, al = model.settle(Rj)
+    if t is None:
+        return None, 0.0
+    f = model.states[t].face
+    th = roll_on_face(model.part, f, al.rotation, model.frames[f])
+    lo = np.asarray(model.push[f].lower)
+    d = np.abs(np.remainder(-th - lo + math.pi, 2 * math.pi) - math.pi)
+    return t, float(d.min())
+
+
+def _greedy_fences(model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64],
+                   cands: dict[int, list[float]], fplans: dict[int, Any], budget: int) -> None:
+    """Add up to ``budget`` fences to the current plate, each the admissible
+    fence leaving the fewest poses (largest boundary margin among equals),
+    or the fence sequence of the facet with most poses when no single fence
+    reduces them (exact: fences match MuJoCo, docs/plates.md)."""
+    tol = b.tol
+    period = {f: 2 * math.pi / model.symmetry[f] for f in model.faces}
+    added = 0
+    while added < budget and _n_classes(classes, b.current) > 1:
+        cur = b.current
+        n0 = _n_classes(classes, cur)
+        best: Any = None
+        for f in sorted({model.states[s].face for s in cur}):
+            T = period[f]
+            for a in cands[f]:
+                for side in ("left", "right"):
+                    lo, hi = b.transition_interval(side)
+                    x = a + math.ceil((lo + tol.margin - a) / T) * T
+                    while x < hi - tol.margin:
+                        img = _roll_image(model, cur, x)
+                        n = _n_classes(classes, img)
+                        mg = _boundary_distance(model, cur, x)
+                        # a fence on the same side as the previous one
+                        # must reach further across: prefer alternating
+                        same = side == b.last_side
+                        if n < n0 and mg > math.radians(2.0) and (
+                                best is None or (n, same, -mg) < best[0]):
+                            best = ((n, same, -mg), side, x)
+                        x += T
+        if best is not None:
+            _, side, x = best
+            b.fence(side, x, (x - tol.angle, x + tol.angle))
+            added += 1
+            continue
+        per_face: dict[int, set[int]] = {}
+        for s in cur:
+            per_face.setdefault(model.states[s].face, set()).add(int(classes[s]))
+        f = max(per_face, key=lambda k: len(per_face[k]))
+        plan = fplans.get(f)
+        if len(per_face[f]) > 1 and plan is not None and len(plan.steps) - 1 <= budget - added:
+            saved = (b.current, list(b.plates[-1]["fences"]))
+            b.sequence(plan)
+            if _n_classes(classes, b.current) < n0:
+                added += len(b.plates[-1]["fences"]) - len(saved[1])
+                continue
+            b.current, b.plates[-1]["fences"] = saved
+        break
+
+
+def design_plates_measured(
+    part: Polyhedron,
+    limits: PlateLimits | None = None,
+    *,
+    mu_plate: float | None = None,
+    terminal_speed: float = 0.3,
+    cache_file: Path | None = None,
+    max_plates: int = 6,
+    tol: Tolerance = DEFAULT_TOLERANCE,
+    progress: Any = None,
+) -> PlateDesign:
+    """A plate design whose plate-to-plate transfer is measured in MuJoCo.
+
+    Spec 5.4's hand-over (quasi-static steepest descent onto the next plate)
+    is not what a part does when it leaves a curved tip and falls (docs/
+    plates.md, "Hand-over"); fences are.  So: fences by the exact model
+    (greedy, at most :data:`MAX_FENCES_PER_PLATE` per plate), and every plate
+    change from a :class:`HandoverModel`: each possible pose is slid over the
+    previous tip onto each candidate plate (:data:`HANDOVER_SLOPES` x
+    :data:`HANDOVER_HEADINGS`) in MuJoCo under three perturbations, the
+    resting rotation is pushed by the first fence in the model, and the plate
+    whose landings leave the fewest poses (after the next fences) is taken,
+    provided every perturbation of every pose lands on a stable facet with
+    its roll more than 2° from a step of the fence's push function.
+
+    Raises
+    ------
+    NoDesignExists
+        No candidate plate reduces the poses within ``max_plates`` plates.
+    """
+    import dataclasses
+
+    from partfeeder.feeders.fences import fence_system
+    from partfeeder.feeders.jaw import jaw_system
+    from partfeeder.planning import candidate_actions, shortest_plan
+
+    limits = limits or PlateLimits()
+    if limits.max_fence > MAX_FENCE_MEASURED and limits.fence_floor < MAX_FENCE_MEASURED:
+        limits = dataclasses.replace(limits, max_fence=MAX_FENCE_MEASURED)
+    mu = limits.friction if mu_plate is None else mu_plate
+    model = JawModel(part, tol)
+    classes = pose_classes(model)
+    fm = limits.fence_model()
+    fplans: dict[int, Any] = {}
+    cands: dict[int, list[float]] = {}
+    for f in model.faces:
+        try:
+            fplans[f] = shortest_plan(fence_system(model.projections[f], fm, tol), tol)
+        except NoDesignExists:
+            fplans[f] = None
+        sysf = jaw_system(model.projections[f], tol)
+        cands[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0], tol)]
+    ho = HandoverModel(model, mu, terminal_speed, cache_file)
+    b = _PlateBuilder(model, limits, tol)
+    b.plates[0]["slope"] = math.radians(HANDOVER_SLOPES[-1])
+    b.plates[0]["travel"] = 0.0
+    _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
+    slopes = [math.radians(s) for s in HANDOVER_SLOPES
+              if limits.min_slope < math.radians(s) < limits.max_slope]
+    if not slopes:
+        slopes = [0.5 * (limits.min_slope + limits.max_slope)]
+    stalls = 0
+    while _n_classes(classes, b.current) > 1:
+        if len(b.plates) >= max_plates:
+            ho.save()
+            raise NoDesignExists(
+                f"no plate design found for {part.name!r} within {max_plates} plates: "
+                f"{_n_classes(classes, b.current)} poses remain after the measured hand-overs")
+        cur = b.current
+        reps = class_reps(classes, cur)
+        prev_slope, side = float(b.plates[-1]["slope"]), b.last_side
+        n0 = _n_classes(classes, cur)
+        def evaluate(sl: float, dh: float, n_pert: int, reps: list[int] = reps,
+                     prev_slope: float = prev_slope, side: str = side) -> Any:
+            land = ho.measure(reps, prev_slope, side, sl, dh, n_pert)
+            if progress is not None:
+                progress(1)
+            rots = [R for s in reps for R in land[s]]
+            if any(R is None for R in rots):
+                return None
+            found: Any = None
+            for fside, fangle in _first_angles(b.fm):
+                img: set[int] = set()
+                margin = math.inf
+                for R in rots:
+                    t, mg = _landed_state(model, R, sl, dh, fside, fangle)
+                    if t is None or mg < math.radians(2.0):
+                        break
+                    img.add(t)
+                    margin = min(margin, mg)
+                else:
+                    timg = tuple(sorted(img))
+                    # look ahead: the fences this plate would get
+                    trial = _PlateBuilder(model, limits, tol)
+                    trial.plates = [dict(b.plates[-1], fences=list(b.plates[-1]["fences"]))]
+                    trial.new_plate(sl, 0.0, fside, fangle, timg, margin)
+                    _greedy_fences(model, trial, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
+                    key = (_n_classes(classes, trial.current), len(trial.plates[-1]["fences"]),
+                           -margin)
+                    if found is None or key < found[0]:
+                        found = (key, sl, dh, fside, fangle, timg, margin)
+            return found
+
+        # screen every candidate plate with one run per pose, then confirm
+        # the best few under all perturbations
+        screened = [evaluate(sl, math.radians(dh_deg), 1) for sl in slopes
+                    for dh_deg in HANDOVER_HEADINGS]
+        screened = sorted((x for x in screened if x is not None), key=lambda x: x[0])
+        best: Any = None
+        for x in screened[:3]:
+            y = evaluate(x[1], x[2], N_PERTURBATIONS)
+            if y is not None and (best is None or y[0] < best[0]):
+                best = y
+        ho.save()
+        stalls += best is not None and best[0][0] >= n0
+        if best is None or stalls > 2:
+            raise NoDesignExists(
+                f"no plate design found for {part.name!r}: {n0} poses remain and no measured "
+                "hand-over (slopes " + ", ".join(f"{s:g}°" for s in HANDOVER_SLOPES)
+                + ") reduces them")
+        _, sl, dh, fside, fangle, timg, margin = best
+        b.new_plate(sl, float(b.plates[-1]["heading"]) + dh, fside, fangle, timg, margin)
+        b.plates[-1]["travel"] = ho.max_travel(reps, prev_slope, side, sl, dh)
+        _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
+    ho.save()
+    specs = tuple(
+        PlateSpec(p["slope"], math.remainder(p["heading"], 2 * math.pi), tuple(p["fences"]),
+                  p["landing_margin"], float(p.get("travel", 0.0)))
+        for p in b.plates
+    )
+    return PlateDesign(model, specs, "pose", limits, classes, "measured-handover",
+                       mu_plate=mu, handover_runs=ho.runs)
+
+
+def class_reps(classes: NDArray[np.int64], states: tuple[int, ...]) -> list[int]:
+    reps: dict[int, int] = {}
+    for s in states:
+        reps.setdefault(int(classes[s]), s)
+    return list(reps.values())
+
+
+MEASURED_MODEL = (
+    "cascade of tilted plates with fences: fences by spec 5.4's frictionless planar push "
+    "(checked in MuJoCo), each plate-to-plate hand-over (slide over the curved tip, fall, "
+    "landing, settling) measured in MuJoCo from every possible pose under three "
+    "perturbations, the whole cascade then dropped through in MuJoCo from random orientations"
+)
+
+
+def handover_cache_file(part: Polyhedron) -> Path | None:
+    """Where measured hand-overs of ``part`` are cached:
+    ``$PARTFEEDER_CACHE`` or ``~/.cache/partfeeder``, ``handover-<name>.json``
+    (the file holds a key of the hull, friction and speed; a different part
+    of the same name just re-measures)."""
+    import os
+    import re
+
+    root = os.environ.get("PARTFEEDER_CACHE") or os.path.join(
+        os.path.expanduser("~"), ".cache", "partfeeder")
+    name = re.sub(r"[^A-Za-z0-9_.-]+", "_", part.name)[:60] or "part"
+    return Path(root) / f"handover-{name}.json"
+
+
+def physical_design(
+    part: Polyhedron,
+    limits: PlateLimits,
+    *,
+    drops: int = 30,
+    seed: int = 0,
+    mu_plate: float = 0.1,
+    mesh_file: str | None = None,
+    cache: bool = True,
+    require: bool = True,
+) -> tuple[PlateDesign, dict[str, Any]]:
+    """The design the ``plates`` command prints when MuJoCo is installed:
+    :func:`design_plates_measured` with ``mu_plate`` (the limits' friction is
+    raised to it), its JSON, and ``drops`` seeded MuJoCo drops through the
+    laid-out cascade (``physics``: rate and Wilson interval).
+
+    Raises
+    ------
+    NoDesignExists
+        No measured design, or one whose MuJoCo success rate is below
+        :data:`partfeeder.physics.plates.REQUIRED_RATE` (the message holds the
+        measured rate): plates do not feed this part reliably.  With
+        ``require=False`` such a design is returned, ``verified`` false.
+    """
+    import dataclasses
+
+    from partfeeder.physics.plates import REQUIRED_RATE, physics_check
+
+    if limits.friction < mu_plate:
+        limits = dataclasses.replace(limits, friction=mu_plate)
+    design = design_plates_measured(
+        part, limits, mu_plate=mu_plate, cache_file=handover_cache_file(part) if cache else None)
+    data = plate_design_json(design, False, 0, mesh_file)
+    phys = physics_check(data, drops, seed, mu_plate=mu_plate)
+    data["physics"] = phys
+    data["model"] = MEASURED_MODEL
+    data["verified"] = bool(phys["recommended"])
+    data["verified_initial_orientations"] = drops
+    if require and not phys["recommended"]:
+        lo, hi = phys["interval"]
+        raise NoDesignExists(
+            f"plates do not feed {part.name!r} reliably: the best design found ("
+            f"{len(design.plates)} plates, {design.n_fences} fences) ends in the predicted "
+            f"orientation in {phys['successes']}/{drops} MuJoCo drops ({phys['rate']:.0%}, "
+            f"95% Wilson {lo:.0%}-{hi:.0%}; {REQUIRED_RATE:.0%} needed); not recommended")
+    return design, data

@@ -439,13 +439,9 @@ def critical_friction(data: dict[str, Any]) -> tuple[float, int, int]:
 
 
 def _damping(m: Any, scene: PlateScene, terminal_speed: float) -> float:
-    """Viscous damping (N s/m) giving the part ``terminal_speed`` on the
-    steepest plate without friction: ``c = M g sin(s_max) / v_t``."""
-    if not terminal_speed > 0:
-        raise InvalidInput(f"terminal speed must be > 0, not {terminal_speed}")
-    mass = float(m.body_mass[m.body("part").id])
-    s_max = max(float(p["slope"]) for p in scene.plates)
-    return mass * 9.81 * math.sin(s_max) / terminal_speed
+    """Viscous damping (N s/m) of the part (:func:`damping_constant`)."""
+    del scene
+    return damping_constant(float(m.body_mass[m.body("part").id]), terminal_speed)
 
 
 def run_drops(
@@ -592,3 +588,250 @@ def render_frame(scene: PlateScene, path: str, *, width: int = 640,
 
     plt.imsave(path, img)
     return path
+
+
+# ------------------------------------------------------- measured hand-over
+#: slope at which the free joint's viscous damping lets a frictionless part
+#: slide at ``terminal_speed``: one constant per part, so that the hand-over
+#: scenes measured while designing and the whole cascade damp alike
+DAMPING_SLOPE = math.radians(60.0)
+#: perturbations of every measured hand-over: (roll about the plate normal,
+#: radians; lateral offset, part diameters; speed factor).  A landing counts
+#: as a transition of the state only if all of them agree
+HANDOVER_PERTURBATIONS = ((0.0, 0.0, 1.0), (math.radians(2.0), 0.15, 0.8),
+                          (-math.radians(2.0), -0.15, 1.2))
+
+
+def damping_constant(mass: float, terminal_speed: float) -> float:
+    """Viscous damping (N s/m) of the free joint: a frictionless part slides
+    at ``terminal_speed`` down a plate of slope :data:`DAMPING_SLOPE`."""
+    if not terminal_speed > 0:
+        raise InvalidInput(f"terminal speed must be > 0, not {terminal_speed}")
+    return mass * 9.81 * math.sin(DAMPING_SLOPE) / terminal_speed
+
+
+@dataclass(frozen=True)
+class HandoverGeometry:
+    """Where the next plate lies under the previous plate's tip (part units).
+
+    The part leaves plate ``i`` over its curved tip (radius ``tip_radius``)
+    and falls vertically onto plate ``i + 1`` at its landing point, ``drop``
+    below the centre of mass's exit point (``feeders.plates`` lays the
+    cascade out with the same numbers)."""
+
+    diameter: float
+    rho: float
+    tip_radius: float
+    apron: float
+
+    def drop(self, next_slope: float) -> float:
+        """Vertical distance from the exit point of the centre of mass to the
+        landing point: the part's radius over the tilted plate, the plate's
+        rise over its apron, and a clearance of 1.25 diameters (no part of the
+        next plate above the falling part)."""
+        return (self.rho / math.cos(next_slope) + self.apron * math.sin(next_slope)
+                + 1.25 * self.diameter)
+
+
+def exit_point(F: NDArray[np.float64], origin: NDArray[np.float64], slope: float,
+               heading: float, x: float, tip_radius: float, height: float) -> NDArray[np.float64]:
+    """The centre of mass as it leaves a plate's curved tip with its facet
+    vertical: the tip's end at ``x`` across, moved ``height`` (the centre of
+    mass above the facet) horizontally downhill."""
+    gam = 0.5 * math.pi - slope
+    arc = math.sin(gam) * (-F[:, 1]) - (1 - math.cos(gam)) * F[:, 2]
+    end = origin + x * F[:, 0] + tip_radius * arc
+    g = np.array([math.cos(heading), math.sin(heading), 0.0])
+    return np.asarray(end + height * g)
+
+
+def _part_xml(V: NDArray[np.float64], Fc: NDArray[np.int64], com: NDArray[np.float64],
+              density: float, mu: float) -> tuple[str, str]:
+    com_s = " ".join(f"{-v:.9g}" for v in com)
+    verts = " ".join(f"{v:.9g}" for v in V.ravel())
+    faces = " ".join(str(int(v)) for v in Fc.ravel())
+    asset = f'<asset><mesh name="part" vertex="{verts}" face="{faces}"/></asset>'
+    body = f"""<body name="part" pos="0 0 1">
+      <freejoint name="free"/>
+      <geom name="part" type="mesh" mesh="part" pos="{com_s}" density="{density:.6g}" condim="3"
+        friction="{mu:.6g} 0.005 0.0001"/>
+    </body>"""
+    return asset, body
+
+
+def handover_scene_xml(V: NDArray[np.float64], Fc: NDArray[np.int64], com: NDArray[np.float64],
+                       geo: HandoverGeometry, prev: tuple[float, float],
+                       nxt: tuple[float, float], *, mu_plate: float, n_arc: int = 24,
+                       density: float = 2700.0,
+                       timestep: float = 1e-3) -> tuple[str, dict[str, Any]]:
+    """MJCF of one hand-over, in metres: the lower end of plate ``prev``
+    (slope, heading) with its curved tip, and plate ``nxt`` under it as the
+    cascade's layout places it (:class:`HandoverGeometry`).  ``V``, ``com``
+    and ``geo`` are in metres."""
+    from partfeeder.feeders.plates import plate_frame
+
+    D = geo.diameter
+    t = 0.5 * D
+    Fp = plate_frame(*prev)
+    W, Lp = 4.0 * D, 3.0 * D
+    x, y, z = Fp[:, 0], Fp[:, 1], Fp[:, 2]
+    O = np.zeros(3)
+    geoms = [_box("plate0", O + Fp @ np.array([W / 2, Lp / 2, -t / 2]), Fp,
+                  (W / 2, Lp / 2, t / 2), "plate")]
+    R = geo.tip_radius
+    gam = 0.5 * math.pi - prev[0]
+    ctr = O - R * z
+    phis = np.linspace(0.0, gam, n_arc + 1)
+    pts = [ctr + R * (math.sin(f) * (-y) + math.cos(f) * z) for f in phis]
+    for k in range(n_arc):
+        a, b = pts[k], pts[k + 1]
+        n = 0.5 * (a + b) - ctr
+        n /= np.linalg.norm(n)
+        c = 0.5 * (a + b) - n * t / 2 + x * W / 2
+        geoms.append(_box(f"tip0_{k}", c, _frame_from(x, n),
+                          (W / 2, float(np.linalg.norm(b - a)) / 2, t / 2), "tip"))
+    Fn = plate_frame(*nxt)
+    ex = exit_point(Fp, O, prev[0], prev[1], W / 2, R, 0.0)
+    land = ex - np.array([0.0, 0.0, geo.drop(nxt[0])])
+    # the next plate: 6 diameters across, from the apron above the landing
+    # point to 8 diameters below it
+    lo, hi = -8.0 * D, geo.apron
+    geoms.append(_box("plate1", land + Fn @ np.array([0.0, 0.5 * (lo + hi), -t / 2]), Fn,
+                      (3.0 * D, 0.5 * (hi - lo), t / 2), "plate"))
+    asset, body = _part_xml(V, Fc, com, density, mu_plate)
+    xml = f"""<mujoco model="partfeeder-handover">
+  <compiler angle="radian"/>
+  <option timestep="{timestep:.9g}" gravity="0 0 -9.81" integrator="implicitfast"/>
+  <default>
+    <default class="plate"><geom friction="{mu_plate:.6g} 0.005 0.0001" condim="3"/></default>
+    <default class="fence"><geom friction="0 0 0" condim="1"/></default>
+    <default class="tip"><geom friction="{min(mu_plate, TIP_FRICTION):.6g} 0.005 0.0001"
+      condim="3"/></default>
+  </default>
+  {asset}
+  <worldbody>
+    {chr(10).join('    ' + g for g in geoms)}
+    {body}
+  </worldbody>
+</mujoco>"""
+    return xml, {"Fp": Fp, "Fn": Fn, "land": land, "W": W}
+
+
+@dataclass(frozen=True)
+class Landing:
+    """Where one measured hand-over ended: the part's world rotation once it
+    rests on the next plate (``None`` if it did not settle there), and how
+    far down the next plate it travelled from the landing point meanwhile
+    (part units)."""
+
+    rotation: NDArray[np.float64] | None
+    travel: float
+
+
+def measure_handovers(part: Any, poses: list[NDArray[np.float64]], prev: tuple[float, float],
+                      nxt: tuple[float, float], geo: HandoverGeometry, *, mu_plate: float,
+                      terminal_speed: float = 0.3,
+                      perturbations: tuple[tuple[float, float, float], ...] = (
+                          HANDOVER_PERTURBATIONS),
+                      max_time: float = 3.0) -> list[list[Landing]]:
+    """Measure in MuJoCo where the part lands after the hand-over from plate
+    ``prev`` to plate ``nxt`` (slope, heading), for every pose in ``poses``
+    (part-to-plate-frame rotations on ``prev``: the part resting on it as it
+    slides to the tip), each under every perturbation.
+
+    The part starts 1.5 diameters above ``prev``'s lower edge, sliding at its
+    terminal speed; the run ends when it has rested on ``nxt`` (angular speed
+    below 1 rad/s for 0.15 s with a hull facet within 3° of flat on the plate) or after
+    ``max_time`` seconds.  ``part`` is a
+    :class:`~partfeeder.geometry.polyhedron.Polyhedron`; ``geo`` in its units.
+    """
+    import mujoco
+
+    scale = UNIT_TO_M.get(part.units, 1e-3)
+    V = np.asarray(part.vertices, dtype=np.float64) * scale
+    Fc = np.asarray(part.faces, dtype=np.int64)
+    com = np.asarray(part.center_of_mass, dtype=np.float64) * scale
+    hull = (np.asarray(part.hull_vertices, dtype=np.float64) * scale) - com
+    g = HandoverGeometry(geo.diameter * scale, geo.rho * scale, geo.tip_radius * scale,
+                         geo.apron * scale)
+    xml, info = handover_scene_xml(V, Fc, com, g, prev, nxt, mu_plate=mu_plate)
+    m = mujoco.MjModel.from_xml_string(xml)
+    bid = m.body("part").id
+    mass = float(m.body_mass[bid])
+    c = damping_constant(mass, terminal_speed)
+    m.dof_damping[:] = c * np.r_[np.ones(3), np.full(3, 0.25 * g.diameter ** 2)]
+    d = mujoco.MjData(m)
+    Fp, Fn, land = info["Fp"], info["Fn"], info["land"]
+    normals = np.array([fa.normal for fa in part.facets])
+    v_slide = max(0.02, 9.81 * (math.sin(prev[0]) - mu_plate * math.cos(prev[0])) * mass / c)
+    D = g.diameter
+    n = int(max_time / m.opt.timestep)
+    cos_flat = math.cos(math.radians(3.0))
+    settle_steps = int(0.15 / m.opt.timestep)
+    out: list[list[Landing]] = []
+    for P in poses:
+        row = []
+        for droll, dx, fv in perturbations:
+            Rp = _rot(np.array([0.0, 0.0, 1.0]), droll) @ np.asarray(P)
+            Rw = Fp @ Rp
+            h = float(-np.min((hull @ Rw.T) @ Fp[:, 2]))
+            mujoco.mj_resetData(m, d)
+            d.qpos[:3] = Fp @ np.array([0.5 * info["W"] + dx * D, 1.5 * D, h + 1e-4])
+            d.qpos[3:7] = _quat(Rw)
+            d.qvel[:3] = -Fp[:, 1] * v_slide * fv
+            mujoco.mj_forward(m, d)
+            calm = 0
+            res = Landing(None, math.nan)
+            for _ in range(n):
+                mujoco.mj_step(m, d)
+                cpos = d.xipos[bid]
+                loc = Fn.T @ (cpos - land)
+                if loc[2] < -D or not np.all(np.isfinite(cpos)):
+                    break
+                if loc[2] < 1.5 * D:
+                    R = d.xmat[bid].reshape(3, 3)
+                    flat = float(np.max(normals @ (R.T @ (-Fn[:, 2])))) > cos_flat
+                    calm = calm + 1 if flat and float(np.linalg.norm(d.qvel[3:6])) < 1.0 else 0
+                if calm >= settle_steps:
+                    res = Landing(d.xmat[bid].reshape(3, 3).copy(), float(-loc[1]) / scale)
+                    break
+            row.append(res)
+        out.append(row)
+    return out
+
+
+#: a design is recommended only if at least this share of the seeded MuJoCo
+#: drops ends in the predicted orientation
+REQUIRED_RATE = 0.9
+
+
+def physics_check(data: dict[str, Any], drops: int = 30, seed: int = 0, *,
+                  mu_plate: float = 0.1, terminal_speed: float = 0.3,
+                  required: float = REQUIRED_RATE) -> dict[str, Any]:
+    """Drop the part ``drops`` times (uniformly random initial orientations,
+    seeded) through a ``partfeeder/plate-design@1`` design in MuJoCo and
+    summarise: ``successes``, ``drops``, ``rate``, its 95% Wilson
+    ``interval``, ``recommended`` (``rate >= required``), ``notes``.  The
+    dict is what the design JSON holds as ``physics``."""
+    import mujoco
+
+    from partfeeder.validation.tolerance import wilson_interval
+
+    res = run_drops(data, drops, seed, mu_plate=mu_plate, terminal_speed=terminal_speed)
+    k = int(sum(res.success))
+    lo, hi = wilson_interval(k, drops)
+    return {
+        "engine": f"mujoco {mujoco.__version__}",
+        "model": res.model,
+        "drops": drops,
+        "seed": seed,
+        "successes": k,
+        "rate": k / drops,
+        "interval": [lo, hi],
+        "confidence": 0.95,
+        "required_rate": required,
+        "recommended": k / drops >= required,
+        "mu_plate": mu_plate,
+        "terminal_speed": terminal_speed,
+        "notes": list(res.notes),
+    }

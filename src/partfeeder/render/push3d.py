@@ -190,9 +190,15 @@ def plot_plate_design(design: Any, stem: Path, seed: int = 3) -> list[Path]:
     acts = actions_from_plates(design.plates)
     R = random_rotations(1, seed)[0]
     poses = []
-    for Q in acts:
-        R, _, _ = sim.apply(R, None if not poses else Q)
-        poses.append(R.copy())
+    if getattr(design, "method", "") == "measured-handover":
+        # hand-overs are measured, not modelled: draw the first possible
+        # state after each fence
+        m = design.model
+        poses = [m.rotation(fe.possible[0]) for p in design.plates for fe in p.fences]
+    else:
+        for Q in acts:
+            R, _, _ = sim.apply(R, None if not poses else Q)
+            poses.append(R.copy())
     fig = plt.figure(figsize=(9, 9))
     ax = fig.add_subplot(1, 1, 1, projection="3d")
     pts = []
@@ -216,9 +222,15 @@ def plot_plate_design(design: Any, stem: Path, seed: int = 3) -> list[Path]:
             )
             a = np.array([x0, fe["position"]])
             b = a + fe["length"] * tdir
-            A = o + a[0] * F[:, 0] + a[1] * F[:, 1]
-            B = o + b[0] * F[:, 0] + b[1] * F[:, 1]
-            ax.plot(*np.c_[A, B], color="#8a5a14", lw=2.2)
+            face = np.asarray(fe.get("points") or [a, b], dtype=np.float64)
+            # the fence as a wall half a part diameter high (face and tip)
+            hgt = 0.5 * float(np.ptp(np.asarray(part.hull_vertices), axis=0).max())
+            for q0, q1 in zip(face[:-1], face[1:], strict=True):
+                A = o + q0[0] * F[:, 0] + q0[1] * F[:, 1]
+                B = o + q1[0] * F[:, 0] + q1[1] * F[:, 1]
+                ax.add_collection3d(P3([[A, B, B + hgt * F[:, 2], A + hgt * F[:, 2]]],
+                                       facecolors=(0.85, 0.45, 0.2, 0.9), edgecolors="#8a5a14"))
+            b = face[-1] if fe.get("points") else b
             # the part at the fence tip, resting on the plate after this fence
             Rj = poses[k]
             beta = th + 0.5 * math.pi
