@@ -6,7 +6,7 @@ Seeded, deterministic (MuJoCo 4.0.1).  For each part: the design the
 every plate change measured in MuJoCo), then ``--drops`` seeded drops from
 uniformly random orientations through the laid-out cascade with plate
 friction 0.1.  Prints one row per part: plates, fences, longest plate and
-total drop in part diameters, hand-over runs measured, design time, and the
+the cascade's height (top of the first plate to the last tip) in part diameters, hand-over runs measured, design time, and the
 success rate with its 95% Wilson interval.  Hand-overs are cached
 (``$PARTFEEDER_CACHE``), so a second run only re-drops.
 
@@ -47,9 +47,14 @@ def main() -> None:
     ap.add_argument("--drops", type=int, default=50)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--parts", default="wedge,box,L-prism,hull-0,hull-1,hull-2")
+    ap.add_argument("--cache", default=None, help="hand-over cache directory")
     a = ap.parse_args()
+    if a.cache:
+        import os
+
+        os.environ["PARTFEEDER_CACHE"] = a.cache
     allp = parts()
-    print(f"{'part':>18} {'plates':>6} {'fences':>6} {'L max/D':>7} {'drop/D':>6} "
+    print(f"{'part':>18} {'method':>8} {'plates':>6} {'fences':>6} {'L max/D':>7} {'H/D':>6} "
           f"{'runs':>5} {'design s':>8} {'success':>9} {'Wilson 95%':>12} recommended")
     for name in a.parts.split(","):
         part = allp[name]
@@ -64,10 +69,13 @@ def main() -> None:
         dt = time.perf_counter() - t0
         D = data["part_diameter"]
         lmax = max(p["length"] for p in data["plates"]) / D
-        drop = sum(p["drop"] for p in data["plates"]) / D
+        p0, pl = data["plates"][0], data["plates"][-1]
+        top = p0["origin"][2] + p0["length"] * np.sin(p0["slope"])
+        bottom = pl["origin"][2] - pl["tip_radius"] * (1 - np.sin(pl["slope"]))
+        drop = (top - bottom) / D
         lo, hi = ph["interval"]
-        print(f"{name:>18} {len(design.plates):6d} {design.n_fences:6d} {lmax:7.1f} {drop:6.1f} "
-              f"{design.handover_runs:5d} {dt:8.1f} {ph['successes']:4d}/{ph['drops']:<4d} "
+        print(f"{name:>18} {design.method[:8]:>8} {len(design.plates):6d} {design.n_fences:6d} "
+              f"{lmax:7.1f} {drop:6.1f} {design.handover_runs:5d} {dt:8.1f} {ph['successes']:4d}/{ph['drops']:<4d} "
               f"{lo:5.0%}-{hi:4.0%}  {ph['recommended']}", flush=True)
 
 

@@ -49,6 +49,7 @@ small perturbations (up to 2 degrees) of the plate change no outcome.
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -777,6 +778,9 @@ def verify_design(design: PlateDesign, n_random: int = 1000, seed: int = 0):  # 
 #: diameters: the part leaves the previous tip within about one diameter of
 #: the predicted point (measured in MuJoCo, docs/plates.md)
 LANDING_WIDTH = 2.0
+#: push along each fence's normal after the latest first contact, in part
+#: radii (the conveyor layout's ``settle_push``)
+SETTLE_PUSH = 2.5
 #: plate length kept upstream of the landing point, in part diameters
 APRON = 1.5
 #: radius of each plate's curved tip, in part diameters: a part sliding at
@@ -851,6 +855,7 @@ def _layout(design: PlateDesign) -> list[dict[str, Any]]:
             _layout_part(model, states),
             [(fe.side, fe.angle) for fe in p.fences],
             entry_width=LANDING_WIDTH * D,
+            settle_push=SETTLE_PUSH,
         )
         W = lay.belt_width
         first = lay.fences[0]
@@ -1071,6 +1076,7 @@ MAX_FENCES_PER_PLATE = 3
 #: largest ``|fence angle|`` of a measured design: a fence at angle ``a``
 #: needs ``reach / cos(a)`` of face, so steeper ones make long plates
 MAX_FENCE_MEASURED = math.radians(60.0)
+_log = logging.getLogger(__name__)
 #: the next plate's first fence is placed at least this many diameters below
 #: the landing point, beyond the longest measured settling travel
 SETTLE_MARGIN = 1.0
@@ -1180,6 +1186,77 @@ class HandoverModel:
              for s in states for j in range(3)]
         v = [x for x in v if math.isfinite(x)]
         return max(v) if v else 0.0
+
+
+#: a landing counts only on a facet the part does not tip off when a fence
+#: pushes it: the centre of mass at least this angle (seen from the facet's
+#: nearest edge) inside the facet.  Measured: on facets of 4-5° (the demo
+#: wedge, the L-prism) and 18-20° the part tipped against the fence in
+#: MuJoCo; the fence's push over the plate's friction reaches about
+#: ``tan(slope) sin|fence angle|``
+MIN_TIP_ANGLE = math.radians(10.0)
+
+
+def tip_angles(model: JawModel) -> dict[int, float]:
+    """Per stable facet, ``atan(d / h)``: ``d`` the distance of the centre of
+    mass's projection from the facet's nearest edge, ``h`` its height above
+    the facet (the tilt that tips the part over that edge)."""
+    from partfeeder.mechanics.push3d import _face_margin
+
+    part = model.part
+    c = np.asarray(part.center_of_mass)
+    out = {}
+    for f in model.faces:
+        fa = part.facets[f]
+        h = float(fa.offset - fa.normal @ c)
+        out[f] = math.atan2(_face_margin(part, f), h)
+    return out
+
+
+#: seeded random drops onto the first plate when measuring where it leaves
+#: the part (the later plates start from every measured landing)
+FIRST_PLATE_DROPS = 30
+
+
+def _measure_plate(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
+                   starts: list[NDArray[np.float64]], resting: bool, mu: float,
+                   terminal_speed: float) -> tuple[int, ...] | None:
+    """Run the current (last) plate of ``b``, laid out as the cascade lays it
+    out, in MuJoCo from each start rotation and return the states it leaves
+    the part in (the last fence's jaw frame), or ``None`` when a run sticks,
+    falls off or ends unstable."""
+    from partfeeder.physics.plates import plate_exits
+
+    tmp = PlateDesign(model, b.specs(), "pose", limits, np.zeros(1, dtype=np.int64),
+                      "measured-handover")
+    lay = dict(_layout(tmp)[-1], origin=[0.0, 0.0, 0.0])
+    part = model.part
+    data = {"part": {"vertices": np.asarray(part.vertices).tolist(),
+                     "faces": np.asarray(part.faces).tolist(),
+                     "center_of_mass": np.asarray(part.center_of_mass).tolist(),
+                     "units": part.units},
+            "plates": [lay], "final_orientation_world": [1.0, 0.0, 0.0, 0.0]}
+    F = plate_frame(float(lay["slope"]), float(lay["heading"]))
+    side = b.last_side
+    out: set[int] = set()
+    for R in plate_exits(data, starts, mu_plate=mu, terminal_speed=terminal_speed,
+                         resting=resting):
+        if R is None:
+            return None
+        t, _ = model.settle(rot_z(-_beta_exit(side)) @ F.T @ R)
+        if t is None:
+            return None
+        out.add(t)
+    return tuple(sorted(out))
+
+
+def _commit_measured(b: _PlateBuilder, states: tuple[int, ...]) -> None:
+    """Replace the model's states after the current plate by measured ones."""
+    import dataclasses
+
+    b.current = states
+    fences = b.plates[-1]["fences"]
+    fences[-1] = dataclasses.replace(fences[-1], possible=states)
 
 
 def _landed_state(model: JawModel, R0: NDArray[np.float64], slope: float, dh: float,
@@ -1304,10 +1381,23 @@ def design_plates_measured(
         sysf = jaw_system(model.projections[f], tol)
         cands[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0], tol)]
     ho = HandoverModel(model, mu, terminal_speed, cache_file)
+    firm = {f: a >= MIN_TIP_ANGLE for f, a in tip_angles(model).items()}
     b = _PlateBuilder(model, limits, tol)
-    b.plates[0]["slope"] = math.radians(HANDOVER_SLOPES[-1])
+    b.plates[0]["slope"] = math.radians(HANDOVER_SLOPES[1])
     b.plates[0]["travel"] = 0.0
     _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
+    from partfeeder.physics.plates import _random_rotation
+
+    rng = np.random.default_rng(0)
+    starts = [_random_rotation(rng) for _ in range(FIRST_PLATE_DROPS)]
+    got = _measure_plate(model, b, limits, starts, False, mu, terminal_speed)
+    if got is None:
+        raise NoDesignExists(f"no plate design found for {part.name!r}: the part sticks on or "
+                             "falls off the first plate in MuJoCo")
+    # random drops may miss rare poses: keep the model's as well
+    _log.debug("plate 1: model %d poses %s, measured %s", _n_classes(classes, b.current),
+               b.current, got)
+    _commit_measured(b, tuple(sorted(set(b.current) | set(got))))
     slopes = [math.radians(s) for s in HANDOVER_SLOPES
               if limits.min_slope < math.radians(s) < limits.max_slope]
     if not slopes:
@@ -1337,7 +1427,7 @@ def design_plates_measured(
                 margin = math.inf
                 for R in rots:
                     t, mg = _landed_state(model, R, sl, dh, fside, fangle)
-                    if t is None or mg < math.radians(2.0):
+                    if t is None or mg < math.radians(2.0) or not firm[model.states[t].face]:
                         break
                     img.add(t)
                     margin = min(margin, mg)
@@ -1372,9 +1462,21 @@ def design_plates_measured(
                 "hand-over (slopes " + ", ".join(f"{s:g}°" for s in HANDOVER_SLOPES)
                 + ") reduces them")
         _, sl, dh, fside, fangle, timg, margin = best
-        b.new_plate(sl, float(b.plates[-1]["heading"]) + dh, fside, fangle, timg, margin)
+        h_prev = float(b.plates[-1]["heading"])
+        b.new_plate(sl, h_prev + dh, fside, fangle, timg, margin)
         b.plates[-1]["travel"] = ho.max_travel(reps, prev_slope, side, sl, dh)
         _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
+        # the plate as laid out, in MuJoCo, from every measured landing
+        land = ho.measure(reps, prev_slope, side, sl, dh, N_PERTURBATIONS)
+        Rh = _world_rz(h_prev)
+        starts = [Rh @ R for s_ in reps for R in land[s_] if R is not None]
+        got = _measure_plate(model, b, limits, starts, True, mu, terminal_speed)
+        if got is None:
+            raise NoDesignExists(f"no plate design found for {part.name!r}: the part sticks on "
+                                 f"or falls off plate {len(b.plates)} in MuJoCo")
+        _log.debug("plate %d (slope %.0f, turn %.0f): model %s, measured %s", len(b.plates),
+                   math.degrees(sl), math.degrees(dh), b.current, got)
+        _commit_measured(b, got)
     ho.save()
     specs = tuple(
         PlateSpec(p["slope"], math.remainder(p["heading"], 2 * math.pi), tuple(p["fences"]),
@@ -1383,6 +1485,11 @@ def design_plates_measured(
     )
     return PlateDesign(model, specs, "pose", limits, classes, "measured-handover",
                        mu_plate=mu, handover_runs=ho.runs)
+
+
+def _world_rz(h: float) -> NDArray[np.float64]:
+    c, s_ = math.cos(h), math.sin(h)
+    return np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def class_reps(classes: NDArray[np.int64], states: tuple[int, ...]) -> list[int]:
@@ -1444,19 +1551,28 @@ def physical_design(
 
     if limits.friction < mu_plate:
         limits = dataclasses.replace(limits, friction=mu_plate)
-    design = design_plates_measured(
-        part, limits, mu_plate=mu_plate, cache_file=handover_cache_file(part) if cache else None)
+    why = ""
+    try:
+        design = design_plates_measured(part, limits, mu_plate=mu_plate,
+                                        cache_file=handover_cache_file(part) if cache else None)
+        model_text = MEASURED_MODEL
+    except NoDesignExists as exc:
+        # no measured design: check spec 5.4's design in MuJoCo instead, so
+        # that the refusal states a measured rate
+        why = f"{exc}; "
+        design = design_plates(part, limits)
+        model_text = MODEL
     data = plate_design_json(design, False, 0, mesh_file)
     phys = physics_check(data, drops, seed, mu_plate=mu_plate)
     data["physics"] = phys
-    data["model"] = MEASURED_MODEL
+    data["model"] = model_text
     data["verified"] = bool(phys["recommended"])
     data["verified_initial_orientations"] = drops
     if require and not phys["recommended"]:
         lo, hi = phys["interval"]
         raise NoDesignExists(
-            f"plates do not feed {part.name!r} reliably: the best design found ("
-            f"{len(design.plates)} plates, {design.n_fences} fences) ends in the predicted "
+            f"plates do not feed {part.name!r} reliably: {why}the {design.method} design "
+            f"({len(design.plates)} plates, {design.n_fences} fences) ends in the predicted "
             f"orientation in {phys['successes']}/{drops} MuJoCo drops ({phys['rate']:.0%}, "
             f"95% Wilson {lo:.0%}-{hi:.0%}; {REQUIRED_RATE:.0%} needed); not recommended")
     return design, data

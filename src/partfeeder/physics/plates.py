@@ -835,3 +835,49 @@ def physics_check(data: dict[str, Any], drops: int = 30, seed: int = 0, *,
         "terminal_speed": terminal_speed,
         "notes": list(res.notes),
     }
+
+
+def plate_exits(data: dict[str, Any], starts: list[NDArray[np.float64]], *, mu_plate: float,
+                terminal_speed: float = 0.3, resting: bool = True,
+                max_time: float | None = None) -> list[NDArray[np.float64] | None]:
+    """Run the part down the single plate of ``data`` (a plate-design object
+    with one plate: its fences as laid out) from each start rotation (part to
+    world) at the plate's landing point, and return its rotation as its
+    centre of mass reaches the plate's lower edge (``None``: stuck or fell).
+
+    ``resting``: the part starts resting on the plate (a measured landing);
+    else it is dropped from just above (random initial orientations)."""
+    import mujoco
+
+    scene = plate_scene_xml(data, mu_plate=mu_plate)
+    m = mujoco.MjModel.from_xml_string(scene.xml)
+    bid = m.body("part").id
+    c = damping_constant(float(m.body_mass[bid]), terminal_speed)
+    m.dof_damping[:] = c * np.r_[np.ones(3), np.full(3, 0.25 * scene.diameter ** 2)]
+    d = mujoco.MjData(m)
+    P = scene.plates[0]
+    F, O, D = P["F"], P["origin"], scene.diameter
+    land = O + F @ np.array([P["landing"][0], P["landing"][1], 0.0])
+    if max_time is None:
+        max_time = 4.0 * (P["length"] + 2 * D) / terminal_speed
+    n = int(max_time / m.opt.timestep)
+    out: list[NDArray[np.float64] | None] = []
+    for R0 in starts:
+        mujoco.mj_resetData(m, d)
+        R0 = np.asarray(R0, dtype=np.float64)
+        lift = float(-np.min(((scene.hull - scene.com) @ R0.T) @ F[:, 2]))
+        d.qpos[:3] = land + (lift + (1e-4 if resting else 0.05 * D)) * F[:, 2]
+        d.qpos[3:7] = _quat(R0)
+        mujoco.mj_forward(m, d)
+        res = None
+        for _ in range(n):
+            mujoco.mj_step(m, d)
+            cp = d.xipos[bid]
+            loc = F.T @ (cp - O)
+            if loc[2] < -D or not np.all(np.isfinite(cp)):
+                break
+            if loc[1] < 0.5 * D and loc[2] < 2 * D:
+                res = d.xmat[bid].reshape(3, 3).copy()
+                break
+        out.append(res)
+    return out
