@@ -2,12 +2,14 @@
 
 Seeded, deterministic (MuJoCo 4.0.1).  For each part: the design the
 ``plates`` command prints with MuJoCo installed
-(:func:`partfeeder.feeders.plates.physical_design`: fences by the exact model,
-every plate change measured in MuJoCo), then ``--drops`` seeded drops from
+(:func:`partfeeder.feeders.plates.physical_design`: fences chosen in the exact
+model, every hand-over and every plate as laid out run in MuJoCo; the spec 5.4
+design when no measured one is found), then ``--drops`` seeded drops from
 uniformly random orientations through the laid-out cascade with plate
-friction 0.1.  Prints one row per part: plates, fences, longest plate and
-the cascade's height (top of the first plate to the last tip) in part diameters, hand-over runs measured, design time, and the
-success rate with its 95% Wilson interval.  Hand-overs are cached
+friction 0.1.  Prints one row per part: method, plates, fences, longest plate
+and the cascade's height (top of the first plate to the last tip) in part
+diameters, hand-over runs measured, design time, and the success rate with
+its 95% Wilson interval.  Hand-overs are cached
 (``$PARTFEEDER_CACHE``), so a second run only re-drops.
 
     python benchmarks/bench_plates_physics.py --drops 50
@@ -75,7 +77,8 @@ def main() -> None:
         drop = (top - bottom) / D
         lo, hi = ph["interval"]
         print(f"{name:>18} {design.method[:8]:>8} {len(design.plates):6d} {design.n_fences:6d} "
-              f"{lmax:7.1f} {drop:6.1f} {design.handover_runs:5d} {dt:8.1f} {ph['successes']:4d}/{ph['drops']:<4d} "
+              f"{lmax:7.1f} {drop:6.1f} {design.handover_runs:5d} {dt:8.1f} "
+              f"{ph['successes']:4d}/{ph['drops']:<4d} "
               f"{lo:5.0%}-{hi:4.0%}  {ph['recommended']}", flush=True)
 
 
