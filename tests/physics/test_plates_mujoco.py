@@ -74,8 +74,10 @@ def test_fence_friction_threshold(factor: float, slides: bool) -> None:
     assert (plate, fence) == (0, 0)
     assert mu_c == pytest.approx(math.tan(math.radians(30)) * math.sin(math.radians(40)))
     sc = plate_scene_xml(d, mu_plate=factor * mu_c)
-    # flat on its largest face, long side across the plate
-    dr = drop_once(sc, np.asarray(d["plates"][0]["frame_matrix"]), terminal_speed=0.3,
+    # flat on its largest face, long side across the plate; the damping is
+    # fixed per part (terminal speed on a 60° plate), so at 70% of the critical
+    # friction the part creeps along the fence: a higher terminal speed
+    dr = drop_once(sc, np.asarray(d["plates"][0]["frame_matrix"]), terminal_speed=1.0,
                    max_time=6.0)
     assert dr.reached_end is slides, dr.cause
     if not slides:
