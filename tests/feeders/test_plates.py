@@ -163,6 +163,11 @@ def test_cli_plates(tmp_path):
     assert r.exit_code == 0, r.output
     d = json.loads(r.stdout)
     assert d["verified"] and d["verified_initial_orientations"] >= 1000
+    # dimensions: per plate length, width and drop; the part's diameter
+    assert d["part_diameter"] > 0 and d["plates"][0]["drop"] == 0.0
+    assert all(p["drop"] > 0 for p in d["plates"][1:])
+    assert all(p["length"] > p["landing_point"][1] for p in d["plates"])
+    assert "physics" not in d  # --no-physics: spec 5.4's model only
     for name in ("plate-design.json", "plate-design.png", "plate-design.svg", "resting-poses.png"):
         assert (tmp_path / name).is_file()
     r = runner.invoke(app, ["plates", WEDGE,
