@@ -1250,6 +1250,62 @@ def _measure_plate(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
     return tuple(sorted(out))
 
 
+def _measure_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
+                     reps: list[int], mu: float, terminal_speed: float) -> tuple[int, ...] | None:
+    """Run the last hand-over and the new (last) plate of ``b`` in MuJoCo, as
+    the cascade lays them out, from each pose of ``reps`` sliding towards the
+    previous plate's tip at its exit point (under the hand-over
+    perturbations), and return the states the new plate leaves the part in
+    (``None`` when a run sticks, falls off or ends unstable)."""
+    from partfeeder.physics.plates import (
+        HANDOVER_PERTURBATIONS,
+        _rot,
+        damping_constant,
+        segment_exits,
+    )
+
+    tmp = PlateDesign(model, b.specs(), "pose", limits, np.zeros(1, dtype=np.int64),
+                      "measured-handover")
+    lays = _layout(tmp)[-2:]
+    part = model.part
+    data = {"part": {"vertices": np.asarray(part.vertices).tolist(),
+                     "faces": np.asarray(part.faces).tolist(),
+                     "center_of_mass": np.asarray(part.center_of_mass).tolist(),
+                     "units": part.units},
+            "plates": lays, "final_orientation_world": [1.0, 0.0, 0.0, 0.0]}
+    prev = b.plates[-2]
+    Fp = plate_frame(float(prev["slope"]), float(prev["heading"]))
+    side_p = str(prev["fences"][-1].side)
+    Fn = plate_frame(float(b.plates[-1]["slope"]), float(b.plates[-1]["heading"]))
+    side = b.last_side
+    hv = np.asarray(part.hull_vertices) - np.asarray(part.center_of_mass)
+    D = float(np.max(np.linalg.norm(hv[:, None, :] - hv[None, :, :], axis=2)))
+    O = np.asarray(lays[0]["origin"])
+    xe = float(lays[0]["exit_point"][0])
+    mass_per = 1.0  # the speed depends on the damping per unit mass only
+    s_p = float(prev["slope"])
+    v = max(0.02, 9.81 * (math.sin(s_p) - mu * math.cos(s_p)) * mass_per
+            / damping_constant(mass_per, terminal_speed))
+    starts = []
+    for s in reps:
+        for droll, dx, fv in HANDOVER_PERTURBATIONS:
+            P = (_rot(np.array([0.0, 0.0, 1.0]), droll) @ rot_z(_beta_exit(side_p))
+                 @ model.rotation(s))
+            Rw = Fp @ P
+            h = float(-np.min((hv @ Rw.T) @ Fp[:, 2]))
+            pos = O + Fp @ np.array([xe + dx * D, 1.5 * D, h + 1e-4 * D])
+            starts.append((Rw, pos, -Fp[:, 1] * v * fv))
+    out: set[int] = set()
+    for R in segment_exits(data, starts, mu_plate=mu, terminal_speed=terminal_speed):
+        if R is None:
+            return None
+        t, _ = model.settle(rot_z(-_beta_exit(side)) @ Fn.T @ R)
+        if t is None:
+            return None
+        out.add(t)
+    return tuple(sorted(out))
+
+
 def _commit_measured(b: _PlateBuilder, states: tuple[int, ...]) -> None:
     """Replace the model's states after the current plate by measured ones."""
     import dataclasses
@@ -1466,11 +1522,8 @@ def design_plates_measured(
         b.new_plate(sl, h_prev + dh, fside, fangle, timg, margin)
         b.plates[-1]["travel"] = ho.max_travel(reps, prev_slope, side, sl, dh)
         _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
-        # the plate as laid out, in MuJoCo, from every measured landing
-        land = ho.measure(reps, prev_slope, side, sl, dh, N_PERTURBATIONS)
-        Rh = _world_rz(h_prev)
-        starts = [Rh @ R for s_ in reps for R in land[s_] if R is not None]
-        got = _measure_plate(model, b, limits, starts, True, mu, terminal_speed)
+        # the hand-over and the plate as laid out, in MuJoCo, from every pose
+        got = _measure_segment(model, b, limits, reps, mu, terminal_speed)
         if got is None:
             raise NoDesignExists(f"no plate design found for {part.name!r}: the part sticks on "
                                  f"or falls off plate {len(b.plates)} in MuJoCo")

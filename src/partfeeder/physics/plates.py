@@ -326,6 +326,24 @@ def _random_rotation(rng: np.random.Generator) -> NDArray[np.float64]:
     return np.asarray(Rotation.random(random_state=rng).as_matrix())
 
 
+def pose_error(A: NDArray[np.float64], B: NDArray[np.float64],
+               hull: NDArray[np.float64]) -> float:
+    """Angle (radians) between two poses of a part up to its own symmetry:
+    ``2 asin(d / 2 rho)`` with ``d`` the largest distance from a hull vertex
+    in pose ``A`` to the nearest hull vertex in pose ``B`` and ``rho`` the
+    largest vertex distance (``hull`` relative to the centre of mass).  For a
+    rotation by ``t`` it is at most ``t``, with equality when the axis is
+    perpendicular to the farthest vertex; a box turned by 180° about an axis
+    of symmetry is in the same pose (error 0), which the rotation angle
+    (``_angle_between``) would call 180°."""
+    from scipy.spatial import cKDTree
+
+    P = hull @ A.T
+    d = float(np.max(cKDTree(hull @ B.T).query(P)[0]))
+    rho = float(np.max(np.linalg.norm(hull, axis=1)))
+    return 2.0 * math.asin(min(1.0, d / (2.0 * rho)))
+
+
 def _angle_between(A: NDArray[np.float64], B: NDArray[np.float64]) -> float:
     c = 0.5 * (float(np.trace(A @ B.T)) - 1.0)
     return float(math.acos(max(-1.0, min(1.0, c))))
@@ -401,7 +419,8 @@ def drop_once(scene: PlateScene, rotation: NDArray[np.float64], *, terminal_spee
         at_end = loc[1] < 0.5 * D and -0.5 * D < loc[2] < 2 * D
         if plate_reached == len(scene.plates) - 1 and at_end:
             R = d.xmat[bid].reshape(3, 3).copy()
-            err = min(_angle_between(R, E) for E in scene.expected)
+            # up to the part's own symmetry (the design's pose classes)
+            err = min(pose_error(R, E, scene.hull - scene.com) for E in scene.expected)
             return Drop(err <= max_error, err, True, float(d.time), R, np.asarray(traj),
                         plate_reached, "ok" if err <= max_error else "wrong orientation",
                         tuple(exit_x))
@@ -521,7 +540,7 @@ def run_drops(
     groups: list[list[int]] = []
     for i, R in enumerate(finals_R):
         for g in groups:
-            if _angle_between(R, finals_R[g[0]]) <= max_error:
+            if pose_error(R, finals_R[g[0]], scene.hull - scene.com) <= max_error:
                 g.append(i)
                 break
         else:
@@ -877,6 +896,52 @@ def plate_exits(data: dict[str, Any], starts: list[NDArray[np.float64]], *, mu_p
             if loc[2] < -D or not np.all(np.isfinite(cp)):
                 break
             if loc[1] < 0.5 * D and loc[2] < 2 * D:
+                res = d.xmat[bid].reshape(3, 3).copy()
+                break
+        out.append(res)
+    return out
+
+
+def segment_exits(data: dict[str, Any],
+                  starts: list[tuple[NDArray[np.float64], NDArray[np.float64],
+                                     NDArray[np.float64]]],
+                  *, mu_plate: float, terminal_speed: float = 0.3,
+                  max_time: float | None = None) -> list[NDArray[np.float64] | None]:
+    """Run the part from each start ``(rotation, position, velocity)`` (world,
+    part units; position of the centre of mass) through the plates of
+    ``data`` (laid out as in the cascade) and return its rotation as its
+    centre of mass reaches the last plate's lower edge (``None``: stuck, fell
+    or timed out).  Used with the lower end of one plate and the whole next
+    plate: one hand-over and the fences after it, as the cascade has them."""
+    import mujoco
+
+    scene = plate_scene_xml(data, mu_plate=mu_plate)
+    m = mujoco.MjModel.from_xml_string(scene.xml)
+    bid = m.body("part").id
+    c = damping_constant(float(m.body_mass[bid]), terminal_speed)
+    m.dof_damping[:] = c * np.r_[np.ones(3), np.full(3, 0.25 * scene.diameter ** 2)]
+    d = mujoco.MjData(m)
+    last = scene.plates[-1]
+    F, O, D = last["F"], last["origin"], scene.diameter
+    if max_time is None:
+        max_time = 4.0 * sum(p["length"] + 8 * D for p in scene.plates) / terminal_speed
+    n = int(max_time / m.opt.timestep)
+    zmin = float(O[2]) - 3 * D - last["length"]
+    out: list[NDArray[np.float64] | None] = []
+    for R0, p0, v0 in starts:
+        mujoco.mj_resetData(m, d)
+        d.qpos[:3] = np.asarray(p0, dtype=np.float64) * scene.scale
+        d.qpos[3:7] = _quat(np.asarray(R0, dtype=np.float64))
+        d.qvel[:3] = np.asarray(v0, dtype=np.float64)
+        mujoco.mj_forward(m, d)
+        res = None
+        for _ in range(n):
+            mujoco.mj_step(m, d)
+            cp = d.xipos[bid]
+            if cp[2] < zmin or not np.all(np.isfinite(cp)):
+                break
+            loc = F.T @ (cp - O)
+            if loc[1] < 0.5 * D and -0.5 * D < loc[2] < 2 * D and 0 <= loc[0] <= last["width"]:
                 res = d.xmat[bid].reshape(3, 3).copy()
                 break
         out.append(res)
