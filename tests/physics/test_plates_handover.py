@@ -99,3 +99,20 @@ def test_a_design_that_fails_in_mujoco_is_refused_with_its_rate(monkeypatch) -> 
     design, data = fp.physical_design(b, fp.PlateLimits(), drops=20, cache=False, require=False)
     assert data["verified"] is False and data["physics"]["successes"] == 3
     assert data["limits"]["friction"] == 0.1  # raised to the simulated plate friction
+
+
+def test_pose_error_is_up_to_the_parts_own_symmetry() -> None:
+    from partfeeder.geometry.polyhedron import rotation_about
+    from partfeeder.io.mesh import example_polyhedron
+    from partfeeder.physics.plates import pose_error
+
+    b = box(40.0, 20.0, 10.0)
+    hull = np.asarray(b.hull_vertices) - b.center_of_mass
+    flip = rotation_about([0.0, 0.0, 1.0], math.pi)
+    assert pose_error(np.eye(3), flip, hull) == pytest.approx(0.0, abs=1e-9)
+    w = example_polyhedron("wedge")  # no symmetry: a half turn is a wrong pose
+    hw = np.asarray(w.hull_vertices) - w.center_of_mass
+    assert pose_error(np.eye(3), flip, hw) > math.radians(25)
+    small = rotation_about([0.3, -0.2, 1.0], math.radians(5.0))
+    e = pose_error(np.eye(3), small, hw)
+    assert math.radians(1.0) < e <= math.radians(5.0) + 1e-9

@@ -329,8 +329,8 @@ def _random_rotation(rng: np.random.Generator) -> NDArray[np.float64]:
 def pose_error(A: NDArray[np.float64], B: NDArray[np.float64],
                hull: NDArray[np.float64]) -> float:
     """Angle (radians) between two poses of a part up to its own symmetry:
-    ``2 asin(d / 2 rho)`` with ``d`` the largest distance from a hull vertex
-    in pose ``A`` to the nearest hull vertex in pose ``B`` and ``rho`` the
+    ``2 asin(d / 2 rho)`` with ``d`` the Hausdorff distance between the hull
+    vertices in the two poses and ``rho`` the
     largest vertex distance (``hull`` relative to the centre of mass).  For a
     rotation by ``t`` it is at most ``t``, with equality when the axis is
     perpendicular to the farthest vertex; a box turned by 180° about an axis
@@ -338,8 +338,8 @@ def pose_error(A: NDArray[np.float64], B: NDArray[np.float64],
     (``_angle_between``) would call 180°."""
     from scipy.spatial import cKDTree
 
-    P = hull @ A.T
-    d = float(np.max(cKDTree(hull @ B.T).query(P)[0]))
+    P, Q = hull @ A.T, hull @ B.T
+    d = max(float(np.max(cKDTree(Q).query(P)[0])), float(np.max(cKDTree(P).query(Q)[0])))
     rho = float(np.max(np.linalg.norm(hull, axis=1)))
     return 2.0 * math.asin(min(1.0, d / (2.0 * rho)))
 
