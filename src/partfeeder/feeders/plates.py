@@ -1101,7 +1101,7 @@ class HandoverModel:
     mu_plate: float
     terminal_speed: float = 0.3
     cache_file: Path | None = None
-    landings: dict[str, list[list[float] | None]] = field(default_factory=dict)
+    landings: dict[str, list[float] | None] = field(default_factory=dict)
     travel: dict[str, float] = field(default_factory=dict)
     runs: int = 0
 
@@ -1474,8 +1474,9 @@ def design_plates_measured(
             land = ho.measure(reps, prev_slope, side, sl, dh, n_pert)
             if progress is not None:
                 progress(1)
-            rots = [R for s in reps for R in land[s]]
-            if any(R is None for R in rots):
+            maybe = [R for s in reps for R in land[s]]
+            rots = [R for R in maybe if R is not None]
+            if len(rots) < len(maybe):
                 return None
             found: Any = None
             for fside, fangle in _first_angles(b.fm):
