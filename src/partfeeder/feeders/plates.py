@@ -1541,11 +1541,6 @@ def design_plates_measured(
                        mu_plate=mu, handover_runs=ho.runs)
 
 
-def _world_rz(h: float) -> NDArray[np.float64]:
-    c, s_ = math.cos(h), math.sin(h)
-    return np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]])
-
-
 def class_reps(classes: NDArray[np.int64], states: tuple[int, ...]) -> list[int]:
     reps: dict[int, int] = {}
     for s in states:
