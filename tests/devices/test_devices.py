@@ -42,7 +42,7 @@ CASES: list[Any] = [
     ("trap", ["--kind", "balcony"], {"kind": "balcony"}),
     ("trap", ["--kind", "gap"], {"kind": "gap"}),
     pytest.param("jaw3d", [], {}, marks=pytest.mark.slow),
-    pytest.param("plates", [], {}, marks=pytest.mark.slow),
+    pytest.param("plates", ["--no-physics"], {"physics": False}, marks=pytest.mark.slow),
 ]
 
 

@@ -57,6 +57,14 @@ def _faces_table(model: Any) -> Table:
     return t
 
 
+def _have_mujoco() -> bool:
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:  # pragma: no cover - MuJoCo is optional
+        return False
+    return True
+
+
 def _quat(q: list[float]) -> str:
     return " ".join(f"{x:+.3f}" for x in q)
 
@@ -178,6 +186,15 @@ def register(app: typer.Typer) -> None:
         ] = None,
         spacing: Annotated[float | None, typer.Option(
             "--spacing", help="Part spacing, centre to centre (default 2 diameters).")] = None,
+        physics: Annotated[
+            bool,
+            typer.Option(
+                help="With MuJoCo installed: measure the hand-overs in MuJoCo, drop the part "
+                "--drops times through the design and print it only if >= 90% end in the "
+                "predicted orientation (docs/plates.md). --no-physics: spec 5.4's model only."
+            ),
+        ] = True,
+        drops: Annotated[int, typer.Option(help="Seeded MuJoCo drops of the check.")] = 30,
     ) -> None:
         """Plate-and-fence design for a polyhedral part (spec 5.4)."""
         from partfeeder.devices import get_device
@@ -186,7 +203,7 @@ def register(app: typer.Typer) -> None:
         opts = dev.parse_options(min_slope=min_slope, max_slope=max_slope, min_fence=min_fence,
                                  max_fence=max_fence, friction=friction, trials=trials,
                                  seed=seed, speed=speed,
-                                 spacing=spacing)
+                                 spacing=spacing, physics=physics, drops=drops)
         part = _load(part_file, units, solid, chord_tolerance)
         d = dev.design(part, opts, source=str(part_file))
         design, data, ver = d.raw, d.to_json(), d.verification
@@ -211,22 +228,40 @@ def register(app: typer.Typer) -> None:
         t.add_column("plate", justify="right")
         t.add_column("slope", justify="right")
         t.add_column("heading", justify="right")
+        t.add_column(f"length ({part.units})", justify="right")
+        t.add_column(f"width ({part.units})", justify="right")
+        t.add_column(f"drop ({part.units})", justify="right")
         t.add_column("fences (side angle)")
         t.add_column("poses after", justify="right")
-        for i, p in enumerate(design.plates):
+        for i, (p, lay) in enumerate(zip(design.plates, data["plates"], strict=True)):
             t.add_row(
                 str(i + 1),
                 deg(p.slope),
                 deg(p.heading),
+                f"{lay['length']:.4g}",
+                f"{lay['width']:.4g}",
+                f"{lay['drop']:.4g}",
                 ", ".join(f"{fe.side[0].upper()} {deg(fe.angle)}" for fe in p.fences),
                 str(len(p.fences[-1].possible)),
             )
         console.print(t)
+        dmax = max(lay["length"] for lay in data["plates"]) / data["part_diameter"]
+        console.print(f"part diameter {data['part_diameter']:.4g} {part.units}; longest plate "
+                      f"{dmax:.1f} diameters")
         console.print(
             f"final orientation {_quat(data['final_orientation'])} (last fence's frame) "
             f"on stable facet {data['final_face']}, oriented up to {data['oriented_up_to']}"
         )
-        console.print(f"verified: {ver.starts} initial orientations in the model: {ver.model}")
+        if "physics" in data:
+            ph = data["physics"]
+            lo, hi = ph["interval"]
+            console.print(
+                f"MuJoCo: {ph['successes']}/{ph['drops']} seeded drops from random orientations "
+                f"end in the predicted orientation ({ph['rate']:.0%}, 95% Wilson {lo:.0%}-"
+                f"{hi:.0%}; plate friction {ph['mu_plate']:g}); model: {data['model']}")
+        else:
+            console.print(f"verified: {ver.starts} initial orientations in the model: "
+                          f"{ver.model}; not checked in MuJoCo (--no-physics or MuJoCo missing)")
         from partfeeder.throughput import FeedRate
 
         fr = data["feed_rate"]

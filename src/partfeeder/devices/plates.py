@@ -29,6 +29,12 @@ class PlateOptions(FeedRateOptions):
     trials: int = Field(1000, description="Random initial orientations for verification (a "
                         "count, >= 1000).")
     seed: int = Field(0, description="Random seed of the verification.")
+    physics: bool = Field(True, description="With MuJoCo installed: measure the hand-overs "
+                          "in MuJoCo, drop the part `drops` times through the design and "
+                          "return it only if >= 90% end in the predicted orientation "
+                          "(docs/plates.md); false: spec 5.4's model only.")
+    drops: int = Field(30, description="Seeded MuJoCo drops of the physics check (a count, "
+                       ">= 10).")
 
     @field_validator("trials")
     @classmethod
@@ -40,6 +46,8 @@ class PlateOptions(FeedRateOptions):
         vals = (self.min_slope, self.max_slope, self.min_fence, self.max_fence)
         if not all(math.isfinite(v) for v in vals):
             raise InvalidInput("slope and fence limits must be finite numbers of degrees")
+        if self.drops < 10:
+            raise InvalidInput(f"--drops must be at least 10, not {self.drops}")
         return self
 
     def limits(self) -> Any:
@@ -57,6 +65,19 @@ def _build(part: Any, opts: Any, source: str | None) -> Design:
     from partfeeder.io.jsonable import jsonable
 
     limits = opts.limits()
+    if opts.physics and _have_mujoco():
+        from partfeeder.feeders.plates import physical_design
+
+        design, data = physical_design(part, limits, drops=opts.drops, seed=opts.seed,
+                                       mesh_file=source)
+        data = jsonable(data)
+        from partfeeder.throughput import orienting_feed_rate
+
+        data["feed_rate"] = orienting_feed_rate(data, opts.speed, opts.spacing).to_dict()
+        ph = data["physics"]
+        return Design("plates", part, opts,
+                      Verification(int(ph["drops"]), float(ph["rate"]), data["model"]),
+                      design, data, {"physics": ph})
     design = plan_plates(part, limits)
     sim = verify_design(design, opts.trials, opts.seed)
     if not sim.verified:
@@ -67,6 +88,14 @@ def _build(part: Any, opts: Any, source: str | None) -> Design:
     data["feed_rate"] = orienting_feed_rate(data, opts.speed, opts.spacing).to_dict()
     return Design("plates", part, opts, Verification(sim.n, sim.success_rate, MODEL),
                   design, data, {"simulation": sim})
+
+
+def _have_mujoco() -> bool:
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 def design_plates(part: Any, *, source: str | None = None, **options: Any) -> Design:
@@ -82,7 +111,7 @@ def design_plates(part: Any, *, source: str | None = None, **options: Any) -> De
     >>> from importlib.resources import files
     >>> from partfeeder.io.mesh import load_polyhedron
     >>> bracket = load_polyhedron(files("partfeeder") / "data" / "example_bracket.stl")
-    >>> d = design_plates(bracket)
+    >>> d = design_plates(bracket, physics=False)  # spec 5.4's model only, no MuJoCo
     >>> d.to_json()["schema"], d.verification.verified
     ('partfeeder/plate-design@1', True)
     """
