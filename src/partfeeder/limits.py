@@ -148,7 +148,7 @@ def check_options(options: dict[str, object]) -> None:
     finite = {"friction": (0.0, 10.0), "feed": (-360.0, 360.0), "min_angle": (-90.0, 90.0),
               "max_angle": (-90.0, 90.0), "min_slope": (0.0, 90.0), "max_slope": (0.0, 90.0),
               "min_fence": (0.0, 90.0), "max_fence": (0.0, 90.0)}
-    for name, (lo, hi) in finite.items():
+    for name, (lo, hi) in finite.items():  # type: ignore[assignment]
         if options.get(name) is not None:
             L.check_float(opt(name), options[name], lo, hi)
     for name in ("tolerance", "angles", "exit_angle", "units", "grasp", "kind", "algorithm"):

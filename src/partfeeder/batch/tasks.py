@@ -490,8 +490,8 @@ def _run(task: Task, row: dict[str, Any]) -> dict[str, Any] | None:
     if row["feeder_length"] is not None and row["part_diameter"]:
         row["feeder_length_diameters"] = row["feeder_length"] / row["part_diameter"]
     if task.physics > 0:
-        _physics(task, data, row)
-    return data
+        _physics(task, data, row)  # type: ignore[arg-type]
+    return data  # type: ignore[return-value]
 
 
 def _physics(task: Task, data: dict[str, Any], row: dict[str, Any]) -> None:

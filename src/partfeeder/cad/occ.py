@@ -43,7 +43,7 @@ def box(lo: ArrayLike, hi: ArrayLike) -> Any:
     b = np.asarray(hi, dtype=np.float64)
     if not np.all(b > a):
         raise InvalidInput(f"box corners {a.tolist()} and {b.tolist()} make no solid")
-    return BRepPrimAPI_MakeBox(_pnt(a), _pnt(b)).Shape()
+    return BRepPrimAPI_MakeBox(_pnt(a), _pnt(b)).Shape()  # type: ignore[arg-type]
 
 
 def _wire(points: NDArray[np.float64], z: float) -> Any:

@@ -104,8 +104,8 @@ def register(app: typer.Typer) -> None:
         d = dev.design(part, opts)
         design, data, ver = d.raw, d.to_json(), d.verification
         rec = d.extras["recommendation"]
-        model = opts.fence_model()
-        shortest = opts.is_shortest
+        model = opts.fence_model()  # type: ignore[attr-defined]
+        shortest = opts.is_shortest  # type: ignore[attr-defined]
         if out is not None:
             _write_outputs(out, part, design, data)
         if json_out:

@@ -37,7 +37,6 @@ COMMAND_MODULES = (
 )
 
 
-
 def _version(value: bool) -> None:
     if value:
         from partfeeder import __version__
@@ -76,30 +75,13 @@ def _flags_without_type() -> None:
 _flags_without_type()
 
 
-@app.callback(invoke_without_command=True)
-def _root(
-    version: bool = typer.Option(False, "--version", help="Print the version and exit.",
-                                 is_eager=True),
-) -> None:
-    """Sensorless part-feeder design from a part's geometry."""
-    if version:
-        from importlib.metadata import PackageNotFoundError
-        from importlib.metadata import version as _v
-
-        try:
-            typer.echo(f"partfeeder {_v('partfeeder')}")
-        except PackageNotFoundError:  # pragma: no cover - a source tree not installed
-            typer.echo("partfeeder (not installed)")
-        raise typer.Exit(0)
-
-
 def _click_exceptions() -> object:
     """The exceptions module of the click that typer runs on (recent typer
     releases carry their own copy of click)."""
     try:
         from typer._click import exceptions
     except ImportError:  # pragma: no cover - typer on the click package
-        from click import exceptions
+        from click import exceptions  # type: ignore[no-redef]
     return exceptions
 
 

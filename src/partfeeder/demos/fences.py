@@ -55,7 +55,7 @@ def demo_section(out: Path) -> Any:
              (0.3, False, "fence-design-friction", "mu=0.3, design to build"),
              (0.0, True, "fence-design-shortest", "mu=0, shortest (spec 3.3)"))
     for mu, shortest, name, label in cases:
-        model = practical_model(mu, **({"min_angle": 0.0, "max_angle": math.pi / 2}
+        model = practical_model(mu, **({"min_angle": 0.0, "max_angle": math.pi / 2}  # type: ignore[arg-type]
                                        if shortest else {}))
         design, sim, d, rec = design_to_build(part, model, shortest=shortest,
                                               physics_trials=12, seed=0)

@@ -37,7 +37,7 @@ def demo_section(out: Any) -> Any:
         lo, hi = res.interval
         mm = d.get("min_margin")
         lines.append(f"{name} plan ({len(d['reorientations']) + 1} actions, smallest margin "
-                     f"{math.degrees(mm):.2f}°): {res.successes}/{res.trials} pymunk runs end in "
+                     f"{math.degrees(mm):.2f}°): {res.successes}/{res.trials} pymunk runs end in "  # type: ignore[arg-type]
                      f"the predicted orientation (95% Wilson {lo:.0%}-{hi:.0%})")
         data[name.replace("-", "_")] = res.to_dict()
     (Path(out) / "planar-physics.json").write_text(json.dumps(data, indent=2))

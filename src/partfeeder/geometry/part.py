@@ -156,15 +156,15 @@ def _clean_indices(w: NDArray[np.float64], eps: float) -> NDArray[np.int64]:
     for _ in range(n):
         if len(out) < 3:
             break
-        dist = _segment_distances(w, out)
-        bad = dist > eps
+        dist = _segment_distances(w, out)  # type: ignore[assignment]
+        bad = dist > eps  # type: ignore[operator]
         if not np.any(bad):
             break
         # the farthest input vertex of every segment that fails
         seg = np.searchsorted(out, np.arange(n), side="right") - 1
-        order = np.lexsort((-dist, seg))
+        order = np.lexsort((-dist, seg))  # type: ignore[operator]
         first = order[np.r_[True, seg[order][1:] != seg[order][:-1]]]
-        add = first[bad[first]]
+        add = first[bad[first]]  # type: ignore[index]
         out = np.union1d(out, add).astype(np.int64)
     return out
 

@@ -113,9 +113,9 @@ def edge_feet(part: Part, offset: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     ce = part.exact_center_of_mass if len(close) else None
     for k in close:
         uk = None if u is None else u[k]
-        if _exact_side(ce, h[k], nxt[k], uk, 0) <= 0:
+        if _exact_side(ce, h[k], nxt[k], uk, 0) <= 0:  # type: ignore[arg-type]
             side[k] = -1
-        elif _exact_side(ce, h[k], nxt[k], uk, 1) >= 0:
+        elif _exact_side(ce, h[k], nxt[k], uk, 1) >= 0:  # type: ignore[arg-type]
             side[k] = 1
         else:
             side[k] = 0

@@ -99,7 +99,7 @@ class TableScene:
                 space.add(s)
         else:
             for pc in pieces:
-                s = pymunk.Poly(body, pc)
+                s = pymunk.Poly(body, pc)  # type: ignore[assignment]
                 s.friction = 1.0
                 s.elasticity = 0.0
                 space.add(s)
@@ -377,7 +377,7 @@ def run_planar_plan(
                 d_local = fp - com
                 cur = math.atan2(d_local[1], d_local[0]) + ang  # world pull direction
                 # start just inside the rim at the vertex the finger holds
-                start = com + d_local * (1 - 0.02 * part.scale / max(np.linalg.norm(d_local),
+                start = com + d_local * (1 - 0.02 * part.scale / max(np.linalg.norm(d_local),  # type: ignore[operator]
                                                                      1e-12))
                 ang, fp = pull_action(part, ang, start, cur + r, mu_table=mu_table,
                                       mu_jaw=mu_jaw, speed=v)

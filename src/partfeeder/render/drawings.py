@@ -57,8 +57,8 @@ def _dim(ax: Any, p: Sequence[float], q: Sequence[float], label: str, gid: str,
          offset: Sequence[float] = (0.0, 0.0), rotate: bool = True) -> None:
     """A dimension line from ``p`` to ``q`` (offset by ``offset``) with arrows,
     extension lines and its value in the middle."""
-    p = np.asarray(p, dtype=float)
-    q = np.asarray(q, dtype=float)
+    p = np.asarray(p, dtype=float)  # type: ignore[assignment]
+    q = np.asarray(q, dtype=float)  # type: ignore[assignment]
     o = np.asarray(offset, dtype=float)
     a, b = p + o, q + o
     for s, e in ((p, a), (q, b)):

@@ -379,7 +379,7 @@ def run_fence_physics(
         chosen = fails + [i for i, g in enumerate(ok) if g][:20]
         for i in chosen:
             run = simulate_layout(part, layout, mu_fence=friction, mu_belt=mu_belt,
-                                  initial_pose=tuple(poses[i]), belt_speed=belt_speed,
+                                  initial_pose=tuple(poses[i]), belt_speed=belt_speed,  # type: ignore[arg-type]
                                   dt=float(kwargs.get("dt", 0.004)))  # type: ignore[arg-type]
             d = diagnose_run(part, fences, run, friction=friction)
             diag.append(d)

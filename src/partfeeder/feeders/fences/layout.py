@@ -817,9 +817,9 @@ def layout_fences(
             # only plates not already above it and sharing abscissae can
             # push it down (_below is 0 for the others)
             bb = np.asarray(boxes)
-            near = np.flatnonzero((bb[:, 1] < cand[:, 1].max()) & (bb[:, 2] >= cand[:, 0].min())
+            near = np.flatnonzero((bb[:, 1] < cand[:, 1].max()) & (bb[:, 2] >= cand[:, 0].min())  # type: ignore[assignment]
                                   & (bb[:, 0] <= cand[:, 0].max()))
-            drop = max((_below(polys[i], cand) for i in near), default=0.0)
+            drop = max((_below(polys[i], cand) for i in near), default=0.0)  # type: ignore[attr-defined]
             if drop > 0:
                 pos -= drop + c
             pos = _separate(local, pos, s, outlines, th, c, W)

@@ -215,7 +215,7 @@ def layered_plan(
     goals = [n for n in layers[-1] if n[0][1] == 0]
     if not goals:
         return None
-    node: Any = max(goals, key=lambda n: key(layers[-1][n][0]))
+    node: Any = max(goals, key=lambda n: key(layers[-1][n][0]))  # type: ignore[no-redef]
     actions: list[tuple[str, float | None]] = []
     path: list[Any] = []
     for layer in reversed(layers):
@@ -741,4 +741,4 @@ def tradeoff_table_rows(rec: Recommendation) -> list[tuple[str, ...]]:
         sides = "".join("L" if s == "left" else "R" for s in r["sides"])
         rows.append(("*" if r["chosen"] else "", str(r["n_fences"]), sides, mm, size, r["label"],
                      phys))
-    return rows
+    return rows  # type: ignore[return-value]
