@@ -166,8 +166,11 @@ def test_readers_round_trip(tmp_path):
 def test_reader_errors(tmp_path):
     with pytest.raises(InvalidInput, match="no such file"):
         load_polyhedron(tmp_path / "missing.stl")
-    (tmp_path / "x.step").write_text("solid")
+    (tmp_path / "x.xyz").write_text("solid")
     with pytest.raises(InvalidInput, match="unknown mesh format"):
+        load_polyhedron(tmp_path / "x.xyz")
+    (tmp_path / "x.step").write_text("solid")  # STEP is read, and this is none
+    with pytest.raises(InvalidInput, match="not a STEP file"):
         load_polyhedron(tmp_path / "x.step")
     (tmp_path / "bad.json").write_text("{")
     with pytest.raises(InvalidInput, match="not valid JSON"):

@@ -834,7 +834,7 @@ def physics_check(data: dict[str, Any], drops: int = 30, seed: int = 0, *,
     dict is what the design JSON holds as ``physics``."""
     import mujoco
 
-    from partfeeder.validation.tolerance import wilson_interval
+    from partfeeder.stats import wilson_interval
 
     res = run_drops(data, drops, seed, mu_plate=mu_plate, terminal_speed=terminal_speed)
     k = int(sum(res.success))
