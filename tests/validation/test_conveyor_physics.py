@@ -85,7 +85,7 @@ def test_unknown_schemas_have_no_physics(plate: tuple[Part, dict]) -> None:
     from partfeeder.errors import InvalidDesign, InvalidInput
 
     with pytest.raises(InvalidInput, match="no physics engine"):
-        run_physics({"schema": "partfeeder/trap-design@1"}, 1)
+        run_physics({"schema": "partfeeder/no-such-design@1"}, 1)
     with pytest.raises(InvalidDesign, match="part"):  # push plans run, but need their part
         run_physics({"schema": "partfeeder/push-plan@1"}, 1)
     with pytest.raises(InvalidInput, match="at least 1"):

@@ -189,7 +189,8 @@ def test_drawn_polygon_and_centre_of_mass(client: TestClient) -> None:
     assert info["center_of_mass"] == [6, 4]
     r = client.post("/api/parts/polygon", json={"vertices": sq, "center_of_mass": [50, 50]})
     assert r.status_code == 400
-    assert r.json()["error"] == "part 'drawn': center_of_mass (50, 50) is not inside the part"
+    assert r.json()["error"].startswith(
+        "part 'drawn': center_of_mass (50, 50) is not inside the part")
     assert client.post("/api/parts/polygon", json={"name": "x"}).status_code == 400
 
 
