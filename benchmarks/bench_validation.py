@@ -27,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from partfeeder.feeders.jaw import MODEL, jaw_system, plan_push, push_plan_json  # noqa: E402
 from partfeeder.geometry import Part  # noqa: E402
 from partfeeder.planning import shortest_plan  # noqa: E402
-from partfeeder.validation.robust import most_robust_plan  # noqa: E402
+from partfeeder.planning.robust import most_robust_plan  # noqa: E402
 from partfeeder.validation.tolerance import ToleranceSpec, monte_carlo  # noqa: E402
 
 SEED = 2026

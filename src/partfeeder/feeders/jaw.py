@@ -114,7 +114,7 @@ def plan_push(
     for k pushes and m stable orientations.  With ``robust`` the plan is,
     among those of the shortest length plus ``robust_extra`` (which implies
     ``robust``), one whose smallest margin (half-width of spec 3.2's edge
-    interval) is largest: :func:`partfeeder.validation.robust.most_robust_plan`
+    interval) is largest: :func:`partfeeder.planning.most_robust_plan`
     on the same transfer system.
 
     Raises
@@ -140,11 +140,7 @@ def plan_push(
     f = push_function(part, tol)
     system = step_system(f, name="push", tol=tol)
     ptol = quotient_tolerance(f, system.symmetry, tol)
-    plan = find_plan(system, method, ptol)
-    if robust or robust_extra > 0:
-        from partfeeder.validation.robust import most_robust_plan
-
-        plan = most_robust_plan(system, ptol, length=plan.length + robust_extra)
+    plan = find_plan(system, method, ptol, robust=robust or robust_extra > 0, extra=robust_extra)
     return PushPlan(part, f, plan)
 
 

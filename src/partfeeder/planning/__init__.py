@@ -4,10 +4,11 @@ Theorem 3.5), shared by every device: jaw, gripper, fences, finger, plates."""
 import dataclasses
 
 from partfeeder.planning.exhaustive import candidate_actions, exhaustive_plan
-from partfeeder.planning.graph import cheapest_plan, graph_plan
+from partfeeder.planning.graph import EdgeCost, cheapest_plan, graph_plan
 from partfeeder.planning.intervals import build_plan, level_search, shortest_plan
 from partfeeder.planning.output_sensitive import output_sensitive_plan
 from partfeeder.planning.plan import Plan, PlanStep
+from partfeeder.planning.robust import SAME_MODE, most_robust_plan, robust_plan
 from partfeeder.planning.system import (
     Response,
     ShiftResponse,
@@ -31,6 +32,9 @@ __all__ = [
     "graph_plan",
     "cheapest_plan",
     "exhaustive_plan",
+    "robust_plan",
+    "most_robust_plan",
+    "SAME_MODE",
     "level_search",
     "candidate_actions",
     "build_plan",
@@ -52,9 +56,24 @@ PLANNERS = {
 
 
 def find_plan(
-    system: TransferSystem, method: str | None = None, tol: Tolerance = DEFAULT_TOLERANCE
+    system: TransferSystem,
+    method: str | None = None,
+    tol: Tolerance = DEFAULT_TOLERANCE,
+    *,
+    robust: bool = False,
+    length: int | None = None,
+    extra: int = 0,
+    min_margin: float = 0.0,
+    same_mode: str = "ignore",
+    max_same_mode: int | None = None,
+    cost: EdgeCost | None = None,
 ) -> Plan:
-    """A shortest plan for any transfer system: the front door to the planners.
+    """A plan for any transfer system: the front door to the planners.
+
+    Without options, a shortest plan.  ``robust=True`` asks for the most
+    robust plan (leximin margins, :func:`robust_plan`); ``cost`` and
+    ``max_same_mode`` for the cheapest plan under quality costs
+    (:func:`cheapest_plan`, spec 3.8).
 
     Parameters
     ----------
@@ -65,13 +84,40 @@ def find_plan(
         (spec 3.3.1, O(k m^2); responses of any winding, e.g. the pulling
         finger on a symmetric part) when the system is monotonic; else the
         exhaustive search over sets of states.  All return plans of the same
-        (shortest) length; the plan's ``planner`` says which one ran.
+        (shortest) length; the plan's ``planner`` says which one ran.  With
+        ``robust`` it finds the shortest length.
     tol : Tolerance
+    robust : bool
+        The plan of ``length`` actions whose margins are leximin-largest
+        (largest smallest margin, then second smallest, ...; spec 3.2's edge
+        intervals).  Implied by ``length``, ``extra``, ``min_margin`` and
+        ``same_mode``.
+    length : int, optional
+        Number of actions of the robust plan (default: the shortest plus
+        ``extra``); at most :data:`partfeeder.limits.LIMITS` ``.robust_extra``
+        more than the shortest.
+    extra : int
+        Actions more than the shortest (when ``length`` is not given).
+    min_margin : float
+        Robust plans only: every action keeps at least this margin (radians).
+    same_mode : {"ignore", "tie-break", "fewest"}
+        Robust plans only: how same-mode successions (consecutive actions of
+        one mode) count, :func:`robust_plan`.
+    max_same_mode : int, optional
+        At most this many consecutive actions of one mode (for fences: a
+        cascade on one belt side).
+    cost : callable, optional
+        Quality cost of an edge, as :func:`cheapest_plan` takes it: the
+        minimum-cost plan (Dijkstra, spec 3.8); not with ``robust``.
 
     Raises
     ------
     NoDesignExists
-        If no plan exists.
+        If no plan exists (that meets the options).
+    InvalidInput
+        A robust ``length`` too far above the shortest.
+    ValueError
+        An unknown ``method`` or ``same_mode``, or ``cost`` with ``robust``.
 
     Examples
     --------
@@ -82,7 +128,16 @@ def find_plan(
     [2, 2, 2, 2]
     >>> find_plan(jaw).planner
     'output-sensitive'
+    >>> r = find_plan(jaw, robust=True, extra=1)
+    >>> r.length, r.min_margin >= find_plan(jaw).min_margin
+    (3, True)
     """
+    robust = (robust or length is not None or extra != 0 or min_margin != 0.0
+              or same_mode != "ignore")
+    if robust and cost is not None:
+        raise ValueError("a robust plan takes no edge cost (use min_margin / same_mode)")
+    if not robust and (cost is not None or max_same_mode is not None):
+        return cheapest_plan(system, cost, max_same_mode=max_same_mode, tol=tol)
     if method is None:
         if system.is_monotone and all(step_table(r) is not None
                                       for r in system.responses.values()):
@@ -95,4 +150,12 @@ def find_plan(
                 "bfs": shortest_plan, "exhaustive": exhaustive_plan}
     if method not in planners:
         raise ValueError(f"unknown planning method {method!r}; use one of {', '.join(METHODS)}")
-    return dataclasses.replace(planners[method](system, tol), planner=method)
+    plan = dataclasses.replace(planners[method](system, tol), planner=method)
+    if not robust:
+        return plan
+    from partfeeder.planning.robust import check_robust_length
+
+    k = plan.length + int(extra) if length is None else int(length)
+    check_robust_length(k, plan.length)
+    return robust_plan(system, k, tol, min_margin=min_margin, same_mode=same_mode,
+                       max_same_mode=max_same_mode)

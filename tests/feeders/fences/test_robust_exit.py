@@ -24,9 +24,9 @@ from partfeeder.feeders.fences.model import (
     side_offset,
 )
 from partfeeder.feeders.jaw import plan_push
+from partfeeder.planning.robust import brute_force_max_min_margin
 from partfeeder.simulation.fences import simulate_fence_traversal
 from partfeeder.simulation.push import simulate_push, simulate_push_plan
-from partfeeder.validation.robust import brute_force_max_min_margin
 
 runner = CliRunner()
 

@@ -23,7 +23,7 @@ from partfeeder.feeders.fences.tradeoff import (
     recommend,
 )
 from partfeeder.geometry import Part
-from partfeeder.validation.robust import most_robust_plan
+from partfeeder.planning.robust import most_robust_plan
 
 runner = CliRunner()
 

@@ -33,8 +33,8 @@ from partfeeder.feeders.fences.model import (
     merge_angles,
 )
 from partfeeder.geometry.part import Part
-from partfeeder.planning import Plan, TransferSystem, shortest_plan
-from partfeeder.planning.graph import cheapest_plan, graph_plan
+from partfeeder.planning import Plan, TransferSystem, find_plan, shortest_plan
+from partfeeder.planning.graph import graph_plan
 from partfeeder.planning.output_sensitive import output_sensitive_plan
 from partfeeder.simulation.push import VERIFY_RANDOM_STARTS
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
@@ -225,7 +225,7 @@ def design_fences(
     robust : bool
         Among the designs of the shortest length (plus ``robust_extra``), the
         one whose smallest margin is largest (leximin: then the second
-        smallest, ...): :func:`partfeeder.validation.robust.most_robust_plan`
+        smallest, ...): :func:`partfeeder.planning.most_robust_plan`
         on the same transfer system (spec 3.2's edge intervals; Thm 3.5).
         Physics (docs/validation.md) fails near unstable equilibria, within
         about 0.8° of them, so margins matter more than one fence.
@@ -286,10 +286,8 @@ def design_fences(
 def _robust_plan(system: TransferSystem, algorithm: str, extra: int, tol: Tolerance) -> Plan:
     """The most robust plan of the shortest length plus ``extra`` (the length
     from the chosen shortest-plan algorithm)."""
-    from partfeeder.validation.robust import most_robust_plan
-
     k = ALGORITHMS[algorithm](system, tol).length
-    return most_robust_plan(system, tol, length=k + extra)
+    return find_plan(system, tol=tol, robust=True, length=k + extra)
 
 
 def _plan(
@@ -303,7 +301,7 @@ def _plan(
             del lo, hi
             return 1.0 + (big if alternate and src == dst else 0.0)
 
-        return cheapest_plan(system, cost, max_same_mode=max_same_side, tol=tol), "dijkstra"
+        return find_plan(system, tol=tol, cost=cost, max_same_mode=max_same_side), "dijkstra"
     return ALGORITHMS[algorithm](system, tol), algorithm
 
 

@@ -43,7 +43,7 @@ from partfeeder.errors import InvalidInput, NoDesignExists
 from partfeeder.feeders.fences.design import FenceDesign, design_fences, fences_from_plan
 from partfeeder.feeders.fences.model import FenceModel, fence_system
 from partfeeder.geometry.part import Part
-from partfeeder.planning import Plan, TransferSystem, build_plan
+from partfeeder.planning import Plan, TransferSystem, find_plan
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
@@ -138,7 +138,6 @@ def practical_model(
                       exit_angle=exit_angle, tip_exit_angle=tip_exit_angle)
 
 
-Label = tuple[int, tuple[float, ...]]
 
 
 def layered_plan(
@@ -154,14 +153,12 @@ def layered_plan(
     """A plan of exactly ``length`` actions over a monotonic system, best by
     (same-mode successions, leximin margins), every margin at least ``floor``.
 
-    A layered dynamic programme over the interval nodes of spec 3.2 (nodes
-    ``(interval, mode)``, edges labelled with their admissible reorientation
-    cells, :func:`partfeeder.validation.robust.interval_edges`).  A label is
-    the number of same-mode successions and the sorted margins; appending the
-    same edge to two paths keeps their order, so one label per node is
-    exact.  ``narrow``: fewest successions first, then leximin-largest
-    margins; else leximin first (the most robust plan; with ``floor = 0`` and
-    no ``max_run`` this is :func:`~partfeeder.validation.robust.most_robust_plan`).
+    The robust option of the one planner,
+    :func:`partfeeder.planning.find_plan` (``robust_plan``: a layered dynamic
+    programme over the interval nodes of spec 3.2 whose edges are the
+    admissible reorientation cells).  ``narrow``: fewest same-side
+    successions first, then leximin-largest margins (``same_mode="fewest"``);
+    else leximin first, fewer successions on ties (the most robust plan).
     ``max_run`` bounds consecutive actions of one mode (checked on the
     result; ``None`` if the best violates it).
 
@@ -176,59 +173,14 @@ def layered_plan(
     >>> p is not None and p.min_margin >= math.radians(2.5)
     True
     """
-    from partfeeder.validation.robust import interval_edges
-
+    del _cache  # the planner caches the edges per system
     if length < 1:
         return None
-    cache = {} if _cache is None else _cache
-    trs = {mode: [t for t in system.transitions if t.source == mode] for mode in system.modes}
-
-    def edges(node: Any) -> list[Any]:
-        if node not in cache:
-            out = []
-            for tr in trs[node[1]]:
-                out += [(tr.target, a, mg, (d, tr.target))
-                        for a, mg, d in interval_edges(system, tr, node[0], tol)]
-            cache[node] = out
-        return cache[node]
-
-    def key(lab: Label) -> tuple[Any, ...]:
-        return (-lab[0], lab[1]) if narrow else (lab[1], -lab[0])
-
-    layers: list[dict[Any, tuple[Label, Any, tuple[str, float | None]]]] = [{}]
-    for mode in system.modes:
-        starts, lengths = system.initial_cuts(mode)
-        for a, b in zip(starts, lengths, strict=True):
-            layers[0][((int(a), int(b)), mode)] = ((0, ()), None, (mode, None))
-    for _ in range(1, length):
-        nxt: dict[Any, tuple[Label, Any, tuple[str, float | None]]] = {}
-        for node, (lab, _p, _a) in layers[-1].items():
-            for target, alpha, mg, child in edges(node):
-                if mg < floor:
-                    continue
-                new = (lab[0] + (target == node[1]), tuple(sorted((*lab[1], mg))))
-                if child not in nxt or key(new) > key(nxt[child][0]):
-                    nxt[child] = (new, node, (target, alpha))
-        if not nxt:
-            return None
-        layers.append(nxt)
-    goals = [n for n in layers[-1] if n[0][1] == 0]
-    if not goals:
+    try:
+        return find_plan(system, tol=tol, length=length, min_margin=floor,
+                         same_mode="fewest" if narrow else "tie-break", max_same_mode=max_run)
+    except NoDesignExists:
         return None
-    node: Any = max(goals, key=lambda n: key(layers[-1][n][0]))  # type: ignore[no-redef]
-    actions: list[tuple[str, float | None]] = []
-    path: list[Any] = []
-    for layer in reversed(layers):
-        _lab, parent, act = layer[node]
-        actions.append(act)
-        path.append(node[0])
-        node = parent
-    actions.reverse()
-    path.reverse()
-    plan = build_plan(system, actions, path, tol)
-    if max_run is not None and _longest_run([s.mode for s in plan.steps]) > max_run:
-        return None
-    return plan
 
 
 def _longest_run(modes: Sequence[str]) -> int:
@@ -459,7 +411,7 @@ class PhysicsCheck:
 
     @property
     def interval(self) -> tuple[float, float]:
-        from partfeeder.validation.tolerance import wilson_interval
+        from partfeeder.stats import wilson_interval
 
         return wilson_interval(self.successes, self.trials, self.confidence)
 

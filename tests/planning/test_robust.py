@@ -16,13 +16,13 @@ from tests.parts import bracket, random_convex, random_star, rectangle, square
 from partfeeder.errors import NoDesignExists
 from partfeeder.feeders.jaw import jaw_system
 from partfeeder.planning import Transition, exhaustive_plan, shortest_plan
-from partfeeder.simulation.push import simulate_push_plan
-from partfeeder.validation.robust import (
+from partfeeder.planning.robust import (
     brute_force_max_min_margin,
     interval_edges,
     most_robust_plan,
     set_cells,
 )
+from partfeeder.simulation.push import simulate_push_plan
 
 
 def _verify(part, plan) -> bool:  # type: ignore[no-untyped-def]

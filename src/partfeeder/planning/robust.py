@@ -1,0 +1,433 @@
+"""The most robust among the shortest plans of any transfer system.
+
+Spec 3.2 labels every edge of the design graph with the open interval of
+reorientations that realise it, and picks its midpoint; the width of that
+interval is how much action error the step tolerates.  Among all plans of the
+shortest length there are often many, with very different margins.  This
+module finds, for any :class:`~partfeeder.planning.TransferSystem` (jaw,
+gripper, fences, finger: spec Theorem 3.5), a shortest plan whose *smallest*
+margin is as large as possible (a widest-path problem on the layered graph of
+possible-state sets).  It is built on the generic planner, not beside it:
+
+- the length ``k`` comes from :func:`partfeeder.planning.shortest_plan`;
+- the candidate actions from a set of possible states are the cells of the
+  transition's admissible interval cut at the breakpoints of those states'
+  responses (the cells of :func:`partfeeder.planning.candidate_actions`,
+  restricted to the states that are actually possible);
+- the chosen sequence is turned into a :class:`~partfeeder.planning.Plan` by
+  :func:`partfeeder.planning.build_plan`, whose margins are exactly the
+  half-widths maximised here.
+
+For a monotonic system the possible sets are cyclic intervals (spec 3.2), so
+each layer has at most ``m^2 |modes|`` nodes; ``max_nodes`` bounds the search
+for others.
+"""
+
+from __future__ import annotations
+
+import weakref
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from partfeeder.errors import NoDesignExists
+from partfeeder.planning.intervals import build_plan, shortest_plan
+from partfeeder.planning.plan import Plan
+from partfeeder.planning.system import TransferSystem, Transition
+from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
+
+__all__ = ["SAME_MODE", "set_cells", "interval_edges", "robust_plan", "most_robust_plan",
+           "check_robust_length", "brute_force_max_min_margin"]
+
+
+def set_cells(
+    system: TransferSystem,
+    tr: Transition,
+    states: tuple[int, ...],
+    tol: Tolerance = DEFAULT_TOLERANCE,
+) -> list[tuple[float, float, tuple[int, ...]]]:
+    """The cells of ``tr``'s admissible interval for the given possible states.
+
+    Returns ``(alpha, margin, image)`` per maximal open interval of
+    reorientations on which the transfer map of ``states`` is constant:
+    ``alpha`` its midpoint, ``margin`` its half-width, ``image`` the sorted
+    tuple of distinct states after the action.  Cells narrower than
+    ``2 * tol.margin`` are dropped (not realisable).  For a modular transition
+    (``tr.angles``, spec 3.7) there is one candidate per available angle,
+    with the distance to the ends of its cell as margin (as in
+    :func:`~partfeeder.planning.build_plan`).
+    """
+    cuts = [float(c) for c in _cuts(system, tr, states)]
+    arr = np.asarray(states, dtype=np.int64)
+    out: list[tuple[float, float, tuple[int, ...]]] = []
+    if tr.angles is not None:
+        ca = np.asarray(cuts)
+        for a in tr.angles:
+            j = int(np.searchsorted(ca, a, side="right"))
+            if not 0 < j < len(ca):
+                continue
+            mg = min(float(a) - float(ca[j - 1]), float(ca[j]) - float(a))
+            if mg <= tol.margin:
+                continue
+            img = tuple(int(x) for x in np.unique(system.apply(arr, tr.target, float(a))))
+            out.append((float(a), mg, img))
+        return out
+    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        if b - a <= 2 * tol.margin:
+            continue
+        img = tuple(int(x) for x in np.unique(system.apply(arr, tr.target, 0.5 * (a + b))))
+        out.append((0.5 * (a + b), 0.5 * (b - a), img))
+    return out
+
+
+def _cuts(system: TransferSystem, tr: Transition, states: tuple[int, ...]) -> np.ndarray:
+    """The transition's ends and every breakpoint of the given states'
+    responses inside it, sorted."""
+    R = system.responses[tr.target]
+    C = system.circumference
+    bps = np.unique(np.mod(np.concatenate([R.breakpoints(int(s)) for s in states]), C))
+    cuts = [np.array([tr.lo, tr.hi])]
+    if len(bps):
+        k0 = int(np.floor((tr.lo - bps.max()) / C))
+        k1 = int(np.ceil((tr.hi - bps.min()) / C))
+        lifted = (bps[None, :] + C * np.arange(k0, k1 + 1)[:, None]).ravel()
+        cuts.append(lifted[(lifted > tr.lo) & (lifted < tr.hi)])
+    return np.unique(np.concatenate(cuts))
+
+
+def interval_edges(
+    system: TransferSystem,
+    tr: Transition,
+    src: tuple[int, int],
+    tol: Tolerance = DEFAULT_TOLERANCE,
+) -> list[tuple[float, float, tuple[int, int]]]:
+    """Candidate actions from an interval of states, for a monotonic system.
+
+    ``src = (start, length)`` is a cyclic interval of states (spec 3.2).  The
+    interval it is mapped to depends only on the images of its two end
+    states, so the candidates are the cells between the breakpoints of those
+    two responses.  One candidate per target interval ``dst``: returns
+    ``(alpha, margin, dst)`` where the margin is that of
+    :func:`partfeeder.planning.build_plan` for the step ``src -> dst`` (half
+    the open interval of reorientations mapping every state of ``src`` into
+    ``dst``, as :func:`partfeeder.planning.intervals.admissible_interval`
+    computes it; for a modular angle, its distance to the nearer end), and
+    ``alpha`` a reorientation in the cell that produces ``dst``
+    (``build_plan`` recentres it).  The best margin per ``dst`` is kept.
+    Vectorised over the cells.
+    """
+    R = system.responses[tr.target]
+    m = system.m
+    i, L = src
+    if tr.angles is not None:
+        alpha = np.asarray(tr.angles, dtype=np.float64)
+    else:
+        cuts = _cuts(system, tr, (i % m, (i + L) % m))
+        w = np.diff(cuts)
+        alpha = (0.5 * (cuts[:-1] + cuts[1:]))[w > 2 * tol.margin]
+    if len(alpha) == 0:
+        return []
+    si = np.full(len(alpha), i, dtype=np.int64)
+    sj = si + L
+    gl = R.lifted(si, alpha)
+    gr = R.lifted(sj, alpha)
+    ln = np.minimum(gr - gl, m - 1)
+    hi_t = gl + ln
+    a1, b1 = R.preimage(si, gl, hi_t)
+    a2, b2 = R.preimage(sj, gl, hi_t)
+    lo = np.maximum(np.maximum(a1, a2), tr.lo)
+    hi = np.minimum(np.minimum(b1, b2), tr.hi)
+    if tr.angles is None:
+        mg = 0.5 * (hi - lo)
+    else:
+        mg = np.minimum(alpha - lo, hi - alpha)
+    ok = (lo < alpha) & (alpha < hi) & (mg > tol.margin)
+    best: dict[tuple[int, int], tuple[float, float]] = {}
+    for a, g, length, marg in zip(alpha[ok], np.mod(gl[ok], m), ln[ok], mg[ok], strict=True):
+        key = (int(g), int(length))
+        if key not in best or marg > best[key][1]:
+            best[key] = (float(a), float(marg))
+    return [(a, mg_, d) for d, (a, mg_) in best.items()]
+
+
+def _start_nodes(system: TransferSystem) -> list[tuple[tuple[int, ...], str]]:
+    return [(tuple(int(x) for x in system.initial_states(t)), t) for t in system.modes]
+
+
+def _interval_start_nodes(system: TransferSystem) -> list[tuple[tuple[int, int], str]]:
+    out = []
+    for t in system.modes:
+        starts, lengths = system.initial_cuts(t)
+        out += [((int(a), int(b)), t) for a, b in zip(starts, lengths, strict=True)]
+    return out
+
+
+#: how :func:`robust_plan` weighs same-mode successions (consecutive actions
+#: of one mode: for fences, a cascade on one belt side that widens the belt)
+SAME_MODE = ("ignore", "tie-break", "fewest")
+
+
+def robust_plan(
+    system: TransferSystem,
+    length: int,
+    tol: Tolerance = DEFAULT_TOLERANCE,
+    *,
+    min_margin: float = 0.0,
+    same_mode: str = "ignore",
+    max_same_mode: int | None = None,
+    max_nodes: int = 200_000,
+) -> Plan:
+    """The best plan of exactly ``length`` actions by leximin margins (spec 3.2).
+
+    A layered dynamic programme over the nodes of spec 3.2 (interval nodes
+    ``(interval, mode)`` for a monotonic system, sets of states otherwise),
+    whose edges are the admissible reorientation cells
+    (:func:`interval_edges`, :func:`set_cells`).  A path's label is its
+    number of same-mode successions and its margins sorted ascending;
+    appending the same edge to two paths keeps their order, so one label per
+    node is exact.
+
+    Parameters
+    ----------
+    system : TransferSystem
+    length : int
+        Number of actions (at least 1).
+    tol : Tolerance
+    min_margin : float
+        Every action after the first keeps at least this margin (radians):
+        cells narrower than ``2 * min_margin`` are not used.
+    same_mode : {"ignore", "tie-break", "fewest"}
+        ``"ignore"``: leximin margins only (the most robust plan); ties keep
+        the first plan found.  ``"tie-break"``: leximin margins, then the
+        fewest same-mode successions.  ``"fewest"``: the fewest same-mode
+        successions first, then leximin margins (spec 3.8's quality cost of a
+        cascade of fences on one side).
+    max_same_mode : int, optional
+        At most this many consecutive actions of one mode; checked on the
+        best plan (raises if it violates it).
+    max_nodes : int
+        Bound on the nodes of one layer.
+
+    Raises
+    ------
+    NoDesignExists
+        No plan of that length meets the constraints, or a layer exceeded
+        ``max_nodes``.
+    ValueError
+        An unknown ``same_mode``.
+
+    Examples
+    --------
+    >>> from partfeeder.feeders.jaw import jaw_system
+    >>> from partfeeder.geometry import Part
+    >>> sysm = jaw_system(Part.from_vertices([[0, 0], [60, 0], [60, 12], [24, 12],
+    ...                                       [24, 40], [8, 40], [0, 28]]))
+    >>> p = robust_plan(sysm, 3)
+    >>> p.length, round(p.min_margin, 3)
+    (3, 0.006)
+    """
+    if same_mode not in SAME_MODE:
+        raise ValueError(f"unknown same_mode {same_mode!r}; use one of {', '.join(SAME_MODE)}")
+    k = int(length)
+    if k < 1:
+        raise NoDesignExists("plan length must be at least 1")
+    monotone = system.is_monotone
+    starts: list[Any] = _interval_start_nodes(system) if monotone else _start_nodes(system)
+    edges = _edges_fn(system, tol)
+    # label: (same-mode successions, margins sorted ascending); compared by
+    # key (leximin: the largest smallest margin, then the largest second
+    # smallest, ...)
+    Label = tuple[int, tuple[float, ...]]
+
+    def key(lab: Label) -> Any:
+        if same_mode == "ignore":
+            return lab[1]
+        if same_mode == "tie-break":
+            return (lab[1], -lab[0])
+        return (-lab[0], lab[1])
+
+    layers: list[dict[Any, tuple[Label, Any, tuple[str, float | None]]]] = [
+        {n: ((0, ()), None, (n[1], None)) for n in starts}
+    ]
+    for _ in range(1, k):
+        nxt: dict[Any, tuple[Label, Any, tuple[str, float | None]]] = {}
+        for node, (lab, _p, _a) in layers[-1].items():
+            for tr, alpha, mg, child in edges(node):
+                if mg < min_margin:
+                    continue
+                new = (lab[0] + (tr.target == node[1]), tuple(sorted((*lab[1], mg))))
+                if child not in nxt or key(new) > key(nxt[child][0]):
+                    nxt[child] = (new, node, (tr.target, alpha))
+        if len(nxt) > max_nodes:
+            raise NoDesignExists(f"robust plan search exceeded {max_nodes} nodes in one layer")
+        layers.append(nxt)
+    goals = [n for n in layers[-1] if _is_goal(n, monotone)]
+    if not goals:
+        raise NoDesignExists(f"no {system.name} plan of {k} actions brings all states together")
+    node: Any = max(goals, key=lambda n: key(layers[-1][n][0]))
+    actions: list[tuple[str, float | None]] = []
+    path: list[Any] = []
+    for layer in reversed(layers):
+        _v, parent, act = layer[node]
+        actions.append(act)
+        path.append(node[0])
+        node = parent
+    actions.reverse()
+    path.reverse()
+    plan = build_plan(system, actions, path if monotone else None, tol)
+    if max_same_mode is not None and _longest_run([s.mode for s in plan.steps]) > max_same_mode:
+        raise NoDesignExists(f"the best {system.name} plan of {k} actions has more than "
+                             f"{max_same_mode} consecutive actions of one mode")
+    return plan
+
+
+def _longest_run(modes: list[str]) -> int:
+    best = run = 0
+    prev = None
+    for m in modes:
+        run = run + 1 if m == prev else 1
+        best = max(best, run)
+        prev = m
+    return best
+
+
+def most_robust_plan(
+    system: TransferSystem,
+    tol: Tolerance = DEFAULT_TOLERANCE,
+    *,
+    length: int | None = None,
+    max_nodes: int = 200_000,
+) -> Plan:
+    """A shortest plan maximising the minimum margin over its actions.
+
+    Ties are broken by the second smallest margin, and so on (leximin order):
+    :func:`robust_plan` of the shortest length (or ``length``), the
+    ``robust=True`` option of :func:`partfeeder.planning.find_plan`.
+
+    Parameters
+    ----------
+    system : TransferSystem
+    tol : Tolerance
+    length : int, optional
+        Plan length to optimise over (default: the shortest, from
+        :func:`~partfeeder.planning.shortest_plan`).
+    max_nodes : int
+        Bound on the nodes of one layer.
+
+    Returns
+    -------
+    Plan
+        Its reorientations are the midpoints of their cells, so every
+        ``step.margin`` is half the cell's width; ``plan.min_margin`` is the
+        largest possible among plans of this length.
+
+    Raises
+    ------
+    NoDesignExists
+        No plan of that length exists, or a layer exceeded ``max_nodes``.
+    InvalidInput
+        ``length`` exceeds the shortest by more than
+        :data:`partfeeder.limits.LIMITS` ``.robust_extra``.
+
+    Examples
+    --------
+    >>> from partfeeder.feeders.jaw import jaw_system
+    >>> from partfeeder.geometry import Part
+    >>> from partfeeder.planning import shortest_plan
+    >>> sysm = jaw_system(Part.from_vertices([[0, 0], [60, 0], [60, 12], [24, 12],
+    ...                                       [24, 40], [8, 40], [0, 28]]))
+    >>> p = most_robust_plan(sysm)
+    >>> p.length == shortest_plan(sysm).length, round(p.min_margin, 3)
+    (True, 0.006)
+    """
+    shortest = shortest_plan(system, tol).length
+    k = shortest if length is None else int(length)
+    if k < 1:
+        raise NoDesignExists("plan length must be at least 1")
+    check_robust_length(k, shortest)
+    return robust_plan(system, k, tol, max_nodes=max_nodes)
+
+
+def check_robust_length(k: int, shortest: int) -> None:
+    """Raise :class:`~partfeeder.errors.InvalidInput` when a robust plan of
+    ``k`` actions exceeds the ``shortest`` by more than
+    :data:`partfeeder.limits.LIMITS` ``.robust_extra`` (the search grows
+    exponentially with it)."""
+    from partfeeder.limits import LIMITS
+
+    if k > shortest + LIMITS.robust_extra:
+        from partfeeder.errors import InvalidInput
+
+        raise InvalidInput(
+            f"a robust plan of {k} actions is {k - shortest} more than the shortest "
+            f"({shortest}); the limit is {LIMITS.robust_extra} more (the search grows "
+            "exponentially with it)")
+
+
+def _is_goal(node: Any, monotone: bool) -> bool:
+    return bool(node[0][1] == 0) if monotone else len(node[0]) == 1
+
+
+#: edge caches per (live) system and tolerance
+_EDGE_CACHES: dict[tuple[int, Tolerance], dict[Any, list[Any]]] = {}
+
+
+def _edge_cache(system: TransferSystem, tol: Tolerance) -> dict[Any, list[Any]]:
+    key = (id(system), tol)
+    if key not in _EDGE_CACHES:
+        _EDGE_CACHES[key] = {}
+        weakref.finalize(system, _EDGE_CACHES.pop, key, None)
+    return _EDGE_CACHES[key]
+
+
+def _edges_fn(system: TransferSystem, tol: Tolerance) -> Callable[[Any], list[Any]]:
+    """``node -> [(transition, alpha, margin, child)]``, cached: interval nodes
+    for monotonic systems, set nodes otherwise.  The cache lives as long as
+    the system (plans of several lengths over one system share it)."""
+    cache = _edge_cache(system, tol)
+    monotone = system.is_monotone
+
+    def edges(node: Any) -> list[Any]:
+        if node in cache:
+            return cache[node]
+        states, mode = node
+        out = []
+        for tr in system.transitions:
+            if tr.source != mode:
+                continue
+            if monotone:
+                out += [(tr, a, mg, (d, tr.target)) for a, mg, d in
+                        interval_edges(system, tr, states, tol)]
+            else:
+                out += [(tr, a, mg, (img, tr.target)) for a, mg, img in  # type: ignore[misc]
+                        set_cells(system, tr, states, tol)]
+        cache[node] = out
+        return out
+
+    return edges
+
+
+def brute_force_max_min_margin(system: TransferSystem, length: int,
+                               tol: Tolerance = DEFAULT_TOLERANCE) -> tuple[float, ...]:
+    """Reference for tests: the leximin-best sorted margins over *every*
+    sequence of candidate actions of the given length (exponential; small
+    systems only), enumerated without the dynamic programme.
+    Its first entry is the best smallest margin.  Returns ``()`` when no
+    sequence of that length orients the part."""
+    best: tuple[float, ...] | None = None
+    monotone = system.is_monotone
+    edges = _edges_fn(system, tol)
+
+    def rec(node: Any, depth: int, val: tuple[float, ...]) -> None:
+        nonlocal best
+        if depth == length:
+            if _is_goal(node, monotone) and (best is None or val > best):
+                best = val
+            return
+        for _tr, _alpha, mg, child in edges(node):
+            rec(child, depth + 1, tuple(sorted((*val, mg))))
+
+    for node in (_interval_start_nodes(system) if monotone else _start_nodes(system)):
+        rec(node, 1, ())
+    return best if best is not None else ()
