@@ -7,7 +7,7 @@ Prints, in one run:
   ``fences`` on small parts (the bracket, a random 20-gon) and on big ones:
   a random 10^4-vertex hull (``push``), a near-regular 256-gon (``squeeze``),
   a near-regular 300-gon and a ~5000-vertex part built from a random push
-  function (spec Theorem 2.8, ``geometry.construct``; ``fences``), each with
+  function (spec Theorem 2.8, ``mechanics.construct``; ``fences``), each with
   the ratio to the small part;
 * the CLI's start-up: ``partfeeder --help`` and which heavy modules a small
   ``push`` loads;

@@ -4,7 +4,7 @@ output-sensitive (spec 3.3, O(k n log n)), for n = 10 ... 5000 hull vertices.
 Two seeded families:
 
 * ``push``: convex parts built from a random push function with m stable
-  orientations (spec Theorem 2.8, ``geometry.construct``): about 5 hull
+  orientations (spec Theorem 2.8, ``mechanics.construct``): about 5 hull
   vertices per stable orientation and long designs (k ~ 0.8 m) - the hard case;
 * ``random``: random convex polygons with n vertices (few stable orientations,
   short designs) - the typical case.
@@ -27,7 +27,7 @@ import time
 import numpy as np
 
 from partfeeder.feeders.fences import fence_system
-from partfeeder.geometry.construct import part_from_step_function
+from partfeeder.mechanics.construct import part_from_step_function
 from partfeeder.geometry.random import random_convex_part
 from partfeeder.mechanics.steps import StepFunction
 from partfeeder.planning import shortest_plan

@@ -30,7 +30,7 @@ KNOWN = {
     "cli/trap.py": 1,
     "feeders/fences/layout.py": 3,
     "feeders/fences/tradeoff.py": 1,
-    "geometry/construct.py": 1,
+    "mechanics/construct.py": 1,
     "geometry/fuzz.py": 1,
     "io/schemas.py": 7,
     "io/step.py": 4,

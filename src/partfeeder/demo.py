@@ -35,7 +35,7 @@ SECTIONS: list[str] = [
     "partfeeder.demos.fences:demo_section",
     "partfeeder.demos.pull:demo_section",
     "partfeeder.demos.plates:demo_section",
-    "partfeeder.validation:demo_section",
+    "partfeeder.demos.validation:demo_section",
     "partfeeder.demos.cad:demo_section",
     "partfeeder.demos.planar:demo_section",
     "partfeeder.batch:demo_section",

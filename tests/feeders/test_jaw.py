@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from tests.parts import hexagon, rectangle, regular_polygon, square, square_off_center
 
 from partfeeder.feeders.jaw import MODEL, jaw_system, plan_push, push_plan_json
-from partfeeder.geometry.construct import part_from_step_function
+from partfeeder.mechanics.construct import part_from_step_function
 from partfeeder.geometry.random import random_convex_part, random_simple_part
 from partfeeder.mechanics.steps import StepFunction
 from partfeeder.planning import exhaustive_plan

@@ -10,7 +10,7 @@ import pytest
 from tests.parts import bracket, hexagon, rectangle, square_off_center
 
 from partfeeder.feeders.jaw import plan_push
-from partfeeder.geometry.construct import part_from_step_function
+from partfeeder.mechanics.construct import part_from_step_function
 from partfeeder.mechanics.steps import StepFunction
 from partfeeder.render.push import part_in_jaw_frame, plot_push_function, plot_push_plan
 
@@ -51,7 +51,7 @@ def test_part_in_jaw_frame_rests_on_the_jaw() -> None:
 def test_long_plans_show_first_and_last_pushes(tmp_path: Path) -> None:
     import matplotlib.pyplot as plt
 
-    from partfeeder.geometry.construct import worst_case_part
+    from partfeeder.mechanics.construct import worst_case_part
 
     part = worst_case_part(16)
     pp = plan_push(part)

@@ -92,7 +92,7 @@ def test_bad_files(tmp_path: Path) -> None:
 
 
 def test_demo_section(tmp_path: Path) -> None:
-    from partfeeder.validation import demo_section
+    from partfeeder.demos.validation import demo_section
 
     sec = demo_section(tmp_path)
     assert sec.verified and "validation-push.json" in sec.files

@@ -29,9 +29,13 @@ def register(app: typer.Typer) -> None:
     ) -> None:
         """A local web app: upload or draw a part, design every feeder, watch it work,
         validate it and download the design (JSON, DXF, SVG, PNG, GIF)."""
+        import importlib
+
         import uvicorn
 
-        from partfeeder.web.app import create_app
+        # the web app is the layer above the CLI (it runs commands in-process),
+        # loaded by name as cli/main.py loads the command modules
+        create_app = importlib.import_module("partfeeder.web.app").create_app
 
         if not 0 < port < 65536:
             raise InvalidInput(f"--port must be in 1..65535, not {port}")

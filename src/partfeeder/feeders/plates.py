@@ -75,6 +75,7 @@ from partfeeder.geometry.polyhedron import (
     matrix_from_quaternion,
     quaternion_from_matrix,
 )
+from partfeeder.geometry.transforms import plate_frame
 from partfeeder.mechanics.push3d import JawModel, rot_z
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
@@ -237,25 +238,6 @@ class PlateDesign(FinalPose3D):
 
 
 # ------------------------------------------------------------- kinematics
-def plate_frame(slope: float, heading: float) -> NDArray[np.float64]:
-    """Plate frame ``F = [x_P y_P z_P]`` (columns, world coordinates).
-
-    Examples
-    --------
-    >>> F = plate_frame(math.radians(30), 0.0)
-    >>> [round(float(x), 6) for x in F[:, 2]]  # upward normal, tilted towards +x (downhill)
-    [0.5, 0.0, 0.866025]
-    >>> round(float(np.linalg.det(F)), 9)
-    1.0
-    """
-    g = np.array([math.cos(heading), math.sin(heading), 0.0])
-    ez = np.array([0.0, 0.0, 1.0])
-    z = math.sin(slope) * g + math.cos(slope) * ez
-    y = -math.cos(slope) * g + math.sin(slope) * ez
-    x = np.cross(y, z)
-    return np.stack([x, y, z], axis=1)
-
-
 def _beta(side: str, angle: float) -> float:
     """Direction of a fence's push (its normal) from ``x_P``."""
     del side

@@ -28,6 +28,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from partfeeder.arrays import readonly
 from partfeeder.errors import InvalidPart
+from partfeeder.geometry.transforms import (
+    matrix_from_quaternion,
+    quaternion_from_matrix,
+    rotation_about,
+)
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
@@ -537,44 +542,3 @@ def random_hull(rng: np.random.Generator, n: int, *, name: str = "random-hull") 
     return Polyhedron.from_mesh(rng.normal(size=(max(n, 4), 3)) * s, name=name)
 
 
-def rotation_about(axis: ArrayLike, angle: float) -> NDArray[np.float64]:
-    """Rotation matrix about a unit ``axis`` by ``angle`` (right-handed)."""
-    k = np.asarray(axis, dtype=np.float64)
-    k = k / math.sqrt(float(k @ k))
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * (K @ K)
-
-
-def quaternion_from_matrix(R: ArrayLike) -> list[float]:
-    """Unit quaternion ``(w, x, y, z)`` of a rotation matrix, with ``w >= 0``
-    (docs/formats.md: orientations of polyhedral parts).
-
-    Examples
-    --------
-    >>> [round(x, 6) for x in quaternion_from_matrix(rotation_about([0, 0, 1], math.pi / 2))]
-    [0.707107, 0.0, 0.0, 0.707107]
-    """
-    from scipy.spatial.transform import Rotation
-
-    x, y, z, w = Rotation.from_matrix(np.asarray(R, dtype=np.float64)).as_quat()
-    q = np.array([w, x, y, z])
-    if q[0] < 0 or (q[0] == 0 and next(v for v in q if v != 0) < 0):
-        q = -q
-    return [float(v) + 0.0 for v in q]
-
-
-def matrix_from_quaternion(q: ArrayLike) -> NDArray[np.float64]:
-    """Rotation matrix of a quaternion ``(w, x, y, z)`` (normalised first).
-
-    Raises
-    ------
-    ValueError
-        For a zero or non-finite quaternion.
-    """
-    from scipy.spatial.transform import Rotation
-
-    w, x, y, z = (float(v) for v in np.asarray(q, dtype=np.float64).reshape(4))
-    n = math.sqrt(w * w + x * x + y * y + z * z)
-    if not math.isfinite(n) or n == 0.0:
-        raise ValueError("a quaternion must be finite and non-zero")
-    return np.asarray(Rotation.from_quat([x / n, y / n, z / n, w / n]).as_matrix())

@@ -9,10 +9,12 @@ polyline per cut-out, clipped to the track).  Units from the part
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from partfeeder.traps.model import Trap
+if TYPE_CHECKING:  # pragma: no cover - the writer reads a Trap's fields only
+    from partfeeder.traps.model import Trap
 
 __all__ = ["write_trap_dxf", "read_trap_dxf_polygons"]
 

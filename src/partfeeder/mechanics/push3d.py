@@ -43,7 +43,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from partfeeder.errors import PartfeederError
 from partfeeder.geometry.part import Part
-from partfeeder.geometry.polyhedron import Polyhedron, rotation_about
+from partfeeder.geometry.polyhedron import Polyhedron
+from partfeeder.geometry.transforms import rot_z, rotation_about
 from partfeeder.mechanics.push import push_function
 from partfeeder.mechanics.steps import StepFunction
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
@@ -68,12 +69,6 @@ def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64
     return np.array(
         [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
     )
-
-
-def rot_z(a: float) -> NDArray[np.float64]:
-    """Rotation about the jaw's z axis by ``a`` (counter-clockwise seen from above)."""
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def radius_function3d(part: Polyhedron, u: ArrayLike) -> NDArray[np.float64]:

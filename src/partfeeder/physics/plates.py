@@ -48,6 +48,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from partfeeder.errors import InvalidDesign, InvalidInput
+from partfeeder.geometry.transforms import plate_frame
 
 __all__ = ["UNIT_TO_M", "PlateScene", "plate_scene_xml", "drop_once", "run_drops",
            "critical_friction", "render_frame"]
@@ -687,8 +688,6 @@ def handover_scene_xml(V: NDArray[np.float64], Fc: NDArray[np.int64], com: NDArr
     (slope, heading) with its curved tip, and plate ``nxt`` under it as the
     cascade's layout places it (:class:`HandoverGeometry`).  ``V``, ``com``
     and ``geo`` are in metres."""
-    from partfeeder.feeders.plates import plate_frame
-
     D = geo.diameter
     t = 0.5 * D
     Fp = plate_frame(*prev)

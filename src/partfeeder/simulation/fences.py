@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike
 
 from partfeeder.errors import InvalidDesign
 from partfeeder.geometry.part import Part
+from partfeeder.mechanics.fence import reorientation, side_offset
 from partfeeder.simulation.push import (
     VERIFY_RANDOM_STARTS,
     PushSimulation,
@@ -61,7 +62,6 @@ def simulate_fence_traversal(
     ...     sq, [("left", -0.8), ("right", 0.4)], 1.2, exit_angle=(0.004, -0.004))]
     [1.5708, 4.7124]
     """
-    from partfeeder.feeders.fences.model import reorientation, side_offset
 
     if not fences:
         raise InvalidDesign("a fence design needs at least one fence")
@@ -99,11 +99,9 @@ def simulate_fence_design(
     (up to ``period``).
     """
     if unstable is None:
-        from partfeeder.feeders.fences.model import side_offset
         from partfeeder.mechanics.push import push_function
 
         unstable = push_function(part, tol, offset=side_offset(fences[0][0], friction)).unstable
-    from partfeeder.feeders.fences.model import reorientation, side_offset
 
     if not fences:
         raise InvalidDesign("a fence design needs at least one fence")

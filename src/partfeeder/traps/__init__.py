@@ -59,7 +59,7 @@ def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None, *,
     ``verified``, and ``feed_rate`` (:func:`partfeeder.throughput.trap_feed_rate`
     at track ``speed`` and part ``spacing``, defaults stated there) with
     ``physical_margin_limit`` (:func:`partfeeder.physics.track.physical_margin_limit`)
-    and ``track_warnings`` (:func:`partfeeder.validation.traps.track_warnings`;
+    and ``track_warnings`` (:func:`partfeeder.physics.track.track_warnings`;
     per orientation ``rejection_depth``, ``tips_towards_railing``,
     ``unsafe_length``)."""
     from partfeeder.io.design_json import common_fields
@@ -72,7 +72,7 @@ def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None, *,
     data = common_fields(SCHEMA, d.part, f.stable, d.period, final, d.verified, MODEL)
     rate, probs = trap_feed_rate(d.part, d.fed_orientation if d.verified else None,
                                  speed=speed, spacing=spacing)
-    from partfeeder.validation.traps import track_warnings
+    from partfeeder.physics.track import track_warnings
 
     extra, warns = track_warnings(d, speed=rate.speed)
     if d.fed_orientation is None:

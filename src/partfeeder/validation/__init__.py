@@ -25,12 +25,4 @@ __all__ = [
     "ToleranceSpec",
     "monte_carlo",
     "wilson_interval",
-    "demo_section",
 ]
-
-
-def demo_section(out):  # type: ignore[no-untyped-def]
-    """Demo section: validate the demo's designs (see :mod:`partfeeder.validation.report`)."""
-    from partfeeder.validation.report import demo_section as _demo
-
-    return _demo(out)

@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from partfeeder.physics.track import rejection_depths, track_warnings, unsafe_lengths
 from partfeeder.validation.physics import PhysicsResult
 from partfeeder.validation.tolerance import wilson_interval
 
@@ -43,100 +44,6 @@ __all__ = ["run_trap_physics", "unsafe_lengths", "rejection_depths", "trap_physi
 
 #: a fed run must end within this angle of its orientation (radians)
 ORIENTATION_SLACK = math.radians(10.0)
-
-def unsafe_lengths(verdicts: list[Any]) -> list[float]:
-    """Per orientation, the longest run of placements along the track over
-    which the exact analysis finds the part unsafe (0 for fed ones); a part
-    that crosses it faster than it can fall passes
-    (:func:`partfeeder.physics.track.physical_limits`)."""
-    out = []
-    for v in verdicts:
-        out.append(max((b - a for a, b in v.unsafe), default=0.0) if not v.fed else 0.0)
-    return [float(x) for x in out]
-
-
-def rejection_depths(placements: list[Any], verdicts: list[Any], trap: Any,
-                     samples: int = 60) -> list[tuple[float, bool]]:
-    """Per orientation, how far the centre of mass gets outside the convex
-    hull of the supported area (the lever arm gravity tips the part with),
-    sampled at ``samples`` placements in every unsafe interval of the exact
-    analysis, and whether the part then tips towards the railing (the hull
-    lies on the side away from the railing).  ``(0, False)`` for fed
-    orientations.  A diagnostic for the physics, not part of the exact
-    analysis."""
-    import shapely
-
-    T = trap.shapely()
-    out = []
-    for p, v in zip(placements, verdicts, strict=True):
-        best, towards = 0.0, False
-        for a, b in v.unsafe:
-            for q in np.linspace(a, b, samples + 2)[1:-1]:
-                S = shapely.Polygon(p.at(float(q))).difference(T)
-                c = shapely.Point(float(q), float(p.com[1]))
-                if S.is_empty:
-                    continue
-                h = S.convex_hull
-                dist = float(h.distance(c))
-                if dist > best:
-                    from shapely.ops import nearest_points
-
-                    n = nearest_points(h, c)[0]
-                    best, towards = dist, bool(n.y > c.y + 0.5 * dist)
-        out.append((best, towards))
-    return out
-
-
-def track_warnings(d: Any, settings: Any = None, speed: float | None = None
-                   ) -> tuple[list[dict[str, Any]], list[str]]:
-    """What the vibrating track is expected to do differently from the exact
-    analysis, from the limits measured with :func:`run_trap_physics`
-    (docs/traps.md, "On a vibrating track"): per orientation
-    ``{rejection_depth, tips_towards_railing, unsafe_length}`` and warnings
-    for people -- the design's margin below
-    :func:`partfeeder.physics.track.physical_margin_limit`, a rejected
-    orientation the railing holds (:func:`partfeeder.physics.track.railing_hold_depth`),
-    or one unsafe over less track than it crosses in its fall time at
-    ``speed`` (part units/s; default the track speed of
-    :mod:`partfeeder.throughput`)."""
-    from partfeeder.physics.plates import UNIT_TO_M
-    from partfeeder.physics.track import (
-        THICKNESS_FACTOR,
-        TrackSettings,
-        physical_limits,
-        physical_margin_limit,
-        railing_hold_depth,
-    )
-    from partfeeder.throughput import default_speed
-
-    s = settings or TrackSettings()
-    part = d.part
-    t = float(s.thickness) if s.thickness is not None else \
-        THICKNESS_FACTOR * min(p.height for p in d.placements)
-    hold = railing_hold_depth(t, s)
-    v = default_speed(part.units) if speed is None else float(speed)
-    scale = UNIT_TO_M.get(part.units, 1e-3)
-    need = v * physical_limits(t, 0.0, s, scale)["fall_time"]
-    lim = physical_margin_limit(part, s)
-    rows, warns = [], []
-    depths = rejection_depths(d.placements, d.verdicts, d.trap, samples=24)
-    for vd, ln, (dep, tow) in zip(d.verdicts, unsafe_lengths(d.verdicts), depths, strict=True):
-        rows.append({"rejection_depth": dep, "tips_towards_railing": tow, "unsafe_length": ln})
-        if vd.fed:
-            continue
-        a = f"{math.degrees(vd.orientation):.2f}°"
-        if tow and dep <= hold:
-            warns.append(f"{a} tips towards the railing with its centre of mass only {dep:.3g} "
-                         f"beyond the support: the railing holds it up to {hold:.3g} "
-                         "(thickness x (friction + tan(tilt)/2)); it may be fed")
-        elif ln < need:
-            warns.append(f"{a} is unsafe over only {ln:.3g} of track, less than it travels "
-                         f"in its fall time ({need:.3g} at {v:.3g}/s): it may cross")
-    if math.isfinite(d.margin) and d.margin < lim and d.verified:
-        warns.append(f"margin {d.margin:.3g} is below {lim:.3g}, the margin a vibrating track "
-                     "tilted towards its railing needs")
-    return rows, warns
-
 
 def disagreement_cause(row: dict[str, Any], margin: float, delta: float, need: float,
                        hold: float = 0.0) -> str:

@@ -20,7 +20,7 @@ from partfeeder.feeders.fences import (
     verify_design,
 )
 from partfeeder.feeders.fences.design import SCHEMA, design_and_verify, fence_design_json
-from partfeeder.geometry.construct import worst_case_part
+from partfeeder.mechanics.construct import worst_case_part
 from partfeeder.geometry.random import near_regular_part, random_convex_part, random_simple_part
 from partfeeder.planning import exhaustive_plan
 
@@ -297,7 +297,7 @@ def test_exit_angle_is_part_of_the_model() -> None:
 
 @pytest.mark.parametrize("algorithm", ["output-sensitive", "graph", "bfs"])
 def test_one_stable_orientation_needs_one_fence(algorithm: str) -> None:
-    from partfeeder.geometry.construct import part_from_step_function
+    from partfeeder.mechanics.construct import part_from_step_function
     from partfeeder.mechanics.steps import StepFunction
 
     part = part_from_step_function(StepFunction.from_steps([1.0], [0.0]))

@@ -63,6 +63,16 @@ import numpy as np
 
 from partfeeder.errors import InvalidDesign, InvalidInput, NoDesignExists
 from partfeeder.geometry.part import Part
+from partfeeder.mechanics.fence import (
+    HALF_PI,
+    SIDES,
+    ExitAngle,
+    exit_angle_of,
+    fence_angle,
+    reorientation,
+    side_offset,
+)
+from partfeeder.mechanics.fence import check_side as _check_side
 from partfeeder.mechanics.push import push_function
 from partfeeder.mechanics.steps import StepFunction
 from partfeeder.planning import ShiftResponse, TransferSystem, Transition
@@ -82,37 +92,10 @@ __all__ = [
     "fence_system",
 ]
 
-SIDES: tuple[str, str] = ("left", "right")
-HALF_PI = 0.5 * math.pi
-
-
-def _check_side(side: str) -> None:
-    if side not in SIDES:
-        raise InvalidInput(f"fence side must be 'left' or 'right', not {side!r}")
-
-
-#: an exit angle: one value for both sides, or ``(left, right)``
-ExitAngle = float | tuple[float, float]
-
 #: the exit angles pymunk measures for the layout's tractrix tips (radians,
 #: ccw from downstream; docs/layout.md "Exit direction for the planner"): the
 #: part leaves a left tip turned ccw, a right tip turned cw, by about 0.004
 MEASURED_EXIT_ANGLES: tuple[float, float] = (0.004, -0.004)
-
-
-def exit_angle_of(exit_angle: ExitAngle, side: str) -> float:
-    """The exit angle of a fence on ``side``: ``exit_angle`` itself if it is
-    one number, else its ``left`` or ``right`` entry.
-
-    Examples
-    --------
-    >>> exit_angle_of(0.01, "right"), exit_angle_of((0.004, -0.004), "right")
-    (0.01, -0.004)
-    """
-    _check_side(side)
-    if isinstance(exit_angle, tuple | list):
-        return float(exit_angle[0] if side == "left" else exit_angle[1])
-    return float(exit_angle)
 
 
 def _normalise_exit(value: object, error: type[Exception]) -> ExitAngle:
@@ -163,47 +146,6 @@ def exit_angle_json(exit_angle: ExitAngle) -> float | dict[str, float]:
     if isinstance(exit_angle, tuple | list):
         return {"left": float(exit_angle[0]), "right": float(exit_angle[1])}
     return float(exit_angle)
-
-
-def reorientation(prev_side: str, angle: float, exit_angle: ExitAngle = 0.0) -> float:
-    """Reorientation of the push direction into a fence of ``angle`` (radians)
-    that follows a fence on ``prev_side`` (spec 3.1, docs/formats.md); the exit
-    angle (one value, or ``(left, right)``) is that of ``prev_side``.
-
-    Examples
-    --------
-    >>> round(reorientation("left", -math.pi / 4), 6), round(reorientation("right", 0.5), 6)
-    (0.785398, -1.070796)
-    >>> round(reorientation("right", 0.5, (0.004, -0.004)), 6)
-    -1.066796
-    """
-    _check_side(prev_side)
-    base = HALF_PI if prev_side == "left" else -HALF_PI
-    return angle + base - exit_angle_of(exit_angle, prev_side)
-
-
-def fence_angle(prev_side: str, alpha: float, exit_angle: ExitAngle = 0.0) -> float:
-    """The fence angle that realises reorientation ``alpha`` after a fence on
-    ``prev_side``: the inverse of :func:`reorientation`.
-
-    Examples
-    --------
-    >>> a = reorientation("right", -0.3, (0.004, -0.004))
-    >>> round(fence_angle("right", a, (0.004, -0.004)), 12)
-    -0.3
-    """
-    _check_side(prev_side)
-    base = HALF_PI if prev_side == "left" else -HALF_PI
-    return alpha - base + exit_angle_of(exit_angle, prev_side)
-
-
-def side_offset(side: str, friction: float) -> float:
-    """Rotation of the effective push direction on a fence of ``side`` with
-    friction coefficient ``friction``: ``+arctan(mu)`` on a left fence,
-    ``-arctan(mu)`` on a right fence (module docstring)."""
-    _check_side(side)
-    phi = math.atan(friction)
-    return phi if side == "left" else -phi
 
 
 @dataclass(frozen=True)

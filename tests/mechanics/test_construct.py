@@ -12,7 +12,7 @@ from tests.parts import random_convex, random_star
 
 from partfeeder.errors import InvalidInput
 from partfeeder.feeders.jaw import jaw_system, plan_push
-from partfeeder.geometry.construct import (
+from partfeeder.mechanics.construct import (
     part_from_step_function,
     worst_case_part,
     worst_case_step_function,
