@@ -27,8 +27,8 @@ import time
 import numpy as np
 
 from partfeeder.feeders.fences import fence_system
-from partfeeder.mechanics.construct import part_from_step_function
 from partfeeder.geometry.random import random_convex_part
+from partfeeder.mechanics.construct import part_from_step_function
 from partfeeder.mechanics.steps import StepFunction
 from partfeeder.planning import shortest_plan
 from partfeeder.planning.graph import graph_plan

@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 from tests.parts import hexagon, rectangle, regular_polygon, square, square_off_center
 
 from partfeeder.feeders.jaw import MODEL, jaw_system, plan_push, push_plan_json
-from partfeeder.mechanics.construct import part_from_step_function
 from partfeeder.geometry.random import random_convex_part, random_simple_part
+from partfeeder.mechanics.construct import part_from_step_function
 from partfeeder.mechanics.steps import StepFunction
 from partfeeder.planning import exhaustive_plan
 from partfeeder.simulation.push import simulate_push_plan

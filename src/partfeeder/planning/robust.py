@@ -252,6 +252,7 @@ def robust_plan(
     ]
     for _ in range(1, k):
         nxt: dict[Any, tuple[Label, Any, tuple[str, float | None]]] = {}
+        node: Any
         for node, (lab, _p, _a) in layers[-1].items():
             for tr, alpha, mg, child in edges(node):
                 if mg < min_margin:
@@ -265,7 +266,7 @@ def robust_plan(
     goals = [n for n in layers[-1] if _is_goal(n, monotone)]
     if not goals:
         raise NoDesignExists(f"no {system.name} plan of {k} actions brings all states together")
-    node: Any = max(goals, key=lambda n: key(layers[-1][n][0]))
+    node = max(goals, key=lambda n: key(layers[-1][n][0]))
     actions: list[tuple[str, float | None]] = []
     path: list[Any] = []
     for layer in reversed(layers):

@@ -20,8 +20,8 @@ from partfeeder.feeders.fences import (
     verify_design,
 )
 from partfeeder.feeders.fences.design import SCHEMA, design_and_verify, fence_design_json
-from partfeeder.mechanics.construct import worst_case_part
 from partfeeder.geometry.random import near_regular_part, random_convex_part, random_simple_part
+from partfeeder.mechanics.construct import worst_case_part
 from partfeeder.planning import exhaustive_plan
 
 
