@@ -41,6 +41,8 @@ from numpy.typing import NDArray
 from partfeeder.errors import InvalidInput
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.push import edge_contact_directions
+from partfeeder.physics._pymunk import part_space
+from partfeeder.physics._pymunk import support_points as _support_points
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -168,47 +170,6 @@ def _wrap(a: float) -> float:
     return math.pi if r == -math.pi else r
 
 
-def _convex_pieces(v: NDArray[np.float64]) -> list[list[tuple[float, float]]]:
-    """Convex pieces of a simple polygon (ccw): the polygon itself if convex,
-    else the triangles of a constrained Delaunay triangulation."""
-    import shapely
-
-    poly = shapely.Polygon(v)
-    if abs(shapely.convex_hull(poly).area - poly.area) <= 1e-9 * poly.area:
-        return [[(float(x), float(y)) for x, y in v]]
-    tris = shapely.constrained_delaunay_triangles(poly)
-    out = []
-    for t in shapely.get_parts(tris):
-        c = np.asarray(t.exterior.coords)[:-1]
-        out.append([(float(x), float(y)) for x, y in c])
-    return out
-
-
-def _support_points(
-    v: NDArray[np.float64], n: int
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """About ``n`` footprint sample points and their area weights: a square
-    grid clipped to the polygon, each point at the centroid of its clipped
-    cell, so that the weights' first moments are exactly the polygon's (the
-    friction centre is the centre of mass)."""
-    import shapely
-
-    poly = shapely.Polygon(v)
-    h = math.sqrt(poly.area / max(n, 1))
-    lo, hi = v.min(axis=0), v.max(axis=0)
-    xs = np.arange(lo[0], hi[0], h)
-    ys = np.arange(lo[1], hi[1], h)
-    gx, gy = np.meshgrid(xs, ys)
-    cells = shapely.box(gx.ravel(), gy.ravel(), gx.ravel() + h, gy.ravel() + h)
-    parts = shapely.intersection(cells, poly)
-    area = shapely.area(parts)
-    keep = area > 1e-9 * poly.area
-    cen = shapely.centroid(parts[keep])
-    pts = np.stack([shapely.get_x(cen), shapely.get_y(cen)], axis=1)
-    w = area[keep] / area[keep].sum()
-    return pts, w
-
-
 class _Scene:
     """A pymunk space with a part on a belt and static fence polylines."""
 
@@ -239,24 +200,9 @@ class _Scene:
         self.dt = float(dt)
         com = np.asarray(part.center_of_mass)
         v = np.asarray(part.vertices) - com
-        self.space = space = pymunk.Space()
-        space.gravity = (0.0, 0.0)
-        space.iterations = 30
-        space.collision_slop = 0.002 * part.scale
-        mass = 1.0
-        pieces = _convex_pieces(v)
-        area = part.area
-        moment = 0.0
-        for pc in pieces:
-            pa = abs(pymunk.area_for_poly(pc))
-            moment += pymunk.moment_for_poly(mass * pa / area, pc)
-        body = pymunk.Body(mass, moment)
-        space.add(body)
-        for pc in pieces:
-            s = pymunk.Poly(body, pc)
-            s.friction = 1.0  # pymunk multiplies: the segment carries the coefficient
-            s.elasticity = 0.0
-            space.add(s)
+        rig = part_space(part, v)
+        self.space = space = rig.space
+        mass, moment, body = rig.mass, rig.moment, rig.body
         self.body = body
         self.fence_shapes: dict[object, int] = {}
         r = fence_thickness / 2

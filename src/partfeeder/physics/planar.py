@@ -43,7 +43,9 @@ from numpy.typing import NDArray
 
 from partfeeder.errors import InvalidDesign, InvalidInput
 from partfeeder.geometry.part import Part
-from partfeeder.physics.conveyor import GRAVITY_MM, _convex_pieces, _support_points, scaled_speed
+from partfeeder.physics._pymunk import part_space
+from partfeeder.physics._pymunk import support_points as _support_points
+from partfeeder.physics.conveyor import GRAVITY_MM, scaled_speed
 
 __all__ = ["TableScene", "push_action", "squeeze_action", "pull_action", "run_planar_plan",
            "PLANAR_SCHEMAS"]
@@ -67,7 +69,6 @@ class TableScene:
     def __init__(self, part: Part, angle: float, *, mu_table: float, mu_jaw: float,
                  speed: float, dt: float, gravity: float = GRAVITY_MM,
                  n_support: int = 64, rim: bool = False) -> None:
-        import pymunk
 
         if not (mu_table > 0 and mu_jaw >= 0 and speed > 0 and dt > 0):
             raise InvalidInput("physics needs mu_table > 0, mu_jaw >= 0, speed > 0, dt > 0")
@@ -79,30 +80,9 @@ class TableScene:
         self.speed = float(speed)
         v = np.asarray(part.vertices, dtype=np.float64) - np.asarray(part.center_of_mass)
         self.local = v
-        space = pymunk.Space()
-        space.iterations = 30
-        space.collision_slop = 0.002 * part.scale
-        self.space = space
-        mass = 1.0
-        moment = 0.0
-        pieces = _convex_pieces(v)
-        for pc in pieces:
-            moment += pymunk.moment_for_poly(mass * abs(pymunk.area_for_poly(pc)) / part.area, pc)
-        body = pymunk.Body(mass, moment)
-        body.angle = float(angle)
-        space.add(body)
-        if rim:
-            r = 0.01 * part.scale
-            for a, b in zip(v, np.roll(v, -1, axis=0), strict=True):
-                s = pymunk.Segment(body, tuple(a), tuple(b), r)
-                s.friction = 1.0
-                space.add(s)
-        else:
-            for pc in pieces:
-                s = pymunk.Poly(body, pc)  # type: ignore[assignment]
-                s.friction = 1.0
-                s.elasticity = 0.0
-                space.add(s)
+        rig = part_space(part, v, angle=float(angle), rim=rim)
+        self.space = rig.space
+        mass, moment, body = rig.mass, rig.moment, rig.body
         self.body = body
         pts, w = _support_points(v, n_support)
         self.px, self.py = pts[:, 0].copy(), pts[:, 1].copy()
