@@ -21,34 +21,30 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "partfeeder"
 LITERAL = re.compile(r"^\d+(\.\d*)?[eE]-(\d+)$")
 
-#: files with tolerance literals not yet moved to partfeeder.tolerance
+#: files with small literals that are not tolerances, with the reason for each
+#: (every tolerance is a field of ``Tolerance`` or a named constant of
+#: ``partfeeder.tolerance``: ROUNDING, ORIENTATION, SINGLE_PRECISION)
 KNOWN = {
-    # (STEP reading, schemas, limits, the exact judge, the track and planar
-    # physics, the fence trade-off still carry their own; to move into Tolerance)
-    "cad/solids.py": 2,
-    "cli/common.py": 1,
-    "cli/trap.py": 1,
-    "feeders/fences/layout.py": 3,
-    "feeders/fences/tradeoff.py": 1,
-    "mechanics/construct.py": 1,
-    "geometry/fuzz.py": 1,
-    "io/schemas.py": 7,
-    "io/step.py": 4,
+    # limits on user input: the smallest part size that does not underflow
+    # (``min_size``) and the smallest chord tolerance a user may ask for
     "limits.py": 2,
-    "mechanics/push.py": 2,
-    "physics/conveyor.py": 3,
+    # a deliberate offset ("a hair") that keeps a lifted maximum off the stable
+    # directions, far below every margin: not a comparison
+    "mechanics/push.py": 1,
+    # a floor against division by zero (the finger's start point on the rim)
     "physics/planar.py": 1,
+    # a unit conversion (micrometres to metres)
     "physics/plates.py": 1,
-    "physics/track.py": 2,
-    "render/fences.py": 2,
-    "simulation/exact.py": 2,
-    "simulation/push.py": 2,
+    # a floor against log10(0) when choosing the scale bar's step
+    "render/fences.py": 1,
+    # an offset into each basin for the verification's start orientations
+    "simulation/push.py": 1,
+    # the padding of a brute-force scan range (reference only)
     "traps/analysis.py": 2,
-    "traps/design.py": 4,
+    # a zero-denominator guard for parallel lines
     "traps/polygonal.py": 1,
-    "traps/tolerance.py": 2,
-    "validation/conveyor.py": 1,
-    "validation/physics.py": 1,
+    # a floor against division by zero in a relative stop criterion
+    "traps/tolerance.py": 1,
 }
 
 

@@ -41,13 +41,33 @@ Meaning of the fields
     facet's plane lie on it, so adjacent hull triangles are merged into one
     facet; a vertex that close to the primary plane touches it.  Looser than
     ``length`` because meshes are often stored in single precision (STL).
+
+Named constants
+---------------
+:data:`ROUNDING`
+    Relative slack (``1e-12``) of a floating-point comparison against a
+    bound the value meets in exact arithmetic: a sum compared with the bound
+    it was built to reach, the stop of a bisection, a sliver left by a polygon
+    operation, the floor of a rounding-error bound.  Far below ``length`` and
+    ``angle``, above the rounding of a few dozen operations.
+:data:`ORIENTATION`
+    Two final orientations of a *simulated* run (radians, modulo the period)
+    are the same within ``1e-6`` (0.00006 degrees): simulations integrate
+    contact by contact (or step by step in physics) and the expected
+    orientation is recomputed, so this is looser than ``angle``; it is still
+    far below the smallest margin a physical check reports.
+:data:`SINGLE_PRECISION`
+    Relative tolerance (``1e-6``) of numbers that went through single
+    precision or a printed decimal: a unit quaternion read from JSON, a
+    symmetry order ``2*pi / period`` recomputed from a stored period (the
+    same value as the default ``coplanar``).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Tolerance", "DEFAULT_TOLERANCE"]
+__all__ = ["Tolerance", "DEFAULT_TOLERANCE", "ROUNDING", "ORIENTATION", "SINGLE_PRECISION"]
 
 
 @dataclass(frozen=True)
@@ -78,3 +98,10 @@ class Tolerance:
 
 
 DEFAULT_TOLERANCE = Tolerance()
+
+#: relative slack of a comparison with a bound met in exact arithmetic (module docstring)
+ROUNDING = 1e-12
+#: same final orientation of a simulated run, radians (module docstring)
+ORIENTATION = 1e-6
+#: relative tolerance of values that went through single precision (module docstring)
+SINGLE_PRECISION = 1e-6

@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 
 from partfeeder.cad import occ
 from partfeeder.errors import InvalidInput
+from partfeeder.tolerance import DEFAULT_TOLERANCE
 
 if TYPE_CHECKING:  # pragma: no cover
     from partfeeder.feeders.fences.layout import BeltLayout, PlacedFence
@@ -108,7 +109,7 @@ def _fence_plate(f: PlacedFence, thickness: float, belt_width: float, z0: float,
                  rail_width: float, hole: float) -> Any:
     outline = f.outline(thickness=thickness, belt_width=belt_width)
     at_rail = outline[np.abs(outline[:, 0] - (0.0 if f.side == "left" else belt_width))
-                      <= 1e-9 * max(belt_width, 1.0)]
+                      <= DEFAULT_TOLERANCE.length * max(belt_width, 1.0)]
     y0, y1 = (float(at_rail[:, 1].min()), float(at_rail[:, 1].max())) if len(at_rail) >= 2 \
         else (f.position - thickness, f.position + thickness)
     half = max(0.5 * (y1 - y0), 1.5 * hole)
@@ -200,7 +201,7 @@ def _open_edges(coords: NDArray[np.float64], W: float) -> NDArray[np.float64]:
     """Push vertices that lie on the strip's far edge ``y = W`` slightly out, so
     the boolean cut opens that edge cleanly instead of leaving a film."""
     c = coords.copy()
-    eps = 1e-6 * max(W, 1.0)
+    eps = DEFAULT_TOLERANCE.coplanar * max(W, 1.0)
     c[np.abs(c[:, 1] - W) <= eps, 1] = W * (1.0 + 1e-3)
     return c
 

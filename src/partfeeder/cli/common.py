@@ -16,6 +16,7 @@ from rich.table import Table
 from partfeeder.devices.record import unverified
 from partfeeder.errors import InternalCheckFailed, PartfeederError
 from partfeeder.io.jsonable import jsonable as _clean
+from partfeeder.tolerance import DEFAULT_TOLERANCE
 
 __all__ = [
     "SolidOption", "FaceOption", "PlaneOption",
@@ -107,7 +108,7 @@ def length(v: float | None, units: str = "mm", scale: float | None = None) -> st
     if v is None or not math.isfinite(v):
         return "—"
     ref = abs(v) if scale is None else abs(scale)
-    if abs(v) <= 1e-9 * ref or v == 0:
+    if abs(v) <= DEFAULT_TOLERANCE.length * ref or v == 0:
         return f"0 {units}"
     a = abs(v)
     if a >= 100:

@@ -20,6 +20,7 @@ from partfeeder.cli.common import (
     guarded,
 )
 from partfeeder.errors import InvalidInput
+from partfeeder.tolerance import ORIENTATION
 
 __all__ = ["register", "trap_table"]
 
@@ -39,7 +40,7 @@ def trap_table(d: Any) -> Table:
     probs = orientation_probabilities(d.part)
     for v, p in zip(d.verdicts, d.placements, strict=True):
         pr = next((q for o, q in probs if abs(math.remainder(o - v.orientation, 2 * math.pi))
-                   < 1e-6), math.nan)
+                   < ORIENTATION), math.nan)
         t.add_row(deg(v.orientation), f"{p.com[1]:.4g}",
                   "[green]fed[/]" if v.fed else "[red]rejected[/]",
                   "—" if v.falls_at is None else f"{v.falls_at:.4g}", v.method,

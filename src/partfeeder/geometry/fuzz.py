@@ -42,6 +42,8 @@ from typing import Any
 
 import numpy as np
 
+from partfeeder.tolerance import DEFAULT_TOLERANCE
+
 __all__ = ["FAMILIES", "fuzz_part", "fuzz_parts"]
 
 TWO_PI = 2.0 * math.pi
@@ -166,7 +168,8 @@ def _inside(v: np.ndarray, c: np.ndarray) -> bool:
     d = np.roll(v, -1, axis=0) - v
     r = c - v
     cr = d[:, 0] * r[:, 1] - d[:, 1] * r[:, 0]
-    return bool(np.all(cr > 1e-6 * float(np.max(np.ptp(v, axis=0))) * np.hypot(*d.T)))
+    size = float(np.max(np.ptp(v, axis=0)))
+    return bool(np.all(cr > DEFAULT_TOLERANCE.coplanar * size * np.hypot(*d.T)))
 
 
 def _offset(rng: Rng) -> dict[str, Any]:

@@ -34,6 +34,7 @@ from pydantic import (
 
 from partfeeder.errors import InvalidDesign
 from partfeeder.limits import LIMITS
+from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING, SINGLE_PRECISION
 
 __all__ = ["validate_design", "DESIGN_MODELS"]
 
@@ -73,12 +74,12 @@ class Part3D(_Model):
 
 def _period_ok(p: float) -> float:
     q = TWO_PI / p
-    if abs(q - round(q)) > 1e-6 * q:
+    if abs(q - round(q)) > SINGLE_PRECISION * q:
         raise ValueError(f"a period must be 2*pi/q for an integer q >= 1, not {p!r}")
     return p
 
 
-Period = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=TWO_PI * (1 + 1e-12)),
+Period = Annotated[float, Field(allow_inf_nan=False, gt=0.0, le=TWO_PI * (1 + ROUNDING)),
                    AfterValidator(_period_ok)]
 Reorientations = Annotated[list[Angle], Field(max_length=LIMITS.plan_length)]
 
@@ -96,7 +97,7 @@ class _Design2D(_Model):
 
     @model_validator(mode="after")
     def _consistent(self) -> _Design2D:
-        if self.final_orientation > self.period * (1 + 1e-9):
+        if self.final_orientation > self.period * (1 + DEFAULT_TOLERANCE.angle):
             raise ValueError(f"final_orientation {self.final_orientation!r} is not within "
                              f"one period ({self.period!r})")
         return self
@@ -112,7 +113,7 @@ class PushPlanDesign(_Design2D):
         # ``pushes`` is informative: an edited plan (a reorientation dropped) is
         # re-simulated as it stands, and fails there (exit 1), not here
         if self.symmetry_order is not None and abs(
-                TWO_PI / self.symmetry_order - self.period) > 1e-9 * TWO_PI:
+                TWO_PI / self.symmetry_order - self.period) > DEFAULT_TOLERANCE.angle * TWO_PI:
             raise ValueError(f"period {self.period!r} is not 2*pi/symmetry_order "
                              f"({self.symmetry_order})")
         return self
@@ -149,7 +150,8 @@ class TrapDesignFile(_Model):
     verified: StrictBool | None = None
 
 
-Quaternion = tuple[Annotated[float, Field(allow_inf_nan=False, ge=-1.0 - 1e-6, le=1.0 + 1e-6)],
+Quaternion = tuple[Annotated[float, Field(allow_inf_nan=False, ge=-1.0 - SINGLE_PRECISION,
+                                    le=1.0 + SINGLE_PRECISION)],
                    ...]
 
 
@@ -157,7 +159,7 @@ def _unit_quaternion(q: tuple[float, ...]) -> tuple[float, ...]:
     if len(q) != 4:
         raise ValueError(f"a rotation is a quaternion [w, x, y, z], not {len(q)} numbers")
     n = math.sqrt(sum(x * x for x in q))
-    if abs(n - 1.0) > 1e-6:
+    if abs(n - 1.0) > SINGLE_PRECISION:
         raise ValueError(f"a rotation quaternion must have norm 1, not {n:.6g}")
     return q
 

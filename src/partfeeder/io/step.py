@@ -52,7 +52,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from partfeeder.errors import InvalidInput, InvalidPart
-from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
+from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING, Tolerance
 
 __all__ = [
     "STEP_FORMATS",
@@ -277,7 +277,7 @@ def _check_chord(chord_tolerance: float, size: float) -> float:
     c = float(chord_tolerance)
     if not (math.isfinite(c) and c > 0):
         raise InvalidInput(f"chord tolerance must be a positive length, not {chord_tolerance}")
-    if c < 1e-6 * size:
+    if c < DEFAULT_TOLERANCE.coplanar * size:
         raise InvalidInput(f"chord tolerance {c:g} is below 1e-6 of the part's size "
                            f"({size:g}); it would make an enormous mesh")
     if c > 0.1 * size:
@@ -339,7 +339,7 @@ def tessellate(shape: Any, chord_tolerance: float) -> tuple[NDArray[np.float64],
     f = np.concatenate(tris)
     # merge the shared edge nodes (identical up to rounding of the transformation)
     scale = float(np.ptp(v, axis=0).max()) or 1.0
-    key = np.round(v / (scale * 1e-9)).astype(np.int64)
+    key = np.round(v / (scale * DEFAULT_TOLERANCE.length)).astype(np.int64)
     _, first, inv = np.unique(key, axis=0, return_index=True, return_inverse=True)
     f = inv.reshape(-1)[f]
     keep = (f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2])
@@ -479,9 +479,10 @@ def load_step_part(
     tri = p2[f]
     area2 = ((tri[:, 1, 0] - tri[:, 0, 0]) * (tri[:, 2, 1] - tri[:, 0, 1])
              - (tri[:, 2, 0] - tri[:, 0, 0]) * (tri[:, 1, 1] - tri[:, 0, 1]))
-    up = tri[area2 > 1e-12 * size * size]  # facing the viewer: the projection is their union
+    up = tri[area2 > ROUNDING * size * size]  # facing the viewer: the projection is their union
     foot = shapely.union_all(shapely.polygons(np.concatenate([up, up[:, :1]], axis=1)))
-    foot = shapely.simplify(foot, 1e-9 * size)  # drop the seams between triangles only
+    # drop the seams between triangles only
+    foot = shapely.simplify(foot, DEFAULT_TOLERANCE.length * size)
     if foot.geom_type != "Polygon":
         raise InvalidPart(f"part {name!r}: the footprint of {label!r} on the {plane} plane "
                           f"falls into {len(getattr(foot, 'geoms', []))} pieces")

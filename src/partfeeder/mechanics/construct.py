@@ -44,7 +44,7 @@ from numpy.typing import NDArray
 from partfeeder.errors import InvalidInput
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.steps import StepFunction
-from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
+from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING, Tolerance
 
 __all__ = ["part_from_step_function", "worst_case_step_function", "worst_case_part"]
 
@@ -197,7 +197,7 @@ def part_from_step_function(
     >>> p.center_of_mass.tolist(), p.is_convex
     ([0.0, 0.0], True)
     """
-    if not math.isclose(f.circumference, TWO_PI, rel_tol=1e-12):
+    if not math.isclose(f.circumference, TWO_PI, rel_tol=ROUNDING):
         raise InvalidInput(
             f"a part realises push functions on the full circle (2*pi), not {f.circumference!r}"
         )

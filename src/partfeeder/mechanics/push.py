@@ -14,7 +14,7 @@ import numpy as np
 
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.steps import StepFunction
-from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
+from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING, Tolerance
 
 __all__ = [
     "push_function", "edge_contact_directions", "vertex_max_directions", "half_steps",
@@ -107,7 +107,7 @@ def edge_feet(part: Part, offset: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     # rounding error bound of t: the differences c - h and h' - h carry about
     # one ulp of the coordinates' magnitude each (generous factor 1e3)
     mag = np.max(np.abs(h), axis=1) + np.max(np.abs(nxt), axis=1) + float(np.max(np.abs(c)))
-    band = 1e3 * np.finfo(np.float64).eps * (mag / L) * (1.0 + np.abs(t)) + 1e-12
+    band = 1e3 * np.finfo(np.float64).eps * (mag / L) * (1.0 + np.abs(t)) + ROUNDING
     side = np.where(t <= 0, -1, np.where(t >= 1, 1, 0)).astype(np.int64)
     close = np.flatnonzero((np.abs(t) <= band) | (np.abs(t - 1) <= band))
     ce = part.exact_center_of_mass if len(close) else None

@@ -43,7 +43,7 @@ from partfeeder.geometry.part import Part
 from partfeeder.mechanics.push import edge_contact_directions
 from partfeeder.physics._pymunk import part_space
 from partfeeder.physics._pymunk import support_points as _support_points
-from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
+from partfeeder.tolerance import DEFAULT_TOLERANCE, ORIENTATION, Tolerance
 
 if TYPE_CHECKING:  # pragma: no cover
     from partfeeder.feeders.fences.layout import BeltLayout
@@ -686,7 +686,7 @@ def run_trials(
         allt[t] = run.touched == tuple(range(k))
         if allt[t] and run.exited:
             d = (run.final_edge - expected + period / 2) % period - period / 2
-            good = abs(d) <= 1e-6 + tol.angle
+            good = abs(d) <= ORIENTATION + tol.angle
             if max_misalignment is not None:
                 good = good and abs(run.misalignment) <= max_misalignment
             ok[t] = good

@@ -66,6 +66,7 @@ from partfeeder.errors import InvalidDesign, InvalidInput
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.placements import stable_placements
 from partfeeder.physics.plates import UNIT_TO_M
+from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING
 
 if TYPE_CHECKING:  # pragma: no cover
     from partfeeder.traps.model import Trap
@@ -212,7 +213,7 @@ def convex_pieces(region: Any) -> list[NDArray[np.float64]]:
                 continue
             s = g.intersection(shapely.box(a, y0, b, y1))
             for p in getattr(s, "geoms", [s]):
-                if p.geom_type == "Polygon" and p.area > 1e-12 * g.area:
+                if p.geom_type == "Polygon" and p.area > ROUNDING * g.area:
                     pieces.append(p)
     merged = True
     while merged:
@@ -223,7 +224,8 @@ def convex_pieces(region: Any) -> list[NDArray[np.float64]]:
                 if a.intersection(b).length <= 0:
                     continue
                 u = a.union(b)
-                if u.geom_type == "Polygon" and abs(u.convex_hull.area - u.area) <= 1e-9 * u.area:
+                rel = DEFAULT_TOLERANCE.length
+                if u.geom_type == "Polygon" and abs(u.convex_hull.area - u.area) <= rel * u.area:
                     pieces[i] = u.convex_hull
                     del pieces[j]
                     merged = True

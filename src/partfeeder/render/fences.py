@@ -24,6 +24,7 @@ from partfeeder.render._common import EDGE as _EDGE
 from partfeeder.render._common import PART as _PART
 from partfeeder.render._common import pyplot as _pyplot
 from partfeeder.render._common import save as _save
+from partfeeder.tolerance import DEFAULT_TOLERANCE
 
 if TYPE_CHECKING:  # pragma: no cover
     from partfeeder.feeders.fences.layout import BeltLayout
@@ -314,7 +315,7 @@ def plot_friction_check(
     for name, off, col, lw in styles:
         f = push_function(part, offset=off)
         y = np.asarray(f(x))
-        y = np.where(np.abs(np.diff(y, prepend=y[0])) > 1e-9, np.nan, y)
+        y = np.where(np.abs(np.diff(y, prepend=y[0])) > DEFAULT_TOLERANCE.length, np.nan, y)
         ax.plot(np.degrees(x), np.degrees(y), color=col, lw=lw, label=f"model: {name}")
     for side, p0, fin in measured:
         col = "#1c7ed6" if side == "left" else "#e8590c"

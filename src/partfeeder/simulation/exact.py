@@ -28,6 +28,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 
+from partfeeder.tolerance import DEFAULT_TOLERANCE, ORIENTATION
+
 __all__ = ["ExactPart", "ExactJudgement"]
 
 Q = Fraction
@@ -165,8 +167,8 @@ class ExactPart:
         return None  # pragma: no cover
 
     def judge_plan(self, reorientations: Sequence[float], period: float, final: float,
-                   perturb: float = 0.0, atol: float = 1e-6,
-                   min_basin: float = 2e-7) -> ExactJudgement:
+                   perturb: float = 0.0, atol: float = ORIENTATION,
+                   min_basin: float = 2 * DEFAULT_TOLERANCE.margin) -> ExactJudgement:
         """Run a push plan from every stable edge (every state possible after
         the first push) with each reorientation shifted by ``perturb``; ``ok``
         when every run ends in contact direction ``final`` modulo ``period``.

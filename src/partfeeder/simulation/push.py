@@ -34,7 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.push import edge_classes, edge_contact_directions
-from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
+from partfeeder.tolerance import DEFAULT_TOLERANCE, ORIENTATION, Tolerance
 
 __all__ = [
     "simulate_push", "PushSimulator", "SuccessRate", "PushSimulation", "simulate_action_plan",
@@ -208,7 +208,7 @@ class PushSimulation(SuccessRate):
     @property
     def ok(self) -> NDArray[np.bool_]:  # type: ignore[override]
         d = np.mod(self.final - self.expected + self.period / 2, self.period) - self.period / 2
-        return np.abs(d) <= 1e-6
+        return np.abs(d) <= ORIENTATION
 
 
 def simulate_action_plan(

@@ -43,7 +43,7 @@ from numpy.typing import NDArray
 
 from partfeeder.errors import InternalCheckFailed, InvalidInput, NoDesignExists
 from partfeeder.geometry.part import Part
-from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
+from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING, Tolerance
 from partfeeder.traps.analysis import TrapVerdict, analyse
 from partfeeder.traps.model import (
     PlacedPart,
@@ -154,7 +154,7 @@ def _refine(pp: PlacedPart, fn: Any, tol: Tolerance) -> float:
         lo_, hi_ = float(lo), float(hi)
         d = min((t0 - lo_) % TWO_PI, (lo_ - t0) % TWO_PI, (t0 - hi_) % TWO_PI,
                 (hi_ - t0) % TWO_PI)
-        if d > (hi_ - lo_) + 1e-12 and not (lo_ <= t0 <= hi_):
+        if d > (hi_ - lo_) + ROUNDING and not (lo_ <= t0 <= hi_):
             continue
         r = minimize_scalar(lambda t: float(fn(bbox_of_cap(pp, np.array([t])))[0]),
                             bounds=(lo_, hi_), method="bounded",
@@ -309,8 +309,9 @@ def _op(a: Any, b: Any, how: str) -> Any:
     try:
         return _polygonal(f(a, b))
     except shapely.errors.GEOSException:
-        g = 1e-9 * max(1.0, *a.bounds[2:], *b.bounds[2:]) if not (a.is_empty or b.is_empty) \
-            else 1e-9
+        rel = DEFAULT_TOLERANCE.length
+        g = rel * max(1.0, *a.bounds[2:], *b.bounds[2:]) if not (a.is_empty or b.is_empty) \
+            else rel
         return _polygonal(f(shapely.set_precision(a, g), shapely.set_precision(b, g),
                             grid_size=g))
 
@@ -323,7 +324,7 @@ def _best_point(region: Any) -> tuple[tuple[float, float], float]:
     for g in getattr(region, "geoms", [region]):
         if g.is_empty or g.geom_type != "Polygon" or g.area <= 0:
             continue
-        p = polylabel(g, tolerance=max(1e-9, math.sqrt(g.area) * 1e-4))
+        p = polylabel(g, tolerance=max(DEFAULT_TOLERANCE.length, math.sqrt(g.area) * 1e-4))
         d = float(g.exterior.distance(p))
         for h in g.interiors:
             d = min(d, float(h.distance(p)))

@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
+from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING, Tolerance
 from partfeeder.traps.analysis import analyse
 from partfeeder.traps.model import PlacedPart, Trap
 
@@ -84,7 +84,7 @@ def _bisect(ok: Any, hi: float, rel: float) -> float:
     if ok(hi):
         return hi
     lo = 0.0
-    while hi - lo > rel * max(hi, 1e-300) and hi - lo > 1e-12:
+    while hi - lo > rel * max(hi, 1e-300) and hi - lo > ROUNDING:
         mid = 0.5 * (lo + hi)
         if ok(mid):
             lo = mid

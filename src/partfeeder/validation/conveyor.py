@@ -38,6 +38,7 @@ import numpy as np
 from partfeeder.errors import InvalidDesign
 from partfeeder.feeders.fences.model import exit_angle_json, exit_angles_of
 from partfeeder.geometry.part import Part
+from partfeeder.tolerance import ORIENTATION
 from partfeeder.validation.physics import PhysicsResult
 
 __all__ = ["run_fence_physics", "diagnose_run", "calibrate", "draw_runs", "CAUSES"]
@@ -57,7 +58,7 @@ def _edge(part: Part, phi: float) -> float:
 
 
 def _same(a: float, b: float, period: float = TWO_PI) -> bool:
-    return abs((a - b + period / 2) % period - period / 2) <= 1e-6
+    return abs((a - b + period / 2) % period - period / 2) <= ORIENTATION
 
 
 def _predict(part: Part, fences: list[tuple[str, float]], i: int, phi_exit: float,

@@ -34,6 +34,7 @@ import numpy as np
 
 from partfeeder.errors import InvalidDesign, InvalidInput
 from partfeeder.stats import PhysicsResult
+from partfeeder.tolerance import ORIENTATION
 from partfeeder.validation.tolerance import classify_final
 
 __all__ = ["PhysicsResult", "ENGINES", "run_physics"]
@@ -112,7 +113,7 @@ def stable_success(finals: list[float | None], data: dict[str, Any]) -> tuple[bo
             continue
         d = np.abs(np.mod(dirs - f + math.pi, 2 * math.pi) - math.pi)
         v = float(dirs[int(np.argmin(d))])
-        out.append(bool(abs((v - expected + period / 2) % period - period / 2) <= 1e-6))
+        out.append(bool(abs((v - expected + period / 2) % period - period / 2) <= ORIENTATION))
     return tuple(out)
 
 

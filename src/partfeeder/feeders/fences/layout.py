@@ -53,7 +53,7 @@ from numpy.typing import NDArray
 
 from partfeeder.errors import InvalidInput
 from partfeeder.geometry.part import Part
-from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
+from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING, Tolerance
 
 __all__ = [
     "PlacedFence",
@@ -527,7 +527,7 @@ def _solve_exits(
         for _ in range(k + 3):
             changed = False
             for a, b, c in allc:
-                if dist[b] > -np.inf and dist[b] + c > dist[a] + 1e-12 * (1 + abs(c)):
+                if dist[b] > -np.inf and dist[b] + c > dist[a] + ROUNDING * (1 + abs(c)):
                     dist[a] = dist[b] + c
                     changed = True
             if not changed:
@@ -538,7 +538,7 @@ def _solve_exits(
     assert low is not None  # no upper bounds: always feasible
     w_min = float(low[R])
     W = w_min if belt_width is None else float(belt_width)
-    if belt_width is not None and belt_width < w_min * (1 - 1e-12):
+    if belt_width is not None and belt_width < w_min * (1 - ROUNDING):
         raise InvalidInput(
             f"belt width {belt_width:.6g} is too small: this fence design needs at least "
             f"{w_min:.6g} (part units)"
@@ -554,7 +554,7 @@ def _solve_exits(
     for _ in range(k + 3):
         changed = False
         for a, b, c in rev:
-            if dist[b] > -np.inf and dist[b] + c > dist[a] + 1e-12 * (1 + abs(c)):
+            if dist[b] > -np.inf and dist[b] + c > dist[a] + ROUNDING * (1 + abs(c)):
                 dist[a] = dist[b] + c
                 changed = True
         if not changed:

@@ -44,7 +44,7 @@ from partfeeder.feeders.fences.design import FenceDesign, design_fences, fences_
 from partfeeder.feeders.fences.model import FenceModel, fence_system
 from partfeeder.geometry.part import Part
 from partfeeder.planning import Plan, TransferSystem, find_plan
-from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
+from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING, Tolerance
 
 __all__ = [
     "DEFAULT_MIN_ANGLE",
@@ -417,7 +417,7 @@ class PhysicsCheck:
 
     @property
     def passed(self) -> bool:
-        return self.trials > 0 and self.success_rate >= PASS_RATE - 1e-12
+        return self.trials > 0 and self.success_rate >= PASS_RATE - ROUNDING
 
     def to_dict(self) -> dict[str, Any]:
         lo, hi = self.interval
