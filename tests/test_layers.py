@@ -20,9 +20,9 @@ ROOT = Path(__file__).resolve().parents[1]
 RANK = {
     "web": 9.5, "cli": 9, "batch": 8.5, "demo": 8, "demos": 8, "devices": 7, "validation": 6,
     "cad": 5.5, "render": 5, "throughput": 1.2, "limits": 0.2,
-    "feeders": 2, "traps": 2, "physics": 1.8, "simulation": 1.7, "io": 1.5, "planning": 1,
+    "feeders": 2, "traps": 2, "physics": 1.8, "simulation": 1.7, "io": 1.5, "planning": 1.1,
     "mechanics": 1,
-    "geometry": 0.5, "errors": 0, "tolerance": 0, "arrays": 0, "stats": 0,
+    "geometry": 0.5, "errors": 0, "tolerance": 0, "angles": 0, "arrays": 0, "stats": 0,
 }
 
 def _edges() -> set[tuple[str, str]]:

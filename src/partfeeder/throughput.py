@@ -68,7 +68,6 @@ SPACING_DIAMETERS = 2.0
 
 _MM = {"mm": 1.0, "cm": 10.0, "m": 1000.0, "in": 25.4, "um": 1e-3}
 
-TWO_PI = 2.0 * math.pi
 
 
 def _diameter(part: Part) -> float:

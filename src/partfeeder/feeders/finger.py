@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from partfeeder.angles import TWO_PI
 from partfeeder.errors import NoDesignExists
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.pull import (
@@ -82,7 +83,6 @@ __all__ = [
     "DEFAULT_MAX_NODES",
 ]
 
-TWO_PI = 2.0 * math.pi
 SCHEMA = "partfeeder/pull-plan@1"
 MODEL = ("quasi-static inside-out pulling by a frictionless point finger, friction "
          "concentrated at the centre of mass (spec 4.1)")

@@ -58,6 +58,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from partfeeder.angles import HALF_PI
 from partfeeder.errors import InvalidDesign, InvalidInput, NoDesignExists
 from partfeeder.feeders.jaw3d import (
     FinalPose3D,
@@ -105,7 +106,6 @@ MODEL = (
     "tips turn the resting facet vertical keeping the roll, the next plate touches from below"
 )
 SCHEMA = "partfeeder/plate-design@1"
-HALF_PI = 0.5 * math.pi
 #: with friction ``mu`` every fence satisfies ``FRICTION_SAFETY * mu <
 #: tan(slope) sin|fence angle|``: the part slides along it with at least a
 #: third of the pull left over friction

@@ -42,11 +42,11 @@ from typing import Any
 
 import numpy as np
 
+from partfeeder.angles import TWO_PI
 from partfeeder.tolerance import DEFAULT_TOLERANCE
 
 __all__ = ["FAMILIES", "fuzz_part", "fuzz_parts"]
 
-TWO_PI = 2.0 * math.pi
 Rng = np.random.Generator
 
 

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from partfeeder.errors import InvalidPart
+from partfeeder.geometry.hull import monotone_chain
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = ["Part", "convex_hull", "clean_polygon"]
@@ -231,17 +232,7 @@ def convex_hull(points: ArrayLike, tol: Tolerance = DEFAULT_TOLERANCE) -> NDArra
 
     # Python floats: the same IEEE arithmetic as numpy scalars, 10x faster
     pts: list[Pt] = [(float(x), float(y)) for x, y in p.tolist()]
-    lower: list[Pt] = []
-    for q in pts:
-        while len(lower) >= 2 and not turns_left(lower[-2], lower[-1], q):
-            lower.pop()
-        lower.append(q)
-    upper: list[Pt] = []
-    for q in pts[::-1]:
-        while len(upper) >= 2 and not turns_left(upper[-2], upper[-1], q):
-            upper.pop()
-        upper.append(q)
-    return np.array(lower[:-1] + upper[:-1], dtype=np.float64)
+    return np.array(monotone_chain(pts, turns_left), dtype=np.float64)
 
 
 @dataclass(frozen=True)

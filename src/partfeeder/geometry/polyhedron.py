@@ -28,6 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from partfeeder.arrays import readonly
 from partfeeder.errors import InvalidPart
+from partfeeder.geometry.hull import monotone_chain
 from partfeeder.geometry.transforms import (
     matrix_from_quaternion,
     quaternion_from_matrix,
@@ -102,22 +103,12 @@ def _hull2d_indices(p: NDArray[np.float64], eps: float) -> list[int]:
     """Indices of the strictly convex hull of planar points, ccw (monotone chain)."""
     order = sorted(range(len(p)), key=lambda i: (p[i, 0], p[i, 1]))
 
-    def cross(o: int, a: int, b: int) -> float:
+    def turns_left(o: int, a: int, b: int) -> bool:
         return float(
             (p[a, 0] - p[o, 0]) * (p[b, 1] - p[o, 1]) - (p[a, 1] - p[o, 1]) * (p[b, 0] - p[o, 0])
-        )
+        ) > eps
 
-    lower: list[int] = []
-    for i in order:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], i) <= eps:
-            lower.pop()
-        lower.append(i)
-    upper: list[int] = []
-    for i in reversed(order):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], i) <= eps:
-            upper.pop()
-        upper.append(i)
-    return lower[:-1] + upper[:-1]
+    return monotone_chain(order, turns_left)
 
 
 #: public name of the 2D hull indices (used by the 3D mechanics and simulation)

@@ -23,12 +23,12 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from partfeeder.angles import TWO_PI
 from partfeeder.errors import InvalidInput
 from partfeeder.geometry.part import Part
 
 __all__ = ["rng_of", "random_convex_part", "near_regular_part", "random_simple_part"]
 
-TWO_PI = 2.0 * math.pi
 
 
 def rng_of(seed: int | np.random.Generator | None) -> np.random.Generator:

@@ -32,13 +32,13 @@ from pydantic import (
     model_validator,
 )
 
+from partfeeder.angles import TWO_PI
 from partfeeder.errors import InvalidDesign
 from partfeeder.limits import LIMITS
 from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING, SINGLE_PRECISION
 
 __all__ = ["validate_design", "DESIGN_MODELS"]
 
-TWO_PI = 2.0 * math.pi
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 #: a coordinate: finite and within the coordinate limit

@@ -41,6 +41,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from partfeeder.angles import TWO_PI
 from partfeeder.errors import InvalidInput
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.steps import StepFunction
@@ -48,7 +49,6 @@ from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING, Tolerance
 
 __all__ = ["part_from_step_function", "worst_case_step_function", "worst_case_part"]
 
-TWO_PI = 2.0 * math.pi
 
 #: half-steps longer than this are treated as this long when choosing radii
 #: (any cap below pi/2 keeps every chain well inside its feasible range)

@@ -15,13 +15,13 @@ from __future__ import annotations
 
 import math
 
+from partfeeder.angles import HALF_PI
 from partfeeder.errors import InvalidInput
 
 __all__ = ["SIDES", "HALF_PI", "ExitAngle", "check_side", "exit_angle_of", "reorientation",
            "fence_angle", "side_offset"]
 
 SIDES: tuple[str, str] = ("left", "right")
-HALF_PI = 0.5 * math.pi
 
 
 def check_side(side: str) -> None:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from partfeeder.angles import TWO_PI
 from partfeeder.arrays import readonly
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.push import push_function
@@ -24,7 +25,6 @@ from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = ["PlacedPart", "stable_placements"]
 
-TWO_PI = 2.0 * math.pi
 
 
 @dataclass(frozen=True)

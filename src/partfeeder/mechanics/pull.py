@@ -48,6 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from partfeeder.angles import TWO_PI
 from partfeeder.arrays import readonly
 from partfeeder.errors import InvalidPart
 from partfeeder.geometry.part import Part
@@ -66,7 +67,6 @@ __all__ = [
     "check_monotonicity",
 ]
 
-TWO_PI = 2.0 * math.pi
 
 #: edge kinds of the rim distance: increasing, decreasing, minimum inside
 _INC, _DEC, _MIN = 0, 1, 2

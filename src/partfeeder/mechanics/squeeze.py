@@ -67,6 +67,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from partfeeder.angles import TWO_PI
 from partfeeder.arrays import readonly
 from partfeeder.errors import InvalidPart
 from partfeeder.geometry.part import Part
@@ -84,7 +85,6 @@ __all__ = [
 ]
 
 PI = math.pi
-TWO_PI = 2.0 * math.pi
 
 
 @dataclass(frozen=True)

@@ -17,13 +17,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from partfeeder.angles import TWO_PI
 from partfeeder.arrays import readonly
 from partfeeder.errors import InvalidInput
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = ["StepFunction"]
 
-TWO_PI = 2.0 * math.pi
 
 
 @dataclass(frozen=True)

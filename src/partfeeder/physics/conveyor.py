@@ -38,6 +38,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from partfeeder.angles import TWO_PI
+from partfeeder.angles import wrap_angle as _wrap
 from partfeeder.errors import InvalidInput
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.push import edge_contact_directions
@@ -60,7 +62,6 @@ __all__ = [
     "scaled_speed",
 ]
 
-TWO_PI = 2.0 * math.pi
 #: standard gravity in millimetres per second squared
 GRAVITY_MM = 9806.65
 #: the reference part diameter (mm) and belt speed (mm/s) of the physics checks
@@ -163,11 +164,6 @@ class FenceSlide:
     misalignment: float
     settle_push: float
     run: ConveyorRun
-
-
-def _wrap(a: float) -> float:
-    r = math.remainder(a, TWO_PI)
-    return math.pi if r == -math.pi else r
 
 
 class _Scene:

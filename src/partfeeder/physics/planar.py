@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from partfeeder.angles import HALF_PI, TWO_PI
 from partfeeder.errors import InvalidDesign, InvalidInput
 from partfeeder.geometry.part import Part
 from partfeeder.physics._pymunk import part_space
@@ -50,8 +51,6 @@ from partfeeder.physics.conveyor import GRAVITY_MM, scaled_speed
 __all__ = ["TableScene", "push_action", "squeeze_action", "pull_action", "run_planar_plan",
            "PLANAR_SCHEMAS"]
 
-TWO_PI = 2.0 * math.pi
-HALF_PI = 0.5 * math.pi
 
 #: design schemas this module runs
 PLANAR_SCHEMAS = ("partfeeder/push-plan@1", "partfeeder/squeeze-plan@1",

@@ -47,6 +47,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from partfeeder.angles import TWO_PI
 from partfeeder.errors import InvalidDesign, InvalidInput
 from partfeeder.geometry.transforms import plate_frame
 
@@ -60,7 +61,6 @@ TIP_FRICTION = 0.05
 #: metres per unit of the part file
 UNIT_TO_M = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "in": 0.0254, "um": 1e-6}
 
-TWO_PI = 2.0 * math.pi
 
 
 def _quat(R: NDArray[np.float64]) -> list[float]:

@@ -62,6 +62,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from partfeeder.angles import TWO_PI
 from partfeeder.errors import InvalidDesign, InvalidInput
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.placements import stable_placements
@@ -108,7 +109,6 @@ RUN_UP = 4.0
 #: disturb the drive)
 TRACK_MASS_RATIO = 1.0e5
 
-TWO_PI = 2.0 * math.pi
 G = 9.81
 
 

@@ -34,7 +34,7 @@ exhaustive planner needs only :meth:`Response.lifted` and
 
 from __future__ import annotations
 
-import math
+import math  # noqa: F401 - the doctests use it
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
@@ -336,7 +336,3 @@ class TransferSystem:
         return float(self.circumference * self.symmetry)
 
 
-def wrap_angle(a: float) -> float:
-    """Angle in ``(-pi, pi]``."""
-    r = math.remainder(a, 2 * math.pi)
-    return math.pi if r == -math.pi else r

@@ -35,13 +35,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from partfeeder.angles import TWO_PI
 from partfeeder.geometry.part import Part
 from partfeeder.simulation.push import VERIFY_RANDOM_STARTS
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = ["FingerSimulator", "PullSimulation", "simulate_pull_plan", "initial_configurations"]
 
-TWO_PI = 2.0 * math.pi
 #: basin samples: a finger this far (times the part's radius) inside the rim
 #: pulls straight onto it, at these fractions of every arc between critical points
 APPROACH = 1e-4

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from partfeeder.angles import TWO_PI
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.push import edge_classes, edge_contact_directions
 from partfeeder.tolerance import DEFAULT_TOLERANCE, ORIENTATION, Tolerance
@@ -41,7 +42,6 @@ __all__ = [
     "simulate_plan", "simulate_push_plan", "initial_orientations", "VERIFY_RANDOM_STARTS",
 ]
 
-TWO_PI = 2 * math.pi
 
 #: random initial orientations a design is verified from besides every basin
 #: (module docstring: the exact model makes more pointless)

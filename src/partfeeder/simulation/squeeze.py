@@ -33,6 +33,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from partfeeder.angles import TWO_PI
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.push import edge_contact_directions
 from partfeeder.simulation.push import (
@@ -50,7 +51,6 @@ __all__ = [
     "simulate_grasp_plan",
 ]
 
-TWO_PI = 2 * math.pi
 
 
 def _cone(theta: np.ndarray, phi: float, tol: Tolerance) -> tuple[int, int]:

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from partfeeder.angles import TWO_PI
 from partfeeder.arrays import readonly
 from partfeeder.errors import InvalidInput
 from partfeeder.geometry.part import Part, clean_polygon
@@ -55,7 +56,6 @@ RIM_PAD = 0.05
 #: default track width = this factor times the tallest stable orientation of the part
 TRACK_WIDTH_FACTOR = 1.25
 
-TWO_PI = 2.0 * math.pi
 
 
 def default_track_width(part: Part, tol: Tolerance = DEFAULT_TOLERANCE) -> float:

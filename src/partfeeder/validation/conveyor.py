@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from partfeeder.angles import TWO_PI
 from partfeeder.errors import InvalidDesign
 from partfeeder.feeders.fences.model import exit_angle_json, exit_angles_of
 from partfeeder.geometry.part import Part
@@ -43,7 +44,6 @@ from partfeeder.validation.physics import PhysicsResult
 
 __all__ = ["run_fence_physics", "diagnose_run", "calibrate", "draw_runs", "CAUSES"]
 
-TWO_PI = 2.0 * math.pi
 
 #: causes of a disagreement between physics and the model, in report order
 CAUSES = ("tip misalignment", "dynamics", "skipped fence", "jammed")

@@ -42,6 +42,7 @@ from typing import Any
 
 import numpy as np
 
+from partfeeder.angles import TWO_PI
 from partfeeder.errors import InvalidDesign, InvalidInput, InvalidPart
 from partfeeder.geometry.part import Part
 from partfeeder.stats import wilson_interval
@@ -60,7 +61,6 @@ __all__ = [
     "EDGE_CLASSIFIED",
 ]
 
-TWO_PI = 2.0 * math.pi
 
 #: names accepted in a tolerance SPEC string, and what they perturb
 FIELDS = {
