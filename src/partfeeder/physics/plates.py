@@ -50,6 +50,7 @@ from numpy.typing import NDArray
 from partfeeder.angles import TWO_PI
 from partfeeder.errors import InvalidDesign, InvalidInput
 from partfeeder.geometry.transforms import plate_frame
+from partfeeder.geometry.transforms import random_rotation as _random_rotation
 
 __all__ = ["UNIT_TO_M", "PlateScene", "plate_scene_xml", "drop_once", "run_drops",
            "critical_friction", "render_frame"]
@@ -319,12 +320,6 @@ def _spins(data: dict[str, Any]) -> list[float]:
         return [0.0]
     q = max(1, int(round(TWO_PI / float(data.get("period", TWO_PI)))))
     return [TWO_PI * k / q for k in range(q)]
-
-
-def _random_rotation(rng: np.random.Generator) -> NDArray[np.float64]:
-    from scipy.spatial.transform import Rotation
-
-    return np.asarray(Rotation.random(random_state=rng).as_matrix())
 
 
 def pose_error(A: NDArray[np.float64], B: NDArray[np.float64],

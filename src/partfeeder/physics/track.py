@@ -65,6 +65,7 @@ from numpy.typing import NDArray
 from partfeeder.angles import TWO_PI
 from partfeeder.errors import InvalidDesign, InvalidInput
 from partfeeder.geometry.part import Part
+from partfeeder.geometry.transforms import yaw_quaternion as _yaw_quat
 from partfeeder.mechanics.placements import stable_placements
 from partfeeder.physics.plates import UNIT_TO_M
 from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING
@@ -465,10 +466,6 @@ class TrackTrial:
     flipped: bool
     speed: float
     entry_offset: float = math.nan
-
-
-def _yaw_quat(yaw: float) -> NDArray[np.float64]:
-    return np.array([math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)])
 
 
 def _yaw_of(R: NDArray[np.float64]) -> float:

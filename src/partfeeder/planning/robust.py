@@ -26,7 +26,7 @@ for others.
 from __future__ import annotations
 
 import weakref
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -38,7 +38,7 @@ from partfeeder.planning.system import TransferSystem, Transition
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = ["SAME_MODE", "set_cells", "interval_edges", "robust_plan", "most_robust_plan",
-           "check_robust_length", "brute_force_max_min_margin"]
+           "check_robust_length", "longest_run", "brute_force_max_min_margin"]
 
 
 def set_cells(
@@ -277,13 +277,14 @@ def robust_plan(
     actions.reverse()
     path.reverse()
     plan = build_plan(system, actions, path if monotone else None, tol)
-    if max_same_mode is not None and _longest_run([s.mode for s in plan.steps]) > max_same_mode:
+    if max_same_mode is not None and longest_run([s.mode for s in plan.steps]) > max_same_mode:
         raise NoDesignExists(f"the best {system.name} plan of {k} actions has more than "
                              f"{max_same_mode} consecutive actions of one mode")
     return plan
 
 
-def _longest_run(modes: list[str]) -> int:
+def longest_run(modes: Sequence[str]) -> int:
+    """The most consecutive equal entries of ``modes`` (0 if empty)."""
     best = run = 0
     prev = None
     for m in modes:

@@ -44,6 +44,7 @@ from partfeeder.feeders.fences.design import FenceDesign, design_fences, fences_
 from partfeeder.feeders.fences.model import FenceModel, fence_system
 from partfeeder.geometry.part import Part
 from partfeeder.planning import Plan, TransferSystem, find_plan
+from partfeeder.planning.robust import longest_run as _longest_run
 from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING, Tolerance
 
 __all__ = [
@@ -181,16 +182,6 @@ def layered_plan(
                          same_mode="fewest" if narrow else "tie-break", max_same_mode=max_run)
     except NoDesignExists:
         return None
-
-
-def _longest_run(modes: Sequence[str]) -> int:
-    best = run = 0
-    prev = None
-    for m in modes:
-        run = run + 1 if m == prev else 1
-        best = max(best, run)
-        prev = m
-    return best
 
 
 def _successions(sides: Sequence[str]) -> int:
