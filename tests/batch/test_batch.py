@@ -70,6 +70,7 @@ def test_catalogue_folder_is_read_recursively_without_hidden_or_other_files(
                    "solids/tet.json"]
 
 
+@pytest.mark.slow
 def test_one_row_per_part_and_device_and_broken_files_are_one_line_errors(serial) -> None:  # type: ignore[no-untyped-def]
     rows = serial.rows
     assert len(rows) == 7 * 3
@@ -137,6 +138,7 @@ def test_tables_hold_the_rows(serial) -> None:  # type: ignore[no-untyped-def]
     assert (serial.out / "figures" / "share-fed.png").is_file()
 
 
+@pytest.mark.slow
 def test_local_processes_and_dask_give_the_same_rows(catalogue: Path, serial,  # type: ignore[no-untyped-def]
                                                      tmp_path: Path) -> None:
     with ProcessExecutor(2) as ex:

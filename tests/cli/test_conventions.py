@@ -493,6 +493,7 @@ def check_polyhedral(d: dict[str, Any]) -> None:
 
 
 # ------------------------------------------------------------------- tests
+@pytest.mark.slow
 @pytest.mark.parametrize(("args", "part"), CASES)
 def test_design_json_follows_conventions(
     files: dict[str, Path], args: tuple[str, ...], part: str
@@ -597,6 +598,7 @@ def test_squeeze_plan_in_an_independent_width_model(files: dict[str, Path], part
     assert all(_same_angle(f, d["final_orientation"], d["period"], eps=tol) for f in finals)
 
 
+@pytest.mark.slow
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), n=st.integers(3, 9), star=st.booleans())
 def test_random_parts_push_and_squeeze(tmp_path_factory: pytest.TempPathFactory, seed: int,
@@ -649,6 +651,7 @@ def test_frictionless_fences_in_an_independent_radius_model(
         assert same <= sum(a == b for a, b in zip(plain_sides, plain_sides[1:], strict=False))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("args", "part"), UNMARKED)
 def test_simulate_reverifies_saved_design(
     files: dict[str, Path], tmp_path: Path, args: tuple[str, ...], part: str

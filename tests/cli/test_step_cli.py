@@ -35,6 +35,7 @@ def test_planar_commands_read_step(tmp_path, cmd):
         assert b[key] == pytest.approx(a[key], abs=1e-7), key
 
 
+@pytest.mark.slow
 def test_jaw3d_reads_a_step_solid(tmp_path):
     f = write(tmp_path / "wedge.step", ("wedge", hull_solid(example_polyhedron().vertices)))
     out = tmp_path / "out"
@@ -57,6 +58,7 @@ def test_step_options_are_checked(tmp_path):
     assert res.exit_code == 0, res.stderr
 
 
+@pytest.mark.slow
 def test_fences_and_trap_out_write_step_and_drawings(tmp_path):
     out = tmp_path / "o"
     res = runner.invoke(app, ["trap", EXAMPLE, "--kind", "gap", "--out", str(out)])

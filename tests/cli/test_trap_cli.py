@@ -22,6 +22,7 @@ def _rhombus(tmp_path: Path) -> Path:
                                                   name="rhombus"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["gap", "canyon"])
 def test_json_fields(tmp_path: Path, kind: str) -> None:
     r = runner.invoke(app, ["trap", str(part_file(tmp_path, bracket())), "--kind", kind,
@@ -45,6 +46,7 @@ def test_json_fields(tmp_path: Path, kind: str) -> None:
             f"trap-{kind}.svg"} <= files
 
 
+@pytest.mark.slow
 def test_table_and_analyse_round_trip(tmp_path: Path) -> None:
     pf = part_file(tmp_path, bracket())
     r = runner.invoke(app, ["trap", str(pf), "--kind", "balcony", "--out", str(tmp_path)])
@@ -63,6 +65,7 @@ def test_table_and_analyse_round_trip(tmp_path: Path) -> None:
     assert sum(o["fed"] for o in d3["orientations"]) >= 2
 
 
+@pytest.mark.slow
 def test_simulate_re_checks_a_saved_trap(tmp_path: Path) -> None:
     pf = part_file(tmp_path, bracket())
     runner.invoke(app, ["trap", str(pf), "--kind", "gap", "--out", str(tmp_path)])

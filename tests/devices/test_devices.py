@@ -95,6 +95,7 @@ def test_options_have_the_cli_defaults_and_a_description() -> None:
             assert params[field].default == info.default, (name, field)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("name", "args", "options"), CASES)
 def test_library_design_is_the_cli_json_byte_for_byte(
     name: str, args: list[str], options: dict[str, Any]

@@ -88,6 +88,7 @@ def test_preimage_matches_brute_force(seed: int, n: int) -> None:
 
 
 # ------------------------------------------------------------ convex parts
+@pytest.mark.slow
 def test_shortest_equals_exhaustive_on_300_random_convex_parts() -> None:
     """Done-means: shortest pull-plan lengths agree with exhaustive search on >= 300
     random convex parts, monotonicity (Thm 4.5) holds on them, every plan simulates,

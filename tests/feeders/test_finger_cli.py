@@ -7,6 +7,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import pytest
 from typer.testing import CliRunner
 
 from partfeeder.cli.main import app
@@ -57,6 +58,7 @@ def test_json_output_follows_conventions(tmp_path: Path) -> None:
     assert rep["verified"] and rep["success_rate"] == 1.0
 
 
+@pytest.mark.slow
 def test_table_and_figures(tmp_path: Path) -> None:
     out = tmp_path / "out"
     res = runner.invoke(app, ["pull", str(_write(tmp_path, PENTAGON)), "--out", str(out),
@@ -95,6 +97,7 @@ def test_resimulate_detects_a_tampered_plan(tmp_path: Path) -> None:
     assert rep["verified"] is False and rep["success_rate"] < 1
 
 
+@pytest.mark.slow
 def test_demo_section(tmp_path: Path) -> None:
     sec = demo_section(tmp_path)
     assert sec.verified

@@ -60,6 +60,7 @@ def _check(part, kind: str) -> int:  # type: ignore[no-untyped-def]
     return gp.plan.length
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", KINDS)
 @pytest.mark.parametrize("shape", ["convex", "star"])
 def test_plans_match_exhaustive_and_greedy(kind: str, shape: str) -> None:
@@ -199,6 +200,7 @@ def test_resimulate_round_trip_and_errors() -> None:
         resimulate(dict(d, period=-1.0))
 
 
+@pytest.mark.slow
 def test_demo_section(tmp_path) -> None:  # type: ignore[no-untyped-def]
     from partfeeder.demos.squeeze import demo_section
 

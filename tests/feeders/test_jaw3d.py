@@ -86,6 +86,7 @@ def test_collide_primary_action_lands_the_pair_on_one_facet():
     assert checked >= 60
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("part", CANONICAL, ids=lambda p: p.name)
 def test_plans_for_canonical_parts_verify(part):
     orient = orient_polyhedron(part)
@@ -97,6 +98,7 @@ def test_plans_for_canonical_parts_verify(part):
     assert search.length <= orient.length
 
 
+@pytest.mark.slow
 def test_printed_plan_verified_from_1000_orientations():
     plan = plan_jaw3d(example_polyhedron("wedge"))
     sim = verify_plan(plan, n_random=1000, seed=7)
@@ -109,6 +111,7 @@ def test_the_cube_needs_one_push():
     assert plan.length == 1 and verify_plan(plan, 200).verified
 
 
+@pytest.mark.slow
 def test_symmetric_projection_is_reported():
     part = _twisted_frustum()
     plan = plan_jaw3d(part)
@@ -118,6 +121,7 @@ def test_symmetric_projection_is_reported():
     assert d["verified"]
 
 
+@pytest.mark.slow
 @settings(max_examples=6, deadline=None)
 @given(seed=st.integers(0, 100_000), n=st.integers(6, 16))
 def test_random_asymmetric_hulls_have_verified_plans(seed, n):
@@ -148,6 +152,7 @@ def test_json_fields_and_resimulate():
         resimulate({k: v for k, v in d.items() if k != "actions"})
 
 
+@pytest.mark.slow
 def test_cli_jaw3d(tmp_path):
     runner = CliRunner()
     path = tmp_path / "t.json"

@@ -80,6 +80,7 @@ def test_plate_frame_and_tip():
                 assert abs((T @ UP)[2]) < 1e-12  # at the tip the plate normal is horizontal
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("part", [box(3, 2, 1), tetrahedron(), example_polyhedron("bracket")],
                          ids=lambda p: p.name)
 def test_designs_obey_constraints_and_verify(part):

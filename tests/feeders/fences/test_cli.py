@@ -52,6 +52,7 @@ def test_json_per_conventions(part_file: Path, algorithm: str) -> None:
     assert d["friction"] == 0.0 and "belt_width" in d
 
 
+@pytest.mark.slow
 def test_options_reach_the_design(part_file: Path) -> None:
     d = _json([str(part_file), "--friction", "0.2", "--min-angle", "15", "--max-angle", "80"])
     assert all(math.radians(15) < abs(f["angle"]) < math.radians(80) for f in d["fences"])
@@ -76,6 +77,7 @@ def test_options_reach_the_design(part_file: Path) -> None:
     assert d["exit_angle"] == pytest.approx(math.radians(3)) and d["verified"]
 
 
+@pytest.mark.slow
 def test_out_dir_and_simulate(part_file: Path, tmp_path: Path) -> None:
     out = tmp_path / "out"
     r = runner.invoke(app, ["fences", str(part_file), "--friction", "0.1", "--out", str(out)])

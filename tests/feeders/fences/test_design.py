@@ -30,6 +30,7 @@ def _sides_ok(design) -> None:  # type: ignore[no-untyped-def]
         assert (-math.pi / 2 < f.angle < 0) if f.side == "left" else (0 < f.angle < math.pi / 2)
 
 
+@pytest.mark.slow
 def test_shortest_length_equals_exhaustive_on_500_small_parts() -> None:
     rng = np.random.default_rng(31)
     checked = 0
@@ -82,6 +83,7 @@ def _polygons(rng: np.random.Generator, count: int):  # type: ignore[no-untyped-
             yield random_convex_part(n, rng, aspect=float(rng.uniform(1.0, 4.0)))
 
 
+@pytest.mark.slow
 def test_1000_random_polygons_get_verified_frictionless_designs() -> None:
     """Theorem 3.10: every polygonal part has a fence design; none missing."""
     rng = np.random.default_rng(2026)

@@ -234,6 +234,7 @@ def _json(args: list[str]) -> dict:  # type: ignore[type-arg]
     return json.loads(r.stdout)
 
 
+@pytest.mark.slow
 def test_cli_fences_robust(part_file: Path):
     short = _json(["fences", str(part_file), "--shortest"])
     rob = _json(["fences", str(part_file), "--robust", "--min-angle", "0", "--max-angle", "90"])

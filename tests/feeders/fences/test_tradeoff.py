@@ -106,6 +106,7 @@ def _write(tmp: Path, verts: list[list[float]]) -> Path:
     return p
 
 
+@pytest.mark.slow
 def test_l_bracket_newcomer_cases_pass_physics(tmp_path: Path) -> None:
     f = _write(tmp_path, [[0, 0], [50, 0], [50, 10], [10, 10], [10, 30], [0, 30]])
     for extra in ([], ["--friction", "0.3", "--belt-width", "400"]):

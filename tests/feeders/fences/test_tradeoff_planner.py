@@ -119,6 +119,7 @@ def test_the_same_designs_on_the_example_parts(mu: float) -> None:
     assert sum(_compare(p, mu) for p in parts) >= 12
 
 
+@pytest.mark.slow
 @settings(max_examples=8, deadline=None)
 @given(seed=st.integers(0, 10_000), convex=st.booleans())
 def test_the_same_designs_on_random_parts(seed: int, convex: bool) -> None:
