@@ -42,6 +42,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from partfeeder.angles import wrap_angle  # noqa: F401 - its name here before partfeeder.angles
 from partfeeder.errors import InvalidInput
 from partfeeder.mechanics.steps import StepFunction
 
