@@ -104,6 +104,7 @@ def test_b_runs_of_nearly_collinear_vertices_never_drift() -> None:
         assert part.n <= most and same_part(data, part)
 
 
+@pytest.mark.slow
 def test_b_a_fine_ellipse_is_a_valid_part() -> None:
     t = np.linspace(0, TWO_PI, 100_000, endpoint=False)
     data = {"vertices": np.c_[2 * np.cos(t), np.sin(t)].tolist()}
@@ -261,6 +262,7 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     return out
 
 
+@pytest.mark.slow
 def test_cli_refusals_are_one_line(files: dict[str, Path]) -> None:
     tri, push = str(files["tri.json"]), str(files["push.json"])
     cases = [

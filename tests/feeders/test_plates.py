@@ -90,6 +90,7 @@ def test_designs_obey_constraints_and_verify(part):
     assert sim.verified and sim.unstable == 0
 
 
+@pytest.mark.slow
 def test_printed_design_verified_from_1000_orientations():
     d = design_plates(example_polyhedron("wedge"))
     sim = verify_design(d, n_random=1000, seed=5)
@@ -110,6 +111,7 @@ def test_tight_slope_limits_still_respected_or_refused():
         PlateLimits(min_slope=1.0, max_slope=0.5)
 
 
+@pytest.mark.slow
 @settings(max_examples=4, deadline=None)
 @given(seed=st.integers(0, 100_000), n=st.integers(6, 14))
 def test_random_hulls_have_verified_designs(seed, n):
@@ -125,6 +127,7 @@ def test_random_hulls_have_verified_designs(seed, n):
     assert verify_design(d, n_random=100, seed=seed).verified
 
 
+@pytest.mark.slow
 def test_json_is_physical_and_resimulates():
     part = example_polyhedron("wedge")
     d = design_plates(part)
@@ -157,6 +160,7 @@ def test_json_is_physical_and_resimulates():
 WEDGE = str(Path(partfeeder.__file__).parent / "data" / "example_wedge.json")
 
 
+@pytest.mark.slow
 def test_cli_plates(tmp_path):
     runner = CliRunner()
     r = runner.invoke(app, ["plates", WEDGE, "--json", "--no-physics",

@@ -93,6 +93,7 @@ def test_fences_come_from_the_conveyor_layout(wedge_json):
                 assert x2 < x1
 
 
+@pytest.mark.slow
 def test_friction_floor_and_the_critical_friction_agree():
     lim = PlateLimits(friction=0.1)
     assert lim.fence_floor == pytest.approx(

@@ -58,6 +58,7 @@ def _random_part(rng: np.random.Generator, k: int) -> Part:
     return random_convex(rng, n) if k % 2 else random_star(rng, n)
 
 
+@pytest.mark.slow
 def test_squeeze_function_matches_sampled_diameter_extrema() -> None:
     """Minima and maxima of the squeeze function equal those of a densely
     sampled diameter function (brute force) on 150 random parts."""

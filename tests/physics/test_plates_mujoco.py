@@ -147,6 +147,7 @@ def test_body_frame_is_the_centre_of_mass_and_a_sliding_part_keeps_its_pose() ->
     assert turned < 1.0, f"the sliding box turned by {turned:.1f}°"
 
 
+@pytest.mark.slow
 def test_wedge_design_drops_reach_the_last_plate() -> None:
     """The round-2 layout: parts land in each plate's landing zone and slide
     along every fence (with --friction 0.1, plate friction 0.1): no drop

@@ -33,6 +33,7 @@ def _all_lengths(system):  # type: ignore[no-untyped-def]
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("device", ["jaw", "fences", "fences-mu"])
 def test_every_planner_agrees_on_random_small_parts(device: str) -> None:
     rng = np.random.default_rng({"jaw": 1, "fences": 2, "fences-mu": 3}[device])

@@ -9,6 +9,7 @@ from partfeeder.planning import exhaustive_plan
 from partfeeder.simulation.push import simulate_push_plan
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["convex", "star"])
 def test_shortest_push_plan_matches_exhaustive(kind: str) -> None:
     rng = np.random.default_rng(2024 if kind == "convex" else 7)

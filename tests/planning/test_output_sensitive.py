@@ -57,6 +57,7 @@ def test_agreement_on_random_parts_up_to_200_hull_vertices() -> None:
         assert length >= n // 2
 
 
+@pytest.mark.slow
 def test_agreement_on_a_200_vertex_hull_with_200_states() -> None:
     part = near_regular_part(200, np.random.default_rng(1), jitter=0.05)
     system = fence_system(part)

@@ -88,6 +88,7 @@ def test_canonical_symmetric_parts(make, q) -> None:  # type: ignore[no-untyped-
     assert w == q
 
 
+@pytest.mark.slow
 def test_symmetric_parts_against_exhaustive() -> None:
     """Random q-fold symmetric parts (convex hulls and star-shaped polygons, COM at
     the centre): shortest = exhaustive length for every interval planner; the

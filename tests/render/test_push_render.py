@@ -21,6 +21,7 @@ def _check(files: list[Path], base: Path) -> None:
     assert "<svg" in files[1].read_text()[:2000]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("make", [bracket, rectangle, hexagon, square_off_center])
 def test_figures_are_written(tmp_path: Path, make) -> None:  # type: ignore[no-untyped-def]
     part = make()
@@ -48,6 +49,7 @@ def test_part_in_jaw_frame_rests_on_the_jaw() -> None:
         assert int(np.sum(np.abs(v[:, 1]) < 1e-9)) >= 2
 
 
+@pytest.mark.slow
 def test_long_plans_show_first_and_last_pushes(tmp_path: Path) -> None:
     import matplotlib.pyplot as plt
 
