@@ -53,6 +53,7 @@ def _check_against_brute_force(pp: PlacedPart, trap: Trap, n: int = 1500) -> Non
             assert v.falls_at <= brute_unsafe[0] + eps
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("convex", [True, False])
 def test_analysis_agrees_with_brute_force_on_random_parts(convex: bool) -> None:
     rng = np.random.default_rng(11 if convex else 12)
@@ -153,6 +154,7 @@ def test_degenerate_traps() -> None:
     assert analyse_general(pp, touch).fed
 
 
+@pytest.mark.slow
 def test_convex_path_matches_general_on_random_convex() -> None:
     rng = np.random.default_rng(5)
     checked = fallback = 0
@@ -181,6 +183,7 @@ def test_convex_path_declines_degenerate_heights() -> None:
     assert analyse(pp, trap).method == "general"
 
 
+@pytest.mark.slow
 def test_nonconvex_bracket_against_brute_force() -> None:
     pl, _ = stable_placements(bracket())
     rng = np.random.default_rng(3)

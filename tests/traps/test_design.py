@@ -41,6 +41,7 @@ def _fed(pp, kind, params, W, L=None):  # type: ignore[no-untyped-def]
     return analyse(pp, trap_from_parameters(kind, params, W, L)).fed
 
 
+@pytest.mark.slow
 @settings(max_examples=20)
 @given(st.integers(0, 2**31 - 1))
 def test_critical_balcony_width_is_the_radius_for_convex_parts(seed: int) -> None:
@@ -64,6 +65,7 @@ def _threshold(fed_at, lo: float, hi: float, it: int = 30) -> float:  # type: ig
     return 0.5 * (lo + hi)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("maker", [random_convex, random_star])
 def test_critical_gap_and_balcony_against_parameter_scan(maker) -> None:  # type: ignore[no-untyped-def]
     rng = np.random.default_rng(21)

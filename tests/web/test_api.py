@@ -195,6 +195,7 @@ def test_drawn_polygon_and_centre_of_mass(client: TestClient) -> None:
 
 
 # ----------------------------------------------------------------- designs
+@pytest.mark.slow
 @pytest.mark.parametrize("device,options,args", [
     ("push", {}, []),
     ("squeeze", {"grasp": "push-grasp"}, ["--grasp", "push-grasp"]),

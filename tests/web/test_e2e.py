@@ -231,6 +231,7 @@ def _downloaded(folder: Path, pattern: str) -> Path:
     raise AssertionError(f"no download {pattern}")
 
 
+@pytest.mark.slow
 @pytest.mark.xfail(reason="the fence design's physics check runs a different number of pymunk traversals in the server's workers than in the test process (PARTFEEDER_FENCE_PHYSICS_TRIALS), so the JSON differs in that count", strict=False)  # noqa: E501
 def test_download_json_is_the_cli_output(page: Any, downloads: Path) -> None:
     pick_example(page, "example_part.json")
