@@ -2,21 +2,24 @@
 
 For each part: ``partfeeder fences PART`` as printed (the design to build:
 :func:`partfeeder.feeders.fences.tradeoff.design_to_build`, with its own
-pymunk check), then an independent set of pymunk traversals of the same
-layout (the one written to DXF) from random entry poses with other seeds.
-Prints one row per part and the totals: success rate with its Wilson
-interval, median and largest belt width in part diameters, belt length.
+pymunk check), its layout written to DXF and read back (the fence faces the
+physics runs are the DXF's ``FENCE_FACES`` polylines), then an independent
+set of pymunk traversals of that layout from random entry poses with other
+seeds.  Prints one row per part and the totals: success rate with its Wilson
+interval, median and largest belt width and length in part diameters.
 
 Usage::
 
     python benchmarks/bench_fences_physics.py [N_PARTS] [TRAVERSALS] [--friction MU]
-        [--check N] [--range A:B] [--only NAME,...] [--jsonl FILE]
-    python benchmarks/bench_fences_physics.py --merge FILE ...
+        [--check N] [--range A:B] [--only NAME,...] [--out DIR] [--jsonl FILE]
+    python benchmarks/bench_fences_physics.py --merge DIR_OR_FILE ...
 
 ``--check N``: the design's own pymunk check before it is printed (default
 24, as ``partfeeder fences``); ``--range A:B`` runs parts A..B-1 of the list
-(to split a run), ``--jsonl`` appends one JSON line per part, ``--merge``
-prints the totals of such files.
+(a shard); ``--out DIR`` writes one JSON file per part (and its DXF) and
+skips parts already there, so an interrupted run resumes where it stopped
+and shards can run in separate processes; ``--merge`` prints the table and
+totals of such directories (or of JSON-lines files written by ``--jsonl``).
 
 Defaults: 40 parts (the demo bracket, a notched plate, L, T, U and Z brackets,
 Goldberg's quadrilateral, random convex and random star-shaped polygons,
@@ -94,42 +97,95 @@ def _opt(name: str, default: str | None) -> str | None:
     return default
 
 
+HEADER = (f"{'part':<18} {'fences':>6} {'sides':<10} {'margin':>7} {'W/D':>5} {'L/D':>5} "
+          f"{'check':>6} {'bench':>7} {'cpu s':>6}")
+
+
+def print_row(r: dict) -> None:
+    mm = r["margin"]
+    print(f"{r['part']:<18} {r['fences']:>6} {r['sides']:<10} "
+          f"{'—' if mm is None else f'{mm:.2f}°':>7} {r['width_d']:>5.1f} "
+          f"{r['length_d']:>5.1f} {r['check']:>6} {r['ok']:>3}/{r['n']:<3} "
+          f"{r.get('cpu_seconds', r.get('seconds', 0.0)):>6.0f}", flush=True)
+
+
 def summary(rows: list[dict]) -> None:
-    """Totals over per-part rows (from this run or merged JSON-lines files)."""
+    """Totals over per-part rows (from this run or merged files)."""
     ok = sum(r["ok"] for r in rows)
     n = sum(r["n"] for r in rows)
     lo, hi = wilson_interval(ok, n)
     widths = [r["width_d"] for r in rows]
     lengths = [r["length_d"] for r in rows]
+    per_fence = [r["length_d"] / r["fences"] for r in rows]
     print(f"parts {len(rows)}: {ok}/{n} traversals in the predicted orientation = "
           f"{ok / n:.1%} (95% Wilson {lo:.1%}-{hi:.1%}); parts below 95%: "
           f"{sum(r['ok'] < 0.95 * r['n'] for r in rows)}")
     print(f"belt width: median {np.median(widths):.2f}, max {max(widths):.2f} part diameters "
-          f"(above 5: {sum(w > 5 for w in widths)}); belt length: median "
-          f"{np.median(lengths):.1f}, max {max(lengths):.1f} diameters")
+          f"(above 5: {sum(w > 5 for w in widths)}, above 8: {sum(w > 8 for w in widths)}); "
+          f"belt length: median {np.median(lengths):.1f}, max {max(lengths):.1f} diameters, "
+          f"per fence median {np.median(per_fence):.1f}, max {max(per_fence):.1f}")
     bad = [r["part"] for r in rows if not r["recommended"]]
     floor = [r["part"] for r in rows if r["margin"] is not None and r["margin"] < 2.5]
     print(f"designs failing their own check: {len(bad)} {bad}; below the 2.5° floor (none "
           f"reaches it): {floor}")
+    cpu = sum(r.get("cpu_seconds", 0.0) for r in rows)
+    dev = max((r.get("dxf_deviation", 0.0) for r in rows), default=0.0)
+    print(f"CPU time {cpu:.0f} s; largest DXF face deviation from the layout {dev:.2g}")
+
+
+def _load(paths: list[str]) -> list[dict]:
+    import json
+
+    by_part: dict[str, dict] = {}  # a later file's row of a part replaces an earlier one
+    for f in paths:
+        p = Path(f)
+        if p.is_dir():
+            for q in sorted(p.glob("*.json")):
+                r = json.loads(q.read_text())
+                by_part[r["part"]] = r
+            continue
+        for line in p.read_text().splitlines():
+            if line:
+                r = json.loads(line)
+                by_part[r["part"]] = r
+    return sorted(by_part.values(), key=lambda r: r.get("index", 0))
+
+
+def dxf_layout(layout: object, path: Path) -> tuple[object, float]:
+    """Write ``layout`` as DXF, read it back, and return the layout whose fence
+    faces are the DXF's ``FENCE_FACES`` polylines (and their largest deviation
+    from the computed faces)."""
+    from dataclasses import replace
+
+    from partfeeder.io.layout_dxf import read_layout_dxf, write_layout_dxf
+
+    write_layout_dxf(layout, path)  # type: ignore[arg-type]
+    faces = read_layout_dxf(path)["FENCE_FACES"]
+    fences = layout.fences  # type: ignore[attr-defined]
+    assert len(faces) == len(fences)
+    dev = max(float(np.abs(np.asarray(f.points) - q).max()) for f, q in zip(fences, faces,
+                                                                             strict=True))
+    new = tuple(replace(f, points=q) for f, q in zip(fences, faces, strict=True))
+    return replace(layout, fences=new), dev  # type: ignore[call-overload]
 
 
 def main() -> None:
     import json
+    import tempfile
 
     if "--merge" in sys.argv:
-        by_part: dict[str, dict] = {}  # a later file's row of a part replaces an earlier one
-        for f in sys.argv[sys.argv.index("--merge") + 1:]:
-            for line in Path(f).read_text().splitlines():
-                if line:
-                    r = json.loads(line)
-                    by_part[r["part"]] = r
-        summary(list(by_part.values()))
+        rows = _load(sys.argv[sys.argv.index("--merge") + 1:])
+        print(HEADER)
+        for r in rows:
+            print_row(r)
+        print()
+        summary(rows)
         return
     argv = sys.argv[1:]
     args = []
     i = 0
     while i < len(argv):  # positional arguments, skipping each option and its value
-        if argv[i] in ("--friction", "--check", "--range", "--jsonl", "--only"):
+        if argv[i] in ("--friction", "--check", "--range", "--jsonl", "--only", "--out"):
             i += 2
             continue
         args.append(argv[i])
@@ -139,35 +195,49 @@ def main() -> None:
     n_parts = int(args[0]) if args else 40
     n_trav = int(args[1]) if len(args) > 1 else 30
     a, b = (int(x) for x in (_opt("--range", f"0:{n_parts}") or "").split(":"))
-    out = _opt("--jsonl", None)
+    jsonl = _opt("--jsonl", None)
+    out_dir = _opt("--out", None)
+    if out_dir:
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
     only = _opt("--only", None)
     named = list(enumerate(ordinary_parts(n_parts)))[a:b]
     if only:
         named = [(i, p) for i, p in named if p.name in only.split(",")]
-    print(f"{'part':<18} {'fences':>6} {'sides':<8} {'margin':>7} {'W/D':>5} {'L/D':>5} "
-          f"{'check':>6} {'bench':>7} {'s':>5}")
+    print(HEADER)
     rows = []
     for i, part in named:
-        t0 = time.perf_counter()
+        target = Path(out_dir) / f"{i:03d}-{part.name}.json" if out_dir else None
+        if target is not None and target.exists():
+            row = json.loads(target.read_text())
+            rows.append(row)
+            print_row(row)
+            continue
+        t0 = time.process_time()
         design, _sim, data, rec = design_to_build(part, practical_model(mu), seed=0,
                                                   physics_trials=check)
         c = rec.chosen
-        bench = physics_check(design, c.layout, n_trav, seed=1000 + i)
+        dxf = (Path(out_dir) / f"{i:03d}-{part.name}.dxf" if out_dir
+               else Path(tempfile.mkdtemp()) / "layout.dxf")
+        lay, dev = dxf_layout(c.layout, dxf)
+        bench = physics_check(design, lay, n_trav, seed=1000 + i)
         sides = "".join("L" if f.side == "left" else "R" for f in design.fences)
         mm = None if math.isinf(c.min_margin) else math.degrees(c.min_margin)
         chk = "—" if rec.physics is None else f"{rec.physics.successes}/{rec.physics.trials}"
-        row = {"part": part.name, "fences": design.length, "sides": sides, "margin": mm,
+        row = {"index": i, "part": part.name, "fences": design.length, "sides": sides,
+               "angles": [math.degrees(f.angle) for f in design.fences], "margin": mm,
                "width_d": c.width_diameters, "length_d": c.belt_length / c.diameter,
                "check": chk, "recommended": rec.recommended, "ok": bench.successes,
-               "n": bench.trials, "seconds": time.perf_counter() - t0}
+               "n": bench.trials, "seed": 1000 + i, "friction": mu, "dxf_deviation": dev,
+               "cpu_seconds": time.process_time() - t0}
         rows.append(row)
-        if out:
-            with open(out, "a") as fh:
+        if jsonl:
+            with open(jsonl, "a") as fh:
                 fh.write(json.dumps(row) + "\n")
-        print(f"{part.name:<18} {design.length:>6} {sides:<8} "
-              f"{'—' if mm is None else f'{mm:.2f}°':>7} {c.width_diameters:>5.1f} "
-              f"{row['length_d']:>5.1f} {chk:>6} {bench.successes:>3}/{bench.trials:<3} "
-              f"{row['seconds']:>5.0f}", flush=True)
+        if target is not None:
+            tmp = target.with_suffix(".part")
+            tmp.write_text(json.dumps(row, indent=1))
+            tmp.replace(target)
+        print_row(row)
     print()
     summary(rows)
 

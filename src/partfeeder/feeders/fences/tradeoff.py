@@ -52,6 +52,8 @@ __all__ = [
     "FRICTION_CLEARANCE",
     "DEFAULT_MIN_MARGIN",
     "COMPACT_WIDTH",
+    "WIDTH_SLACK",
+    "MAX_WIDTH",
     "PHYSICS_TRIALS",
     "PASS_RATE",
     "MAX_EXTRA",
@@ -93,6 +95,15 @@ DEFAULT_MIN_MARGIN = math.radians(2.5)
 #: belts wider than this many part diameters are used only when no design
 #: within ``MAX_EXTRA`` more fences is narrower (the output then says so)
 COMPACT_WIDTH = 5.0
+#: when no design is compact, designs whose belt is at most this many part
+#: diameters wider than the narrowest (and at most :data:`MAX_WIDTH`) count as
+#: equally narrow, and the fewest fences among them wins: taking the narrowest
+#: belt at any cost once added two fences (and 21 diameters of belt length)
+#: to save half a diameter of width (the demo bracket at mu = 0.3)
+WIDTH_SLACK = 1.0
+#: belts wider than this many part diameters are taken only when no design on
+#: the trade-off is narrower
+MAX_WIDTH = 8.0
 #: pymunk traversals per design before it is printed (the environment variable
 #: ``PARTFEEDER_FENCE_PHYSICS_TRIALS`` changes the default: the test suite
 #: sets it low, since every CLI call would otherwise run the belt 24 times)
@@ -425,20 +436,31 @@ def pareto(cands: Sequence[Candidate]) -> list[Candidate]:
 
 def order(cands: Sequence[Candidate], floor: float, *, alternate: bool = False,
           tol: Tolerance = DEFAULT_TOLERANCE) -> list[Candidate]:
-    """Candidates in the order they are offered: every margin at the floor
-    first, then a compact belt (at most :data:`COMPACT_WIDTH` diameters; when
-    none is, the narrowest belt), then (``alternate``: fewest same-side
-    successions) fewest fences, then the narrowest belt, then the largest
-    margin.  Designs that do not fit the belt are left out."""
+    """Candidates in the order they are offered.
+
+    Every margin at the floor first; then the belt width in three tiers: a
+    compact belt (at most :data:`COMPACT_WIDTH` diameters), else a belt at
+    most :data:`WIDTH_SLACK` diameters wider than the narrowest non-compact
+    design and at most :data:`MAX_WIDTH`, else the rest by width; within a
+    tier (``alternate``: fewest same-side successions) fewest fences, then
+    the narrowest belt, then the shortest belt, then the largest margin.
+    Designs that do not fit the belt are left out.  Ranking fences before
+    width inside a tier keeps the belt short: every fence adds about 8-12
+    diameters of belt length (docs/layout.md)."""
+    fit = [c for c in cands if c.layout is not None]
+    ok = [c for c in fit if c.min_margin >= floor - tol.angle] or fit
+    wide = [c.width_diameters for c in ok if c.width_diameters > COMPACT_WIDTH + 1e-9]
+    slack = min(MAX_WIDTH, min(wide) + WIDTH_SLACK) if wide else math.inf
+
     def key(c: Candidate) -> tuple[Any, ...]:
         succ = _successions([f.side for f in c.design.fences])
-        wide = c.width_diameters > COMPACT_WIDTH
-        # without a compact design, the narrowest belt comes before fewer fences
-        return (c.min_margin < floor - tol.angle, wide, round(c.min_belt_width, 9) if wide else 0,
+        w = c.width_diameters
+        tier = 0 if w <= COMPACT_WIDTH + 1e-9 else 1 if w <= slack + 1e-9 else 2
+        return (c.min_margin < floor - tol.angle, tier, round(w, 9) if tier == 2 else 0,
                 succ if alternate else 0, c.n_fences, round(c.min_belt_width, 9),
-                -c.min_margin)
+                round(c.belt_length, 9), -c.min_margin)
 
-    return sorted((c for c in cands if c.layout is not None), key=key)
+    return sorted(fit, key=key)
 
 
 @dataclass(frozen=True)
