@@ -315,3 +315,25 @@ def test_layout_is_invariant_under_rigid_motion_of_the_part():
     assert a.belt_length == pytest.approx(b.belt_length)
     for f, g in zip(a.fences, b.fences, strict=True):
         assert np.asarray(f.points) == pytest.approx(np.asarray(g.points))
+
+
+def test_belt_length_stays_within_its_stated_bound() -> None:
+    # every design on the trade-off of a few ordinary parts, with and
+    # without friction (docs/layout.md, "Belt length")
+    from tests.parts import random_convex
+
+    from partfeeder.feeders.fences.layout import belt_length_bound, part_widths
+    from partfeeder.feeders.fences.tradeoff import candidate_designs, practical_model
+
+    rng = np.random.default_rng(5)
+    n = 0
+    for part in (bracket(), random_convex(rng, 7), random_star(rng, 8)):
+        D = part_widths(part)[2]
+        for mu in (0.0, 0.3):
+            for c in candidate_designs(part, practical_model(mu), max_extra=2):
+                lay = c.layout
+                assert lay.belt_length <= belt_length_bound(lay, D) + 1e-9
+                # and the bound is not vacuous: within a factor 2 of the layout
+                assert belt_length_bound(lay, D) <= 2.0 * lay.belt_length
+                n += 1
+    assert n >= 10

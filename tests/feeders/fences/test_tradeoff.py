@@ -149,3 +149,41 @@ def test_unit_scale_parts_are_checked_at_their_own_speed() -> None:
     rec = recommend(part, practical_model(), physics_trials=2, seed=3)
     assert rec.physics is not None and rec.physics.belt_speed < 50
     assert rec.physics.passed
+
+
+def test_friction_demo_belt_is_proportionate() -> None:
+    # the demo bracket at mu = 0.3 has no compact design; taking the narrowest
+    # belt at any cost chose 7 fences and 75 diameters of belt to save half a
+    # diameter of width over a 5-fence design
+    from partfeeder.feeders.fences.tradeoff import COMPACT_WIDTH, MAX_WIDTH, WIDTH_SLACK
+
+    rec = recommend(bracket(), practical_model(0.3), physics_trials=0)
+    c = rec.chosen
+    floor_ok = [x for x in rec.candidates
+                if x.layout is not None and x.min_margin >= DEFAULT_MIN_MARGIN]
+    narrowest = min(x.width_diameters for x in floor_ok)
+    assert narrowest > COMPACT_WIDTH  # the case the slack rule is about
+    assert c.width_diameters <= min(MAX_WIDTH, narrowest + WIDTH_SLACK) + 1e-9
+    assert c.n_fences == min(x.n_fences for x in floor_ok
+                             if x.width_diameters <= narrowest + WIDTH_SLACK + 1e-9)
+    # a narrower design with more fences exists and is not taken
+    assert any(x.width_diameters < c.width_diameters and x.n_fences > c.n_fences
+               for x in floor_ok)
+    length_d = c.belt_length / c.diameter
+    assert length_d <= 12.5 * c.n_fences and length_d < 60
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_default_designs_are_compact_and_short(seed: int) -> None:
+    # none wider than 8 part diameters where the trade-off has such a design,
+    # and about 8-12 diameters of belt per fence (docs/layout.md)
+    from partfeeder.feeders.fences.tradeoff import MAX_WIDTH
+
+    rng = np.random.default_rng(100 + seed)
+    for part in (random_convex(rng, 7), random_star(rng, 8)):
+        rec = recommend(part, practical_model(), physics_trials=0)
+        c = rec.chosen
+        fits = [x.width_diameters for x in rec.candidates if x.layout is not None]
+        if min(fits) <= MAX_WIDTH:
+            assert c.width_diameters <= MAX_WIDTH + 1e-9
+        assert c.belt_length / c.diameter <= 12.5 * c.n_fences + 2

@@ -59,6 +59,7 @@ __all__ = [
     "PlacedFence",
     "BeltLayout",
     "layout_fences",
+    "belt_length_bound",
     "tip_curve",
     "part_widths",
     "contact_ranges",
@@ -862,3 +863,38 @@ def layout_fences(
         thickness=float(th),
         face_reserve=float(face_reserve),
     )
+
+
+def belt_length_bound(layout: BeltLayout, diameter: float, *, tip_end: float = TIP_END) -> float:
+    """An upper bound on ``layout.belt_length`` from the placement rules
+    (docs/layout.md, "Belt length").
+
+    Each fence adds at most the gap below the previous tip (``D + c``), the
+    drop of its straight face along the belt (at most ``reach tan|theta|``)
+    and the length of its tip along the belt, ``K (ln(tan(g0/2) /
+    tan(g_m/2)) + cos g0 - cos g_m) + K cot(g_m) (sin g_m - sin g_exit)``
+    (tractrix from ``g0 = pi/2 - |theta|`` to ``g_m``, then the closing arc;
+    about ``4.4 K`` at 45°, at most ``4.6 K``); the belt adds the entry zone
+    and a diameter plus the clearance at each end.
+
+    Examples
+    --------
+    >>> from partfeeder.geometry import Part
+    >>> part = Part.from_vertices([[0, 0], [40, 0], [40, 20], [0, 20]])
+    >>> lay = layout_fences(part, [("left", -0.7), ("right", 0.7)])
+    >>> lay.belt_length <= belt_length_bound(lay, part_widths(part)[2])
+    True
+    """
+    D = float(diameter)
+    c = layout.clearance
+    total = 3.0 * D + 2.0 * c
+    for f in layout.fences:
+        K = f.tip_scale
+        g0 = HALF_PI - abs(f.angle)
+        g_exit = f.exit_angle if f.side == "left" else -f.exit_angle
+        gm = min(max(tip_end, g_exit), g0)
+        tip = K * (math.log(math.tan(g0 / 2) / math.tan(gm / 2)) + math.cos(g0) - math.cos(gm))
+        if gm > g_exit:
+            tip += K / math.tan(gm) * (math.sin(gm) - math.sin(g_exit))
+        total += D + c + f.reach * abs(math.tan(f.angle)) + tip
+    return total
