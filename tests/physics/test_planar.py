@@ -52,3 +52,48 @@ def test_pull_matches_the_finger_model_on_a_convex_part() -> None:
         world = math.atan2(w[1], w[0]) + ang
         assert abs(math.remainder(world - d, 2 * math.pi)) < 0.1, k
     assert agree == 3
+
+
+def test_narrow_squeeze_basins_match_a_brute_force_width_function() -> None:
+    # the push-grasp risk note of validate --physics: push-stable orientations
+    # within 2° of a local maximum of the jaw distance (docs/validation.md)
+    from tests.parts import random_star
+
+    from partfeeder.validation.physics import NARROW_SQUEEZE_BASIN, narrow_squeeze_basins
+
+    rng = np.random.default_rng(7)
+    found = 0
+    for _ in range(16):  # the parts of benchmarks/bench_planar_physics.py (shape only)
+        rng.uniform(40, 80)
+        part = random_star(rng, int(rng.integers(6, 10)))
+        h = np.asarray(part.hull)
+        reported = {round(p, 9): d for p, d in narrow_squeeze_basins(part)}
+        for p in np.asarray(push_function(part).stable):
+            t = p + np.radians(np.linspace(-3, 3, 12001))
+            u = np.stack([np.cos(t), np.sin(t)], axis=1)
+            w = (h @ u.T).max(axis=0) - (h @ u.T).min(axis=0)
+            peak = np.flatnonzero((w[1:-1] > w[:-2]) & (w[1:-1] >= w[2:])) + 1
+            d = float(np.min(np.abs(t[peak] - p))) if len(peak) else math.inf
+            if d < NARROW_SQUEEZE_BASIN - 1e-3:
+                assert reported[round(float(p), 9)] == pytest.approx(d, abs=1e-3)
+                found += 1
+            elif d > NARROW_SQUEEZE_BASIN + 1e-3:
+                assert round(float(p), 9) not in reported
+    assert found == 4  # star-6, star-14 (two orientations), star-15
+
+
+def test_validate_physics_names_narrow_squeeze_basins_of_a_push_grasp_plan() -> None:
+    from tests.parts import random_star
+
+    from partfeeder.feeders.gripper import plan_grasp, squeeze_plan_json
+    from partfeeder.validation.physics import run_physics
+
+    rng = np.random.default_rng(7)
+    for _ in range(15):
+        rng.uniform(40, 80)
+        random_star(rng, int(rng.integers(6, 10)))
+    rng.uniform(40, 80)
+    star14 = random_star(rng, int(rng.integers(6, 10)))
+    data = squeeze_plan_json(plan_grasp(star14, "push-grasp"), True)
+    res = run_physics(data, 1, seed=0)
+    assert any("from a squeeze maximum" in n for n in res.notes)

@@ -85,8 +85,61 @@ def _planar(data: dict[str, Any], trials: int, seed: int,
             "the previous one, whose residual misalignment (and, for large margins, the "
             "dynamics near unstable equilibria that quasi-static models ignore) adds up; plans "
             "with margins below about 1° are at risk (--robust-extra K)")
+    if data.get("schema") == "partfeeder/squeeze-plan@1" and data.get("kind") == "push-grasp":
+        from partfeeder.io.design_json import part_from_design
+
+        narrow = narrow_squeeze_basins(part_from_design(data))
+        if narrow:
+            notes.append(
+                "push-stable orientation(s) " + ", ".join(
+                    f"{math.degrees(p):.2f}° ({math.degrees(d):.2f}° from a squeeze maximum)"
+                    for p, d in narrow)
+                + f" lie within {math.degrees(NARROW_SQUEEZE_BASIN):.1f}° of an unstable "
+                "squeeze orientation: closing jaw 2 there carries the part over the maximum "
+                "in pymunk (docs/validation.md), so a push-grasp through them ends elsewhere")
     return PhysicsResult(f"pymunk {pymunk.version}", runs.model, success, runs.finals,
                          tuple(notes), runs.extra)
+
+
+#: a push-stable orientation closer than this (radians) to a local maximum of
+#: the diameter function is not held by the squeeze that follows in physics
+#: (docs/validation.md: 0 of 38 such squeezes ended as modelled)
+NARROW_SQUEEZE_BASIN = math.radians(2.0)
+
+
+def narrow_squeeze_basins(part: Any, limit: float = NARROW_SQUEEZE_BASIN
+                          ) -> list[tuple[float, float]]:
+    """Push-stable orientations (jaw-1 contact directions, spec 2.2.1) within
+    ``limit`` of an unstable squeeze orientation (a local maximum of the
+    diameter function, Goldberg 1993), with that distance.
+
+    In the push-grasp ``H = S o P`` the part rests flush on jaw 1 in ``P``'s
+    stable orientation before jaw 2 closes; when a maximum of the diameter
+    function lies a degree away, the squeeze's basin on that side is a barrier
+    of ``|D| (1 - cos delta)`` in jaw distance (0.02% of the chord at 1.2°),
+    below any contact compliance, and physics crosses it.
+
+    Examples
+    --------
+    >>> from partfeeder.geometry import Part
+    >>> narrow_squeeze_basins(Part.from_vertices([[0, 0], [4, 0], [4, 1], [0, 1]]))
+    []
+    """
+    from partfeeder.mechanics.push import push_function
+    from partfeeder.mechanics.squeeze import on_full_circle, squeeze_function
+
+    P = push_function(part)
+    S2 = on_full_circle(squeeze_function(part))
+    un = np.asarray(S2.unstable, dtype=np.float64)
+    C = float(S2.circumference)
+    out = []
+    for p in np.asarray(P.stable, dtype=np.float64):
+        if len(un) == 0:
+            break
+        d = float(np.min(np.abs((p - un + 0.5 * C) % C - 0.5 * C)))
+        if d < limit:
+            out.append((float(p), d))
+    return out
 
 
 def stable_success(finals: list[float | None], data: dict[str, Any]) -> tuple[bool, ...]:

@@ -449,13 +449,13 @@ def order(cands: Sequence[Candidate], floor: float, *, alternate: bool = False,
     diameters of belt length (docs/layout.md)."""
     fit = [c for c in cands if c.layout is not None]
     ok = [c for c in fit if c.min_margin >= floor - tol.angle] or fit
-    wide = [c.width_diameters for c in ok if c.width_diameters > COMPACT_WIDTH + 1e-9]
+    wide = [c.width_diameters for c in ok if c.width_diameters > COMPACT_WIDTH + tol.length]
     slack = min(MAX_WIDTH, min(wide) + WIDTH_SLACK) if wide else math.inf
 
     def key(c: Candidate) -> tuple[Any, ...]:
         succ = _successions([f.side for f in c.design.fences])
         w = c.width_diameters
-        tier = 0 if w <= COMPACT_WIDTH + 1e-9 else 1 if w <= slack + 1e-9 else 2
+        tier = 0 if w <= COMPACT_WIDTH + tol.length else 1 if w <= slack + tol.length else 2
         return (c.min_margin < floor - tol.angle, tier, round(w, 9) if tier == 2 else 0,
                 succ if alternate else 0, c.n_fences, round(c.min_belt_width, 9),
                 round(c.belt_length, 9), -c.min_margin)
