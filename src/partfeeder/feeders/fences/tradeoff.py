@@ -24,8 +24,9 @@ the objectives traded off when a feeder is built:
 :func:`candidate_designs` returns, for each number of fences from the
 shortest up to ``max_extra`` more, the most robust design and the narrowest
 design whose margins all reach the floor; :func:`recommend` orders them
-(margin floor first, a compact belt next, then fewest fences, then the
-narrowest belt), runs each in the pymunk belt
+(:func:`order`: margin floor first, then a width tier -- compact, within
+:data:`WIDTH_SLACK` of the narrowest, the rest --, then fewest fences, then
+the narrowest belt), runs each in the pymunk belt
 (:func:`~partfeeder.physics.conveyor.run_trials`, seeded) until one passes,
 and reports the Pareto table.  A design that fails physics is never
 recommended.
