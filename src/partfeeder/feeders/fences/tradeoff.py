@@ -115,7 +115,13 @@ PASS_RATE = 0.95
 #: designs with up to this many fences more than the shortest are considered
 MAX_EXTRA = 4
 #: at most this many designs of the trade-off are run in physics
-MAX_PHYSICS_TRIES = 3
+MAX_PHYSICS_TRIES = 4
+#: after a design fails physics, the next designs tried have every margin at
+#: least this much (radians) above its smallest margin: physics and the
+#: quasi-static model part within about 0.8° of an unstable equilibrium
+#: (docs/validation.md), and the designs next in line often share the failing
+#: fence (a compact design with one more fence prepended)
+FAILED_MARGIN_STEP = math.radians(1.0)
 
 
 def practical_model(
@@ -661,14 +667,36 @@ def recommend(
     chosen, phys, recommended = first, None, True
     if physics_trials > 0:
         try:
-            for c in queue[:1 if explicit is not None else MAX_PHYSICS_TRIES]:
+            pending = list(queue)
+            budget = 1 if explicit is not None else MAX_PHYSICS_TRIES
+            cur_floor = floor
+            passed = False
+            while pending and len(tried) < budget:
+                c = pending.pop(0)
                 say(f"pymunk: {c.label} design, {c.n_fences} fences")
                 p = physics_check(c.design, c.layout, physics_trials, seed)
                 tried.append((c, p))
                 if p.passed:
-                    chosen, phys = c, p
+                    chosen, phys, passed = c, p, True
                     break
-            else:
+                if explicit is None and math.isfinite(c.min_margin):
+                    # its smallest margin did not hold in physics: the next design
+                    # must clear it (the designs after it in the queue often share
+                    # the failing fence, e.g. the same design with a fence prepended)
+                    cur_floor = max(cur_floor, c.min_margin + FAILED_MARGIN_STEP)
+                    seen = {_signature(x.design) for x in cands}
+                    try:
+                        more = candidate_designs(part, model, floor=cur_floor,
+                                                 max_extra=max_extra, max_run=max_same_side,
+                                                 belt_width=belt_width, tol=tol)
+                    except NoDesignExists:
+                        more = []
+                    cands += [x for x in more if _signature(x.design) not in seen]
+                    done = {id(x) for x, _ in tried}
+                    pending = [x for x in order(cands, cur_floor, alternate=alternate, tol=tol)
+                               if id(x) not in done and (max_same_side is None or _longest_run(
+                                   [f.side for f in x.design.fences]) <= max_same_side)]
+            if not passed:
                 recommended = False
                 chosen, phys = max(tried, key=lambda t: (t[1].successes, -t[0].n_fences))
                 if explicit is not None:
