@@ -100,6 +100,26 @@ def test_a_design_failing_physics_is_not_recommended(monkeypatch: pytest.MonkeyP
     assert any("NO design on the trade-off passed physics" in n for n in rec.notes)
 
 
+def test_after_a_physics_failure_the_next_design_clears_its_margin(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    import partfeeder.feeders.fences.tradeoff as T
+
+    calls: list[object] = []
+
+    def first_fails(design, layout, trials, seed, **kw):  # type: ignore[no-untyped-def]
+        calls.append(design)
+        return T.PhysicsCheck(trials, 0 if len(calls) == 1 else trials, seed, 0.5, 150.0,
+                              "pymunk")
+
+    monkeypatch.setattr(T, "physics_check", first_fails)
+    rec = recommend(bracket(), practical_model(), physics_trials=4)
+    first, second = rec.tried[0][0], rec.tried[1][0]
+    assert rec.recommended and rec.chosen is second
+    # not the failed design with a fence prepended: every margin clears the failed one
+    assert second.min_margin >= first.min_margin + T.FAILED_MARGIN_STEP - 1e-9
+    assert any("failed physics" in n for n in rec.notes)
+
+
 def _write(tmp: Path, verts: list[list[float]]) -> Path:
     p = tmp / "L.json"
     p.write_text(json.dumps({"name": "L-bracket", "units": "mm", "vertices": verts}))
