@@ -115,7 +115,7 @@ PASS_RATE = 0.95
 #: designs with up to this many fences more than the shortest are considered
 MAX_EXTRA = 4
 #: at most this many designs of the trade-off are run in physics
-MAX_PHYSICS_TRIES = 4
+MAX_PHYSICS_TRIES = 6
 #: after a design fails physics, the next designs tried have every margin at
 #: least this much (radians) above its smallest margin: physics and the
 #: quasi-static model part within about 0.8° of an unstable equilibrium
