@@ -623,7 +623,9 @@ def recommend(
     physics_trials : int
         Pymunk traversals per design (0: no physics check); at most
         :data:`MAX_PHYSICS_TRIES` designs are run, in trade-off order, until
-        one passes (:data:`PASS_RATE`).
+        one passes (:data:`PASS_RATE`); after a failure the trade-off is
+        searched again with the floor :data:`FAILED_MARGIN_STEP` above the
+        failed design's smallest margin.
     seed : int
         Seed of the physics runs.
 
