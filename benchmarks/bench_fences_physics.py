@@ -32,6 +32,7 @@ import math
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -151,7 +152,7 @@ def _load(paths: list[str]) -> list[dict]:
     return sorted(by_part.values(), key=lambda r: r.get("index", 0))
 
 
-def dxf_layout(layout: object, path: Path) -> tuple[object, float]:
+def dxf_layout(layout: Any, path: Path) -> tuple[Any, float]:
     """Write ``layout`` as DXF, read it back, and return the layout whose fence
     faces are the DXF's ``FENCE_FACES`` polylines (and their largest deviation
     from the computed faces)."""
@@ -159,14 +160,14 @@ def dxf_layout(layout: object, path: Path) -> tuple[object, float]:
 
     from partfeeder.io.layout_dxf import read_layout_dxf, write_layout_dxf
 
-    write_layout_dxf(layout, path)  # type: ignore[arg-type]
+    write_layout_dxf(layout, path)
     faces = read_layout_dxf(path)["FENCE_FACES"]
-    fences = layout.fences  # type: ignore[attr-defined]
+    fences = layout.fences
     assert len(faces) == len(fences)
     dev = max(float(np.abs(np.asarray(f.points) - q).max()) for f, q in zip(fences, faces,
                                                                              strict=True))
     new = tuple(replace(f, points=q) for f, q in zip(fences, faces, strict=True))
-    return replace(layout, fences=new), dev  # type: ignore[call-overload]
+    return replace(layout, fences=new), dev
 
 
 def main() -> None:
