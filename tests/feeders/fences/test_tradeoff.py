@@ -165,7 +165,8 @@ def test_table_and_notes_are_printed(tmp_path: Path) -> None:
 
 def test_unit_scale_parts_are_checked_at_their_own_speed() -> None:
     # a 2-unit part and the same part at 50 units: the same physics outcome
-    part = Part.from_vertices(np.array([[0, 0], [2, 0], [2, 0.4], [0.4, 0.4], [0.4, 1.2], [0, 1.2]]))
+    part = Part.from_vertices(np.array([[0, 0], [2, 0], [2, 0.4], [0.4, 0.4], [0.4, 1.2],
+                                        [0, 1.2]]))
     rec = recommend(part, practical_model(), physics_trials=2, seed=3)
     assert rec.physics is not None and rec.physics.belt_speed < 50
     assert rec.physics.passed
