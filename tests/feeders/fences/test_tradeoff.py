@@ -100,6 +100,26 @@ def test_a_design_failing_physics_is_not_recommended(monkeypatch: pytest.MonkeyP
     assert any("NO design on the trade-off passed physics" in n for n in rec.notes)
 
 
+def test_after_a_physics_failure_the_next_design_clears_its_margin(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    import partfeeder.feeders.fences.tradeoff as T
+
+    calls: list[object] = []
+
+    def first_fails(design, layout, trials, seed, **kw):  # type: ignore[no-untyped-def]
+        calls.append(design)
+        return T.PhysicsCheck(trials, 0 if len(calls) == 1 else trials, seed, 0.5, 150.0,
+                              "pymunk")
+
+    monkeypatch.setattr(T, "physics_check", first_fails)
+    rec = recommend(bracket(), practical_model(), physics_trials=4)
+    first, second = rec.tried[0][0], rec.tried[1][0]
+    assert rec.recommended and rec.chosen is second
+    # not the failed design with a fence prepended: every margin clears the failed one
+    assert second.min_margin >= first.min_margin + T.FAILED_MARGIN_STEP - 1e-9
+    assert any("failed physics" in n for n in rec.notes)
+
+
 def _write(tmp: Path, verts: list[list[float]]) -> Path:
     p = tmp / "L.json"
     p.write_text(json.dumps({"name": "L-bracket", "units": "mm", "vertices": verts}))
@@ -146,7 +166,46 @@ def test_table_and_notes_are_printed(tmp_path: Path) -> None:
 
 def test_unit_scale_parts_are_checked_at_their_own_speed() -> None:
     # a 2-unit part and the same part at 50 units: the same physics outcome
-    part = Part.from_vertices([[0, 0], [2, 0], [2, 0.4], [0.4, 0.4], [0.4, 1.2], [0, 1.2]])
+    part = Part.from_vertices(np.array([[0, 0], [2, 0], [2, 0.4], [0.4, 0.4], [0.4, 1.2],
+                                        [0, 1.2]]))
     rec = recommend(part, practical_model(), physics_trials=2, seed=3)
     assert rec.physics is not None and rec.physics.belt_speed < 50
     assert rec.physics.passed
+
+
+def test_friction_demo_belt_is_proportionate() -> None:
+    # the demo bracket at mu = 0.3 has no compact design; taking the narrowest
+    # belt at any cost chose 7 fences and 75 diameters of belt to save half a
+    # diameter of width over a 5-fence design
+    from partfeeder.feeders.fences.tradeoff import COMPACT_WIDTH, MAX_WIDTH, WIDTH_SLACK
+
+    rec = recommend(bracket(), practical_model(0.3), physics_trials=0)
+    c = rec.chosen
+    floor_ok = [x for x in rec.candidates
+                if x.layout is not None and x.min_margin >= DEFAULT_MIN_MARGIN]
+    narrowest = min(x.width_diameters for x in floor_ok)
+    assert narrowest > COMPACT_WIDTH  # the case the slack rule is about
+    assert c.width_diameters <= min(MAX_WIDTH, narrowest + WIDTH_SLACK) + 1e-9
+    assert c.n_fences == min(x.n_fences for x in floor_ok
+                             if x.width_diameters <= narrowest + WIDTH_SLACK + 1e-9)
+    # a narrower design with more fences exists and is not taken
+    assert any(x.width_diameters < c.width_diameters and x.n_fences > c.n_fences
+               for x in floor_ok)
+    length_d = c.belt_length / c.diameter
+    assert length_d <= 12.5 * c.n_fences and length_d < 60
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_default_designs_are_compact_and_short(seed: int) -> None:
+    # none wider than 8 part diameters where the trade-off has such a design,
+    # and about 8-12 diameters of belt per fence (docs/layout.md)
+    from partfeeder.feeders.fences.tradeoff import MAX_WIDTH
+
+    rng = np.random.default_rng(100 + seed)
+    for part in (random_convex(rng, 7), random_star(rng, 8)):
+        rec = recommend(part, practical_model(), physics_trials=0)
+        c = rec.chosen
+        fits = [x.width_diameters for x in rec.candidates if x.layout is not None]
+        if min(fits) <= MAX_WIDTH:
+            assert c.width_diameters <= MAX_WIDTH + 1e-9
+        assert c.belt_length / c.diameter <= 12.5 * c.n_fences + 2

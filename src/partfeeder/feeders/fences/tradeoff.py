@@ -24,8 +24,9 @@ the objectives traded off when a feeder is built:
 :func:`candidate_designs` returns, for each number of fences from the
 shortest up to ``max_extra`` more, the most robust design and the narrowest
 design whose margins all reach the floor; :func:`recommend` orders them
-(margin floor first, a compact belt next, then fewest fences, then the
-narrowest belt), runs each in the pymunk belt
+(:func:`order`: margin floor first, then a width tier -- compact, within
+:data:`WIDTH_SLACK` of the narrowest, the rest --, then fewest fences, then
+the narrowest belt), runs each in the pymunk belt
 (:func:`~partfeeder.physics.conveyor.run_trials`, seeded) until one passes,
 and reports the Pareto table.  A design that fails physics is never
 recommended.
@@ -53,6 +54,8 @@ __all__ = [
     "FRICTION_CLEARANCE",
     "DEFAULT_MIN_MARGIN",
     "COMPACT_WIDTH",
+    "WIDTH_SLACK",
+    "MAX_WIDTH",
     "PHYSICS_TRIALS",
     "PASS_RATE",
     "MAX_EXTRA",
@@ -94,6 +97,15 @@ DEFAULT_MIN_MARGIN = math.radians(2.5)
 #: belts wider than this many part diameters are used only when no design
 #: within ``MAX_EXTRA`` more fences is narrower (the output then says so)
 COMPACT_WIDTH = 5.0
+#: when no design is compact, designs whose belt is at most this many part
+#: diameters wider than the narrowest (and at most :data:`MAX_WIDTH`) count as
+#: equally narrow, and the fewest fences among them wins: taking the narrowest
+#: belt at any cost once added two fences (and 21 diameters of belt length)
+#: to save half a diameter of width (the demo bracket at mu = 0.3)
+WIDTH_SLACK = 1.0
+#: belts wider than this many part diameters are taken only when no design on
+#: the trade-off is narrower
+MAX_WIDTH = 8.0
 #: pymunk traversals per design before it is printed (the environment variable
 #: ``PARTFEEDER_FENCE_PHYSICS_TRIALS`` changes the default: the test suite
 #: sets it low, since every CLI call would otherwise run the belt 24 times)
@@ -104,7 +116,13 @@ PASS_RATE = 0.95
 #: designs with up to this many fences more than the shortest are considered
 MAX_EXTRA = 4
 #: at most this many designs of the trade-off are run in physics
-MAX_PHYSICS_TRIES = 3
+MAX_PHYSICS_TRIES = 6
+#: after a design fails physics, the next designs tried have every margin at
+#: least this much (radians) above its smallest margin: physics and the
+#: quasi-static model part within about 0.8° of an unstable equilibrium
+#: (docs/validation.md), and the designs next in line often share the failing
+#: fence (a compact design with one more fence prepended)
+FAILED_MARGIN_STEP = math.radians(1.0)
 
 
 def practical_model(
@@ -368,20 +386,31 @@ def pareto(cands: Sequence[Candidate]) -> list[Candidate]:
 
 def order(cands: Sequence[Candidate], floor: float, *, alternate: bool = False,
           tol: Tolerance = DEFAULT_TOLERANCE) -> list[Candidate]:
-    """Candidates in the order they are offered: every margin at the floor
-    first, then a compact belt (at most :data:`COMPACT_WIDTH` diameters; when
-    none is, the narrowest belt), then (``alternate``: fewest same-side
-    successions) fewest fences, then the narrowest belt, then the largest
-    margin.  Designs that do not fit the belt are left out."""
+    """Candidates in the order they are offered.
+
+    Every margin at the floor first; then the belt width in three tiers: a
+    compact belt (at most :data:`COMPACT_WIDTH` diameters), else a belt at
+    most :data:`WIDTH_SLACK` diameters wider than the narrowest non-compact
+    design and at most :data:`MAX_WIDTH`, else the rest by width; within a
+    tier (``alternate``: fewest same-side successions) fewest fences, then
+    the narrowest belt, then the shortest belt, then the largest margin.
+    Designs that do not fit the belt are left out.  Ranking fences before
+    width inside a tier keeps the belt short: every fence adds about 8-12
+    diameters of belt length (docs/layout.md)."""
+    fit = [c for c in cands if c.layout is not None]
+    ok = [c for c in fit if c.min_margin >= floor - tol.angle] or fit
+    wide = [c.width_diameters for c in ok if c.width_diameters > COMPACT_WIDTH + tol.length]
+    slack = min(MAX_WIDTH, min(wide) + WIDTH_SLACK) if wide else math.inf
+
     def key(c: Candidate) -> tuple[Any, ...]:
         succ = _successions([f.side for f in c.design.fences])
-        wide = c.width_diameters > COMPACT_WIDTH
-        # without a compact design, the narrowest belt comes before fewer fences
-        return (c.min_margin < floor - tol.angle, wide, round(c.min_belt_width, 9) if wide else 0,
+        w = c.width_diameters
+        tier = 0 if w <= COMPACT_WIDTH + tol.length else 1 if w <= slack + tol.length else 2
+        return (c.min_margin < floor - tol.angle, tier, round(w, 9) if tier == 2 else 0,
                 succ if alternate else 0, c.n_fences, round(c.min_belt_width, 9),
-                -c.min_margin)
+                round(c.belt_length, 9), -c.min_margin)
 
-    return sorted((c for c in cands if c.layout is not None), key=key)
+    return sorted(fit, key=key)
 
 
 @dataclass(frozen=True)
@@ -537,7 +566,9 @@ def recommend(
     physics_trials : int
         Pymunk traversals per design (0: no physics check); at most
         :data:`MAX_PHYSICS_TRIES` designs are run, in trade-off order, until
-        one passes (:data:`PASS_RATE`).
+        one passes (:data:`PASS_RATE`); after a failure the trade-off is
+        searched again with the floor :data:`FAILED_MARGIN_STEP` above the
+        failed design's smallest margin.
     seed : int
         Seed of the physics runs.
 
@@ -581,14 +612,36 @@ def recommend(
     chosen, phys, recommended = first, None, True
     if physics_trials > 0:
         try:
-            for c in queue[:1 if explicit is not None else MAX_PHYSICS_TRIES]:
+            pending = list(queue)
+            budget = 1 if explicit is not None else MAX_PHYSICS_TRIES
+            cur_floor = floor
+            passed = False
+            while pending and len(tried) < budget:
+                c = pending.pop(0)
                 say(f"pymunk: {c.label} design, {c.n_fences} fences")
                 p = physics_check(c.design, c.layout, physics_trials, seed)
                 tried.append((c, p))
                 if p.passed:
-                    chosen, phys = c, p
+                    chosen, phys, passed = c, p, True
                     break
-            else:
+                if explicit is None and math.isfinite(c.min_margin):
+                    # its smallest margin did not hold in physics: the next design
+                    # must clear it (the designs after it in the queue often share
+                    # the failing fence, e.g. the same design with a fence prepended)
+                    cur_floor = max(cur_floor, c.min_margin + FAILED_MARGIN_STEP)
+                    seen = {_signature(x.design) for x in cands}
+                    try:
+                        more = candidate_designs(part, model, floor=cur_floor,
+                                                 max_extra=max_extra, max_run=max_same_side,
+                                                 belt_width=belt_width, tol=tol)
+                    except NoDesignExists:
+                        more = []
+                    cands += [x for x in more if _signature(x.design) not in seen]
+                    done = {id(x) for x, _ in tried}
+                    pending = [x for x in order(cands, cur_floor, alternate=alternate, tol=tol)
+                               if id(x) not in done and (max_same_side is None or _longest_run(
+                                   [f.side for f in x.design.fences]) <= max_same_side)]
+            if not passed:
                 recommended = False
                 chosen, phys = max(tried, key=lambda t: (t[1].successes, -t[0].n_fences))
                 if explicit is not None:
