@@ -15,6 +15,10 @@ DATA = Path(__file__).resolve().parents[2] / "src" / "partfeeder" / "data"
 TET = {"name": "tet", "vertices": [[0, 0, 0], [30, 0, 0], [5, 20, 0], [8, 6, 15]]}
 
 
+#: the outline of the STEP test solid (a prism 8 units high)
+STEP_OUTLINE = [[0, 0], [40, 0], [40, 12], [14, 24], [0, 24]]
+
+
 def write_parts(d: Path) -> dict[str, Path]:
     """One part file of every upload format in ``d``."""
     import ezdxf
@@ -40,7 +44,24 @@ def write_parts(d: Path) -> dict[str, Path]:
     files["mesh-json"].write_text(json.dumps(TET))
     files["broken"] = d / "broken.dxf"
     files["broken"].write_text("this is not a DXF file\n")
+    files["broken-step"] = d / "broken.step"
+    files["broken-step"].write_text("ISO-10303-21;\nHEADER;\nthis is not a STEP file\n")
+    try:
+        from tests.cad.occ_parts import prism_solid, write
+
+        files["step"] = write(d / "block.step", ("block", prism_solid(STEP_OUTLINE, 8.0)))
+    except ImportError:  # Open CASCADE (the cad extra) is not installed
+        pass
     return files
+
+
+def have_occ() -> bool:
+    """Whether Open CASCADE (cadquery-ocp) is installed: STEP files can be read."""
+    try:
+        import OCP  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 @pytest.fixture(scope="session")

@@ -17,7 +17,7 @@ from typing import Any
 import pytest
 
 from partfeeder.web.work import Limits
-from tests.web.conftest import DATA, cli
+from tests.web.conftest import DATA, cli, have_occ
 
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")
@@ -135,6 +135,35 @@ def test_upload_every_format(client: TestClient, part_files: dict[str, Path], fm
     assert got["info"] == info
 
 
+@pytest.mark.skipif(not have_occ(), reason="needs Open CASCADE (cadquery-ocp)")
+def test_step_uploads(client: TestClient, part_files: dict[str, Path]) -> None:
+    f = part_files["step"]
+    r = upload(client, f)
+    assert r.status_code == 200, r.text
+    info = r.json()["info"]
+    assert info["kind"] == "polyhedral" and info["kinds"] == ["polyhedral", "planar"]
+    assert info["name"] == "block" and info["n_hull_facets"] == 7
+    # planar devices take its footprint, polyhedral ones the solid: the CLI's JSON
+    for device, options, args in [("push", {}, []), ("push", {"plane": "yz"}, ["--plane=yz"]),
+                                  ("jaw3d", {}, [])]:
+        job = design(client, r.json()["id"], device, **options)
+        assert job["state"] == "done", job["error"]
+        code, out, _ = cli([device, f.name, *args, "--json"], f.parent)
+        assert code == 0 and job["result"]["json"] == out, (device, options)
+    job = design(client, r.json()["id"], "push", face=99)
+    code, _, err = cli(["push", f.name, "--face=99", "--json"], f.parent)
+    assert code == 2 and job["error"] == err.strip().removeprefix("partfeeder: ")
+    # a broken STEP file: the CLI's one line
+    b = part_files["broken-step"]
+    code, _, err = cli(["jaw3d", b.name], b.parent)
+    assert code == 2
+    r = upload(client, b)
+    assert r.status_code == 400 and r.json()["error"] == err.strip().removeprefix("partfeeder: ")
+    r = client.post("/api/jobs", json={"type": "design", "part": "x", "device": "push",
+                                       "options": {"plane": "q"}})
+    assert r.status_code == 400 and r.json()["error"].startswith("push option 'plane'")
+
+
 def test_upload_errors_match_the_cli(client: TestClient, part_files: dict[str, Path]) -> None:
     broken = part_files["broken"]
     code, _, err = cli(["push", broken.name], broken.parent)
@@ -199,6 +228,7 @@ def test_drawn_polygon_and_centre_of_mass(client: TestClient) -> None:
     ("push", {}, []),
     ("squeeze", {"grasp": "push-grasp"}, ["--grasp", "push-grasp"]),
     ("fences", {"friction": 0.3, "alternate": True}, ["--friction", "0.3", "--alternate"]),
+    ("fences", {}, []),  # the physics check at the default count of the environment
     ("pull", {}, []),
     ("trap", {"kind": "gap"}, ["--kind", "gap"]),
 ])
@@ -215,9 +245,93 @@ def test_design_json_is_the_cli_json(client: TestClient, bracket: str, device: s
     assert res["json"] == out
     data = json.loads(out)
     assert data["verified"] is True
-    if device != "pull":
-        tf = res["transfer"][0]
+    for tf in res["transfer"]:
         assert len(tf["lower"]) == len(tf["upper"]) == len(tf["value"]) >= 1
+    assert res["transfer"]
+
+
+@pytest.mark.parametrize("device,options,args", [
+    ("jaw3d", {}, []),
+    ("plates", {"physics": False}, ["--no-physics"]),
+])
+def test_polyhedral_design_json_is_the_cli_json(client: TestClient, part_files: dict[str, Path],
+                                                device: str, options: dict[str, Any],
+                                                args: list[str]) -> None:
+    f = part_files["mesh-json"]
+    pid = upload(client, f).json()["id"]
+    job = design(client, pid, device, **options)
+    assert job["state"] == "done", job["error"]
+    code, out, _ = cli([device, f.name, *args, "--json"], f.parent)
+    assert code == 0
+    assert client.get(job["result"]["download"]).content == out.encode()
+
+
+def test_pull_transfer_functions_are_the_pull_functions(client: TestClient, bracket: str) -> None:
+    from partfeeder.io.parts import load_part
+    from partfeeder.mechanics.pull import pull_functions, pull_model
+
+    res = design(client, bracket, "pull")["result"]
+    m = pull_model(load_part(DATA / "example_part.json"))
+    fs = pull_functions(m)
+    assert len(res["transfer"]) == m.m == len(fs)
+    for k, (tf, f) in enumerate(zip(res["transfer"], fs, strict=True)):
+        assert tf["kind"] == "pull" and tf["state"] == k and len(tf["states"]) == m.m
+        assert tf["lower"][0] == 0 and tf["upper"][-1] == pytest.approx(2 * math.pi)
+        # the plotted step function is the pull function, sampled inside every step
+        for lo, hi, v in zip(tf["lower"], tf["upper"], tf["value"], strict=True):
+            assert int(f(0.5 * (lo + hi))) == v
+
+
+def test_forms_take_their_defaults_from_the_option_models(client: TestClient) -> None:
+    """The page fills every field with the schema's default: those values are
+    the option model's defaults, so the page's design is the bare command's."""
+    from partfeeder.devices import DEVICES
+    from partfeeder.web import catalog
+
+    for d in client.get("/api/devices").json():
+        name, props = d["name"], d["options"]["properties"]
+        model = DEVICES[name].options
+        form = {k: p.get("default", p.get("x-default")) for k, p in props.items()}
+        for key, field in model.model_fields.items():
+            if field.is_required():
+                assert props[key]["x-default"] in props[key]["enum"], (name, key)
+            else:
+                assert props[key]["default"] == json.loads(json.dumps(field.default)), (name, key)
+        req = catalog.parse(name, form)
+        required = {k: form[k] for k, f in model.model_fields.items() if f.is_required()}
+        assert req.options == model(**required), name
+        assert req.load == {k: v for k, (v, _) in catalog.LOAD_OPTIONS[d["part_kind"]].items()}
+        flags = [f"--{k.replace('_', '-')}={v}" for k, v in required.items()]
+        assert catalog.cli_args(req, Path("p.json"), Path(".")) == [name, "p.json", *flags]
+        for key, prop in props.items():  # units, bounds and choices the descriptions state
+            text = prop.get("description", "")
+            if "degrees" in text:
+                assert prop["x-unit"] == "°", (name, key)
+            if "enum" in prop and prop.get("default") is not None:
+                assert prop["default"] in prop["enum"], (name, key)
+    fences = next(d for d in client.get("/api/devices").json() if d["name"] == "fences")
+    props = fences["options"]["properties"]
+    assert props["algorithm"]["enum"] == ["graph", "output-sensitive", "bfs"]
+    assert props["algorithm"]["default"] is None  # not the shortest design unless asked
+    assert props["min_margin"]["default"] == 2.5 and props["min_margin"]["x-unit"] == "°"
+
+
+def test_workers_run_with_the_servers_settings(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The settings (``PARTFEEDER_*``) of the server's environment when it
+    starts reach every worker, whatever the shared fork server inherited."""
+    from partfeeder.web.app import create_app
+
+    monkeypatch.setenv("PARTFEEDER_FENCE_PHYSICS_TRIALS", "3")
+    with TestClient(create_app(workers=1, time_limit=120)) as c:
+        monkeypatch.setenv("PARTFEEDER_FENCE_PHYSICS_TRIALS", "5")  # too late: not used
+        pid = c.post("/api/examples/example_part.json").json()["id"]
+        job = design(c, pid, "fences")
+        assert job["state"] == "done", job["error"]
+        assert json.loads(job["result"]["json"])["physics"]["trials"] == 3
+        assert job["time_limit"] == 1800  # physics-checked: the longer time limit
+        push = design(c, pid, "push")
+        assert push["time_limit"] == 120
+        assert c.get("/api/health").json()["physics_time_limit"] == 1800
 
 
 @pytest.mark.slow

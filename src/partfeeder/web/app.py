@@ -46,8 +46,14 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from partfeeder.errors import PartfeederError
 from partfeeder.web import catalog
-from partfeeder.web.jobs import DEFAULT_TIME_LIMIT, Job, JobPool, TooManyJobs
-from partfeeder.web.work import LIMITS, PART_EXTS, Limits, display_stem
+from partfeeder.web.jobs import (
+    DEFAULT_PHYSICS_TIME_LIMIT,
+    DEFAULT_TIME_LIMIT,
+    Job,
+    JobPool,
+    TooManyJobs,
+)
+from partfeeder.web.work import FORMATS_TEXT, LIMITS, PART_EXTS, Limits, display_stem
 
 __all__ = ["create_app", "EXAMPLES"]
 
@@ -113,6 +119,7 @@ def _static_dir() -> str:
 
 
 def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_LIMIT,
+               physics_time_limit: float | None = None,
                limits: Limits = LIMITS, test_jobs: bool = False) -> FastAPI:
     """The web app (an ASGI application; ``partfeeder serve`` runs it on uvicorn).
 
@@ -122,6 +129,11 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
         Worker processes for computations (default: the CPU cores).
     time_limit : float
         Seconds a computation may run before it is stopped.
+    physics_time_limit : float, optional
+        Seconds a physics-checked design may run (plates dropped in MuJoCo,
+        fences run in pymunk: :func:`partfeeder.web.catalog.physics_checked`);
+        default :data:`~partfeeder.web.jobs.DEFAULT_PHYSICS_TIME_LIMIT`, and
+        never less than ``time_limit``.
     limits : Limits
         Upload size, vertex and trial limits.
     test_jobs : bool
@@ -130,6 +142,8 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
     """
     parts: OrderedDict[str, dict[str, Any]] = OrderedDict()
     state: dict[str, Any] = {}
+    long_limit = max(float(time_limit), DEFAULT_PHYSICS_TIME_LIMIT
+                     if physics_time_limit is None else float(physics_time_limit))
 
     @asynccontextmanager
     async def lifespan(_: FastAPI):  # type: ignore[no-untyped-def]
@@ -200,7 +214,8 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
     async def health() -> dict[str, Any]:
         p = pool()
         return {"ok": True, "workers": p.max_workers, "running": p.running,
-                "queued": p.queued, "time_limit": p.time_limit}
+                "queued": p.queued, "time_limit": p.time_limit,
+                "physics_time_limit": long_limit}
 
     @app.get("/api/devices")
     async def devices() -> list[dict[str, Any]]:
@@ -231,7 +246,7 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
         ext = ("." + name.rsplit(".", 1)[1].lower()) if "." in name else ""
         if ext not in PART_EXTS:
             raise ApiError(f"unknown part format {ext or name!r} for {name!r}: use "
-                           ".json, .dxf, .svg, .stl, .obj or .ply")
+                           f"{FORMATS_TEXT}")
         data = await file.read(limits.max_upload_bytes + 1)
         if not data:
             raise ApiError(f"cannot read part file {name!r}: the file is empty")
@@ -302,13 +317,14 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
             if not isinstance(options, dict):
                 raise ApiError("options must be an object")
             try:
-                catalog.parse(device, options)
+                req = catalog.parse(device, options)
             except PartfeederError as exc:  # bad options: one line, before any work
                 raise ApiError(str(exc)) from None
             p = get_part(body.get("part"))
             payload = {"device": device, "options": options,
                        "part": {k: p[k] for k in ("name", "ext", "data")}}
-            job = submit(request, "design", payload, part=body.get("part"), request=payload)
+            job = submit(request, "design", payload, part=body.get("part"), request=payload,
+                         time_limit=long_limit if catalog.physics_checked(req) else None)
         elif kind == "validate":
             d = done_design(body.get("design"))
             try:
@@ -323,10 +339,12 @@ def create_app(*, workers: int | None = None, time_limit: float = DEFAULT_TIME_L
                        "physics": bool(body.get("physics", False)),
                        "robust": bool(body.get("robust", False)),
                        "tolerance": str(body.get("tolerance") or "default")}
-            job = submit(request, "validate", payload, design=d.id)
+            job = submit(request, "validate", payload, design=d.id,
+                         time_limit=long_limit if payload["physics"] else None)
         elif kind == "files":
             d = done_design(body.get("design"))
-            job = submit(request, "files", d.meta["request"], design=d.id)
+            job = submit(request, "files", d.meta["request"], design=d.id,
+                         time_limit=d.time_limit)
         elif kind == "sleep" and test_jobs:
             job = submit(request, "sleep", {"seconds": float(body.get("seconds", 1.0))})
         else:

@@ -22,26 +22,71 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import math
+import re
 from pathlib import Path
 from typing import Any
 
 from partfeeder.errors import InvalidInput, PartfeederError
 
-__all__ = ["DEVICE_NAMES", "devices", "part_kind", "parse", "Request", "design",
+__all__ = ["DEVICE_NAMES", "devices", "part_kind", "parse", "Request", "design", "physics_checked",
            "design_text", "cli_args", "run_cli", "json_text"]
 
 #: every device the app offers, in the order of the page
 DEVICE_NAMES = ("push", "squeeze", "fences", "pull", "trap", "jaw3d", "plates")
 
-#: options for reading the part file, by part kind: name -> (default, JSON schema)
+#: options for reading the part file, by part kind: name -> (default, JSON schema);
+#: the command line's ``--chord-tolerance``, ``--units``, ``--solid``, ``--face``,
+#: ``--plane`` with their defaults
+_SOLID = {"anyOf": [{"type": "string"}, {"type": "null"}], "title": "Solid",
+          "description": "STEP files: the solid to use, by index (from 0) or product name; "
+                         "needed when the file holds several."}
 LOAD_OPTIONS: dict[str, dict[str, tuple[Any, dict[str, Any]]]] = {
-    "planar": {"chord_tolerance": (0.05, {
-        "type": "number", "title": "Chord Tolerance",
-        "description": "Chord tolerance for arcs in DXF/SVG outlines, part units (the "
-                       "largest sagitta)."})},
-    "polyhedral": {"units": ("mm", {
-        "type": "string", "title": "Units", "description": "Length units of the mesh file."})},
+    "planar": {
+        "chord_tolerance": (0.05, {
+            "type": "number", "title": "Chord Tolerance", "minimum": 0,
+            "description": "Chord tolerance for arcs in DXF/SVG/STEP outlines, part units "
+                           "(the largest sagitta)."}),
+        "solid": (None, _SOLID),
+        "face": (None, {"anyOf": [{"type": "integer"}, {"type": "null"}], "title": "Face",
+                        "minimum": 0,
+                        "description": "STEP files: use planar face N (from 0) of the solid, "
+                                       "seen from outside, instead of its footprint."}),
+        "plane": ("xy", {"type": "string", "title": "Plane", "enum": ["xy", "yz", "zx"],
+                         "description": "STEP files: the plane of the solid's footprint: xy "
+                                        "(seen from +z), yz (from +x) or zx (from +y)."}),
+    },
+    "polyhedral": {
+        "units": ("mm", {"type": "string", "title": "Units",
+                         "description": "Length units of the mesh file."}),
+        "solid": (None, _SOLID),
+        "chord_tolerance": (None, {
+            "anyOf": [{"type": "number"}, {"type": "null"}], "title": "Chord Tolerance",
+            "minimum": 0,
+            "description": "STEP files: largest distance between the surface and its "
+                           "triangles, in the file's units (default: 0.2 % of the solid's "
+                           "size)."}),
+    },
 }
+
+#: units read from an option's description (the models say them in words)
+_UNITS = (("part units/s", "units/s"), ("part units", "units"), ("degrees", "°"),
+          ("dimensionless", "–"), ("a count", "count"))
+
+
+def _unit(description: str) -> str | None:
+    """The unit an option's description states (``None`` if it states none)."""
+    for words, unit in _UNITS:
+        if words in description:
+            return unit
+    return None
+
+
+def _minimum(description: str) -> float | None:
+    """The lower bound ``>= N`` an option's description states."""
+    m = re.search(r">=\s*(-?\d+(?:\.\d+)?)(?!\d|\.\d|%)", description)
+    return float(m.group(1)) if m else None
+
 
 _ANALYSE = {"type": "string", "title": "Analyse",
             "description": "Kind 'analyse': the trap to analyse, as JSON (a trap design written "
@@ -50,11 +95,13 @@ _ANALYSE = {"type": "string", "title": "Analyse",
 
 
 def _choices() -> dict[tuple[str, str], tuple[str, ...]]:
+    from partfeeder.devices import get_device
     from partfeeder.feeders.gripper import KINDS as GRASPS
     from partfeeder.traps import KINDS as TRAPS
 
-    return {("squeeze", "grasp"): tuple(GRASPS), ("trap", "kind"): (*TRAPS, "analyse"),
-            ("fences", "algorithm"): ("output-sensitive", "graph", "bfs")}
+    kinds = _enum(str(get_device("trap").options.model_fields["kind"].description)) or []
+    kinds += [k for k in TRAPS if k not in kinds]
+    return {("squeeze", "grasp"): tuple(GRASPS), ("trap", "kind"): (*kinds, "analyse")}
 
 
 def part_kind(name: str) -> str:
@@ -64,9 +111,38 @@ def part_kind(name: str) -> str:
     return get_device(name).part_kind
 
 
+def _enum(description: str) -> list[str] | None:
+    """The names an option's description lists first (``"a | b | c: ..."``)."""
+    m = re.match(r"\s*([a-z][\w-]*(?:\s*\|\s*[a-z][\w-]*)+)\s*[:(]", description)
+    return [x.strip() for x in m.group(1).split("|")] if m else None
+
+
+def _annotate(props: dict[str, Any]) -> None:
+    """Add the unit (``x-unit``), the lower bound (``minimum``) and the
+    choices (``enum``) an option's description states, so that the form shows
+    what the model says (and nothing the page would have to repeat)."""
+    for prop in props.values():
+        text = str(prop.get("description") or "")
+        unit = _unit(text)
+        if unit is not None:
+            prop.setdefault("x-unit", unit)
+        low = _minimum(text)
+        if low is not None:
+            prop.setdefault("minimum", low)
+        names = _enum(text)
+        if names is not None and "enum" not in prop:
+            prop["enum"] = names
+
+
 def devices() -> list[dict[str, Any]]:
     """Every device: name, part kind, one-line summary, thesis section and the
-    JSON schema of the form (its options plus the additions above)."""
+    JSON schema of the form (its options plus the additions above).
+
+    Every ``default`` is the default of the device's options model (the
+    command line's default: ``null`` where the command line computes it, as
+    the description says); a required option without a default (the trap's
+    ``kind``) gets the page's choice in ``x-default``.
+    """
     from partfeeder.devices import DEVICES
 
     choices = _choices()
@@ -77,13 +153,13 @@ def devices() -> list[dict[str, Any]]:
         for (dname, key), values in choices.items():
             if dname == name and key in props:
                 props[key] = {**props[key], "enum": list(values)}
-                if name == "trap":
-                    props[key].setdefault("default", "gap")
         if name == "trap":
+            props["kind"]["x-default"] = "gap"
             props["analyse"] = {"anyOf": [_ANALYSE, {"type": "null"}], "default": None,
                                 "title": "Analyse", "description": _ANALYSE["description"]}
         for key, (default, sch) in LOAD_OPTIONS[dev.part_kind].items():
-            props[key] = {**sch, "default": default}
+            props[key] = {**sch, "default": default, "x-load": True}
+        _annotate(props)
         out.append({"name": name, "part_kind": dev.part_kind, "summary": dev.summary,
                     "section": dev.section, "options": schema})
     return out
@@ -101,6 +177,29 @@ class Request:
         self.analyse = analyse
 
 
+def _load_value(device: str, key: str, value: Any, sch: dict[str, Any]) -> Any:
+    """A file-reading option checked against its schema (one line if bad)."""
+    if value is None:
+        return None
+    types = {t["type"] for t in sch.get("anyOf", [])} or {sch["type"]}
+    if types & {"number", "integer"}:
+        integer = "integer" in types
+        if isinstance(value, bool) or not isinstance(value, int | float) or \
+                (integer and not float(value).is_integer()):
+            what = "an integer" if integer else "a number"
+            raise InvalidInput(f"{device} option {key!r}: not {what} (got {value!r})")
+        value = int(value) if integer else float(value)
+        if value < sch.get("minimum", -math.inf):
+            raise InvalidInput(f"{device} option {key!r} must be >= {sch['minimum']:g}, "
+                               f"not {value:g}")
+        return value
+    value = str(value)
+    if "enum" in sch and value not in sch["enum"]:
+        raise InvalidInput(f"{device} option {key!r}: {value!r} is not one of "
+                           f"{', '.join(sch['enum'])}")
+    return value
+
+
 def parse(device: str, options: dict[str, Any] | None) -> Request:
     """Validate the options of a design request (``None`` or ``""`` means the
     default) by the device's model; raises :class:`InvalidInput` (one line)."""
@@ -108,14 +207,8 @@ def parse(device: str, options: dict[str, Any] | None) -> Request:
 
     dev = get_device(device)
     given = {k: v for k, v in (options or {}).items() if v is not None and v != ""}
-    load = {}
-    for key, (default, sch) in LOAD_OPTIONS[dev.part_kind].items():
-        value = given.pop(key, default)
-        if sch["type"] == "number":
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise InvalidInput(f"{device} option {key!r}: not a number (got {value!r})")
-            value = float(value)
-        load[key] = value if sch["type"] != "string" else str(value)
+    load = {key: _load_value(device, key, given.pop(key, default), sch)
+            for key, (default, sch) in LOAD_OPTIONS[dev.part_kind].items()}
     analyse = None
     if dev.name == "trap":
         text = given.pop("analyse", None)
@@ -132,6 +225,20 @@ def parse(device: str, options: dict[str, Any] | None) -> Request:
             given = {k: v for k, v in given.items() if k in allowed}
             return Request(device, given, load, analyse)
     return Request(device, dev.parse_options(given), load, analyse)
+
+
+def physics_checked(req: Request) -> bool:
+    """Whether the design runs a physics check before it is returned (plates
+    in MuJoCo unless ``physics`` is off; fences in pymunk unless
+    ``physics_trials`` is 0): such designs take minutes, and get the server's
+    longer time limit."""
+    if req.analyse is not None:
+        return False
+    if req.device == "plates":
+        return bool(getattr(req.options, "physics", False))
+    if req.device == "fences":
+        return getattr(req.options, "physics_trials", None) != 0
+    return False
 
 
 def json_text(obj: dict[str, Any]) -> str:
@@ -193,9 +300,8 @@ def cli_args(req: Request, part_file: Path, aux_dir: Path) -> list[str]:
         if value is None or (not required and value == defaults[key]):
             continue
         flag = "--" + key.replace("_", "-")
-        if isinstance(value, bool):
-            if value:
-                args.append(flag)
+        if isinstance(value, bool):  # typer's --flag / --no-flag
+            args.append(flag if value else "--no-" + flag[2:])
         else:
             args.append(f"{flag}={_flag_value(value)}")
     return args

@@ -36,10 +36,14 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["Job", "JobPool", "TooManyJobs", "DEFAULT_TIME_LIMIT", "default_workers"]
+__all__ = ["Job", "JobPool", "TooManyJobs", "DEFAULT_TIME_LIMIT",
+           "DEFAULT_PHYSICS_TIME_LIMIT", "default_workers"]
 
 #: seconds a job may run (after it left the queue) before it is killed
 DEFAULT_TIME_LIMIT = 300.0
+
+#: seconds a physics-checked design (plates in MuJoCo, fences in pymunk) may run
+DEFAULT_PHYSICS_TIME_LIMIT = 1800.0
 
 #: unfinished jobs one client may have
 MAX_PER_OWNER = 64
@@ -97,6 +101,7 @@ class Job:
     meta: dict[str, Any] = field(default_factory=dict)
     owner: str = ""
     order: int = 0
+    time_limit: float = DEFAULT_TIME_LIMIT
     _go: asyncio.Event = field(default_factory=asyncio.Event, repr=False)
     _changed: asyncio.Event = field(default_factory=asyncio.Event, repr=False)
     _cancel: asyncio.Event = field(default_factory=asyncio.Event, repr=False)
@@ -128,7 +133,8 @@ class Job:
         """The job's status as the API reports it (without the result)."""
         last = next((e for e in reversed(self.events) if e["type"] == "progress"), None)
         return {"id": self.id, "kind": self.kind, "state": self.state, "error": self.error,
-                "progress": last, "start_order": self.meta.get("start_order")}
+                "progress": last, "start_order": self.meta.get("start_order"),
+                "time_limit": self.time_limit}
 
 
 class JobPool:
@@ -142,10 +148,18 @@ class JobPool:
 
     def __init__(self, max_workers: int | None = None,
                  time_limit: float = DEFAULT_TIME_LIMIT,
-                 max_per_owner: int = MAX_PER_OWNER) -> None:
+                 max_per_owner: int = MAX_PER_OWNER,
+                 env: dict[str, str] | None = None) -> None:
+        from partfeeder.web.work import settings
+
         self.max_workers = max_workers or default_workers()
         self.max_per_owner = max_per_owner
         self.time_limit = float(time_limit)
+        #: the settings every job runs with (:func:`partfeeder.web.work.settings`
+        #: of the server's environment when the pool was made), sent to each
+        #: worker explicitly: a job's output never depends on the environment
+        #: the shared fork server happened to start in
+        self.env = dict(settings() if env is None else env)
         self.jobs: OrderedDict[str, Job] = OrderedDict()
         self._waiting: list[Job] = []
         self._busy = 0
@@ -161,10 +175,10 @@ class JobPool:
 
     # ------------------------------------------------------------------ API
     def submit(self, kind: str, payload: dict[str, Any], owner: str = "",
-               **meta: Any) -> Job:
+               time_limit: float | None = None, **meta: Any) -> Job:
         """Queue a job of ``kind`` (a function name in
         :data:`partfeeder.web.work.JOBS`) for ``owner`` (a client); returns it
-        at once.
+        at once.  It may run ``time_limit`` seconds (default: the pool's).
 
         Raises
         ------
@@ -177,6 +191,7 @@ class JobPool:
                               f"{self.max_per_owner}); wait for them or cancel some")
         job = Job(id=secrets.token_hex(8), kind=kind, meta=meta, owner=owner,
                   order=next(self._orders))
+        job.time_limit = self.time_limit if time_limit is None else float(time_limit)
         self.jobs[job.id] = job
         self._forget_old()
         job._emit({"type": "state", "state": "queued"})
@@ -266,7 +281,7 @@ class JobPool:
         from partfeeder.web import work
 
         recv, send = self._ctx.Pipe(duplex=False)
-        proc = self._ctx.Process(target=work.run_job, args=(job.kind, payload, send),
+        proc = self._ctx.Process(target=work.run_job, args=(job.kind, payload, send, self.env),
                                  daemon=True, name=f"partfeeder-{job.kind}")
         try:
             with _no_main():
@@ -293,7 +308,7 @@ class JobPool:
                 loop.call_soon_threadsafe(messages.put_nowait, None)
 
         reading = loop.run_in_executor(self._readers, reader)
-        deadline = loop.time() + self.time_limit
+        deadline = loop.time() + job.time_limit
         try:
             while True:
                 remaining = deadline - loop.time()
@@ -310,7 +325,7 @@ class JobPool:
                     else:
                         self._finish(job, "error", error=(
                             f"time limit exceeded: the computation ran longer than "
-                            f"{self.time_limit:g} s and was stopped"))
+                            f"{job.time_limit:g} s and was stopped"))
                     return
                 msg = getter.result()
                 if msg is None:

@@ -44,8 +44,17 @@ __all__ = ["JOBS", "run_job", "part_info", "design", "validate", "files",
 
 PLANAR_EXTS = (".dxf", ".svg")
 MESH_EXTS = (".stl", ".obj", ".ply")
+#: STEP solids: a mesh for polyhedral devices, a footprint or face for planar ones
+STEP_EXTS = (".step", ".stp")
 #: every upload format (``.json`` holds a planar part or a mesh)
-PART_EXTS = (".json", *PLANAR_EXTS, *MESH_EXTS)
+PART_EXTS = (".json", *PLANAR_EXTS, *MESH_EXTS, *STEP_EXTS)
+#: the formats as the messages list them
+FORMATS_TEXT = ".json, .dxf, .svg, .stl, .obj, .ply, .step or .stp"
+
+#: environment variables that are settings of the computations (read by the
+#: library, some at import): a job runs with the server's values of these,
+#: so that its output is the command line's in the server's environment
+SETTINGS_PREFIX = "PARTFEEDER_"
 
 Progress = Callable[[dict[str, Any]], None]
 
@@ -89,8 +98,9 @@ def display_name(name: str, ext: str) -> str:
 
 
 def guess_kind(ext: str, data: bytes) -> str:
-    """``"planar"`` or ``"polyhedral"`` for an upload."""
-    if ext in MESH_EXTS:
+    """``"planar"`` or ``"polyhedral"`` for an upload (a STEP solid is shown
+    as ``"polyhedral"``; see :func:`part_kinds`)."""
+    if ext in MESH_EXTS or ext in STEP_EXTS:
         return "polyhedral"
     if ext in PLANAR_EXTS:
         return "planar"
@@ -104,6 +114,14 @@ def guess_kind(ext: str, data: bytes) -> str:
     return "planar"
 
 
+def part_kinds(ext: str, data: bytes) -> tuple[str, ...]:
+    """The part kinds an upload can be: a STEP solid is both (polyhedral
+    devices take the solid, planar ones its footprint or a planar face)."""
+    if ext in STEP_EXTS:
+        return ("polyhedral", "planar")
+    return (guess_kind(ext, data),)
+
+
 @contextlib.contextmanager
 def materialised(part: dict[str, Any]) -> Iterator[tuple[Path, str]]:
     """Write the uploaded part into a fresh temporary directory as
@@ -112,8 +130,7 @@ def materialised(part: dict[str, Any]) -> Iterator[tuple[Path, str]]:
     display name, and loaders name the part after the upload."""
     ext = str(part["ext"])
     if ext not in PART_EXTS:
-        raise InvalidInput(f"unknown part format {ext!r}: use .json, .dxf, .svg, .stl, .obj "
-                           "or .ply")
+        raise InvalidInput(f"unknown part format {ext!r}: use {FORMATS_TEXT}")
     shown = display_name(part.get("name", "part"), ext)
     with tempfile.TemporaryDirectory(prefix="partfeeder-web-") as tmp:
         path = Path(tmp) / f"part{ext}"
@@ -189,11 +206,16 @@ def _step_map(f: Any, name: str) -> dict[str, Any]:
             "value": _floats(value), "circumference": float(f.circumference)}
 
 
-def load(path: Path, kind: str, *, chord_tolerance: float = 0.05, units: str = "mm") -> Any:
-    """The part in ``path`` through the project's loaders."""
+def load(path: Path, kind: str, **options: Any) -> Any:
+    """The part in ``path`` through the project's loaders, with the options of
+    reading it (:data:`partfeeder.web.catalog.LOAD_OPTIONS` of ``kind``: as
+    the command line passes ``--chord-tolerance``, ``--units``, ``--solid``,
+    ``--face``, ``--plane``)."""
+    opts = {k: d for k, (d, _) in catalog.LOAD_OPTIONS[kind].items()}
+    opts.update(options)
     if kind == "polyhedral":
-        return partfeeder.io.mesh.load_polyhedron(path, units=units)
-    return partfeeder.io.parts.load_part(path, chord_tolerance=chord_tolerance)
+        return partfeeder.io.mesh.load_polyhedron(path, **opts)
+    return partfeeder.io.parts.load_part(path, **opts)
 
 
 def _check_limits(part: Any, kind: str, limits: Limits = LIMITS) -> None:
@@ -223,7 +245,8 @@ def part_info(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
     with materialised(part) as (path, shown):
         p = load(path, kind)
         _check_limits(p, kind)
-        info: dict[str, Any] = {"kind": kind, "file": shown, "name": p.name, "units": p.units}
+        info: dict[str, Any] = {"kind": kind, "kinds": list(part_kinds(part["ext"], b"")),
+                                "file": shown, "name": p.name, "units": p.units}
         if kind == "planar":
             from partfeeder.mechanics.push import push_function
             from partfeeder.mechanics.squeeze import squeeze_function
@@ -263,16 +286,84 @@ def _transfer(device: str, p: Any, options: dict[str, Any]) -> list[dict[str, An
             return [_step_map(push_grasp_function(p), "push-grasp function")]
         return [_step_map(squeeze_function(p), "squeeze function")]
     if device == "pull":
-        return []
+        return _pull_maps(p)
     return [_step_map(push_function(p), "push function")]
 
 
-def _kind_check(device: str, kind: str) -> None:
+def _pull_maps(p: Any) -> list[dict[str, Any]]:
+    """The pull functions of every stable vertex (spec 4.1.2, Fig. 4.5): on
+    ``[lower[j], upper[j])`` of the pull direction (relative to the current
+    one) the finger ends at stable vertex ``value[j]`` (an index of
+    ``states``, sorted by rim coordinate)."""
+    from partfeeder.mechanics.pull import pull_functions, pull_model
+
+    m = pull_model(p)
+    pts = _floats(m.vertices[np.asarray(m.stable)])
+    out = []
+    for k, f in enumerate(pull_functions(m)):
+        out.append({"name": f"pull function of stable vertex {k}", "kind": "pull",
+                    "state": k, "states": pts, "lower": _floats(f.cuts[:-1]),
+                    "upper": _floats(f.cuts[1:]), "value": np.asarray(f.image).tolist(),
+                    "circumference": float(2 * math.pi)})
+    return out
+
+
+@contextlib.contextmanager
+def _progress_hooks(progress: Progress, totals: dict[str, int] | None = None) \
+        -> Iterator[None]:
+    """Report the long parts of a design as they run: the MuJoCo hand-over
+    measurements and drops of a physics-checked plate design
+    (:func:`partfeeder.feeders.plates.physical_design`) and the pymunk checks
+    of a fence design.  The worker process is the job's own, so the counting
+    wrappers are put around the library's functions for this design only.
+    ``totals`` gives the expected count of a task where it is known."""
+    import importlib
+
+    counts: dict[str, int] = {}
+    last = [0.0]
+
+    def counted(task: str, fn: Callable[..., Any]) -> Callable[..., Any]:
+        def wrapper(*a: Any, **k: Any) -> Any:
+            result = fn(*a, **k)
+            counts[task] = counts.get(task, 0) + 1
+            now = time.monotonic()
+            if now - last[0] > 0.2:
+                last[0] = now
+                progress({"task": task, "done": counts[task],
+                          "total": (totals or {}).get(task)})
+            return result
+        return wrapper
+
+    hooks = [("partfeeder.physics.plates", "drop_once", "MuJoCo drops"),
+             ("partfeeder.physics.plates", "measure_handovers", "MuJoCo hand-over measurements"),
+             ("partfeeder.feeders.fences.tradeoff", "physics_check",
+              "pymunk check of a fence design")]
+    saved = []
+    for modname, attr, task in hooks:
+        try:
+            mod = importlib.import_module(modname)
+        except ImportError:  # pragma: no cover - optional engines
+            continue
+        fn = getattr(mod, attr, None)
+        if fn is None:
+            continue
+        saved.append((mod, attr, fn))
+        setattr(mod, attr, counted(task, fn))
+    try:
+        yield
+    finally:
+        for mod, attr, fn in saved:
+            setattr(mod, attr, fn)
+
+
+def _kind_check(device: str, kinds: tuple[str, ...]) -> str:
+    """The kind the upload is read as for ``device`` (or one line why not)."""
     want = catalog.part_kind(device)
-    if want != kind:
-        need = "a polygon (.json, .dxf, .svg)" if want == "planar" \
-            else "a mesh (.stl, .obj, .ply or a 3D .json)"
-        raise InvalidInput(f"{device} designs need {need}; this part is {kind}")
+    if want not in kinds:
+        need = "a polygon (.json, .dxf, .svg, .step)" if want == "planar" \
+            else "a mesh (.stl, .obj, .ply, .step or a 3D .json)"
+        raise InvalidInput(f"{device} designs need {need}; this part is {kinds[0]}")
+    return want
 
 
 def design(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
@@ -282,13 +373,16 @@ def design(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
     device = payload["device"]
     req = catalog.parse(device, payload.get("options") or {})
     part = payload["part"]
-    kind = guess_kind(part["ext"], part["data"])
-    _kind_check(device, kind)
+    kind = _kind_check(device, part_kinds(part["ext"], part["data"]))
     progress({"task": "design", "done": 0, "total": 1})
     with materialised(part) as (path, shown):
         p = load(path, kind, **req.load)
         _check_limits(p, kind)
-        text = catalog.design_text(req, p, shown)
+        drops = getattr(req.options, "drops", None)
+        hooks = _progress_hooks(progress, {"MuJoCo drops": drops} if drops else None) \
+            if catalog.physics_checked(req) else contextlib.nullcontext()
+        with hooks:
+            text = catalog.design_text(req, p, shown)
         transfer = _transfer(device, p, payload.get("options") or {}) \
             if kind == "planar" else []
     progress({"task": "design", "done": 1, "total": 1})
@@ -375,13 +469,44 @@ JOBS: dict[str, Callable[[dict[str, Any], Progress], Any]] = {
 }
 
 
-def run_job(kind: str, payload: dict[str, Any], conn: Any) -> None:
-    """Entry point of a worker process: run ``JOBS[kind]``, sending
-    ``("progress", dict)`` messages and finally ``("done", result)`` or
-    ``("error", one line)`` through ``conn``."""
+def settings(environ: Any = None) -> dict[str, str]:
+    """The settings a job inherits from the server: the environment variables
+    named ``PARTFEEDER_*`` (e.g. ``PARTFEEDER_FENCE_PHYSICS_TRIALS``, the
+    default number of pymunk traversals of a fence design, and
+    ``PARTFEEDER_CACHE``)."""
+    env = os.environ if environ is None else environ
+    return {k: str(v) for k, v in env.items() if k.startswith(SETTINGS_PREFIX)}
+
+
+def apply_settings(env: dict[str, str]) -> None:
+    """Make this worker's settings exactly ``env`` (:func:`settings` of the
+    server), whatever environment the fork server was started in.
+
+    Settings read when a module is imported are read again: no module that
+    reads one is pre-loaded by the fork server, except those patched here."""
+    for k in list(os.environ):
+        if k.startswith(SETTINGS_PREFIX) and k not in env:
+            del os.environ[k]
+    os.environ.update(env)
+    import sys
+
+    tradeoff = sys.modules.get("partfeeder.feeders.fences.tradeoff")
+    key = "PARTFEEDER_FENCE_PHYSICS_TRIALS"
+    if tradeoff is not None and key in env:
+        tradeoff.PHYSICS_TRIALS = int(env[key])  # type: ignore[attr-defined]
+
+
+def run_job(kind: str, payload: dict[str, Any], conn: Any,
+            env: dict[str, str] | None = None) -> None:
+    """Entry point of a worker process: run ``JOBS[kind]`` with the server's
+    settings ``env`` (:func:`apply_settings`), sending ``("progress", dict)``
+    messages and finally ``("done", result)`` or ``("error", one line)``
+    through ``conn``."""
     import matplotlib
 
     matplotlib.use("Agg")
+    if env is not None:
+        apply_settings(env)
 
     def progress(body: dict[str, Any]) -> None:
         conn.send(("progress", body))

@@ -120,7 +120,7 @@ function setPart(r) {
   $("part-hint").textContent = info.kind === "planar" ? "Drag the red dot to move the centre of mass." : "Drag the view to rotate the mesh.";
   showPartInfo(info);
   drawPart();
-  selectDeviceFor(info.kind);
+  selectDeviceFor(partKinds(info));
   $("design").disabled = false;
 }
 
@@ -134,6 +134,7 @@ function showPartInfo(info) {
     h += `${info.vertices.length} vertices, ${info.faces.length} triangles, ${info.n_hull_facets} hull facets, volume ${info.volume.toPrecision(5)} ${esc(info.units)}³; `;
     h += `centre of mass (${info.center_of_mass.map((x) => x.toPrecision(4)).join(", ")})<br>`;
     h += `<span id="stable-list">${info.stable_faces.length} stable resting facets, ${info.n_stable_orientations} stable orientations on the jaw</span>`;
+    if (partKinds(info).includes("planar")) h += `<br><span class="muted">STEP solid: planar devices take its footprint (option plane) or a planar face (option face).</span>`;
   }
   $("partinfo").innerHTML = h;
 }
@@ -244,32 +245,50 @@ function resolve(schema, prop) {
   return { type, en, nullable };
 }
 
+// The form of a device is its options model's JSON schema: every default,
+// unit (x-unit), lower bound (minimum) and choice (enum) comes from the model
+// (GET /api/devices), so the page sends exactly what the command line would.
 function buildForm(dev) {
   const form = $("options");
   form.innerHTML = "";
   const sch = dev.options, props = sch.properties || {};
-  for (const [key, prop] of Object.entries(props)) {
-    const { type, en } = resolve(sch, prop);
+  const entries = Object.entries(props);
+  // the options of reading the file last (the STEP ones only matter for STEP files)
+  entries.sort((a, b) => (!!a[1]["x-load"]) - (!!b[1]["x-load"]));
+  let loadHeader = false;
+  for (const [key, prop] of entries) {
+    const { type, en, nullable } = resolve(sch, prop);
+    if (prop["x-load"] && !loadHeader) {
+      loadHeader = true;
+      const h = document.createElement("div"); h.className = "formhead"; h.textContent = "reading the part file";
+      form.appendChild(h);
+    }
     const lab = document.createElement("label");
     lab.htmlFor = `opt-${key}`;
-    lab.textContent = (prop.title || key).replace(/_/g, " ");
+    lab.textContent = (prop.title || key).replace(/_/g, " ") + (prop["x-unit"] ? ` (${prop["x-unit"]})` : "");
+    const dflt = prop.default !== undefined ? prop.default : prop["x-default"];
     let input;
     if (en) {
       input = document.createElement("select");
+      if (nullable || dflt === null || dflt === undefined) {
+        const o = document.createElement("option"); o.value = ""; o.textContent = "(default)"; input.appendChild(o);
+      }
       for (const v of en) { const o = document.createElement("option"); o.value = v; o.textContent = v; input.appendChild(o); }
-      if (prop.default !== undefined && prop.default !== null) input.value = prop.default;
+      input.value = (dflt === null || dflt === undefined) ? "" : dflt;
     } else if (type === "boolean") {
-      input = document.createElement("input"); input.type = "checkbox"; input.checked = !!prop.default;
+      input = document.createElement("input"); input.type = "checkbox"; input.checked = !!dflt;
     } else if (key === "analyse") {
       input = document.createElement("textarea"); input.rows = 3; input.placeholder = "trap JSON";
     } else {
       input = document.createElement("input");
       input.type = (type === "number" || type === "integer") ? "number" : "text";
       if (type === "integer") input.step = "1"; else if (type === "number") input.step = "any";
-      if (prop.default !== undefined && prop.default !== null) input.value = prop.default;
+      if (prop.minimum !== undefined && input.type === "number") input.min = prop.minimum;
+      if (dflt !== undefined && dflt !== null) input.value = dflt;
       else input.placeholder = "(default)";
     }
     input.id = `opt-${key}`; input.name = key; input.dataset.type = type || "string";
+    input.dataset.default = JSON.stringify(dflt === undefined ? null : dflt);
     form.appendChild(lab); form.appendChild(input);
     if (prop.description) {
       const h = document.createElement("div"); h.className = "help"; h.textContent = prop.description;
@@ -291,13 +310,16 @@ function formOptions() {
   }
   return out;
 }
+pf.formOptions = formOptions;
 
-function selectDeviceFor(kind) {
+function partKinds(info) { return info.kinds || [info.kind]; }
+
+function selectDeviceFor(kinds) {
   const sel = $("device");
   let current = pf.devices.find((d) => d.name === sel.value);
-  for (const o of sel.options) o.disabled = pf.devices.find((d) => d.name === o.value).part_kind !== kind;
-  if (!current || current.part_kind !== kind) {
-    current = pf.devices.find((d) => d.part_kind === kind);
+  for (const o of sel.options) o.disabled = !kinds.includes(pf.devices.find((d) => d.name === o.value).part_kind);
+  if (!current || !kinds.includes(current.part_kind)) {
+    current = pf.devices.find((d) => d.part_kind === kinds[0]);
     sel.value = current.name;
     buildForm(current);
   }
@@ -312,7 +334,14 @@ async function runDesign() {
   try {
     const job = await api("POST", "/api/jobs", { type: "design", part: pf.part.id, device: $("device").value, options: formOptions() });
     pf.job = job;
-    const res = await follow(job, (ev) => { $("status").textContent = ev.state ? ev.state : `${ev.task} ${ev.done}/${ev.total}`; });
+    const limit = job.time_limit ? ` (time limit ${Math.round(job.time_limit)} s)` : "";
+    const t0 = performance.now(), bar = $("progress");
+    const res = await follow(job, (ev) => {
+      const secs = `${((performance.now() - t0) / 1000).toFixed(0)} s`;
+      if (ev.state) { $("status").textContent = `${ev.state}${ev.state === "running" ? limit : ""}`; return; }
+      if (ev.total) { bar.max = ev.total; bar.value = Math.min(ev.done, ev.total); } else bar.removeAttribute("value");
+      $("status").textContent = `${ev.task}: ${ev.done}${ev.total ? "/" + ev.total : ""} · ${secs}${limit}`;
+    });
     pf.designJob = job.id;
     showDesign(res);
     $("status").textContent = "done";
@@ -393,42 +422,69 @@ function stepTable(dev, d) {
 }
 
 // ------------------------------------------------------- transfer function
+// The transfer functions of a planar design: the push, squeeze or push-grasp
+// function (contact direction -> orientation after, both in [0, 2*pi)), or the
+// pull functions of the stable vertices (pull direction relative to the
+// current one -> stable vertex the finger ends at, spec 4.1.2); a list picks one.
 function drawTransfer(transfer, d) {
+  const which = $("transfer-which");
+  const list = transfer || [];
+  which.innerHTML = "";
+  which.hidden = list.length < 2;
+  list.forEach((tf, i) => { const o = document.createElement("option"); o.value = i; o.textContent = tf.name; which.appendChild(o); });
+  which.onchange = () => drawTransferOne(list[+which.value]);
+  drawTransferOne(list[0]);
+}
+
+function drawTransferOne(tf) {
   const svg = $("transfer");
   svg.innerHTML = "";
-  const tf = transfer && transfer[0];
   $("transfer-title").textContent = tf ? `Transfer function: ${tf.name}` : "Transfer function";
   if (!tf) {
     const t = el("text", { x: 20, y: 40, fill: "#6b7383" }, svg);
-    t.textContent = pf.design && pf.design.device === "pull" ? "pull functions: see the pull-model figure in the files" : "polyhedral part: stable facets are listed in the table";
+    t.textContent = "polyhedral part: stable facets are listed in the table";
+    svg.dataset.steps = "0";
     return;
   }
+  const pull = tf.kind === "pull", m = pull ? tf.states.length : 0;
   const C = tf.circumference, W = 640, H = 260, L = 50, B = 30, T = 12, R = 12;
-  const X = (x) => L + (x / C) * (W - L - R), Y = (y) => H - B - (y / C) * (H - B - T);
+  const X = (x) => L + (x / C) * (W - L - R);
+  const Y = pull ? (k) => H - B - ((k + 0.5) / m) * (H - B - T) : (y) => H - B - (y / C) * (H - B - T);
   el("rect", { x: L, y: T, width: W - L - R, height: H - B - T, fill: "#fff", stroke: "#c4cad4" }, svg);
   for (let k = 0; k <= 4; k++) {
     const v = C * k / 4;
     el("line", { x1: X(v), y1: T, x2: X(v), y2: H - B, stroke: "#eef0f4" }, svg);
-    el("line", { x1: L, y1: Y(v), x2: W - R, y2: Y(v), stroke: "#eef0f4" }, svg);
     el("text", { x: X(v), y: H - B + 16, "font-size": 11, "text-anchor": "middle", fill: "#555" }, svg).textContent = `${Math.round(v * 180 / Math.PI)}°`;
-    el("text", { x: L - 6, y: Y(v) + 4, "font-size": 11, "text-anchor": "end", fill: "#555" }, svg).textContent = `${Math.round(v * 180 / Math.PI)}°`;
+    if (!pull) {
+      el("line", { x1: L, y1: Y(v), x2: W - R, y2: Y(v), stroke: "#eef0f4" }, svg);
+      el("text", { x: L - 6, y: Y(v) + 4, "font-size": 11, "text-anchor": "end", fill: "#555" }, svg).textContent = `${Math.round(v * 180 / Math.PI)}°`;
+    }
   }
-  el("line", { x1: X(0), y1: Y(0), x2: X(C), y2: Y(C), stroke: "#d9dde4", "stroke-dasharray": "4 3" }, svg);
+  if (pull) {
+    for (let k = 0; k < m; k++) {
+      el("line", { x1: L, y1: Y(k), x2: W - R, y2: Y(k), stroke: k === tf.state ? "#f3d9a6" : "#eef0f4" }, svg);
+      el("text", { x: L - 6, y: Y(k) + 4, "font-size": 11, "text-anchor": "end", fill: "#555" }, svg).textContent = `v${k}`;
+    }
+  } else {
+    el("line", { x1: X(0), y1: Y(0), x2: X(C), y2: Y(C), stroke: "#d9dde4", "stroke-dasharray": "4 3" }, svg);
+  }
   const n = tf.lower.length, mod = (a) => ((a % C) + C) % C;
   for (let j = 0; j < n; j++) {
-    let lo = tf.lower[j], hi = tf.upper[j];
-    const v = mod(tf.value[j]);
+    const lo = tf.lower[j], hi = tf.upper[j];
+    const v = pull ? tf.value[j] : mod(tf.value[j]);
     // draw [lo, hi) wrapped onto [0, C)
     const pieces = [];
     const a = mod(lo), w = hi - lo;
     if (a + w <= C + 1e-12) pieces.push([a, a + w]); else { pieces.push([a, C]); pieces.push([0, a + w - C]); }
     for (const [x0, x1] of pieces) el("line", { x1: X(x0), y1: Y(v), x2: X(x1), y2: Y(v), stroke: "#2463c9", "stroke-width": 2.5, class: "step" }, svg);
-    el("line", { x1: X(mod(hi)), y1: T, x2: X(mod(hi)), y2: H - B, stroke: "#f0b4b1", "stroke-dasharray": "2 3" }, svg);
+    if (hi < C - 1e-12 || !pull) el("line", { x1: X(mod(hi)), y1: T, x2: X(mod(hi)), y2: H - B, stroke: "#f0b4b1", "stroke-dasharray": "2 3" }, svg);
   }
-  el("text", { x: W / 2, y: H - 2, "font-size": 11, "text-anchor": "middle", fill: "#333" }, svg).textContent = "contact direction before (part frame)";
+  el("text", { x: W / 2, y: H - 2, "font-size": 11, "text-anchor": "middle", fill: "#333" }, svg).textContent =
+    pull ? `pull direction, relative to the current one (from stable vertex v${tf.state})` : "contact direction before (part frame)";
   const t = el("text", { x: 12, y: H / 2, "font-size": 11, "text-anchor": "middle", fill: "#333", transform: `rotate(-90 12 ${H / 2})` }, svg);
-  t.textContent = "orientation after";
+  t.textContent = pull ? "stable vertex after" : "orientation after";
   svg.dataset.steps = n;
+  svg.dataset.kind = pull ? "pull" : "push";
 }
 
 // ------------------------------------------------------------------ layout
