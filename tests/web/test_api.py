@@ -127,6 +127,7 @@ def test_upload_every_format(client: TestClient, part_files: dict[str, Path], fm
     assert r.status_code == 200, r.text
     info = r.json()["info"]
     assert info["kind"] == kind and info["name"] == name
+    assert info["kinds"] == [kind]
     if kind == "planar":
         assert info["n"] >= 5 and len(info["stable_orientations"]) >= 1
     else:

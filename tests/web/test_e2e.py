@@ -14,10 +14,11 @@ from typing import Any
 import pytest
 
 from tests.web.browser import chromium, have_chromium, live_server
-from tests.web.conftest import DATA, cli
+from tests.web.conftest import DATA, cli, have_occ
 
-pytestmark = pytest.mark.skipif(not have_chromium(),
-                                reason="needs /usr/bin/chromium, chromedriver and selenium")
+pytestmark = [pytest.mark.skipif(not have_chromium(),
+                                 reason="needs /usr/bin/chromium, chromedriver and selenium"),
+              pytest.mark.slow]
 
 WAIT = 120  # seconds: the longest single wait (a design on a loaded machine)
 
@@ -96,15 +97,49 @@ def run_design(driver: Any, device: str, **options: Any) -> str:
 
 
 def animation_runs(driver: Any) -> bool:
+    """The animation's frames advance; then it is paused (a paused animation
+    draws nothing, so the browser idles through the next tests)."""
     f0 = int(by_id(driver, "anim").get_attribute("data-frames"))
     wait(driver, lambda d: int(by_id(d, "anim").get_attribute("data-frames")) > f0 + 3, 20)
+    by_id(driver, "play").click()
+    assert by_id(driver, "play").text == "Play"
     return True
 
 
+def select_device(driver: Any, device: str) -> None:
+    """Choose ``device`` in the list (also one the current part cannot take)."""
+    driver.execute_script("const s = document.getElementById('device'); s.value = arguments[0];"
+                          "s.dispatchEvent(new Event('change'))", device)
+
+
+def test_forms_are_the_option_models(page: Any) -> None:
+    """Every device's form, as the page fills it, sends the option model's
+    defaults: the page's design is the bare command line's."""
+    from partfeeder.devices import DEVICES
+    from partfeeder.web import catalog
+
+    for name, dev in DEVICES.items():
+        select_device(page, name)
+        sent = page.execute_script("return window.pf.formOptions()")
+        req = catalog.parse(name, sent)
+        required = {"kind": "gap"} if name == "trap" else {}
+        assert req.options == dev.options(**required), name
+        assert req.load == {k: v for k, (v, _) in catalog.LOAD_OPTIONS[dev.part_kind].items()}
+        # the labels say the units the model's descriptions state
+        for key, field in dev.options.model_fields.items():
+            label = page.execute_script(
+                f"return document.querySelector('label[for=opt-{key}]').textContent")
+            if "degrees" in (field.description or ""):
+                assert label.endswith("(°)"), (name, key, label)
+
+
 def test_upload_every_file_type(page: Any, part_files: dict[str, Path]) -> None:
-    for fmt, kind, name in [("json", "planar", "bracket"), ("dxf", "planar", "plate"),
-                            ("svg", "planar", "tab"), ("stl", "polyhedral", "tet"),
-                            ("obj", "polyhedral", "tet"), ("ply", "polyhedral", "tet")]:
+    types = [("json", "planar", "bracket"), ("dxf", "planar", "plate"), ("svg", "planar", "tab"),
+             ("stl", "polyhedral", "tet"), ("obj", "polyhedral", "tet"),
+             ("ply", "polyhedral", "tet"), ("mesh-json", "polyhedral", "tet")]
+    if have_occ():
+        types.append(("step", "polyhedral", "block"))
+    for fmt, kind, name in types:
         info = load_file(page, part_files[fmt])
         assert info["kind"] == kind and info["name"] == name, fmt
         assert name in by_id(page, "partinfo").text
@@ -114,15 +149,33 @@ def test_upload_every_file_type(page: Any, part_files: dict[str, Path]) -> None:
             assert n == 1 and by_id(page, "partview").is_displayed()
         else:
             assert by_id(page, "view3d").is_displayed()
+    if have_occ():  # a STEP solid: every device, planar ones on its footprint
+        enabled = page.execute_script("return [...document.querySelectorAll('#device option')]"
+                                      ".filter((o) => !o.disabled).map((o) => o.value)")
+        assert enabled == list(catalog_names())
+        assert run_design(page, "push") == ""
+        d = json.loads(page.execute_script("return window.pf.design.json"))
+        code, out, _ = cli(["push", part_files["step"].name, "--json"], part_files["step"].parent)
+        assert code == 0 and d == json.loads(out)
+
+
+def catalog_names() -> tuple[str, ...]:
+    from partfeeder.web.catalog import DEVICE_NAMES
+
+    return DEVICE_NAMES
 
 
 def test_broken_upload_gives_the_cli_line(page: Any, part_files: dict[str, Path]) -> None:
-    broken = part_files["broken"]
-    code, _, err = cli(["push", broken.name], broken.parent)
-    assert code == 2
-    by_id(page, "file").send_keys(str(broken))
-    wait(page, lambda d: by_id(d, "part-error").text)
-    assert by_id(page, "part-error").text == err.strip().removeprefix("partfeeder: ")
+    for key, command in [("broken", "push"), ("broken-step", "jaw3d")]:
+        if key == "broken-step" and not have_occ():
+            continue
+        broken = part_files[key]
+        code, _, err = cli([command, broken.name], broken.parent)
+        assert code == 2
+        page.execute_script("document.getElementById('part-error').textContent = ''")
+        by_id(page, "file").send_keys(str(broken))
+        wait(page, lambda d: by_id(d, "part-error").text)
+        assert by_id(page, "part-error").text == err.strip().removeprefix("partfeeder: ")
     # the page and the server go on working
     assert load_file(page, part_files["json"])["name"] == "bracket"
 
@@ -163,25 +216,37 @@ def test_draw_a_polygon_and_move_its_centre_of_mass(page: Any) -> None:
 
 
 @pytest.mark.parametrize("device,options", [
-    ("push", {}), ("squeeze", {"grasp": "push-grasp"}),
-    ("fences", {"friction": 0.3, "alternate": True}), ("pull", {}), ("trap", {"kind": "gap"}),
-])
+    ("push", {}), ("squeeze", {"grasp": "push-grasp"}), ("pull", {}), ("trap", {"kind": "gap"}),
+])  # fences: test_download_json_is_the_cli_output
 def test_design_every_planar_device(page: Any, device: str, options: dict[str, Any]) -> None:
     pick_example(page, "example_part.json")
     assert run_design(page, device, **options) == ""
     d = json.loads(page.execute_script("return window.pf.design.json"))
     assert d["verified"] is True
+    check_result(page, device, d)
+
+
+def check_result(page: Any, device: str, d: dict[str, Any]) -> None:
+    """The step table, layout, transfer plot and animation of a planar design."""
     rows = page.execute_script("return document.querySelectorAll('#steps tbody tr').length")
     expected = {"fences": d.get("n_fences"), "trap": len(d.get("orientations", []))}.get(
         device, len(d.get("steps", [])))
     assert rows == expected
     assert page.execute_script("return document.querySelectorAll('#layout *').length") > 2
-    if device != "pull":
-        assert int(by_id(page, "transfer").get_attribute("data-steps")) >= 1
+    plot = by_id(page, "transfer")
+    assert int(plot.get_attribute("data-steps")) >= 1
+    if device == "pull":  # one pull function per stable vertex, chosen in a list
+        assert plot.get_attribute("data-kind") == "pull"
+        which = by_id(page, "transfer-which")
+        n = len(which.find_elements("css selector", "option"))
+        assert n == len(page.execute_script("return window.pf.design.transfer")) >= 2
+        from selenium.webdriver.support.ui import Select
+
+        Select(which).select_by_value(str(n - 1))
+        assert f"stable vertex {n - 1}" in by_id(page, "transfer-title").text
     assert animation_runs(page)
 
 
-@pytest.mark.xfail(reason="the page's fence form sends the old 0-90° angle bounds while the command line now defaults to the practical 10-80° (the message differs)", strict=False)  # noqa: E501
 def test_infeasible_request_shows_the_cli_line(page: Any) -> None:
     pick_example(page, "example_part.json")
     error = run_design(page, "fences", angles="45")
@@ -231,7 +296,6 @@ def _downloaded(folder: Path, pattern: str) -> Path:
     raise AssertionError(f"no download {pattern}")
 
 
-@pytest.mark.xfail(reason="the fence design's physics check runs a different number of pymunk traversals in the server's workers than in the test process (PARTFEEDER_FENCE_PHYSICS_TRIALS), so the JSON differs in that count", strict=False)  # noqa: E501
 def test_download_json_is_the_cli_output(page: Any, downloads: Path) -> None:
     pick_example(page, "example_part.json")
     assert run_design(page, "fences", friction=0.3, alternate=True) == ""
@@ -239,7 +303,8 @@ def test_download_json_is_the_cli_output(page: Any, downloads: Path) -> None:
     got = _downloaded(downloads, "fence-design*.json").read_bytes()
     code, out, _ = cli(["fences", "example_part.json", "--friction", "0.3", "--alternate",
                         "--json"], DATA)
-    assert code == 0 and got == out.encode()
+    assert code == 0 and got == out.encode()  # byte for byte, with the same physics check
+    check_result(page, "fences", json.loads(out))
     by_id(page, "dl-gif").click()
     assert _downloaded(downloads, "fences-animation*.gif").read_bytes()[:6] == b"GIF89a"
     by_id(page, "dl-svg").click()
@@ -255,18 +320,34 @@ def test_download_json_is_the_cli_output(page: Any, downloads: Path) -> None:
     assert max(ys) >= max(f["position"] for f in d["fences"])  # belt coordinates, y up
 
 
-@pytest.mark.xfail(reason="plates now drop the part through MuJoCo before a design is returned: minutes per design, past the page's time limit", strict=False)  # noqa: E501
-@pytest.mark.slow
 def test_design_polyhedral_devices(page: Any, part_files: dict[str, Path]) -> None:
-    load_file(page, part_files["mesh-json"])
-    for device in ("jaw3d", "plates"):
-        assert run_design(page, device) == ""
-        d = json.loads(page.execute_script("return window.pf.design.json"))
+    """jaw3d and plates on the small tetrahedron (plates in spec 5.4's model:
+    ``physics`` off), each the command line's JSON; then a physics-checked
+    plate design runs as a background job under the longer time limit, with
+    progress, and is cancelled."""
+    from selenium.webdriver.common.action_chains import ActionChains
+
+    f = part_files["mesh-json"]
+    load_file(page, f)
+    for device, options, args in [("jaw3d", {}, []),
+                                  ("plates", {"physics": False}, ["--no-physics"])]:
+        assert run_design(page, device, **options) == ""
+        got = page.execute_script("return window.pf.design.json")
+        code, out, _ = cli([device, f.name, *args, "--json"], f.parent)
+        assert code == 0 and got == out
+        d = json.loads(got)
         assert d["verified"] is True and d["schema"].startswith(f"partfeeder/{device[:5]}")
         assert animation_runs(page)
         # the 3D view turns when dragged
-        from selenium.webdriver.common.action_chains import ActionChains
-
         yaw0 = by_id(page, "anim").get_attribute("data-yaw")
         ActionChains(page).drag_and_drop_by_offset(by_id(page, "anim"), 40, 10).perform()
         assert by_id(page, "anim").get_attribute("data-yaw") != yaw0
+    # physics on (the command line's default): minutes in MuJoCo, so a job with
+    # the stated physics time limit, its progress shown, and a Cancel button
+    by_id(page, "opt-physics").click()
+    assert by_id(page, "opt-physics").is_selected()
+    by_id(page, "design").click()
+    wait(page, lambda d: "time limit 1800 s" in by_id(d, "status").text)
+    by_id(page, "cancel").click()
+    wait(page, lambda d: by_id(d, "error").text)
+    assert by_id(page, "error").text == "cancelled" and by_id(page, "design").is_enabled()

@@ -245,34 +245,39 @@ def part_info(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
     with materialised(part) as (path, shown):
         p = load(path, kind)
         _check_limits(p, kind)
-        info: dict[str, Any] = {"kind": kind, "kinds": list(part_kinds(part["ext"], b"")),
-                                "file": shown, "name": p.name, "units": p.units}
-        if kind == "planar":
-            from partfeeder.mechanics.push import push_function
-            from partfeeder.mechanics.squeeze import squeeze_function
-
-            f = push_function(p)
-            info.update({
-                "vertices": _floats(p.vertices), "hull": _floats(p.hull),
-                "center_of_mass": _floats(p.center_of_mass), "n": int(p.n),
-                "area": float(p.area), "convex": bool(p.is_convex),
-                "stable_orientations": _floats(f.stable),
-                "transfer": [_step_map(f, "push function"),
-                             _step_map(squeeze_function(p), "squeeze function")],
-            })
-        else:
-            from partfeeder.feeders.jaw3d import stable_faces_json
-            from partfeeder.mechanics.push3d import JawModel
-
-            m = JawModel(p)
-            info.update({
-                "vertices": _floats(p.vertices), "faces": np.asarray(p.faces).tolist(),
-                "hull_vertices": _floats(p.hull_vertices),
-                "center_of_mass": _floats(p.center_of_mass), "volume": float(p.volume),
-                "n_hull_facets": len(p.facets), "stable_faces": stable_faces_json(m),
-                "n_stable_orientations": len(m.states),
-            })
+        kinds = list(part_kinds(part["ext"], part["data"]))
+        info: dict[str, Any] = {"kind": kind, "kinds": kinds, "file": shown, "name": p.name,
+                                "units": p.units}
+        info.update(_shape_info(p, kind))
     return info
+
+
+def _shape_info(p: Any, kind: str) -> dict[str, Any]:
+    """What the page draws of a part (see :func:`part_info`)."""
+    if kind == "planar":
+        from partfeeder.mechanics.push import push_function
+        from partfeeder.mechanics.squeeze import squeeze_function
+
+        f = push_function(p)
+        return {
+            "vertices": _floats(p.vertices), "hull": _floats(p.hull),
+            "center_of_mass": _floats(p.center_of_mass), "n": int(p.n),
+            "area": float(p.area), "convex": bool(p.is_convex),
+            "stable_orientations": _floats(f.stable),
+            "transfer": [_step_map(f, "push function"),
+                         _step_map(squeeze_function(p), "squeeze function")],
+        }
+    from partfeeder.feeders.jaw3d import stable_faces_json
+    from partfeeder.mechanics.push3d import JawModel
+
+    m = JawModel(p)
+    return {
+        "vertices": _floats(p.vertices), "faces": np.asarray(p.faces).tolist(),
+        "hull_vertices": _floats(p.hull_vertices),
+        "center_of_mass": _floats(p.center_of_mass), "volume": float(p.volume),
+        "n_hull_facets": len(p.facets), "stable_faces": stable_faces_json(m),
+        "n_stable_orientations": len(m.states),
+    }
 
 
 # ---------------------------------------------------------------- designs
@@ -385,9 +390,12 @@ def design(payload: dict[str, Any], progress: Progress) -> dict[str, Any]:
             text = catalog.design_text(req, p, shown)
         transfer = _transfer(device, p, payload.get("options") or {}) \
             if kind == "planar" else []
+        # a STEP solid read as a footprint (or a face): the part the page draws
+        shape = {"kind": kind, "name": p.name, "units": p.units, **_shape_info(p, kind)} \
+            if part["ext"] in STEP_EXTS else None
     progress({"task": "design", "done": 1, "total": 1})
     return {"device": device, "options": payload.get("options") or {}, "json": text,
-            "transfer": transfer, "file": shown}
+            "transfer": transfer, "file": shown, "part": shape}
 
 
 # ------------------------------------------------------------- validation

@@ -365,7 +365,8 @@ function showDesign(res) {
   $("result-model").textContent = `verified: ${d.verified} · model: ${d.model}`;
   $("steps").innerHTML = stepTable(res.device, d);
   drawTransfer(res.transfer, d);
-  pf.scene = buildScene(res.device, d, pf.part.info, res.transfer);
+  // a STEP solid designed as a footprint or face: the server sends that polygon
+  pf.scene = buildScene(res.device, d, res.part || pf.part.info, res.transfer);
   drawLayout();
   startAnimation();
   $("validate").disabled = false;
@@ -511,9 +512,11 @@ function startAnimation() {
   const tick = (now) => {
     const a = pf.anim;
     if (!a) return;
+    if (a.paused && a.drawn) { a.raf = requestAnimationFrame(tick); return; } // paused: draw nothing
     let t = a.paused ? a.pauseAt : (now - a.t0) / 1000;
     if (t > total + 1.0) { a.t0 = now; t = 0; } // loop after a short rest
     renderAt(canvas, sc, Math.min(t, total));
+    a.drawn = a.paused;
     canvas.dataset.frames = String(+canvas.dataset.frames + 1);
     a.raf = requestAnimationFrame(tick);
   };
@@ -544,7 +547,7 @@ function togglePlay() {
   const a = pf.anim;
   if (!a) return;
   if (a.paused) { a.t0 = performance.now() - a.pauseAt * 1000; a.paused = false; $("play").textContent = "Pause"; }
-  else { a.pauseAt = (performance.now() - a.t0) / 1000; a.paused = true; $("play").textContent = "Play"; }
+  else { a.pauseAt = (performance.now() - a.t0) / 1000; a.paused = true; a.drawn = false; $("play").textContent = "Play"; }
 }
 
 // ---------------------------------------------------------------- downloads
@@ -727,7 +730,7 @@ async function init() {
   $("dl-svg").addEventListener("click", () => save(new Blob([layoutSvgText()], { type: "image/svg+xml" }), `${pf.design.device}-layout.svg`));
   $("dl-png").addEventListener("click", downloadPng);
   $("dl-dxf").addEventListener("click", () => save(new Blob([layoutDxfText()], { type: "application/dxf" }), `${pf.design.device}-layout.dxf`));
-  G.rotatable($("anim"), () => pf.scene);
+  G.rotatable($("anim"), () => { if (pf.anim) pf.anim.drawn = false; return pf.scene; });
 
   try {
     pf.devices = await api("GET", "/api/devices");
