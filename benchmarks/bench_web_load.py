@@ -22,8 +22,10 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import os
 import statistics
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -36,9 +38,52 @@ OPTIONS = {"trap": {"kind": "gap"}}
 LIMIT = 600.0  # seconds: the whole test stops after this
 
 
+class TreeCPU:
+    """CPU time (user + system) of this process's descendants (the server,
+    its fork server and workers), sampled from ``/proc`` every 0.2 s and
+    keeping each process's last value: a lower bound (a process's last 0.2 s
+    are missed).  Linux only; 0 elsewhere."""
+
+    def __init__(self) -> None:
+        self.last: dict[int, float] = {}
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        tck = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+        while not self._stop.is_set():
+            kids: dict[int, list[tuple[int, float]]] = {}
+            for d in os.listdir("/proc") if os.path.isdir("/proc") else []:
+                if not d.isdigit():
+                    continue
+                try:
+                    with open(f"/proc/{d}/stat") as f:
+                        st = f.read()
+                except OSError:
+                    continue
+                rest = st[st.rindex(")") + 2:].split()
+                kids.setdefault(int(rest[1]), []).append(
+                    (int(d), (int(rest[11]) + int(rest[12])) / tck))
+            stack = [os.getpid()]
+            while stack:
+                for pid, cpu in kids.get(stack.pop(), []):
+                    self.last[pid] = cpu
+                    stack.append(pid)
+            self._stop.wait(0.2)
+
+    def stop(self) -> float:
+        """Stop sampling; the CPU seconds seen."""
+        self._stop.set()
+        self._thread.join()
+        return sum(self.last.values())
+
+
 async def main(n: int, workers: int | None) -> int:
     import httpx
 
+    load0 = os.getloadavg()
+    cpu = TreeCPU()
     with live_server(workers=workers or 2, time_limit=300) as url:
         async with httpx.AsyncClient(base_url=url, timeout=60) as c:
             part = (await c.post("/api/examples/example_part.json")).json()["id"]
@@ -78,6 +123,8 @@ async def main(n: int, workers: int | None) -> int:
             wall = time.perf_counter() - t0
             stop.set()
             await prober
+    server_cpu = cpu.stop()
+    load1 = os.getloadavg()
     errors = [(d, e) for d, _, e in results if e]
     lat = sorted(t for _, t, _ in results)
     print(f"{n} concurrent design requests, {workers or 2} workers: wall {wall:.1f} s, "
@@ -97,6 +144,9 @@ async def main(n: int, workers: int | None) -> int:
           f"95th percentile {p95:.0f} ms, max {1000 * p[-1]:.0f} ms")
     print(f"a second user's push design, sent 1 s into the load: {other[1]:.1f} s"
           + (f" (error: {other[2]})" if other[2] else ""))
+    print(f"CPU time of the server, its fork server and workers: {server_cpu:.1f} s "
+          f"(sampled; a lower bound); load average (1 min) {load0[0]:.1f} before, "
+          f"{load1[0]:.1f} after; {os.cpu_count()} cores")
     for d, e in errors:
         print(f"error ({d}): {e}")
     return 1 if errors or other[2] else 0

@@ -78,7 +78,11 @@ def chromium(download_dir: Path | None = None) -> Iterator[object]:
     for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
                  "--no-first-run", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage",
-                 "--window-size=1500,1100", f"--user-data-dir={profile}"):
+                 "--window-size=1500,1100", f"--user-data-dir={profile}",
+                 # less work besides the page (the tests' CPU time is mostly the browser's)
+                 "--mute-audio", "--disable-extensions", "--disable-default-apps",
+                 "--disable-features=Translate,MediaRouter,OptimizationHints",
+                 "--force-device-scale-factor=1"):
         opts.add_argument(flag)
     opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     if download_dir is not None:

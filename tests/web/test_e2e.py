@@ -44,7 +44,7 @@ def page(downloads: Path):  # type: ignore[no-untyped-def]
 def wait(driver: Any, cond: Any, timeout: float = WAIT) -> Any:
     from selenium.webdriver.support.ui import WebDriverWait
 
-    return WebDriverWait(driver, timeout, poll_frequency=0.1).until(cond)
+    return WebDriverWait(driver, timeout, poll_frequency=0.25).until(cond)
 
 
 def by_id(driver: Any, name: str) -> Any:

@@ -622,11 +622,17 @@ function downloadGif() {
   const fps = 12, total = sc.timeline.reduce((s, x) => s + x.dur, 0);
   const gif = GIFEncoder();
   const n = Math.min(Math.ceil(total * fps) + 1, 600);
+  // one palette for every frame (the scene's colours do not change): taken
+  // from the first, middle and last frames side by side
+  const ctx = c.getContext("2d");
+  const sample = [0, total / 2, total].map((t) => { renderAt(c, sc, t); return ctx.getImageData(0, 0, c.width, c.height).data; });
+  const all = new Uint8ClampedArray(sample.reduce((m, a) => m + a.length, 0));
+  sample.reduce((o, a) => { all.set(a, o); return o + a.length; }, 0);
+  const palette = quantize(all, 128);
   for (let k = 0; k < n; k++) {
     renderAt(c, sc, k / fps);
-    const { data } = c.getContext("2d").getImageData(0, 0, c.width, c.height);
-    const palette = quantize(data, 128);
-    gif.writeFrame(applyPalette(data, palette), c.width, c.height, { palette, delay: Math.round(1000 / fps) });
+    const { data } = ctx.getImageData(0, 0, c.width, c.height);
+    gif.writeFrame(applyPalette(data, palette), c.width, c.height, k === 0 ? { palette, delay: Math.round(1000 / fps) } : { delay: Math.round(1000 / fps) });
   }
   gif.finish();
   save(new Blob([gif.bytes()], { type: "image/gif" }), `${pf.design.device}-animation.gif`);
