@@ -93,16 +93,27 @@ def run_design(driver: Any, device: str, **options: Any) -> str:
     by_id(driver, "design").click()
     wait(driver, lambda d: d.execute_script("return !!window.pf.design")
          or by_id(d, "error").text)
+    pause(driver)
     return by_id(driver, "error").text  # type: ignore[no-any-return]
 
 
+def pause(driver: Any) -> None:
+    """Pause the animation (a paused animation draws nothing: the browser
+    idles through the rest of the tests)."""
+    driver.execute_script("if (window.pf.anim && !window.pf.anim.paused) "
+                          "document.getElementById('play').click()")
+
+
 def animation_runs(driver: Any) -> bool:
-    """The animation's frames advance; then it is paused (a paused animation
-    draws nothing, so the browser idles through the next tests)."""
+    """The animation plays: its frames advance (then it is paused again)."""
+    assert by_id(driver, "play").text == "Play"  # run_design paused it
+    by_id(driver, "play").click()
     f0 = int(by_id(driver, "anim").get_attribute("data-frames"))
     wait(driver, lambda d: int(by_id(d, "anim").get_attribute("data-frames")) > f0 + 3, 20)
-    by_id(driver, "play").click()
-    assert by_id(driver, "play").text == "Play"
+    pause(driver)
+    f1 = int(by_id(driver, "anim").get_attribute("data-frames"))
+    time.sleep(0.3)
+    assert int(by_id(driver, "anim").get_attribute("data-frames")) == f1  # paused: no frames
     return True
 
 

@@ -500,27 +500,37 @@ function drawLayout() {
 }
 
 // --------------------------------------------------------------- animation
+// The animation draws at most FPS frames a second while it plays, and
+// nothing while it is paused (a paused scene is redrawn only when dragged).
+const FPS = 30;
+
 function startAnimation() {
   const canvas = $("anim");
   if (pf.anim) cancelAnimationFrame(pf.anim.raf);
   const sc = pf.scene;
   if (!sc) return;
   const total = sc.timeline.reduce((s, seg) => s + seg.dur, 0);
-  pf.anim = { t0: performance.now(), paused: false, pauseAt: 0, total, raf: 0 };
+  pf.anim = { t0: performance.now(), paused: false, pauseAt: 0, total, raf: 0, last: -1e9, tick: null, canvas, sc };
   canvas.dataset.frames = "0";
   $("play").disabled = false; $("restart").disabled = false; $("play").textContent = "Pause";
   const tick = (now) => {
     const a = pf.anim;
-    if (!a) return;
-    if (a.paused && a.drawn) { a.raf = requestAnimationFrame(tick); return; } // paused: draw nothing
-    let t = a.paused ? a.pauseAt : (now - a.t0) / 1000;
+    if (!a || a.tick !== tick || a.paused) return;
+    a.raf = requestAnimationFrame(tick);
+    if (now - a.last < 1000 / FPS - 1) return;
+    a.last = now;
+    let t = (now - a.t0) / 1000;
     if (t > total + 1.0) { a.t0 = now; t = 0; } // loop after a short rest
     renderAt(canvas, sc, Math.min(t, total));
-    a.drawn = a.paused;
     canvas.dataset.frames = String(+canvas.dataset.frames + 1);
-    a.raf = requestAnimationFrame(tick);
   };
+  pf.anim.tick = tick;
   pf.anim.raf = requestAnimationFrame(tick);
+}
+
+function redrawPaused() {
+  const a = pf.anim;
+  if (a && a.paused) renderAt(a.canvas, a.sc, Math.min(a.pauseAt, a.total));
 }
 
 function renderAt(canvas, sc, t) {
@@ -546,8 +556,13 @@ function renderAt(canvas, sc, t) {
 function togglePlay() {
   const a = pf.anim;
   if (!a) return;
-  if (a.paused) { a.t0 = performance.now() - a.pauseAt * 1000; a.paused = false; $("play").textContent = "Pause"; }
-  else { a.pauseAt = (performance.now() - a.t0) / 1000; a.paused = true; a.drawn = false; $("play").textContent = "Play"; }
+  if (a.paused) {
+    a.t0 = performance.now() - a.pauseAt * 1000; a.paused = false; $("play").textContent = "Pause";
+    a.raf = requestAnimationFrame(a.tick);
+  } else {
+    a.pauseAt = (performance.now() - a.t0) / 1000; a.paused = true; $("play").textContent = "Play";
+    cancelAnimationFrame(a.raf);
+  }
 }
 
 // ---------------------------------------------------------------- downloads
@@ -736,7 +751,7 @@ async function init() {
   $("dl-svg").addEventListener("click", () => save(new Blob([layoutSvgText()], { type: "image/svg+xml" }), `${pf.design.device}-layout.svg`));
   $("dl-png").addEventListener("click", downloadPng);
   $("dl-dxf").addEventListener("click", () => save(new Blob([layoutDxfText()], { type: "application/dxf" }), `${pf.design.device}-layout.dxf`));
-  G.rotatable($("anim"), () => { if (pf.anim) pf.anim.drawn = false; return pf.scene; });
+  G.rotatable($("anim"), () => { redrawPaused(); return pf.scene; });
 
   try {
     pf.devices = await api("GET", "/api/devices");
