@@ -136,6 +136,7 @@ def test_upload_every_format(client: TestClient, part_files: dict[str, Path], fm
     assert got["info"] == info
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not have_occ(), reason="needs Open CASCADE (cadquery-ocp)")
 def test_step_uploads(client: TestClient, part_files: dict[str, Path]) -> None:
     f = part_files["step"]
@@ -251,6 +252,7 @@ def test_design_json_is_the_cli_json(client: TestClient, bracket: str, device: s
     assert res["transfer"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("device,options,args", [
     ("jaw3d", {}, []),
     ("plates", {"physics": False}, ["--no-physics"]),
