@@ -15,7 +15,11 @@ Usage::
     python benchmarks/bench_web_load.py --screenshot docs/figures/web.png
 
 ``--screenshot`` instead designs fences for the example part in headless
-Chromium and saves the page (the README's figure).
+Chromium and saves the page (the README's figure).  ``--measure CMD ...``
+runs a command (e.g. the browser tests) and prints the CPU time of its whole
+process tree (server, workers, Chromium) and the load average::
+
+    python benchmarks/bench_web_load.py --measure python3 -m pytest tests/web/test_e2e.py -q
 """
 
 from __future__ import annotations
@@ -179,10 +183,30 @@ def screenshot(out: Path) -> int:
     return 0
 
 
+def measure(cmd: list[str]) -> int:
+    """Run ``cmd``; print its wall time, the CPU time of its process tree and
+    the load average."""
+    import subprocess
+
+    load0 = os.getloadavg()
+    cpu = TreeCPU()
+    t = time.perf_counter()
+    code = subprocess.call(cmd)
+    wall = time.perf_counter() - t
+    total = cpu.stop()
+    print(f"{' '.join(cmd)}: exit {code}, wall {wall:.1f} s, CPU of the process tree "
+          f"{total:.1f} s (sampled; a lower bound); load average (1 min) {load0[0]:.1f} "
+          f"before, {os.getloadavg()[0]:.1f} after")
+    return code
+
+
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("n", nargs="?", type=int, default=20)
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--screenshot", type=Path, default=None)
+    ap.add_argument("--measure", nargs=argparse.REMAINDER, default=None)
     a = ap.parse_args()
+    if a.measure:
+        sys.exit(measure(a.measure))
     sys.exit(screenshot(a.screenshot) if a.screenshot else asyncio.run(main(a.n, a.workers)))
