@@ -536,3 +536,24 @@ def test_serve_binds_localhost_by_default(monkeypatch: pytest.MonkeyPatch) -> No
     code, _, err = cli(["serve", "--host", "0.0.0.0", "--port", "8123"], DATA)
     assert code == 0 and seen["host"] == "0.0.0.0" and seen["port"] == 8123
     assert "other machines can reach this server" in err
+
+
+def test_design_progress_counts_the_physics_checks() -> None:
+    """A physics-checked design reports its checks as they run, and the
+    library's functions are restored afterwards."""
+    from partfeeder.feeders.fences import tradeoff
+    from partfeeder.web import work
+
+    original = tradeoff.physics_check
+    events: list[dict[str, Any]] = []
+    part = {"name": "example_part.json", "ext": ".json",
+            "data": (DATA / "example_part.json").read_bytes()}
+    res = work.design({"device": "fences", "options": {}, "part": part}, events.append)
+    checks = [e for e in events if e["task"] == "pymunk check of a fence design"]
+    assert checks and checks[0]["done"] == 1
+    assert json.loads(res["json"])["physics"]["trials"] == tradeoff.PHYSICS_TRIALS
+    assert tradeoff.physics_check is original
+    events.clear()
+    work.design({"device": "fences", "options": {"physics_trials": 0}, "part": part},
+                events.append)
+    assert [e["task"] for e in events] == ["design", "design"]  # no check, no hooks
