@@ -277,3 +277,69 @@ def test_the_command(tmp_path: Path) -> None:
                                                     "--out", str(out)])
     assert "neither a folder nor a file" in one_line_error(
         ["batch", str(tmp_path / "none"), "--out", str(out)])
+
+
+@pytest.mark.parametrize("mode", ["serial", "processes", "dask"])
+def test_a_task_over_the_time_limit_is_an_error_row_and_the_batch_goes_on(
+        mode: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    if mode == "processes" and "fork" not in __import__("multiprocessing").get_all_start_methods():
+        pytest.skip("needs fork to inject the slow task into the workers")
+    import time
+
+    real = batch_tasks.devices.design
+
+    def slow(name, part, *args, **kw):  # type: ignore[no-untyped-def]
+        if part.name == "regular-6" and name == "push":
+            end = time.perf_counter() + 60.0  # pure Python: the watchdog must stop it
+            while time.perf_counter() < end:
+                pass
+        return real(name, part, *args, **kw)
+
+    monkeypatch.setattr(batch_tasks.devices, "design", slow)
+    (tmp_path / "planar").mkdir()
+    for p, name in ((triangle(), "triangle"), (hexagon(), "hexagon")):
+        part_file(tmp_path / "planar", p, name)
+    ex = (SerialExecutor() if mode == "serial" else
+          ProcessExecutor(2, start_method="fork") if mode == "processes" else
+          DaskExecutor(local=2, processes=False))
+    with ex:
+        res = run_batch(tmp_path / "planar", "push,pull", tmp_path / "out", executor=ex,
+                        chunk_size=4, report=False, time_limit=3.0)
+    r = _by(res.rows, "hexagon.json", "push")
+    assert r["status"] == "error" and r["error"] == "time limit of 3 s exceeded"
+    assert r["feasible"] is None and r["design_file"] is None
+    assert not (tmp_path / "out" / "designs" / "hexagon.json" / "push.json").exists()
+    # the same worker goes on: the hexagon's pull (same chunk) and the triangle
+    assert [x["status"] for x in res.rows if x is not r] == ["feasible"] * 3
+    if mode == "serial":  # a larger limit recomputes the row that ran into the smaller one
+        monkeypatch.setattr(batch_tasks.devices, "design", real)
+        again = run_batch(tmp_path / "planar", "push,pull", tmp_path / "out", report=False,
+                          time_limit=0)
+        assert again.computed == 1 and _by(again.rows, "hexagon.json", "push")["feasible"]
+
+
+def test_the_watchdog_interrupts_any_thread_and_withdraws_a_late_interruption() -> None:
+    import threading
+
+    from partfeeder.batch.tasks import TimeLimit, Watchdog
+
+    seen: list[str] = []
+
+    def spin() -> None:
+        try:
+            with Watchdog(0.05):
+                for _ in range(10**10):  # pure Python; far longer than the limit
+                    pass
+            seen.append("finished")
+        except TimeLimit:
+            seen.append("stopped")
+
+    th = threading.Thread(target=spin)
+    th.start()
+    th.join(60)
+    assert seen == ["stopped"]
+    with Watchdog(30.0) as dog:  # work that ends in time: nothing raised, nothing pending
+        x = sum(range(1000))
+    assert not dog.fired and x == 499500
+    for _ in range(10**5):  # no interruption arrives afterwards
+        pass

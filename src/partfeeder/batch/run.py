@@ -14,6 +14,7 @@ from partfeeder.batch.catalogue import Entry, read_catalogue
 from partfeeder.batch.executors import Executor, SerialExecutor, chunked
 from partfeeder.batch.results import ResultStore, sort_rows, write_tables
 from partfeeder.batch.tasks import (
+    DEFAULT_TIME_LIMIT,
     ERROR,
     DeviceSpec,
     check_options,
@@ -74,6 +75,7 @@ def run_batch(
     progress: Progress | None = None,
     report: bool = True,
     label: str | None = None,
+    time_limit: float | None = DEFAULT_TIME_LIMIT,
 ) -> BatchResult:
     """Design every device for every part of a catalogue.
 
@@ -100,6 +102,11 @@ def run_batch(
         Write ``report.md`` and its figures.
     label : str, optional
         What the catalogue was, for ``batch.json`` (default: its path).
+    time_limit : float or None
+        Seconds (wall clock) each (part, device) task may run; a task over it
+        is an error row ``"time limit of N s exceeded"`` and the batch goes on
+        (:func:`partfeeder.batch.tasks.run_task`).  ``None`` or 0: no limit.
+        Rows that ran into a smaller limit are recomputed.
 
     Raises
     ------
@@ -110,6 +117,8 @@ def run_batch(
     specs = parse_devices(devices) if isinstance(devices, str) else list(devices)
     if physics < 0:
         raise InvalidInput(f"--physics must be >= 0, not {physics}")
+    if time_limit is not None and not (time_limit >= 0 and time_limit < float("inf")):
+        raise InvalidInput(f"--time-limit must be a number of seconds >= 0, not {time_limit}")
     opts = dict(options or {})
     for s in specs:
         check_options(s, resolve_options(s, opts))
@@ -119,13 +128,14 @@ def run_batch(
     from partfeeder.batch.executors import DaskExecutor
 
     tasks = make_tasks(entries, specs, opts, physics=physics,
-                       ship_data=isinstance(ex, DaskExecutor))
+                       ship_data=isinstance(ex, DaskExecutor), time_limit=time_limit)
     store = ResultStore(out)
     rows: dict[str, dict[str, Any]] = {}
     todo = []
     for t in tasks:
         r = store.finished(t.key)
-        if r is not None and not (retry_errors and r.get("status") == ERROR):
+        if r is not None and not (r.get("status") == ERROR and (
+                retry_errors or _timed_out_below(r, time_limit))):
             rows[t.key] = r
         else:
             todo.append(t)
@@ -151,7 +161,8 @@ def run_batch(
     (out / "batch.json").write_text(json.dumps({
         "catalogue": label or (None if not isinstance(catalogue, str | Path) else str(catalogue)),
         "parts": len(entries), "devices": result.devices, "options": opts,
-        "physics": physics, "executor": result.executor, "rows": len(ordered),
+        "physics": physics, "time_limit": time_limit or None, "executor": result.executor,
+        "rows": len(ordered),
         "computed": result.computed, "reused": reused, "seconds": seconds,
         "rows_per_second": None if not seconds else result.computed / seconds,
     }, indent=2, default=str))
@@ -161,3 +172,16 @@ def run_batch(
 
         result.files += write_report(result)
     return result
+
+
+def _timed_out_below(row: Mapping[str, Any], limit: float | None) -> bool:
+    """Whether ``row`` ran into a time limit smaller than ``limit`` (``None``:
+    no limit), so that running it again may finish it."""
+    err = str(row.get("error") or "")
+    if not err.startswith("time limit of ") or not err.endswith(" s exceeded"):
+        return False
+    try:
+        old = float(err[len("time limit of "):-len(" s exceeded")])
+    except ValueError:
+        return False
+    return not limit or old < limit

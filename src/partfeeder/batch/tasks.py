@@ -14,12 +14,14 @@ JSON of the single-part command.
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import json
 import math
 import os
 import socket
 import tempfile
+import threading
 import time
 from collections import OrderedDict
 from collections.abc import Mapping, Sequence
@@ -36,11 +38,15 @@ from partfeeder.errors import InvalidInput, NoDesignExists, PartfeederError
 __all__ = [
     "DeviceSpec", "Task", "TaskResult", "parse_devices", "resolve_options", "check_options",
     "make_tasks", "run_chunk", "run_task", "design_file_name", "FEASIBLE", "INFEASIBLE",
-    "ERROR", "NOT_APPLICABLE", "warm_up", "PRELOAD",
+    "ERROR", "NOT_APPLICABLE", "warm_up", "PRELOAD", "DEFAULT_TIME_LIMIT", "TimeLimit",
+    "time_limit_message",
 ]
 
 #: row ``status`` values
 FEASIBLE, INFEASIBLE, ERROR, NOT_APPLICABLE = "feasible", "infeasible", "error", "n/a"
+
+#: seconds (wall clock) a task may run before it becomes an error row (``--time-limit``)
+DEFAULT_TIME_LIMIT = 300.0
 
 #: ``device:VARIANT`` sets this option of the device (``trap:gap`` is kind=gap)
 VARIANT_OPTION = {"trap": "kind", "squeeze": "grasp"}
@@ -167,6 +173,7 @@ class Task:
     key: str
     design_file: str
     data: bytes | None = None
+    time_limit: float | None = DEFAULT_TIME_LIMIT
 
 
 @dataclass(frozen=True)
@@ -218,6 +225,7 @@ def make_tasks(
     *,
     physics: int = 0,
     ship_data: bool = False,
+    time_limit: float | None = DEFAULT_TIME_LIMIT,
 ) -> list[Task]:
     """Every (part, device) task, sorted by part id then device order.
 
@@ -229,6 +237,10 @@ def make_tasks(
         Physics trials per design (0: none).
     ship_data : bool
         Put each part file's bytes into its tasks (for workers on other machines).
+    time_limit : float or None
+        Seconds each task may run (:func:`run_task`); ``None`` or 0: no limit.
+        Not part of the task key: a row that ran into the limit is an error
+        row, recomputed when the batch runs again with a larger limit.
     """
     from partfeeder import batch
 
@@ -244,7 +256,7 @@ def make_tasks(
                  "problem": e.problem, "device": s.label, "options": opts, "physics": physics},
                 sort_keys=True, default=str).encode()).hexdigest()[:24]
             tasks.append(Task(e, s, opts, physics, key, design_file_name(e.id, s.label),
-                              data if ship_data else None))
+                              data if ship_data else None, time_limit or None))
     return tasks
 
 
@@ -422,20 +434,101 @@ def _failed(task: Task, row: dict[str, Any], **what: Any) -> dict[str, Any]:
     return out
 
 
+class TimeLimit(BaseException):
+    """Raised in a task's thread when it runs past its time limit (a
+    ``BaseException``, so that no ``except Exception`` of a planner swallows it)."""
+
+
+def time_limit_message(seconds: float) -> str:
+    """The one-line error of a task that ran past ``seconds``.
+
+    Examples
+    --------
+    >>> time_limit_message(300.0)
+    'time limit of 300 s exceeded'
+    """
+    return f"time limit of {seconds:g} s exceeded"
+
+
+class Watchdog:
+    """Interrupts the calling thread after ``seconds`` of wall time: a timer
+    thread raises :class:`TimeLimit` in it (``PyThreadState_SetAsyncExc``),
+    which works in any thread (a Dask worker runs tasks in a thread pool, where
+    signals cannot reach).  Python code is interrupted between two bytecodes;
+    a long call into a C library (one numpy or shapely call, one MuJoCo step)
+    finishes first.
+
+    Examples
+    --------
+    >>> import pytest
+    >>> with pytest.raises(TimeLimit):
+    ...     with Watchdog(0.05):
+    ...         while True:
+    ...             pass
+    """
+
+    def __init__(self, seconds: float) -> None:
+        self.seconds = float(seconds)
+        self._tid = threading.get_ident()
+        self._lock = threading.Lock()
+        self._armed = False
+        self.fired = False
+        self._timer = threading.Timer(self.seconds, self._fire)
+        self._timer.daemon = True
+
+    def _fire(self) -> None:
+        with self._lock:
+            if self._armed:
+                self.fired = True
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(self._tid),
+                                                           ctypes.py_object(TimeLimit))
+
+    def disarm(self) -> bool:
+        """Stop the timer; whether it fired (a pending interruption that was
+        not raised yet is withdrawn)."""
+        with self._lock:
+            self._armed = False
+            self._timer.cancel()
+            if self.fired:
+                ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(self._tid), None)
+        return self.fired
+
+    def __enter__(self) -> Watchdog:
+        self._armed = True
+        self._timer.start()
+        return self
+
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        if self.disarm() and exc_type is None:
+            raise TimeLimit  # it fired as the work finished: over the limit all the same
+
+
 def run_task(task: Task) -> TaskResult:
     """Load the task's part, design and verify, optionally run physics: one row.
 
     Never raises (except ``KeyboardInterrupt``): failures are rows with
     ``status`` ``"error"`` and a one-line ``error``; a part the device cannot
     orient is ``"infeasible"`` with the reason; a part of the other kind
-    (planar vs polyhedral) is ``"n/a"``.
+    (planar vs polyhedral) is ``"n/a"``; a task that runs longer than
+    ``task.time_limit`` seconds (wall clock) is stopped (:class:`Watchdog`)
+    and is an error row ``"time limit of N s exceeded"``.
     """
     t0, c0 = time.perf_counter(), time.thread_time()
     row = empty_row(task)
     design = None
     try:
-        data = _run(task, row)
-        design = None if data is None else json.dumps(data, allow_nan=False)
+        try:
+            if task.time_limit:
+                with Watchdog(task.time_limit):
+                    data = _run(task, row)
+                    design = None if data is None else json.dumps(data, allow_nan=False)
+            else:
+                data = _run(task, row)
+                design = None if data is None else json.dumps(data, allow_nan=False)
+        except TimeLimit:
+            design = None
+            row = _failed(task, row, status=ERROR, feasible=None,
+                          error=time_limit_message(float(task.time_limit or 0)))
     except NoDesignExists as exc:
         row = _failed(task, row, status=INFEASIBLE, feasible=False, reason=one_line(exc))
     except Exception as exc:  # noqa: BLE001 - one part never stops the batch

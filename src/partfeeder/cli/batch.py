@@ -110,6 +110,9 @@ def register(app: typer.Typer) -> None:
             "worker, at most 16 tasks).")] = None,
         retry_errors: Annotated[bool, typer.Option(
             "--retry-errors", help="Recompute finished rows whose status is error.")] = False,
+        time_limit: Annotated[float, typer.Option(
+            "--time-limit", help="Seconds each (part, device) may run; one over it is an "
+            "error row and the batch goes on (0: no limit).")] = 300.0,
         chord_tolerance: Annotated[float | None, typer.Option(
             "--chord-tolerance", help="Chord tolerance for arcs in DXF/SVG (manifest entries "
             "may set their own).")] = None,
@@ -165,7 +168,8 @@ def register(app: typer.Typer) -> None:
 
             res = run_batch(entries, specs, out, options=options, physics=physics,
                             executor=ex, chunk_size=chunk_size, retry_errors=retry_errors,
-                            progress=progress, report=report, label=str(catalogue))
+                            progress=progress, report=report, label=str(catalogue),
+                            time_limit=time_limit)
         summary = device_summary(res.rows, res.devices)
         if json_out:
             emit_json({"schema": "partfeeder/batch@1", "out": str(out), "rows": len(res.rows),
