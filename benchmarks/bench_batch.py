@@ -3,22 +3,30 @@
 A catalogue of seeded random convex 20-gons (``random_convex_part``, exactly
 20 vertices; ``--family simple`` for star-shaped non-convex ones), written as
 JSON part files, times ``--devices`` (default push and fences, each design
-verified in its exact model), run through:
+verified in its exact model), run in one invocation through:
 
 * ``serial``: one process (``--jobs 1``);
 * ``jobs2``: two local worker processes (``--jobs 2``);
 * ``dask2``: a Dask LocalCluster with two single-threaded worker processes
   (``--dask-local 2``).
 
-Columns: rows, wall seconds of the batch (executor start-up apart, in its own
-column), verified designs per second, speed-up over serial, and the mean CPU
-time of a design on its worker (what the rate would be on idle cores:
-1000 / that per core).  The rows of
-every executor are compared (timing columns excluded) and must be equal.
-``--profile`` adds a cProfile of the serial run (the functions with the
-largest cumulative time), to see what dominates a design.
+Columns: rows, executor start-up seconds, wall seconds of the batch, designs
+per second (wall), speed-up over serial (wall), the mean CPU time of a design
+on its worker (``time.thread_time``; per device on the next line), the rate
+idle cores would give (workers x 1000 / CPU ms), and how much of its cores
+the executor got (worker CPU / (wall x workers): on a machine shared with
+other work the wall-clock columns measure the other work too, and this
+column says by how much).  The rows of every executor are compared (timing
+columns excluded) and must be equal.  ``--profile`` adds a cProfile of the
+serial run.
 
-Run:  nice -n 10 python benchmarks/bench_batch.py [--parts 1000] [--modes serial,jobs2,dask2]
+Device options: ``--set DEVICE.OPTION=VALUE`` as for ``partfeeder batch``.
+By default the fences device's pymunk check of the chosen design is off
+(``--set fences.physics_trials=0``: it runs the belt 24 times per design,
+seconds each, and is what ``partfeeder batch --physics N`` is for); every
+design is still verified in its exact model.
+
+Run:  nice -n 10 python benchmarks/bench_batch.py [--parts 100] [--modes serial,jobs2,dask2]
       (or one mode at a time with ``--root DIR --modes jobs2``: the rows of every
       mode run into DIR are compared)
 """
@@ -29,6 +37,7 @@ import argparse
 import cProfile
 import io
 import json
+import os
 import pstats
 import shutil
 import tempfile
@@ -63,19 +72,24 @@ def executor(mode: str) -> Any:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--parts", type=int, default=1000)
+    ap.add_argument("--parts", type=int, default=100)
     ap.add_argument("--devices", default="push,fences")
     ap.add_argument("--modes", default="serial,jobs2,dask2")
     ap.add_argument("--family", choices=("convex", "simple"), default="convex")
     ap.add_argument("--vertices", type=int, default=20)
     ap.add_argument("--profile", action="store_true", help="cProfile the serial run")
+    ap.add_argument("--set", dest="set_", action="append", default=None,
+                    help="DEVICE.OPTION=VALUE (default: fences.physics_trials=0)")
     ap.add_argument("--root", type=Path, default=None,
                     help="keep the catalogue and results here (run the modes one at a time; "
                     "the rows of every mode found there are compared)")
     args = ap.parse_args()
 
     from partfeeder.batch import run_batch
+    from partfeeder.batch.options import parse_set
     from partfeeder.batch.results import comparable, read_table
+
+    options = parse_set(["fences.physics_trials=0"] if args.set_ is None else args.set_)
 
     tmp = args.root or Path(tempfile.mkdtemp(prefix="bench-batch-"))
     try:
@@ -85,9 +99,11 @@ def main() -> None:
             cat.mkdir(parents=True)
             write_catalogue(cat, args.parts, args.family, args.vertices)
         print(f"{args.parts} random {args.family} {args.vertices}-gons x {args.devices}, "
-              f"every design verified in its exact model (seed {SEED})")
+              f"every design verified in its exact model (seed {SEED}); options {options}; "
+              f"load average {os.getloadavg()[0]:.1f} at the start")
         print(f"{'executor':<10} {'rows':>6} {'start s':>8} {'batch s':>8} {'designs/s':>10} "
-              f"{'speed-up':>9} {'cpu ms/design':>14} {'feasible':>9} {'errors':>7}")
+              f"{'speed-up':>9} {'cpu ms/design':>14} {'idle rate':>10} {'cores got':>10} "
+              f"{'feasible':>9} {'errors':>7}")
         rows0 = None
         base = None
         same = True
@@ -101,7 +117,7 @@ def main() -> None:
                 if prof is not None:
                     prof.enable()
                 res = run_batch(cat, args.devices, tmp / f"out-{mode}", executor=ex,
-                                report=False)
+                                report=False, options=options)
                 if prof is not None:
                     prof.disable()
             finally:
@@ -109,11 +125,20 @@ def main() -> None:
             rate = res.computed / res.seconds
             base = base or (rate if mode == "serial" else None)
             up = f"{rate / base:.2f}x" if base else "—"
-            cpu = 1000 * sum(r["cpu_seconds"] or 0.0 for r in res.rows) / max(1, len(res.rows))
+            total_cpu = sum(r["cpu_seconds"] or 0.0 for r in res.rows)
+            cpu = 1000 * total_cpu / max(1, len(res.rows))
+            workers = ex.workers
             feas = sum(r["status"] == "feasible" for r in res.rows)
             errs = sum(r["status"] == "error" for r in res.rows)
+            got = total_cpu / (res.seconds * workers)
             print(f"{mode:<10} {len(res.rows):>6} {start:>8.2f} {res.seconds:>8.1f} "
-                  f"{rate:>10.1f} {up:>9} {cpu:>14.1f} {feas:>9} {errs:>7}", flush=True)
+                  f"{rate:>10.1f} {up:>9} {cpu:>14.2f} {workers * 1000 / cpu:>10.0f} "
+                  f"{got:>10.0%} {feas:>9} {errs:>7}", flush=True)
+            per = {}
+            for r in res.rows:
+                per.setdefault(r["device"], []).append(r["cpu_seconds"] or 0.0)
+            print(" " * 11 + "CPU ms per design: " + ", ".join(
+                f"{d} {1000 * sum(v) / len(v):.2f}" for d, v in per.items()), flush=True)
             rows = comparable(res.rows)
             if rows0 is None:
                 rows0 = rows
