@@ -33,6 +33,7 @@ recommended.
 
 from __future__ import annotations
 
+import bisect
 import math
 import os
 from collections.abc import Callable, Sequence
@@ -187,39 +188,56 @@ def layered_plan(
         if node not in cache:
             out = []
             for tr in trs[node[1]]:
-                out += [(tr.target, a, mg, (d, tr.target))
+                same = tr.target == node[1]
+                out += [(tr.target, a, mg, (d, tr.target), same)
                         for a, mg, d in interval_edges(system, tr, node[0], tol)]
             cache[node] = out
         return cache[node]
 
-    def key(lab: Label) -> tuple[Any, ...]:
-        return (-lab[0], lab[1]) if narrow else (lab[1], -lab[0])
-
-    layers: list[dict[Any, tuple[Label, Any, tuple[str, float | None]]]] = [{}]
-    for mode in system.modes:
-        starts, lengths = system.initial_cuts(mode)
-        for a, b in zip(starts, lengths, strict=True):
-            layers[0][((int(a), int(b)), mode)] = ((0, ()), None, (mode, None))
-    for _ in range(1, length):
-        nxt: dict[Any, tuple[Label, Any, tuple[str, float | None]]] = {}
-        for node, (lab, _p, _a) in layers[-1].items():
-            for target, alpha, mg, child in edges(node):
+    # The layers do not depend on ``length`` (a forward programme from the
+    # initial cuts): they are kept in the cache per (narrow, floor) and
+    # extended, so the lengths k, k + 1, ... of candidate_designs share them.
+    # An entry is (key of its label, label, parent node, action).
+    Entry = tuple[tuple[Any, ...], Label, Any, tuple[str, float | None]]
+    lkey = ("layers", narrow, float(floor))
+    layers: list[dict[Any, Entry]] = cache.get(lkey)  # type: ignore[assignment]
+    if layers is None:
+        first: dict[Any, Entry] = {}
+        for mode in system.modes:
+            starts, lengths = system.initial_cuts(mode)
+            for a, b in zip(starts, lengths, strict=True):
+                lab0: Label = (0, ())
+                first[((int(a), int(b)), mode)] = ((0, ()) if narrow else ((), 0),
+                                                   lab0, None, (mode, None))
+        layers = cache[lkey] = [first]  # type: ignore[assignment]
+    while len(layers) < length:
+        if not layers[-1]:
+            return None
+        nxt: dict[Any, Entry] = {}
+        for node, (_k, lab, _p, _a) in layers[-1].items():
+            succ, margins = lab
+            for target, alpha, mg, child, same in edges(node):
                 if mg < floor:
                     continue
-                new = (lab[0] + (target == node[1]), tuple(sorted((*lab[1], mg))))
-                if child not in nxt or key(new) > key(nxt[child][0]):
-                    nxt[child] = (new, node, (target, alpha))
-        if not nxt:
-            return None
+                ms = list(margins)
+                bisect.insort(ms, mg)
+                new: Label = (succ + same, tuple(ms))
+                k = (-new[0], new[1]) if narrow else (new[1], -new[0])
+                old = nxt.get(child)
+                if old is None or k > old[0]:
+                    nxt[child] = (k, new, node, (target, alpha))
         layers.append(nxt)
+    layers = layers[:length]
+    if not layers[-1]:
+        return None
     goals = [n for n in layers[-1] if n[0][1] == 0]
     if not goals:
         return None
-    node: Any = max(goals, key=lambda n: key(layers[-1][n][0]))  # type: ignore[no-redef]
+    node: Any = max(goals, key=lambda n: layers[-1][n][0])
     actions: list[tuple[str, float | None]] = []
     path: list[Any] = []
     for layer in reversed(layers):
-        _lab, parent, act = layer[node]
+        _k, _lab, parent, act = layer[node]
         actions.append(act)
         path.append(node[0])
         node = parent
