@@ -233,7 +233,7 @@ def layered_plan(
     goals = [n for n in layers[-1] if n[0][1] == 0]
     if not goals:
         return None
-    node: Any = max(goals, key=lambda n: layers[-1][n][0])
+    node: Any = max(goals, key=lambda n: layers[-1][n][0])  # type: ignore[no-redef]
     actions: list[tuple[str, float | None]] = []
     path: list[Any] = []
     for layer in reversed(layers):
