@@ -369,11 +369,19 @@ def _reduce(f: StepFunction, q: int, tol: Tolerance) -> StepFunction:
                                    tol=tol)
 
 
+#: the last few parts' fence functions: the design and its verification (and
+#: the trade-off's candidates) ask for the same ones.  Parts and step functions
+#: are frozen; the part itself is kept in the entry, so its ``id`` stays valid.
+_FUNCTIONS: dict[tuple[int, float, Tolerance], tuple[Part, dict[str, StepFunction]]] = {}
+_FUNCTIONS_SIZE = 8
+
+
 def fence_functions(
     part: Part, friction: float = 0.0, tol: Tolerance = DEFAULT_TOLERANCE
 ) -> dict[str, StepFunction]:
     """The push function of a left and of a right fence (full circle), in
-    contact directions of the fence (module docstring, friction).
+    contact directions of the fence (module docstring, friction).  The last
+    few parts' functions are remembered.
 
     Raises
     ------
@@ -383,6 +391,10 @@ def fence_functions(
         (the model says the part never settles; spec 3.6 warns that fences
         with friction cannot orient every part).
     """
+    key = (id(part), float(friction), tol)
+    hit = _FUNCTIONS.get(key)
+    if hit is not None and hit[0] is part:
+        return dict(hit[1])
     out = {}
     for side in SIDES:
         try:
@@ -391,7 +403,10 @@ def fence_functions(
             raise NoDesignExists(
                 f"with friction mu={friction:g} part {part.name!r} has no stable edge on a {side} "
                 "fence (every edge rolls over), so no fence design exists") from exc
-    return out
+    if len(_FUNCTIONS) >= _FUNCTIONS_SIZE:
+        _FUNCTIONS.pop(next(iter(_FUNCTIONS)))
+    _FUNCTIONS[key] = (part, out)
+    return dict(out)
 
 
 def merge_angles(
