@@ -14,11 +14,15 @@ Prints, in one run:
 * the graph / output-sensitive CPU time ratio at n = 1000 hull vertices on the
   hard family of ``bench_fences.py`` (parts from random push functions, long
   designs), same part and seed;
-* the CPU time of one verified fence design (design + exact verification) of
-  a random and of a near-regular 20-gon;
-* ``--peer PATH`` (a checkout of BerkeleyAutomation/part-feeder) is accepted
-  for a comparison of squeeze plans with that engine, which is not
-  implemented yet: the run says it skipped it.
+* the CPU time of one verified fence design of a random and of a
+  near-regular 20-gon: the shortest design (spec 3.3, the planner) plus its
+  exact verification, and the fences device's default path
+  (``partfeeder.devices.design("fences", part, physics_trials=0)``: the
+  trade-off of up to ten candidate designs, each laid out on the belt, then
+  the exact verification; the pymunk check off);
+* ``--peer PATH`` (a checkout of BerkeleyAutomation/part-feeder): squeeze
+  plans against that engine on the same integer parts, a short run of
+  ``bench_peer.py`` (the full table: ``python benchmarks/bench_peer.py PATH``).
 
 Every command's output must say ``verified``; the run fails otherwise.  Seeded.
 
@@ -149,9 +153,10 @@ def ratio() -> None:
 
 
 def small_fence_cpu() -> None:
+    from partfeeder import devices
     from partfeeder.feeders.fences.design import design_fences, verify_design
 
-    print("\nverified fence design of a 20-gon, CPU per design (mean of 200)")
+    print("\nverified shortest fence design of a 20-gon, CPU per design (mean of 200)")
     for name, part in (("random 20-gon", random_convex_part(20, SEED)),
                        ("near-regular 20-gon", near_regular_part(20, SEED))):
         d = design_fences(part)
@@ -168,6 +173,16 @@ def small_fence_cpu() -> None:
         print(f"  {name:<20} m = {d.system.m:>3}, {d.length:>2} fences: design "
               f"{(t1 - t) / reps * 1e3:.2f} ms + verification {(t2 - t1) / reps * 1e3:.2f} ms "
               f"({len(s.initial)} starts)")
+    print("fences device, default design to build (trade-off, belt layouts, exact "
+          "verification; pymunk check off), CPU per design (mean of 10)")
+    for name, part in (("random 20-gon", random_convex_part(20, SEED)),
+                       ("near-regular 20-gon", near_regular_part(20, SEED))):
+        devices.design("fences", part, physics_trials=0)
+        t = time.process_time()
+        for _ in range(10):
+            dd = devices.design("fences", part, physics_trials=0)
+        print(f"  {name:<20} {dd.data['n_fences']:>2} fences: "
+              f"{(time.process_time() - t) / 10 * 1e3:.1f} ms")
 
 
 def peer(path: str | None) -> None:
@@ -175,8 +190,9 @@ def peer(path: str | None) -> None:
         print("\npeer comparison skipped (give --peer PATH to a BerkeleyAutomation/part-feeder "
               "checkout)")
         return
-    print(f"\npeer comparison with {path}: not implemented in this benchmark yet (the "
-          "squeeze-plan comparison needs the peer's engine API); skipped")
+    print(f"\npeer comparison with {path} (short run of bench_peer.py)", flush=True)
+    subprocess.run([sys.executable, str(Path(__file__).resolve().parent / "bench_peer.py"),
+                    path, "--sizes", "16,64,256", "--seeds", "1", "--repeats", "1"], check=True)
 
 
 def main() -> None:

@@ -146,7 +146,7 @@ def cpu_time(fn: Callable[[], int], repeats: int, limit: float) -> tuple[float, 
     seconds of wall time is stopped (``SIGALRM``; a CPU-time timer,
     ``ITIMER_PROF``, would disturb ``time.process_time`` readings)."""
     best, res = math.inf, None
-    for r in range(repeats):
+    for _ in range(repeats):
         old = signal.signal(signal.SIGALRM, _on_alarm)
         signal.setitimer(signal.ITIMER_REAL, limit)
         t = time.process_time()
