@@ -149,3 +149,34 @@ def test_unit_scale_parts_are_checked_at_their_own_speed() -> None:
     rec = recommend(part, practical_model(), physics_trials=2, seed=3)
     assert rec.physics is not None and rec.physics.belt_speed < 50
     assert rec.physics.passed
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_scalar_interval_edges_equal_the_vectorised_ones(seed: int) -> None:
+    """The trade-off's scalar edges are the numpy ones, candidate for
+    candidate (same cells, arithmetic and order), on every interval node of
+    random parts, with and without friction, for continuous and modular fences."""
+    from partfeeder.feeders.fences.model import FenceModel
+    from partfeeder.feeders.fences.tradeoff import scalar_interval_edges
+    from partfeeder.geometry.random import near_regular_part, random_convex_part
+    from partfeeder.validation.robust import interval_edges
+
+    part = random_convex_part(12 + seed, 100 + seed) if seed % 2 else \
+        near_regular_part(7 + seed, seed)
+    models = [practical_model(), practical_model(0.3), FenceModel(friction=0.1),
+              FenceModel(angles=(-math.radians(40), math.radians(25), math.radians(60)))]
+    compared = 0
+    for model in models:
+        try:
+            system = fence_system(part, model)
+        except Exception:  # noqa: BLE001 - no stable edge with this friction
+            continue
+        cache: dict = {}  # type: ignore[type-arg]
+        for tr in system.transitions:
+            for i in range(system.m):
+                for L in range(system.m):
+                    want = interval_edges(system, tr, (i, L))
+                    got = scalar_interval_edges(system, tr, (i, L), cache=cache)
+                    assert got == want, (model, tr, i, L)
+                    compared += len(want)
+    assert compared > 100

@@ -44,7 +44,7 @@ from partfeeder.errors import InvalidInput, NoDesignExists
 from partfeeder.feeders.fences.design import FenceDesign, design_fences, fences_from_plan
 from partfeeder.feeders.fences.model import FenceModel, fence_system
 from partfeeder.geometry.part import Part
-from partfeeder.planning import Plan, TransferSystem, build_plan
+from partfeeder.planning import Plan, ShiftResponse, TransferSystem, build_plan
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
@@ -184,13 +184,16 @@ def layered_plan(
     cache = {} if _cache is None else _cache
     trs = {mode: [t for t in system.transitions if t.source == mode] for mode in system.modes}
 
+    fast = all(isinstance(r, ShiftResponse) for r in system.responses.values())
+
     def edges(node: Any) -> list[Any]:
         if node not in cache:
             out = []
             for tr in trs[node[1]]:
                 same = tr.target == node[1]
-                out += [(tr.target, a, mg, (d, tr.target), same)
-                        for a, mg, d in interval_edges(system, tr, node[0], tol)]
+                found = (scalar_interval_edges(system, tr, node[0], tol, cache) if fast else
+                         interval_edges(system, tr, node[0], tol))
+                out += [(tr.target, a, mg, (d, tr.target), same) for a, mg, d in found]
             cache[node] = out
         return cache[node]
 
@@ -247,6 +250,99 @@ def layered_plan(
     if max_run is not None and _longest_run([s.mode for s in plan.steps]) > max_run:
         return None
     return plan
+
+
+class _Scalar:
+    """A :class:`~partfeeder.planning.ShiftResponse` as Python lists, for
+    :func:`scalar_interval_edges` (the same IEEE arithmetic as its numpy
+    methods, without numpy's per-call cost on arrays of a few elements)."""
+
+    def __init__(self, R: ShiftResponse) -> None:
+        f = R.function
+        self.pos = [float(x) for x in R.positions]
+        self.sos = [int(x) for x in R.state_of_step]
+        self.lower = [float(x) for x in f.lower]
+        self.upper = [float(x) for x in f.upper]
+        self.C = float(f.circumference)
+        self.N = len(self.lower)
+        self.m = len(self.pos)
+
+    def x(self, s: int) -> float:
+        return self.pos[s % self.m] + self.C * (s // self.m)
+
+    def lifted(self, s: int, a: float) -> int:
+        phi = self.x(s) + a
+        w = math.floor((phi - self.lower[0]) / self.C)
+        j = bisect.bisect_right(self.lower, phi - w * self.C) - 1 + self.N * w
+        return self.sos[j % self.N] + self.m * (j // self.N)
+
+    def step(self, t: int) -> int:
+        return bisect.bisect_left(self.sos, t % self.m) + self.N * (t // self.m)
+
+    def preimage(self, s: int, lo_t: int, hi_t: int) -> tuple[float, float]:
+        jl = self.step(lo_t)
+        jh = self.step(hi_t + 1) - 1
+        x = self.x(s)
+        return (self.lower[jl % self.N] + self.C * (jl // self.N) - x,
+                self.upper[jh % self.N] + self.C * (jh // self.N) - x)
+
+    def breakpoints(self, s: int, C: float) -> list[float]:
+        x = self.x(s)
+        return [(lw - x) % self.C % C for lw in self.lower]
+
+
+def scalar_interval_edges(
+    system: TransferSystem, tr: Any, src: tuple[int, int], tol: Tolerance = DEFAULT_TOLERANCE,
+    cache: dict[Any, Any] | None = None,
+) -> list[tuple[float, float, tuple[int, int]]]:
+    """:func:`partfeeder.validation.robust.interval_edges` for a system of
+    :class:`~partfeeder.planning.ShiftResponse` responses, on Python scalars:
+    the same candidates (same cells, same arithmetic, same order), several
+    times faster on the small systems of a part's trade-off, where numpy's
+    cost per call exceeds the work (the tests compare the two on random parts).
+    ``cache`` keeps the responses' lists between calls."""
+    key = ("scalar", tr.target)
+    R = None if cache is None else cache.get(key)
+    if R is None:
+        R = _Scalar(system.responses[tr.target])  # type: ignore[arg-type]
+        if cache is not None:
+            cache[key] = R
+    m = system.m
+    C = float(system.circumference)
+    i, L = src
+    lo_tr, hi_tr = float(tr.lo), float(tr.hi)
+    if tr.angles is not None:
+        alphas = [float(a) for a in tr.angles]
+    else:
+        bps = sorted(set(R.breakpoints(i % m, C) + R.breakpoints((i + L) % m, C)))
+        cuts = {lo_tr, hi_tr}
+        if bps:
+            k0 = math.floor((lo_tr - bps[-1]) / C)
+            k1 = math.ceil((hi_tr - bps[0]) / C)
+            for k in range(k0, k1 + 1):
+                for b in bps:
+                    v = b + C * k
+                    if lo_tr < v < hi_tr:
+                        cuts.add(v)
+        cs = sorted(cuts)
+        two = 2 * tol.margin
+        alphas = [0.5 * (a + b) for a, b in zip(cs[:-1], cs[1:], strict=True) if b - a > two]
+    best: dict[tuple[int, int], tuple[float, float]] = {}
+    j = i + L
+    for a in alphas:
+        gl = R.lifted(i, a)
+        ln = min(R.lifted(j, a) - gl, m - 1)
+        a1, b1 = R.preimage(i, gl, gl + ln)
+        a2, b2 = R.preimage(j, gl, gl + ln)
+        lo = max(a1, a2, lo_tr)
+        hi = min(b1, b2, hi_tr)
+        mg = 0.5 * (hi - lo) if tr.angles is None else min(a - lo, hi - a)
+        if not (lo < a < hi and mg > tol.margin):
+            continue
+        d = (gl % m, ln)
+        if d not in best or mg > best[d][1]:
+            best[d] = (a, mg)
+    return [(a, mg_, d) for d, (a, mg_) in best.items()]
 
 
 def _longest_run(modes: Sequence[str]) -> int:
