@@ -98,3 +98,44 @@ def test_gripper_step_maps_agree_with_bfs_graph_and_exhaustive() -> None:
             assert exhaustive_plan(system).length == length
             gp = plan_grasp(part, kind)
             assert gp.plan.planner == "output-sensitive" and gp.plan.length == length
+
+
+def _plan_fields(plan):  # type: ignore[no-untyped-def]
+    return [(s.mode, s.reorientation, s.interval, s.margin, s.possible) for s in plan.steps]
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_the_scalar_level_step_gives_the_array_steps_plans(seed: int,
+                                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    """Small systems run the level step on Python scalars: the plans (every
+    reorientation, interval, margin and possible set) are those of the array
+    version, for fences with and without friction, modular fences and jaws."""
+    import math
+
+    import partfeeder.planning.output_sensitive as os_
+
+    part = (random_convex_part(8 + 3 * seed, 300 + seed) if seed % 3 else
+            near_regular_part(5 + seed, seed) if seed % 2 else random_simple_part(12, seed))
+    systems = [jaw_system(part)]
+    for model in (FenceModel(), FenceModel(friction=0.2, min_angle=math.radians(20)),
+                  FenceModel(angles=(-math.radians(40), math.radians(25), math.radians(60)))):
+        try:
+            systems.append(fence_system(part, model))
+        except Exception:  # noqa: BLE001 - no stable edge with this friction
+            pass
+    compared = 0
+    for system in systems:
+        assert system.m <= os_.SCALAR_MAX_STATES or seed % 3 == 0
+        monkeypatch.setattr(os_, "SCALAR_MAX_STATES", 0)
+        try:
+            want = _plan_fields(output_sensitive_plan(system))
+        except Exception as exc:  # noqa: BLE001 - then both must fail alike
+            want = [type(exc).__name__, str(exc)]  # type: ignore[list-item]
+        monkeypatch.setattr(os_, "SCALAR_MAX_STATES", 1000)
+        try:
+            got = _plan_fields(output_sensitive_plan(system))
+        except Exception as exc:  # noqa: BLE001
+            got = [type(exc).__name__, str(exc)]  # type: ignore[list-item]
+        assert got == want
+        compared += 1
+    assert compared >= 2

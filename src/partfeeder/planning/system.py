@@ -34,6 +34,7 @@ exhaustive planner needs only :meth:`Response.lifted` and
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -47,7 +48,7 @@ from partfeeder.mechanics.steps import StepFunction
 
 __all__ = [
     "Response", "ShiftResponse", "Transition", "TransferSystem", "winding_of", "nearest_on_circle",
-    "step_table",
+    "step_table", "ScalarShift",
 ]
 
 
@@ -223,6 +224,61 @@ class ShiftResponse:
         f = self.function
         x = float(self._x(np.array([state]))[0])
         return np.sort(np.mod(np.asarray(f.lower) - x, f.circumference))
+
+
+class ScalarShift:
+    """A :class:`ShiftResponse` on Python scalars: ``lifted``, ``preimage`` and
+    ``breakpoints`` of one state at a time, with the same IEEE arithmetic as
+    the array methods (same operations in the same order), for the planners'
+    inner loops on small systems, where numpy's cost per call exceeds the
+    work (the tests compare both on random parts).
+
+    Examples
+    --------
+    >>> from partfeeder.geometry import Part
+    >>> from partfeeder.feeders.jaw import jaw_system
+    >>> R = jaw_system(Part.from_vertices([[0, 0], [3, 0], [3, 1], [0, 1]])).responses["push"]
+    >>> S = ScalarShift(R)
+    >>> S.lifted(1, 0.4) == int(R.lifted([1], [0.4])[0])
+    True
+    """
+
+    def __init__(self, R: ShiftResponse) -> None:
+        f = R.function
+        self.pos = [float(x) for x in R.positions]
+        self.sos = [int(x) for x in R.state_of_step]
+        self.lower = [float(x) for x in f.lower]
+        self.upper = [float(x) for x in f.upper]
+        self.C = float(f.circumference)
+        self.N = len(self.lower)
+        self.m = len(self.pos)
+
+    def x(self, s: int) -> float:
+        """Position of the lifted state ``s``."""
+        return self.pos[s % self.m] + self.C * (s // self.m)
+
+    def lifted(self, s: int, a: float) -> int:
+        """:meth:`ShiftResponse.lifted` of one state and reorientation."""
+        phi = self.x(s) + a
+        w = math.floor((phi - self.lower[0]) / self.C)
+        j = bisect.bisect_right(self.lower, phi - w * self.C) - 1 + self.N * w
+        return self.sos[j % self.N] + self.m * (j // self.N)
+
+    def step(self, t: int) -> int:
+        return bisect.bisect_left(self.sos, t % self.m) + self.N * (t // self.m)
+
+    def preimage(self, s: int, lo_t: int, hi_t: int) -> tuple[float, float]:
+        """:meth:`ShiftResponse.preimage` of one state and target range."""
+        jl = self.step(lo_t)
+        jh = self.step(hi_t + 1) - 1
+        x = self.x(s)
+        return (self.lower[jl % self.N] + self.C * (jl // self.N) - x,
+                self.upper[jh % self.N] + self.C * (jh // self.N) - x)
+
+    def breakpoints(self, s: int, C: float) -> list[float]:
+        """:meth:`ShiftResponse.breakpoints` of ``s`` (unsorted), reduced modulo ``C``."""
+        x = self.x(s)
+        return [(lw - x) % self.C % C for lw in self.lower]
 
 
 @dataclass(frozen=True)

@@ -45,6 +45,7 @@ from partfeeder.feeders.fences.design import FenceDesign, design_fences, fences_
 from partfeeder.feeders.fences.model import FenceModel, fence_system
 from partfeeder.geometry.part import Part
 from partfeeder.planning import Plan, ShiftResponse, TransferSystem, build_plan
+from partfeeder.planning.system import ScalarShift
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
@@ -252,45 +253,6 @@ def layered_plan(
     return plan
 
 
-class _Scalar:
-    """A :class:`~partfeeder.planning.ShiftResponse` as Python lists, for
-    :func:`scalar_interval_edges` (the same IEEE arithmetic as its numpy
-    methods, without numpy's per-call cost on arrays of a few elements)."""
-
-    def __init__(self, R: ShiftResponse) -> None:
-        f = R.function
-        self.pos = [float(x) for x in R.positions]
-        self.sos = [int(x) for x in R.state_of_step]
-        self.lower = [float(x) for x in f.lower]
-        self.upper = [float(x) for x in f.upper]
-        self.C = float(f.circumference)
-        self.N = len(self.lower)
-        self.m = len(self.pos)
-
-    def x(self, s: int) -> float:
-        return self.pos[s % self.m] + self.C * (s // self.m)
-
-    def lifted(self, s: int, a: float) -> int:
-        phi = self.x(s) + a
-        w = math.floor((phi - self.lower[0]) / self.C)
-        j = bisect.bisect_right(self.lower, phi - w * self.C) - 1 + self.N * w
-        return self.sos[j % self.N] + self.m * (j // self.N)
-
-    def step(self, t: int) -> int:
-        return bisect.bisect_left(self.sos, t % self.m) + self.N * (t // self.m)
-
-    def preimage(self, s: int, lo_t: int, hi_t: int) -> tuple[float, float]:
-        jl = self.step(lo_t)
-        jh = self.step(hi_t + 1) - 1
-        x = self.x(s)
-        return (self.lower[jl % self.N] + self.C * (jl // self.N) - x,
-                self.upper[jh % self.N] + self.C * (jh // self.N) - x)
-
-    def breakpoints(self, s: int, C: float) -> list[float]:
-        x = self.x(s)
-        return [(lw - x) % self.C % C for lw in self.lower]
-
-
 def scalar_interval_edges(
     system: TransferSystem, tr: Any, src: tuple[int, int], tol: Tolerance = DEFAULT_TOLERANCE,
     cache: dict[Any, Any] | None = None,
@@ -304,7 +266,7 @@ def scalar_interval_edges(
     key = ("scalar", tr.target)
     R = None if cache is None else cache.get(key)
     if R is None:
-        R = _Scalar(system.responses[tr.target])  # type: ignore[arg-type]
+        R = ScalarShift(system.responses[tr.target])  # type: ignore[arg-type]
         if cache is not None:
             cache[key] = R
     m = system.m
