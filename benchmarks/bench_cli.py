@@ -162,27 +162,40 @@ def small_fence_cpu() -> None:
         d = design_fences(part)
         assert verify_design(d).verified
         reps = 200
-        t = time.process_time()
-        for _ in range(reps):
-            d = design_fences(part)
-        t1 = time.process_time()
-        for _ in range(reps):
+        # a fresh part object each time: nothing the fences remember of a part
+        # (its fence functions) is reused between repetitions
+        copies = [type(part).from_vertices(part.vertices, name=part.name) for _ in range(reps)]
+        t_design = t_verify = 0.0
+        for p in copies:  # design, then its verification, as the fences command does
+            t = time.process_time()
+            d = design_fences(p)
+            t1 = time.process_time()
             s = verify_design(d)
-        t2 = time.process_time()
+            t2 = time.process_time()
+            t_design += t1 - t
+            t_verify += t2 - t1
         assert s.verified
         print(f"  {name:<20} m = {d.system.m:>3}, {d.length:>2} fences: design "
-              f"{(t1 - t) / reps * 1e3:.2f} ms + verification {(t2 - t1) / reps * 1e3:.2f} ms "
+              f"{t_design / reps * 1e3:.2f} ms + verification {t_verify / reps * 1e3:.2f} ms "
               f"({len(s.initial)} starts)")
     print("fences device, default design to build (trade-off, belt layouts, exact "
-          "verification; pymunk check off), CPU per design (mean of 10)")
-    for name, part in (("random 20-gon", random_convex_part(20, SEED)),
-                       ("near-regular 20-gon", near_regular_part(20, SEED))):
-        devices.design("fences", part, physics_trials=0)
+          "verification; pymunk check off), CPU per design: the first 10 random 20-gons "
+          "(seeds from SEED) with a design under the default practical angles")
+    from partfeeder.errors import NoDesignExists
+
+    done, tried, cpu = 0, 0, 0.0
+    while done < 10:
+        part = random_convex_part(20, SEED + tried)
+        tried += 1
         t = time.process_time()
-        for _ in range(10):
-            dd = devices.design("fences", part, physics_trials=0)
-        print(f"  {name:<20} {dd.data['n_fences']:>2} fences: "
-              f"{(time.process_time() - t) / 10 * 1e3:.1f} ms")
+        try:
+            devices.design("fences", part, physics_trials=0)
+        except NoDesignExists:
+            continue
+        cpu += time.process_time() - t
+        done += 1
+    print(f"  random 20-gon        {cpu / done * 1e3:.1f} ms ({tried - done} of {tried} parts "
+          "had no design)")
 
 
 def peer(path: str | None) -> None:
