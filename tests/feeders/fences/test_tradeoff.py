@@ -180,3 +180,18 @@ def test_scalar_interval_edges_equal_the_vectorised_ones(seed: int) -> None:
                     assert got == want, (model, tr, i, L)
                     compared += len(want)
     assert compared > 100
+
+
+def test_big_systems_skip_the_layered_search_and_say_so() -> None:
+    """Above TRADEOFF_MAX_STATES states the shortest design is the only
+    candidate (the layered programme would take hours on a 300-gon)."""
+    from partfeeder.feeders.fences import tradeoff as T
+    from partfeeder.geometry.random import near_regular_part
+
+    part = near_regular_part(T.TRADEOFF_MAX_STATES + 8, 3)
+    rec = recommend(part, practical_model(), physics_trials=0)
+    assert [c.label for c in rec.candidates] == ["shortest"]
+    assert rec.chosen.design.system.m > T.TRADEOFF_MAX_STATES
+    assert any("trade-off's search" in n for n in rec.notes)
+    small = recommend(near_regular_part(12, 3), practical_model(), physics_trials=0)
+    assert len(small.candidates) > 1 and not any("trade-off's search" in n for n in small.notes)

@@ -57,6 +57,7 @@ __all__ = [
     "PHYSICS_TRIALS",
     "PASS_RATE",
     "MAX_EXTRA",
+    "TRADEOFF_MAX_STATES",
     "practical_model",
     "layered_plan",
     "Candidate",
@@ -106,6 +107,13 @@ PASS_RATE = 0.95
 MAX_EXTRA = 4
 #: at most this many designs of the trade-off are run in physics
 MAX_PHYSICS_TRIES = 3
+#: the trade-off's layered programme runs on systems of at most this many
+#: states: its layers hold up to ``2 m^2`` interval nodes with ``O(m)`` edges
+#: each, for up to ``k + 4`` layers (a random 20-gon, m = 3-18: 0.1 s; a
+#: near-regular 32-gon, m = 33: 2.4 s; 48-gon: 9.3 s; a 300-gon: hours).
+#: Above it the shortest design (spec 3.3, O(k m log m)) is the only
+#: candidate, and the recommendation says so.
+TRADEOFF_MAX_STATES = 40
 
 
 def practical_model(
@@ -431,7 +439,9 @@ def candidate_designs(
     every margin reaches ``floor`` (the narrowest belt, found by
     :func:`layered_plan`), plus the shortest design itself.  Duplicates are
     dropped.  The search stops one length after the first design that
-    reaches the floor with a compact belt (:data:`COMPACT_WIDTH`).
+    reaches the floor with a compact belt (:data:`COMPACT_WIDTH`).  Systems
+    of more than :data:`TRADEOFF_MAX_STATES` states get the shortest design
+    only.
 
     Raises
     ------
@@ -451,6 +461,8 @@ def candidate_designs(
         if capped is not None and _signature(capped) not in seen:
             seen.add(_signature(capped))
             out.append(_candidate(capped, f"shortest, at most {max_run} per side", belt_width))
+    if system.m > TRADEOFF_MAX_STATES:
+        return out
     cache: dict[Any, list[Any]] = {}
     stop_at: int | None = None
     for n in range(k, k + max_extra + 1):
@@ -687,6 +699,12 @@ def recommend(
     notes: list[str] = []
     cands = candidate_designs(part, model, floor=floor, max_extra=max_extra,
                               max_run=max_same_side, belt_width=belt_width, tol=tol)
+    m = cands[0].design.system.m
+    if m > TRADEOFF_MAX_STATES:
+        notes.append(f"the part has {m} stable orientations on the belt: above "
+                     f"{TRADEOFF_MAX_STATES} the trade-off's search over designs of more "
+                     "fences is skipped (its cost grows like m^4), and the shortest design "
+                     "is the candidate")
     if explicit is not None:
         ex = _candidate(explicit, explicit_label, belt_width)
         if ex.layout is None:
