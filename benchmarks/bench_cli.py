@@ -8,7 +8,10 @@ Prints, in one run:
   a random 10^4-vertex hull (``push``), a near-regular 256-gon (``squeeze``),
   a near-regular 300-gon and a ~5000-vertex part built from a random push
   function (spec Theorem 2.8, ``geometry.construct``; ``fences``), each with
-  the ratio to the small part;
+  the ratio to the small part (``fences`` with ``--physics-trials 0``: the
+  pymunk check of the chosen design runs the belt 24 times, seconds each; the
+  small random 20-gon is the first from the seed with a fence design under
+  the default angles);
 * the CLI's start-up: ``partfeeder --help`` and which heavy modules a small
   ``push`` loads;
 * the graph / output-sensitive CPU time ratio at n = 1000 hull vertices on the
@@ -77,10 +80,25 @@ def _best(*args: str, reps: int) -> tuple[float, float]:
     return min(w for w, _ in runs), min(c for _, c in runs)
 
 
+#: the fences command's pymunk check of the chosen design (24 belt runs per
+#: design, seconds each) is off here: this measures planning and the exact model
+FLAGS = {"fences": ("--physics-trials", "0")}
+
+
 def commands(tmp: Path, quick: bool) -> None:
+    from partfeeder import devices
+    from partfeeder.errors import NoDesignExists
+
+    seed = SEED  # the first random 20-gon with a fence design under the default angles
+    while True:
+        try:
+            devices.design("fences", random_convex_part(20, seed), physics_trials=0)
+            break
+        except NoDesignExists:
+            seed += 1
     small = {
         "bracket": Path(__file__).resolve().parents[1] / "src/partfeeder/data/example_part.json",
-        "random 20-gon": _save(random_convex_part(20, SEED), tmp / "r20.json"),
+        "random 20-gon": _save(random_convex_part(20, seed), tmp / "r20.json"),
     }
     big = [
         ("push", "random 10^4-vertex hull", random_convex_part(10_000, SEED)),
@@ -94,13 +112,13 @@ def commands(tmp: Path, quick: bool) -> None:
     base: dict[str, float] = {}
     for cmd in ("push", "squeeze", "fences"):
         for name, path in small.items():
-            w, c = _best(cmd, str(path), reps=3)
+            w, c = _best(cmd, str(path), *FLAGS.get(cmd, ()), reps=3)
             n = len(json.loads(path.read_text())["vertices"])
             print(f"{cmd:<8} {name:<28} {n:>6} {w:>8.2f} {c:>7.2f} {'':>8}", flush=True)
             base[cmd] = max(base.get(cmd, 0.0), c)
     for cmd, name, part in big:
         path = _save(part, tmp / f"{cmd}-{len(part.hull)}.json")
-        w, c, out = _cli(cmd, str(path))
+        w, c, out = _cli(cmd, str(path), *FLAGS.get(cmd, ()))
         label = f"{name}"
         n = len(part.hull)
         print(f"{cmd:<8} {label:<28} {n:>6} {w:>8.2f} {c:>7.2f} {c / base[cmd]:>8.1f}",
