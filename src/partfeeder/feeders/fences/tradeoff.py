@@ -725,8 +725,9 @@ def recommend(
     first = queue[0]
     if explicit is None and first.min_margin < floor - tol.angle:
         best = max(c.min_margin for c in cands)
-        notes.append(f"no design with up to {max_extra} fences more than the shortest reaches "
-                     f"the margin floor {math.degrees(floor):.2f}° (best "
+        what = ("the shortest design does not reach" if m > TRADEOFF_MAX_STATES else
+                f"no design with up to {max_extra} fences more than the shortest reaches")
+        notes.append(f"{what} the margin floor {math.degrees(floor):.2f}° (best "
                      f"{math.degrees(best):.2f}°)")
     tried: list[tuple[Candidate, PhysicsCheck]] = []
     chosen, phys, recommended = first, None, True
