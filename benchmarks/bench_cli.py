@@ -8,17 +8,24 @@ Prints, in one run:
   a random 10^4-vertex hull (``push``), a near-regular 256-gon (``squeeze``),
   a near-regular 300-gon and a ~5000-vertex part built from a random push
   function (spec Theorem 2.8, ``mechanics.construct``; ``fences``), each with
-  the ratio to the small part;
+  the ratio to the small part (``fences`` with ``--physics-trials 0``: the
+  pymunk check of the chosen design runs the belt 24 times, seconds each; the
+  small random 20-gon is the first from the seed with a fence design under
+  the default angles);
 * the CLI's start-up: ``partfeeder --help`` and which heavy modules a small
   ``push`` loads;
 * the graph / output-sensitive CPU time ratio at n = 1000 hull vertices on the
   hard family of ``bench_fences.py`` (parts from random push functions, long
   designs), same part and seed;
-* the CPU time of one verified fence design (design + exact verification) of
-  a random and of a near-regular 20-gon;
-* ``--peer PATH`` (a checkout of BerkeleyAutomation/part-feeder) is accepted
-  for a comparison of squeeze plans with that engine, which is not
-  implemented yet: the run says it skipped it.
+* the CPU time of one verified fence design of a random and of a
+  near-regular 20-gon: the shortest design (spec 3.3, the planner) plus its
+  exact verification, and the fences device's default path
+  (``partfeeder.devices.design("fences", part, physics_trials=0)``: the
+  trade-off of up to ten candidate designs, each laid out on the belt, then
+  the exact verification; the pymunk check off);
+* ``--peer PATH`` (a checkout of BerkeleyAutomation/part-feeder): squeeze
+  plans against that engine on the same integer parts, a short run of
+  ``bench_peer.py`` (the full table: ``python benchmarks/bench_peer.py PATH``).
 
 Every command's output must say ``verified``; the run fails otherwise.  Seeded.
 
@@ -73,10 +80,25 @@ def _best(*args: str, reps: int) -> tuple[float, float]:
     return min(w for w, _ in runs), min(c for _, c in runs)
 
 
+#: the fences command's pymunk check of the chosen design (24 belt runs per
+#: design, seconds each) is off here: this measures planning and the exact model
+FLAGS = {"fences": ("--physics-trials", "0")}
+
+
 def commands(tmp: Path, quick: bool) -> None:
+    from partfeeder import devices
+    from partfeeder.errors import NoDesignExists
+
+    seed = SEED  # the first random 20-gon with a fence design under the default angles
+    while True:
+        try:
+            devices.design("fences", random_convex_part(20, seed), physics_trials=0)
+            break
+        except NoDesignExists:
+            seed += 1
     small = {
         "bracket": Path(__file__).resolve().parents[1] / "src/partfeeder/data/example_part.json",
-        "random 20-gon": _save(random_convex_part(20, SEED), tmp / "r20.json"),
+        "random 20-gon": _save(random_convex_part(20, seed), tmp / "r20.json"),
     }
     big = [
         ("push", "random 10^4-vertex hull", random_convex_part(10_000, SEED)),
@@ -90,13 +112,13 @@ def commands(tmp: Path, quick: bool) -> None:
     base: dict[str, float] = {}
     for cmd in ("push", "squeeze", "fences"):
         for name, path in small.items():
-            w, c = _best(cmd, str(path), reps=3)
+            w, c = _best(cmd, str(path), *FLAGS.get(cmd, ()), reps=3)
             n = len(json.loads(path.read_text())["vertices"])
             print(f"{cmd:<8} {name:<28} {n:>6} {w:>8.2f} {c:>7.2f} {'':>8}", flush=True)
             base[cmd] = max(base.get(cmd, 0.0), c)
     for cmd, name, part in big:
         path = _save(part, tmp / f"{cmd}-{len(part.hull)}.json")
-        w, c, out = _cli(cmd, str(path))
+        w, c, out = _cli(cmd, str(path), *FLAGS.get(cmd, ()))
         label = f"{name}"
         n = len(part.hull)
         print(f"{cmd:<8} {label:<28} {n:>6} {w:>8.2f} {c:>7.2f} {c / base[cmd]:>8.1f}",
@@ -149,25 +171,49 @@ def ratio() -> None:
 
 
 def small_fence_cpu() -> None:
+    from partfeeder import devices
     from partfeeder.feeders.fences.design import design_fences, verify_design
 
-    print("\nverified fence design of a 20-gon, CPU per design (mean of 200)")
+    print("\nverified shortest fence design of a 20-gon, CPU per design (mean of 200)")
     for name, part in (("random 20-gon", random_convex_part(20, SEED)),
                        ("near-regular 20-gon", near_regular_part(20, SEED))):
         d = design_fences(part)
         assert verify_design(d).verified
         reps = 200
-        t = time.process_time()
-        for _ in range(reps):
-            d = design_fences(part)
-        t1 = time.process_time()
-        for _ in range(reps):
+        # a fresh part object each time: nothing the fences remember of a part
+        # (its fence functions) is reused between repetitions
+        copies = [type(part).from_vertices(part.vertices, name=part.name) for _ in range(reps)]
+        t_design = t_verify = 0.0
+        for p in copies:  # design, then its verification, as the fences command does
+            t = time.process_time()
+            d = design_fences(p)
+            t1 = time.process_time()
             s = verify_design(d)
-        t2 = time.process_time()
+            t2 = time.process_time()
+            t_design += t1 - t
+            t_verify += t2 - t1
         assert s.verified
         print(f"  {name:<20} m = {d.system.m:>3}, {d.length:>2} fences: design "
-              f"{(t1 - t) / reps * 1e3:.2f} ms + verification {(t2 - t1) / reps * 1e3:.2f} ms "
+              f"{t_design / reps * 1e3:.2f} ms + verification {t_verify / reps * 1e3:.2f} ms "
               f"({len(s.initial)} starts)")
+    print("fences device, default design to build (trade-off, belt layouts, exact "
+          "verification; pymunk check off), CPU per design: the first 10 random 20-gons "
+          "(seeds from SEED) with a design under the default practical angles")
+    from partfeeder.errors import NoDesignExists
+
+    done, tried, cpu = 0, 0, 0.0
+    while done < 10:
+        part = random_convex_part(20, SEED + tried)
+        tried += 1
+        t = time.process_time()
+        try:
+            devices.design("fences", part, physics_trials=0)
+        except NoDesignExists:
+            continue
+        cpu += time.process_time() - t
+        done += 1
+    print(f"  random 20-gon        {cpu / done * 1e3:.1f} ms ({tried - done} of {tried} parts "
+          "had no design)")
 
 
 def peer(path: str | None) -> None:
@@ -175,8 +221,9 @@ def peer(path: str | None) -> None:
         print("\npeer comparison skipped (give --peer PATH to a BerkeleyAutomation/part-feeder "
               "checkout)")
         return
-    print(f"\npeer comparison with {path}: not implemented in this benchmark yet (the "
-          "squeeze-plan comparison needs the peer's engine API); skipped")
+    print(f"\npeer comparison with {path} (short run of bench_peer.py)", flush=True)
+    subprocess.run([sys.executable, str(Path(__file__).resolve().parent / "bench_peer.py"),
+                    path, "--sizes", "16,64,256", "--seeds", "1", "--repeats", "1"], check=True)
 
 
 def main() -> None:

@@ -25,6 +25,7 @@ for others.
 
 from __future__ import annotations
 
+import math
 import weakref
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -34,10 +35,11 @@ import numpy as np
 from partfeeder.errors import NoDesignExists
 from partfeeder.planning.intervals import build_plan, shortest_plan
 from partfeeder.planning.plan import Plan
-from partfeeder.planning.system import TransferSystem, Transition
+from partfeeder.planning.system import ScalarShift, ShiftResponse, TransferSystem, Transition
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
-__all__ = ["SAME_MODE", "set_cells", "interval_edges", "robust_plan", "most_robust_plan",
+__all__ = ["SAME_MODE", "set_cells", "interval_edges", "scalar_interval_edges",
+           "robust_plan", "most_robust_plan",
            "check_robust_length", "longest_run", "brute_force_max_min_margin"]
 
 
@@ -148,6 +150,64 @@ def interval_edges(
         key = (int(g), int(length))
         if key not in best or marg > best[key][1]:
             best[key] = (float(a), float(marg))
+    return [(a, mg_, d) for d, (a, mg_) in best.items()]
+
+
+#: systems of at most this many states take :func:`scalar_interval_edges`
+SCALAR_MAX_STATES = 40
+
+
+def scalar_interval_edges(
+    system: TransferSystem, tr: Any, src: tuple[int, int], tol: Tolerance = DEFAULT_TOLERANCE,
+    cache: dict[Any, Any] | None = None,
+) -> list[tuple[float, float, tuple[int, int]]]:
+    """:func:`interval_edges` for a system of
+    :class:`~partfeeder.planning.ShiftResponse` responses, on Python scalars:
+    the same candidates (same cells, same arithmetic, same order), several
+    times faster on the small systems of a part's trade-off, where numpy's
+    cost per call exceeds the work (the tests compare the two on random parts).
+    ``cache`` keeps the responses' lists between calls."""
+    key = ("scalar", tr.target)
+    R = None if cache is None else cache.get(key)
+    if R is None:
+        R = ScalarShift(system.responses[tr.target])  # type: ignore[arg-type]
+        if cache is not None:
+            cache[key] = R
+    m = system.m
+    C = float(system.circumference)
+    i, L = src
+    lo_tr, hi_tr = float(tr.lo), float(tr.hi)
+    if tr.angles is not None:
+        alphas = [float(a) for a in tr.angles]
+    else:
+        bps = sorted(set(R.breakpoints(i % m, C) + R.breakpoints((i + L) % m, C)))
+        cuts = {lo_tr, hi_tr}
+        if bps:
+            k0 = math.floor((lo_tr - bps[-1]) / C)
+            k1 = math.ceil((hi_tr - bps[0]) / C)
+            for k in range(k0, k1 + 1):
+                for b in bps:
+                    v = b + C * k
+                    if lo_tr < v < hi_tr:
+                        cuts.add(v)
+        cs = sorted(cuts)
+        two = 2 * tol.margin
+        alphas = [0.5 * (a + b) for a, b in zip(cs[:-1], cs[1:], strict=True) if b - a > two]
+    best: dict[tuple[int, int], tuple[float, float]] = {}
+    j = i + L
+    for a in alphas:
+        gl = R.lifted(i, a)
+        ln = min(R.lifted(j, a) - gl, m - 1)
+        a1, b1 = R.preimage(i, gl, gl + ln)
+        a2, b2 = R.preimage(j, gl, gl + ln)
+        lo = max(a1, a2, lo_tr)
+        hi = min(b1, b2, hi_tr)
+        mg = 0.5 * (hi - lo) if tr.angles is None else min(a - lo, hi - a)
+        if not (lo < a < hi and mg > tol.margin):
+            continue
+        d = (gl % m, ln)
+        if d not in best or mg > best[d][1]:
+            best[d] = (a, mg)
     return [(a, mg_, d) for d, (a, mg_) in best.items()]
 
 
@@ -389,6 +449,9 @@ def _edges_fn(system: TransferSystem, tol: Tolerance) -> Callable[[Any], list[An
     the system (plans of several lengths over one system share it)."""
     cache = _edge_cache(system, tol)
     monotone = system.is_monotone
+    # small systems of shift responses: Python scalars beat numpy's per-call cost
+    scalar = (monotone and system.m <= SCALAR_MAX_STATES
+              and all(isinstance(r, ShiftResponse) for r in system.responses.values()))
 
     def edges(node: Any) -> list[Any]:
         if node in cache:
@@ -399,8 +462,9 @@ def _edges_fn(system: TransferSystem, tol: Tolerance) -> Callable[[Any], list[An
             if tr.source != mode:
                 continue
             if monotone:
-                out += [(tr, a, mg, (d, tr.target)) for a, mg, d in
-                        interval_edges(system, tr, states, tol)]
+                found = (scalar_interval_edges(system, tr, states, tol, cache) if scalar
+                         else interval_edges(system, tr, states, tol))
+                out += [(tr, a, mg, (d, tr.target)) for a, mg, d in found]
             else:
                 out += [(tr, a, mg, (img, tr.target)) for a, mg, img in  # type: ignore[misc]
                         set_cells(system, tr, states, tol)]

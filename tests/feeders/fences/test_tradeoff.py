@@ -209,3 +209,48 @@ def test_default_designs_are_compact_and_short(seed: int) -> None:
         if min(fits) <= MAX_WIDTH:
             assert c.width_diameters <= MAX_WIDTH + 1e-9
         assert c.belt_length / c.diameter <= 12.5 * c.n_fences + 2
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_scalar_interval_edges_equal_the_vectorised_ones(seed: int) -> None:
+    """The trade-off's scalar edges are the numpy ones, candidate for
+    candidate (same cells, arithmetic and order), on every interval node of
+    random parts, with and without friction, for continuous and modular fences."""
+    from partfeeder.feeders.fences.model import FenceModel
+    from partfeeder.geometry.random import near_regular_part, random_convex_part
+    from partfeeder.planning.robust import interval_edges, scalar_interval_edges
+
+    part = random_convex_part(12 + seed, 100 + seed) if seed % 2 else \
+        near_regular_part(7 + seed, seed)
+    models = [practical_model(), practical_model(0.3), FenceModel(friction=0.1),
+              FenceModel(angles=(-math.radians(40), math.radians(25), math.radians(60)))]
+    compared = 0
+    for model in models:
+        try:
+            system = fence_system(part, model)
+        except Exception:  # noqa: BLE001 - no stable edge with this friction
+            continue
+        cache: dict = {}  # type: ignore[type-arg]
+        for tr in system.transitions:
+            for i in range(system.m):
+                for L in range(system.m):
+                    want = interval_edges(system, tr, (i, L))
+                    got = scalar_interval_edges(system, tr, (i, L), cache=cache)
+                    assert got == want, (model, tr, i, L)
+                    compared += len(want)
+    assert compared > 100
+
+
+def test_big_systems_skip_the_layered_search_and_say_so() -> None:
+    """Above TRADEOFF_MAX_STATES states the shortest design is the only
+    candidate (the layered programme would take hours on a 300-gon)."""
+    from partfeeder.feeders.fences import tradeoff as T
+    from partfeeder.geometry.random import near_regular_part
+
+    part = near_regular_part(T.TRADEOFF_MAX_STATES + 8, 3)
+    rec = recommend(part, practical_model(), physics_trials=0)
+    assert [c.label for c in rec.candidates] == ["shortest"]
+    assert rec.chosen.design.system.m > T.TRADEOFF_MAX_STATES
+    assert any("trade-off's search" in n for n in rec.notes)
+    small = recommend(near_regular_part(12, 3), practical_model(), physics_trials=0)
+    assert len(small.candidates) > 1 and not any("trade-off's search" in n for n in small.notes)
