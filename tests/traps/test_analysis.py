@@ -189,22 +189,26 @@ def test_nonconvex_bracket_against_brute_force() -> None:
             _check_against_brute_force(pp, _random_trap(rng, pp, convex=False), 800)
 
 
-@pytest.mark.xfail(reason="the general analysis can report a zero-length unsafe interval at "
-                   "a critical placement (the verdict is right, the reported failure point "
-                   "is not unsafe); known limit, docs/traps.md", strict=False)
 def test_traps_with_edges_parallel_to_the_part_agree_with_brute_force() -> None:
     """A trap cut as a shrunken copy of the part has every edge parallel to
-    one of the part's: crossing pairs of parallel edges used to divide by
-    zero in the convex path (now it hands over to the general analysis)."""
+    one of the part's: pairs of parallel edges meet at the same placement,
+    which rounding splits into events a few ulps apart.  The interval
+    between them (and between a numerically split double root) is a single
+    placement within the length tolerance -- critical, hence safe -- and
+    must not be reported as an unsafe interval: every reported interval is
+    longer than the tolerance and unsafe at its middle, in both the convex
+    and the general analysis, and they agree."""
     import math
 
     import numpy as np
 
     from partfeeder.geometry import Part
-    from partfeeder.traps.analysis import analyse, brute_force_fed, is_safe
+    from partfeeder.tolerance import DEFAULT_TOLERANCE
+    from partfeeder.traps.analysis import analyse, analyse_general, brute_force_fed, is_safe
     from partfeeder.traps.model import PlacedPart, Trap
 
     rng = np.random.default_rng(3)
+    rejected = 0
     for _ in range(6):
         a = np.sort(rng.uniform(0, 2 * math.pi, 5))
         part = Part.from_vertices(np.c_[np.cos(a), np.sin(a)] * [2.0, 1.0])
@@ -213,11 +217,20 @@ def test_traps_with_edges_parallel_to_the_part_agree_with_brute_force() -> None:
         for k, dy in ((0.5, 0.4), (0.8, 0.1)):
             T = (v - v.mean(axis=0)) * k + v.mean(axis=0) + [3.0, dy]
             trap = Trap.from_polygons([T])
-            verdict = analyse(pp, trap)
-            if verdict.fed:
+            c, g = analyse(pp, trap), analyse_general(pp, trap)
+            assert c.fed == g.fed
+            if c.fed:
                 assert brute_force_fed(pp, trap, n=1500)[0]
-            else:  # a scan may miss a short unsafe interval: check its middle
-                assert any(not is_safe(pp, trap, 0.5 * (a + b)) for a, b in verdict.unsafe)
+                continue
+            for verdict in (c, g):
+                for lo, hi in verdict.unsafe:
+                    assert hi - lo > DEFAULT_TOLERANCE.length * 2.0
+                    assert not is_safe(pp, trap, 0.5 * (lo + hi))
+                assert verdict.falls_at == verdict.unsafe[0][0]
+            if not c.fed:
+                rejected += 1
+                assert math.isclose(c.falls_at, g.falls_at, abs_tol=1e-7)
+    assert rejected >= 2  # the cases that used to report a zero-length interval
 
 
 def part_stable(part):  # type: ignore[no-untyped-def]

@@ -234,7 +234,10 @@ def analyse_general(pp: PlacedPart, trap: Trap, tol: Tolerance = DEFAULT_TOLERAN
         mids = 0.5 * (cuts[:-1] + cuts[1:])
         ok = _contains_many(A, B, mids, scale, tol)
         for a, b, good in zip(cuts[:-1], cuts[1:], ok, strict=True):
-            if good or b - a <= 0:
+            # an interval no longer than the length tolerance is one placement,
+            # between two (numerically split) roots or events: critical, hence
+            # safe (Lemma 6.2), never an unsafe interval of its own
+            if good or b - a <= tol.length * scale:
                 continue
             if unsafe and abs(unsafe[-1][1] - a) <= tol.length * scale:
                 unsafe[-1] = (unsafe[-1][0], float(b))

@@ -151,7 +151,10 @@ def analyse_convex(pp: PlacedPart, trap: Trap,
     order = np.argsort(q, kind="stable")
     q, kind, ea, eb = q[order], kind[order], ea[order], eb[order]
     # simultaneous events (parallel edges meeting) are fine: their toggles commute
-    # and the zero-length interval between them is skipped.
+    # and the interval between them is skipped -- also when rounding puts them
+    # a few ulps apart: an interval no longer than the length tolerance holds
+    # a single placement, where only some of the simultaneous toggles are
+    # applied (its crossing set is meaningless).
     # placements with c strictly inside T(q)
     txl, _, txr, _ = chain_crossings(T, np.array([0.0]))
     if not np.isfinite(txl[0]):
@@ -187,7 +190,7 @@ def analyse_convex(pp: PlacedPart, trap: Trap,
         if k + 1 == len(q):
             break
         lo, hi = max(float(q[k]), cin[0]), min(float(q[k + 1]), cin[1])
-        if hi <= lo:
+        if hi - lo <= eps:
             continue
         qm = 0.5 * (lo + hi)
         if not crossing:
@@ -224,6 +227,8 @@ def analyse_convex(pp: PlacedPart, trap: Trap,
             cuts = [lo] + [r for r in roots if lo < r < hi] + [hi]
             crit += cuts[1:-1]
             for u, v in zip(cuts[:-1], cuts[1:], strict=True):
+                if v - u <= eps:
+                    continue  # a single (critical, hence safe) placement: a double root
                 s = 0.5 * (u + v)
                 f = c0 + c1 * s + c2 * s * s
                 if f < -tol.angle * scale * scale:
