@@ -143,7 +143,20 @@ def test_every_design_is_verified_by_the_analysis(part: Part, kind: str) -> None
     if "interval" in d.region:
         lo, hi = d.region["interval"]
         val = next(iter(d.parameters.values()))
-        assert lo < val < hi and math.isclose(d.margin, 0.5 * (hi - lo))
+        assert lo < val < hi and math.isclose(d.margin, min(val - lo, hi - val))
+        ph = d.physical  # the track's needs on each side (physical=True, the default)
+        fed_side = val - lo if kind == "balcony" else hi - val
+        assert math.isclose(ph["fed_margin"], fed_side, rel_tol=1e-9, abs_tol=1e-12)
+        assert math.isclose(ph["fed_margin"] + ph["reject_margin"], hi - lo, rel_tol=1e-9)
+        if ph["satisfied"]:
+            assert ph["fed_margin"] >= ph["fed_need"] and \
+                ph["reject_margin"] >= ph["reject_need"]
+        else:  # split in proportion to the needs
+            assert math.isclose(ph["fed_margin"] * ph["reject_need"],
+                                ph["reject_margin"] * ph["fed_need"], rel_tol=1e-9)
+        mid = design_trap(part, kind, physical=False)
+        assert math.isclose(next(iter(mid.parameters.values())), 0.5 * (lo + hi))
+        assert math.isclose(mid.margin, 0.5 * (hi - lo)) and not mid.physical
 
 
 def test_gap_design_feeds_the_orientation_with_the_longest_critical_gap() -> None:
@@ -200,7 +213,7 @@ def test_polygonal_search_reports_failure() -> None:
 
 def test_tolerances_are_tight() -> None:
     part = rectangle(4.0, 2.0)
-    d = design_trap(part, "gap")
+    d = design_trap(part, "gap", physical=False)
     want = [v.fed for v in d.verdicts].index(True)
     tt = trap_tolerance(d.trap, d.placements, want, rel_tol=1e-4)
     # gap: feasible (1, 2], chosen 1.5: grows by 0.25 per side, shrinks by 0.25
@@ -210,10 +223,16 @@ def test_tolerances_are_tight() -> None:
     assert not analyse(d.placements[want], big).fed
     small = offset_trap(d.trap, -tt.shrink * 1.05)
     assert sum(analyse(p, small).fed for p in d.placements) == 2
-    b = design_trap(part, "balcony")
+    b = design_trap(part, "balcony", physical=False)
     tb = trap_tolerance(b.trap, b.placements, [v.fed for v in b.verdicts].index(True))
     assert math.isclose(tb.shift_up, 0.5, rel_tol=1e-2)
     assert math.isclose(tb.shift_down, 0.5, rel_tol=1e-2)
+    # the design for the track keeps more on the fed side: the gap grows (the
+    # fed orientation's side) by half the fed margin per side
+    p = design_trap(part, "gap")
+    tp = trap_tolerance(p.trap, p.placements, want, rel_tol=1e-4)
+    assert p.physical["fed_margin"] != p.physical["reject_margin"]
+    assert math.isclose(tp.grow, 0.5 * p.physical["fed_margin"], rel_tol=1e-3)
 
 
 def test_polygonal_optimiser_without_seed_acceptance() -> None:

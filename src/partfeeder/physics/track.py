@@ -49,8 +49,12 @@ conveying speed at these defaults is in docs/traps.md.
 A trial ends when the part is **fed** (its centre of mass 0.6 hull
 diameters past the last cut-out, still on the track surface), has **fallen** (centre
 of mass below the track surface by more than the part's thickness: through
-the cut-out, or off the inner edge ``y > W``, back into the bowl), or is
-**stuck** (it advanced less than a tenth of its diameter in 2 s).
+the cut-out, or off the inner edge ``y > W``, back into the bowl), is
+**jammed** (at the trap -- its front past the first cut-out's start -- it
+advanced less than a tenth of its diameter in ``jam_time``, default
+:data:`JAM_TIME` = 2 s: wedged in the cut-out, neither fed nor rejected; a
+real feeder stops there), or is **stuck** (the same anywhere else, or a
+diverging simulation).
 """
 
 from __future__ import annotations
@@ -80,9 +84,11 @@ __all__ = [
     "static_margin_limit",
     "railing_hold_depth",
     "physical_margin_limit",
+    "trap_margin_needs",
     "DYNAMIC_MARGIN_FACTOR",
     "THICKNESS_FACTOR",
     "TRACK_MASS_RATIO",
+    "JAM_TIME",
 ]
 
 #: default part thickness: this factor times the smallest stable height
@@ -100,6 +106,10 @@ RUN_UP = 4.0
 #: mass of the vibrating track body relative to the part (the part does not
 #: disturb the drive)
 TRACK_MASS_RATIO = 1.0e5
+
+#: a part that advances less than a tenth of its diameter in this time
+#: (seconds) has jammed (at the trap) or is stuck (elsewhere)
+JAM_TIME = 2.0
 
 TWO_PI = 2.0 * math.pi
 G = 9.81
@@ -426,8 +436,10 @@ class TrackTrial:
     Attributes
     ----------
     outcome : str
-        ``"fed"``, ``"fell"`` (through the cut-out or off the inner edge) or
-        ``"stuck"``.
+        ``"fed"``, ``"fell"`` (through the cut-out or off the inner edge),
+        ``"jammed"`` (no progress at the trap within the jam time: wedged in
+        the cut-out) or ``"stuck"`` (no progress elsewhere, or the
+        simulation diverged).
     where : str
         ``"trap"`` (fell over a cut-out), ``"inner edge"`` (fell off
         ``y > W``), ``"track"`` (fell elsewhere) or ``""``.
@@ -480,12 +492,15 @@ def _rest_height_offset(part: Part, yaw: float) -> float:
 
 def run_trial(scene: TrackScene, orientation: float, *, x_gap: float = 0.0,
               y_offset: float = 0.0, phase: float = 0.0, settle: float = 0.0,
-              max_time: float = 60.0, model: Any = None) -> TrackTrial:
+              max_time: float = 60.0, model: Any = None,
+              jam_time: float = JAM_TIME) -> TrackTrial:
     """Put the part on the track in in-plane ``orientation`` (a contact
     direction: ``orientation`` maps to ``+y``, as for a stable orientation,
     spec 6.1) with its front ``x_gap`` (part units) before the first cut-out
     plus ``settle`` (part units of extra run-up), ``y_offset`` away from the
-    railing, the drive at ``phase``; run until it is fed, falls or sticks.
+    railing, the drive at ``phase``; run until it is fed, falls, jams at
+    the trap or sticks elsewhere (less than a tenth of a diameter of progress
+    in ``jam_time`` seconds), or ``max_time`` passes (``"stuck"``).
     """
     import mujoco
 
@@ -544,7 +559,9 @@ def run_trial(scene: TrackScene, orientation: float, *, x_gap: float = 0.0,
             break
         if x - last_x >= 0.1 * D:
             last_x, last_t = x, tt
-        elif tt - last_t > 2.0:
+        elif tt - last_t > jam_time:
+            if x + 0.5 * D >= tx0:
+                outcome, where = "jammed", "trap"
             break
     Rm = d.xmat[bid].reshape(3, 3)
     flipped = bool(Rm[2, 2] < 0.7)
@@ -662,3 +679,54 @@ def physical_margin_limit(part: Part, settings: TrackSettings | None = None) -> 
     t = float(s.thickness) if s.thickness is not None else \
         THICKNESS_FACTOR * min(p.height for p in pl)
     return max(static_margin_limit(part, s), DYNAMIC_MARGIN_FACTOR * t)
+
+
+
+def trap_margin_needs(part: Part, kind: str, settings: TrackSettings | None = None,
+                      speed: float | None = None) -> dict[str, float]:
+    """The margins a one-parameter trap (balcony, reverse balcony, gap) needs
+    on the track, on each side of its feasible interval (part units).
+
+    ``fed``
+        Between the parameter and the fed orientation's critical value:
+        :func:`physical_margin_limit` (the static margin of the tilt and the
+        railing, and the dynamic margin of a hopping part).
+    ``reject``
+        Between the parameter and the critical value of the nearest rejected
+        orientation: the static margin ``delta``, plus, for a reverse
+        balcony (the rejected part tips towards the railing),
+        :func:`railing_hold_depth`, and, for a gap (unsafe over ``gamma``
+        minus the critical length of track), the length the part travels in
+        its fall time at ``speed`` (part units/s; default the track speed of
+        :func:`partfeeder.throughput.default_speed`).
+
+    Measured in docs/traps.md ("Design rules on the track").
+
+    Examples
+    --------
+    >>> r = Part.from_vertices([[0, 0], [40, 0], [40, 20], [0, 20]])
+    >>> n = trap_margin_needs(r, "reverse-balcony")
+    >>> round(n["fed"], 3), round(n["reject"], 3), round(n["thickness"], 3)
+    (1.2, 2.924, 6.0)
+    """
+    from partfeeder.throughput import default_speed
+    from partfeeder.traps.model import stable_placements
+
+    s = settings or TrackSettings()
+    pl, _ = stable_placements(part)
+    t = float(s.thickness) if s.thickness is not None else \
+        THICKNESS_FACTOR * min(p.height for p in pl)
+    units = getattr(part, "units", "mm") or "mm"
+    scale = UNIT_TO_M.get(units, 1e-3)
+    lim = physical_limits(t, max(float(p.com[1]) for p in pl), s, scale)
+    delta = lim["static_margin"]
+    v = default_speed(units) if speed is None else float(speed)
+    crossing = v * lim["fall_time"]
+    reject = delta
+    if kind == "reverse-balcony":
+        reject += railing_hold_depth(t, s)
+    elif kind == "gap":
+        reject += crossing
+    return {"fed": max(delta, DYNAMIC_MARGIN_FACTOR * t), "reject": float(reject),
+            "thickness": t, "static_margin": delta, "crossing_length": float(crossing),
+            "railing_hold_depth": railing_hold_depth(t, s)}

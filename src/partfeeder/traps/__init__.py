@@ -58,7 +58,9 @@ def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None, *,
     ``orientations`` (``{orientation, fed, falls_at, probability}``),
     ``verified``, and ``feed_rate`` (:func:`partfeeder.throughput.trap_feed_rate`
     at track ``speed`` and part ``spacing``, defaults stated there) with
-    ``physical_margin_limit`` (:func:`partfeeder.physics.track.physical_margin_limit`)
+    ``physical_margin_limit`` (:func:`partfeeder.physics.track.physical_margin_limit`),
+    ``physical_margins`` (one-parameter kinds: ``TrapDesign.physical``, the
+    margins kept on the fed and the reject side against the track's needs)
     and ``track_warnings`` (:func:`partfeeder.validation.traps.track_warnings`;
     per orientation ``rejection_depth``, ``tips_towards_railing``,
     ``unsafe_length``)."""
@@ -93,6 +95,7 @@ def trap_json(d: TrapDesign, tolerance: dict[str, Any] | None = None, *,
         ],
         "feed_rate": rate.to_dict(),
         "physical_margin_limit": physical_margin_limit(d.part),
+        "physical_margins": d.physical or None,
         "track_warnings": warns,
         "trap": d.trap.to_dict(),
         "frame": ("track frame: railing y = 0, parts move in +x; falls_at is the x of the "

@@ -14,7 +14,9 @@ the highest yield delivers the most parts per minute.
 (``feed=`` each stable orientation), and ranks them by
 
 1. whether the design's margin is at least the margin the vibrating track
-   needs (:func:`partfeeder.physics.track.physical_margin_limit`: the static
+   needs (one-parameter kinds: both sides of the interval keep what
+   :func:`partfeeder.physics.track.trap_margin_needs` asks, ``physical``;
+   the others: :func:`partfeeder.physics.track.physical_margin_limit`: the static
    margin a track tilted towards its railing leaves undecided, and the
    measured dynamic margin; designs below it are physically marginal,
    docs/traps.md "On a vibrating track"),
@@ -68,9 +70,11 @@ def choose_trap(part: Part, kinds: tuple[str, ...] | None = None,
     Parameters
     ----------
     min_margin : float, optional
-        Margins below this are physically marginal (default:
-        :func:`partfeeder.physics.track.physical_margin_limit` of the default
-        track).
+        Margins below this are physically marginal (default: one-parameter
+        kinds must meet both needs of
+        :func:`partfeeder.physics.track.trap_margin_needs`, ``physical``; the
+        others :func:`partfeeder.physics.track.physical_margin_limit` of the
+        default track).
     criterion : {"yield", "margin"}
     feed : float, optional
         Only traps feeding this stable orientation (radians).
@@ -93,6 +97,7 @@ def choose_trap(part: Part, kinds: tuple[str, ...] | None = None,
 
     if criterion not in ("yield", "margin"):
         raise InvalidInput(f"criterion must be 'yield' or 'margin', not {criterion!r}")
+    given = min_margin is not None
     if min_margin is None:
         from partfeeder.physics.track import physical_margin_limit
 
@@ -115,8 +120,9 @@ def choose_trap(part: Part, kinds: tuple[str, ...] | None = None,
                 continue
             y = next((q for o, q in probs if tol.same_angle(o, d.fed_orientation)), 0.0)
             m = float(d.margin) if math.isfinite(d.margin) else 0.0
-            cands.append(Candidate(kind, float(d.fed_orientation), float(y), m,
-                                   m >= min_margin, d))
+            ok = bool(d.physical["satisfied"]) if d.physical and not given else \
+                m >= min_margin
+            cands.append(Candidate(kind, float(d.fed_orientation), float(y), m, ok, d))
     if not cands:
         raise NoDesignExists("no trap of kind " + ", ".join(kinds or CHOOSABLE_KINDS)
                              + " feeds exactly one stable orientation of this part")

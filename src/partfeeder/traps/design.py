@@ -66,6 +66,7 @@ __all__ = [
     "evaluate",
     "SAMPLES_PER_PIECE",
     "predicted_fed",
+    "split_interval",
 ]
 
 KINDS = ("balcony", "reverse-balcony", "balcony-pair", "gap", "canyon", "slot", "polygon")
@@ -366,6 +367,12 @@ class TrapDesign:
         Distance of the chosen parameters to the region's boundary.
     critical : dict
         Per orientation critical parameters (balcony/gap), when defined.
+    physical : dict
+        One-parameter kinds designed with ``physical=True``: the margins on
+        the fed and the reject side of the feasible interval, the margins the
+        vibrating track needs there
+        (:func:`partfeeder.physics.track.trap_margin_needs`) and whether both
+        are met (``satisfied``).
     """
 
     part: Part
@@ -379,6 +386,7 @@ class TrapDesign:
     region: dict[str, Any] = field(default_factory=dict)
     margin: float = math.nan
     critical: dict[str, Any] = field(default_factory=dict)
+    physical: dict[str, Any] = field(default_factory=dict)
 
     @property
     def track_width(self) -> float:
@@ -413,12 +421,24 @@ def _no(kind: str, why: str) -> NoDesignExists:
 
 def design_trap(part: Part, kind: str, track_width: float | None = None,
                 tol: Tolerance = DEFAULT_TOLERANCE, *, seed: int = 0,
-                vertices: int = 4, feed: float | None = None) -> TrapDesign:
+                vertices: int = 4, feed: float | None = None,
+                physical: bool = True) -> TrapDesign:
     """Design a trap of ``kind`` with the feeding property (spec 6.3).
 
     Chooses the fed orientation (or uses ``feed``, a stable orientation in
     radians) and the parameters with the largest margin to the boundary of the
     feasible region, then re-verifies the design with the exact analysis.
+
+    For balconies, reverse balconies and gaps with ``physical=True`` (the
+    default: the design to build) the parameter is not the interval's
+    midpoint but placed so that each side keeps the margin the vibrating
+    track needs there (:func:`partfeeder.physics.track.trap_margin_needs`:
+    the fed orientation must not fall while hopping; a rejected one must not
+    be held by the railing or cross a gap before it falls), the surplus
+    split evenly; when the interval is too short for both, it is split in
+    proportion to the two needs and ``physical["satisfied"]`` is false
+    (docs/traps.md, "Design rules on the track").  ``physical=False`` gives
+    the midpoint of spec 6.3.
 
     Raises
     ------
@@ -430,9 +450,13 @@ def design_trap(part: Part, kind: str, track_width: float | None = None,
     Examples
     --------
     >>> from partfeeder.geometry import Part
-    >>> d = design_trap(Part.from_vertices([[0, 0], [4, 0], [4, 2], [0, 2]]), "balcony")
+    >>> r = Part.from_vertices([[0, 0], [4, 0], [4, 2], [0, 2]])
+    >>> d = design_trap(r, "balcony", physical=False)
     >>> round(d.parameters["width"], 6), round(d.fed_orientation, 6), d.verified
     (1.5, 1.570796, True)
+    >>> d = design_trap(r, "balcony")  # fed side keeps 0.2 x thickness 0.6 and half the rest
+    >>> round(d.parameters["width"], 6), d.physical["satisfied"]
+    (1.541657, True)
     """
     if kind not in KINDS:
         raise InvalidInput(f"unknown trap kind {kind!r}; use one of {', '.join(KINDS)}")
@@ -449,7 +473,12 @@ def design_trap(part: Part, kind: str, track_width: float | None = None,
         return search_polygon_trap(part, W, k=vertices, seed=seed, tol=tol, only=only)
     L = _long(pl)
     if kind in ("balcony", "reverse-balcony", "gap"):
-        return _design_1d(part, kind, pl, W, L, tol, only)
+        needs = None
+        if physical:
+            from partfeeder.physics.track import trap_margin_needs
+
+            needs = trap_margin_needs(part, kind)
+        return _design_1d(part, kind, pl, W, L, tol, only, needs)
     if kind in ("canyon", "balcony-pair"):
         return _design_2d(part, kind, pl, W, L, tol, only)
     return _design_slot(part, pl, W, L, tol, only=only)
@@ -468,10 +497,10 @@ def _orientation_index(pl: list[PlacedPart], feed: float) -> int:
 
 def _finish(part: Part, kind: str, params: dict[str, Any], W: float, L: float,
             want: float, region: dict[str, Any], margin: float, critical: dict[str, Any],
-            tol: Tolerance) -> TrapDesign:
+            tol: Tolerance, physical: dict[str, Any] | None = None) -> TrapDesign:
     trap = trap_from_parameters(kind, params, W, L)
     d = evaluate(part, trap, tol, kind=kind, parameters=params, region=region, margin=margin,
-                 critical=critical)
+                 critical=critical, physical=dict(physical or {}))
     if not d.verified or not tol.same_angle(d.fed_orientation or 0.0, want):
         raise InternalCheckFailed(
             f"internal check failed: the {kind} design does not verify in the exact analysis "
@@ -480,7 +509,8 @@ def _finish(part: Part, kind: str, params: dict[str, Any], W: float, L: float,
 
 
 def _design_1d(part: Part, kind: str, pl: list[PlacedPart], W: float, L: float,
-               tol: Tolerance, only: int | None = None) -> TrapDesign:
+               tol: Tolerance, only: int | None = None,
+               needs: dict[str, float] | None = None) -> TrapDesign:
     eps = tol.length * max(1.0, W)
     if kind == "balcony":
         crit = np.array([critical_balcony_width(p, tol) for p in pl])
@@ -513,10 +543,44 @@ def _design_1d(part: Part, kind: str, pl: list[PlacedPart], W: float, L: float,
                   f"{'smallest' if kind == 'balcony' else 'largest'} critical "
                   f"{'length' if kind == 'gap' else 'width'}, "
                   f"{math.degrees(pl[i].orientation):.2f}°")
-    val = 0.5 * (lo + hi)
+    val, margin = 0.5 * (lo + hi), 0.5 * (hi - lo)
     region = {"interval": [lo, hi], "closed": "left" if kind == "balcony" else "right"}
-    return _finish(part, kind, {key: val}, W, L, pl[i].orientation, region, 0.5 * (hi - lo),
-                   critical, tol)
+    phys: dict[str, Any] = {}
+    if needs is not None:
+        a_f, a_r, ok = split_interval(hi - lo, needs["fed"], needs["reject"])
+        # the fed side is lo for a balcony (fed for mu >= lo), hi for the others
+        val = lo + a_f if kind == "balcony" else hi - a_f
+        margin = min(a_f, a_r)
+        phys = {"fed_margin": a_f, "reject_margin": a_r, "fed_need": needs["fed"],
+                "reject_need": needs["reject"], "satisfied": ok,
+                "rule": "each side of the feasible interval keeps the margin the vibrating "
+                        "track needs there (fed: static and dynamic margin; rejected: static "
+                        "margin plus railing hold or crossing length)"}
+    return _finish(part, kind, {key: val}, W, L, pl[i].orientation, region, margin,
+                   critical, tol, phys)
+
+
+def split_interval(width: float, fed_need: float, reject_need: float
+                   ) -> tuple[float, float, bool]:
+    """Split a feasible interval of ``width`` into the margins on the fed and
+    the reject side: each side gets its need plus half the surplus, or, when
+    the interval is too short, a share proportional to its need.  Returns
+    ``(fed_margin, reject_margin, both_needs_met)``.
+
+    Examples
+    --------
+    >>> split_interval(6.0, 2.0, 1.0)
+    (3.5, 2.5, True)
+    >>> split_interval(3.0, 4.0, 2.0)
+    (2.0, 1.0, False)
+    """
+    f, r, w = max(0.0, float(fed_need)), max(0.0, float(reject_need)), float(width)
+    if f + r <= w:
+        extra = 0.5 * (w - f - r)
+        return f + extra, r + extra, True
+    if f + r <= 0:
+        return 0.5 * w, 0.5 * w, True
+    return w * f / (f + r), w * r / (f + r), False
 
 
 def _design_2d(part: Part, kind: str, pl: list[PlacedPart], W: float, L: float,

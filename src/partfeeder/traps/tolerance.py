@@ -101,7 +101,8 @@ def trap_tolerance(trap: Trap, placements: list[PlacedPart], want: int,
     --------
     >>> from partfeeder.geometry import Part
     >>> from partfeeder.traps.design import design_trap
-    >>> d = design_trap(Part.from_vertices([[0, 0], [4, 0], [4, 2], [0, 2]]), "balcony")
+    >>> d = design_trap(Part.from_vertices([[0, 0], [4, 0], [4, 2], [0, 2]]), "balcony",
+    ...                 physical=False)
     >>> t = trap_tolerance(d.trap, d.placements, 1)
     >>> round(t.shift_up, 2), round(t.shift_down, 2)
     (0.5, 0.5)

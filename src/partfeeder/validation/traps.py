@@ -9,7 +9,8 @@
   part in that orientation at a random position before the trap (front
   ``0.05-0.5`` diameters before the first cut-out after a one-diameter
   run-up, ``0-5 %`` of the track width off the railing, random drive
-  phase); the share fed, fallen and stuck, with Wilson intervals, against
+  phase); the share fed, fallen, jammed (wedged at the trap, neither fed
+  nor rejected) and stuck, with Wilson intervals, against
   the exact analysis's prediction (§6.2);
 - ``N`` runs with the part dropped in a uniformly random in-plane
   orientation up to 10 % of the track width off the railing, two diameters
@@ -19,8 +20,10 @@
   the measured yield (share of all runs fed in the fed orientation).
 
 A run *agrees* when the part is fed (still in its orientation, not flipped)
-where the analysis says fed, and falls where it says rejected; a stuck part
-(jammed in the cut-out) agrees with neither.  Each disagreement is
+where the analysis says fed, and falls where it says rejected; a jammed
+part (no progress at the trap within
+:data:`partfeeder.physics.track.JAM_TIME`) agrees with neither and is
+counted separately (``jammed`` per orientation, ``jams`` per design).  Each disagreement is
 attributed to the physical limits of the quasi-static model
 (:func:`partfeeder.physics.track.physical_limits`): the static margin ``delta`` lost to the track's
 tilt and the railing's friction, and the fall time the part needs over the
@@ -132,7 +135,14 @@ def track_warnings(d: Any, settings: Any = None, speed: float | None = None
         elif ln < need:
             warns.append(f"{a} is unsafe over only {ln:.3g} of track, less than it travels "
                          f"in its fall time ({need:.3g} at {v:.3g}/s): it may cross")
-    if math.isfinite(d.margin) and d.margin < lim and d.verified:
+    phys = getattr(d, "physical", None) or {}
+    if phys and d.verified:
+        if not phys["satisfied"]:
+            warns.append(f"the feasible interval is too short for the track: margins "
+                         f"{phys['fed_margin']:.3g} on the fed side (needs "
+                         f"{phys['fed_need']:.3g}) and {phys['reject_margin']:.3g} on the "
+                         f"reject side (needs {phys['reject_need']:.3g})")
+    elif math.isfinite(d.margin) and d.margin < lim and d.verified:
         warns.append(f"margin {d.margin:.3g} is below {lim:.3g}, the margin a vibrating track "
                      "tilted towards its railing needs")
     return rows, warns
@@ -148,12 +158,14 @@ def disagreement_cause(row: dict[str, Any], margin: float, delta: float, need: f
     :func:`partfeeder.physics.track.railing_hold_depth`."""
     pred_fed = row["predicted"] == "fed"
     unsafe = float(row.get("unsafe_length") or 0.0)
-    bad = {k: int(row[k]) for k in ("fed", "fell", "stuck", "turned")}
+    bad = {k: int(row.get(k, 0)) for k in ("fed", "fell", "jammed", "stuck", "turned")}
     if pred_fed:
         bad["fed"] = 0
         top = max(bad, key=lambda k: bad[k])
-        if top == "stuck":
+        if top == "jammed":
             return "jammed: tips into the cut-out and wedges"
+        if top == "stuck":
+            return "stuck before the trap (no progress)"
         if top == "turned":
             return ("turned in the plane: over the cut-out the conveying friction acts on "
                     "the supported area only, off the centre of mass, and yaws the part "
@@ -164,8 +176,10 @@ def disagreement_cause(row: dict[str, Any], margin: float, delta: float, need: f
         return "falls: bounces off the supported area while hopping (dynamic)"
     bad["fell"] = 0
     top = max(bad, key=lambda k: bad[k])
-    if top == "stuck":
+    if top == "jammed":
         return "jams: tips into the cut-out and wedges against its far edge"
+    if top == "stuck":
+        return "stuck before the trap (no progress)"
     if top == "turned":
         return ("turns in the plane over the cut-out (friction on the supported area only) "
                 "and passes in another orientation")
@@ -227,7 +241,7 @@ def run_trap_physics(data: dict[str, Any], trials: int, seed: int = 0, *,
     notes: list[str] = []
     period = d.period
     for v, p in zip(d.verdicts, d.placements, strict=True):
-        counts = {"fed": 0, "fell": 0, "stuck": 0, "flipped": 0, "turned": 0}
+        counts = {"fed": 0, "fell": 0, "jammed": 0, "stuck": 0, "flipped": 0, "turned": 0}
         offs = []
         for _ in range(trials):
             tr = run_trial(scene, v.orientation, model=model,
@@ -237,24 +251,27 @@ def run_trap_physics(data: dict[str, Any], trials: int, seed: int = 0, *,
             turned = abs(math.remainder(tr.orientation - v.orientation, period)) > \
                 ORIENTATION_SLACK
             fed = tr.outcome == "fed" and not tr.flipped and not turned
-            counts["fed" if fed else "stuck" if tr.outcome == "stuck" else "fell"
-                   if tr.outcome == "fell" else "turned"] += 1
+            counts["fed" if fed else tr.outcome if tr.outcome in ("jammed", "stuck", "fell")
+                   else "turned"] += 1
             counts["flipped"] += int(tr.flipped and tr.outcome == "fed")
             if math.isfinite(tr.speed):
                 speeds.append(tr.speed)
             if math.isfinite(tr.entry_offset):
                 offs.append(tr.entry_offset)
-            success.append(fed == v.fed and tr.outcome != "stuck")
+            success.append(fed == v.fed and tr.outcome not in ("jammed", "stuck"))
             finals.append(tr.orientation if tr.outcome == "fed" else None)
             if progress is not None:
                 progress(1)
         n = trials
         lo, hi = wilson_interval(counts["fed"], n)
+        jlo, jhi = wilson_interval(counts["jammed"], n)
         agree = (counts["fed"] == n) if v.fed else (counts["fell"] == n)
         rows.append({"orientation": v.orientation, "predicted": "fed" if v.fed else "rejected",
                      "trials": n, "fed": counts["fed"], "fell": counts["fell"],
-                     "stuck": counts["stuck"], "turned": counts["turned"],
+                     "jammed": counts["jammed"], "stuck": counts["stuck"],
+                     "turned": counts["turned"],
                      "fed_rate": counts["fed"] / n, "fed_interval": [lo, hi],
+                     "jam_rate": counts["jammed"] / n, "jam_interval": [jlo, jhi],
                      "agrees": bool(agree), "unsafe_length": unsafe[len(rows)],
                      "rejection_depth": depths[len(rows)][0],
                      "tips_towards_railing": depths[len(rows)][1],
@@ -271,9 +288,15 @@ def run_trap_physics(data: dict[str, Any], trials: int, seed: int = 0, *,
             r["cause"] = disagreement_cause(r, margin, delta, need, hold)
             notes.append(f"orientation {math.degrees(r['orientation']):.1f}°: predicted "
                          f"{r['predicted']}, fed {r['fed']}/{r['trials']}, fell {r['fell']}, "
-                         f"stuck {r['stuck']}: {r['cause']}")
+                         f"jammed {r['jammed']}, stuck {r['stuck']}: {r['cause']}")
+    n_runs = sum(r["trials"] for r in rows)
+    n_jam = sum(r["jammed"] for r in rows)
     extra: dict[str, Any] = {
         "per_orientation": rows,
+        "jams": {"jammed": n_jam, "runs": n_runs,
+                 "rate": n_jam / n_runs if n_runs else math.nan,
+                 "interval": list(wilson_interval(n_jam, n_runs)) if n_runs else
+                 [math.nan, math.nan]},
         "conveying_speed": v_mean,
         "track": {**s.to_dict(), "thickness": scene.thickness, "track_width": W,
                   "units": part.units},
@@ -346,7 +369,7 @@ def trap_physics_lines(ph: dict[str, Any]) -> list[str]:
         lo, hi = r["fed_interval"]
         lines.append(f"  {math.degrees(r['orientation']):7.2f}°: predicted {r['predicted']:8s} "
                      f"fed {r['fed']}/{r['trials']} ({lo:.0%}–{hi:.0%}), fell {r['fell']}, "
-                     f"stuck {r['stuck']}, turned {r['turned']}"
+                     f"jammed {r.get('jammed', 0)}, stuck {r['stuck']}, turned {r['turned']}"
                      + ("" if r["agrees"] else "  <- disagrees"))
     rnd = ph.get("random")
     if rnd:
