@@ -86,7 +86,7 @@ def parts() -> list[Part]:
 
 #: order of the runs: kinds whose design is independent of the track's limits
 #: first (a changed design of a later kind re-runs only that kind)
-RUN_ORDER = ("canyon", "slot", "balcony-pair", "polygon", "balcony", "reverse-balcony", "gap")
+RUN_ORDER = ("canyon", "slot", "balcony", "reverse-balcony", "gap", "balcony-pair", "polygon")
 
 #: CPU seconds per track run, measured (docs/traps.md), for the estimate
 CPU_PER_RUN = 0.06
@@ -128,9 +128,9 @@ def run(trials: int, out: Path, only: list[str] | None = None, kinds: list[str] 
     out.mkdir(parents=True, exist_ok=True)
     tasks = _tasks(only, kinds, shard)
     designs: dict[tuple[str, str], Any] = {}
-    todo = []
-    n_runs = 0
-    for part, kind in tasks:
+
+    def design(part: Part, kind: str) -> Any:
+        """(design, JSON, fingerprint, CPU s), or ``None`` (recorded) when none exists."""
         path = out / f"{part.name}__{kind}.json"
         t0 = time.process_time()
         try:
@@ -139,31 +139,31 @@ def run(trials: int, out: Path, only: list[str] | None = None, kinds: list[str] 
             if not path.exists():
                 _write(path, {"part": part.name, "kind": kind, "status": "no design",
                               "reason": str(exc), "error": type(exc).__name__})
-            continue
+            return None
         data = trap_json(d)
-        key = _key(data, trials, seed)
         designs[(part.name, kind)] = (d, data)
-        if path.exists():
-            old = json.loads(path.read_text())
-            if old.get("key") == key:
-                continue
-        todo.append((part, kind, d, data, key, time.process_time() - t0))
-        n_runs += trials * len(d.verdicts)
-    randoms = []
-    for part in {p.name: p for p, _ in tasks}.values():
-        path = out / f"{part.name}__random.json"
-        first = next((k for k in KINDS if (part.name, k) in designs), None)
-        if first is None or path.exists() and \
-                json.loads(path.read_text()).get("trials") == trials:
-            continue
-        randoms.append((part, first))
-        n_runs += trials
-    print(f"{len(todo)} designs and {len(randoms)} random-arrival sets to run: {n_runs} track "
-          f"runs, about {n_runs * CPU_PER_RUN / 60:.0f} CPU minutes at {CPU_PER_RUN} s per run",
-          file=sys.stderr, flush=True)
+        return d, data, _key(data, trials, seed), time.process_time() - t0
+
+    def done(part: Part, kind: str, key: str) -> bool:
+        path = out / f"{part.name}__{kind}.json"
+        return path.exists() and json.loads(path.read_text()).get("key") == key
+
     if estimate:
+        n_runs = n_designs = 0
+        for part, kind in tasks:
+            got = design(part, kind)
+            if got is not None and not done(part, kind, got[2]):
+                n_designs += 1
+                n_runs += trials * len(got[0].verdicts)
+        print(f"{n_designs} designs to run: {n_runs} track runs, about "
+              f"{n_runs * CPU_PER_RUN / 60:.0f} CPU minutes at {CPU_PER_RUN} s per run "
+              f"(plus {trials} random arrivals per part without a record)", file=sys.stderr)
         return
-    for part, kind, d, data, key, t_design in todo:
+    for part, kind in tasks:
+        got = design(part, kind)
+        if got is None or done(part, kind, got[2]):
+            continue
+        d, data, key, t_design = got
         t0 = time.process_time()
         res = run_trap_physics(data, trials, seed=seed, run_random=False)
         rec = {"part": part.name, "kind": kind, "status": "measured", "key": key,
@@ -175,6 +175,14 @@ def run(trials: int, out: Path, only: list[str] | None = None, kinds: list[str] 
         _write(out / f"{part.name}__{kind}.json", rec)
         print(f"{part.name:12s} {kind:16s} {rec['cpu_seconds']:6.1f} s CPU", file=sys.stderr,
               flush=True)
+    randoms = []
+    for part in {p.name: p for p, _ in tasks}.values():
+        path = out / f"{part.name}__random.json"
+        first = next((k for k in KINDS if (part.name, k) in designs), None)
+        if first is None or path.exists() and \
+                json.loads(path.read_text()).get("trials") == trials:
+            continue
+        randoms.append((part, first))
     for part, kind in randoms:
         d, data = designs[(part.name, kind)]
         t0 = time.process_time()

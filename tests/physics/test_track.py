@@ -133,3 +133,27 @@ def test_physical_limits() -> None:
     assert physical_limits(10.0, 20.0, flat)["static_margin"] == 0.0
     assert railing_hold_depth(10.0, flat) == pytest.approx(10.0 * flat.friction)
     assert physical_margin_limit(RECT) >= static_margin_limit(RECT) > 0
+
+
+def test_a_part_wedged_in_a_gap_is_reported_jammed() -> None:
+    """The bracket's gap (midpoint design): in orientation 270° the part tips
+    forward into the gap and wedges against its far edge -- outcome
+    ``jammed``, neither fed nor fallen -- while the fed orientation passes;
+    :func:`jam_check` counts the jams and applies the rule."""
+    from partfeeder.io.parts import example_part
+    from partfeeder.physics.track import MAX_JAM_RATE, jam_check
+
+    part = example_part()
+    d = design_trap(part, "gap", physical=False)
+    by_deg = {round(math.degrees(v.orientation)): v for v in d.verdicts}
+    assert not by_deg[270].fed and by_deg[232].fed
+    r = jam_check(part, d.trap, [by_deg[270].orientation, by_deg[232].orientation], trials=4)
+    jam, fed = r["per_orientation"]
+    assert jam["jammed"] >= 2 and fed["jammed"] == 0
+    assert r["jams"] and r["max_rate"] > MAX_JAM_RATE and r["runs"] == 8
+    scene = track_scene(part, d.trap)
+    tr = run_trial(scene, by_deg[270].orientation, x_gap=0.2 * scene.diameter,
+                   settle=scene.diameter, jam_time=0.5)
+    assert tr.outcome in ("jammed", "fell")  # a shorter jam time still reports it
+    with pytest.raises(InvalidInput):
+        jam_check(part, d.trap, [0.0], trials=0)

@@ -47,3 +47,27 @@ def test_no_candidate_and_bad_criterion() -> None:
         choose_trap(sq, ("balcony",))
     with pytest.raises(InvalidInput):
         choose_trap(bracket(), ("balcony",), criterion="speed")
+
+
+def test_jam_screen_takes_the_next_candidate() -> None:
+    """The jam rule in the choice: a screen that reports a jam for the
+    first-ranked candidate makes the next one the choice, the jamming one
+    ranked last with its jam rate; nothing jams -> the ranking is kept."""
+    part = triangle()
+    kinds = ("balcony", "reverse-balcony", "gap")
+    _, plain = choose_trap(part, kinds)
+    key = [(c.kind, round(c.orientation, 9)) for c in plain]
+    seen: list[tuple[str, float]] = []
+
+    def screen(d):  # type: ignore[no-untyped-def]
+        k = (d.kind, round(d.fed_orientation, 9))
+        seen.append(k)
+        return {"jams": k == key[0], "max_rate": 0.5 if k == key[0] else 0.0}
+
+    d, cands = choose_trap(part, kinds, screen=screen)
+    assert (d.kind, round(d.fed_orientation, 9)) == key[1]
+    assert seen == key[:2]  # screened in ranked order, stopped at the first that passes
+    assert (cands[-1].kind, round(cands[-1].orientation, 9)) == key[0]
+    assert cands[-1].to_dict()["jams"] is True and cands[0].to_dict()["jam_rate"] == 0.0
+    d2, _ = choose_trap(part, kinds, screen=lambda d: {"jams": False, "max_rate": 0.0})
+    assert (d2.kind, round(d2.fed_orientation, 9)) == key[0]

@@ -98,6 +98,10 @@ def register(app: typer.Typer) -> None:
         spacing: Annotated[float | None, typer.Option(
             "--spacing", help="Part spacing on the track, centre to centre (default 2 "
             "diameters).")] = None,
+        jam_check: Annotated[int, typer.Option(
+            "--jam-check", help="Jam rule: N MuJoCo track runs per orientation; a design "
+            "jamming in > 5 % of some orientation's runs is refused (with --choose yield / "
+            "--kind any the next candidate is taken). 0: off.")] = 0,
         json_out: Annotated[bool, typer.Option("--json", help="Print the design as JSON.")] = False,
         out: Annotated[Path | None, typer.Option(
             "--out", help="Write JSON, DXF and figures here.")] = None,
@@ -123,7 +127,7 @@ def register(app: typer.Typer) -> None:
         else:
             r = get_device("trap").design(part, kind=kind, track_width=track_width, feed=feed,
                                           vertices=vertices, seed=seed, choose=choose,
-                                          speed=speed, spacing=spacing)
+                                          speed=speed, spacing=spacing, jam_check=jam_check)
         d, data, tt = r.raw, r.to_json(), r.extras["tolerance"]
         cands = r.extras.get("candidates", [])
         files = _write(out, d, data) if out is not None else []

@@ -31,6 +31,10 @@ class TrapOptions(FeedRateOptions):
                                "printed); default: the one with the largest margin.")
     vertices: int = Field(4, description="Polygon traps: at most this many vertices.")
     seed: int = Field(0, description="Polygon traps: search seed.")
+    jam_check: int = Field(0, ge=0, description="The jam rule: run the design this many times "
+                           "per orientation on the MuJoCo track and refuse it (with --choose "
+                           "yield or --kind any: take the next candidate) when some "
+                           "orientation jams in more than 5 % of the runs; 0: off.")
 
     @field_validator("kind")
     @classmethod
@@ -50,7 +54,8 @@ class TrapOptions(FeedRateOptions):
 
 
 def _finish(part: Any, d: Any, opts: Any, device: str = "trap",
-            candidates: list[Any] | None = None) -> Design:
+            candidates: list[Any] | None = None,
+            jams: dict[str, Any] | None = None) -> Design:
     """The JSON (with the tolerance of a verified trap) and the record."""
     from partfeeder.io.jsonable import jsonable
     from partfeeder.traps import trap_json
@@ -66,6 +71,12 @@ def _finish(part: Any, d: Any, opts: Any, device: str = "trap",
     data = trap_json(d, tt, speed=opts.speed, spacing=opts.spacing)
     if candidates:
         data["candidates"] = [c.to_dict() for c in candidates]
+    if jams is not None:
+        data["jam_check"] = jams
+        if jams["jams"]:
+            data["track_warnings"] = [*data["track_warnings"], (
+                f"jams: in {jams['max_rate']:.0%} of {jams['trials']} track runs of some "
+                "orientation the part wedged in the cut-out (neither fed nor rejected)")]
     data = jsonable(data)
     ver = Verification(len(d.placements), 1.0 if d.verified else 0.0, MODEL)
     return Design(device, part, opts, ver, d, data,
@@ -77,18 +88,28 @@ def _build(part: Any, opts: Any, source: str | None) -> Design:
 
     rad = None if opts.feed is None else math.radians(opts.feed)
     cands: list[Any] = []
+    screen = None
+    if opts.jam_check > 0:
+        from partfeeder.physics.track import jam_check
+
+        def screen(x: Any) -> dict[str, Any]:
+            return jam_check(x.part, x.trap, [v.orientation for v in x.verdicts],
+                             trials=opts.jam_check, seed=opts.seed)
+    jams = None
     if opts.choose == "yield" or opts.kind == "any":
         from partfeeder.traps.choice import choose_trap
 
         d, cands = choose_trap(part, None if opts.kind == "any" else (opts.kind,),
                                opts.track_width, criterion=opts.choose, feed=rad,
-                               seed=opts.seed, vertices=opts.vertices)
+                               seed=opts.seed, vertices=opts.vertices, screen=screen)
+        jams = cands[0].jam_check
     else:
         d = plan_trap(part, opts.kind, opts.track_width, seed=opts.seed,
                       vertices=opts.vertices, feed=rad)
+        jams = screen(d) if screen is not None else None
     if not d.verified:
         raise InternalCheckFailed("internal check failed: design did not verify")
-    return _finish(part, d, opts, candidates=cands)
+    return _finish(part, d, opts, candidates=cands, jams=jams)
 
 
 def design_trap(part: Any, kind: str, **options: Any) -> Design:

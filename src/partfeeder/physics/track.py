@@ -85,6 +85,8 @@ __all__ = [
     "railing_hold_depth",
     "physical_margin_limit",
     "trap_margin_needs",
+    "jam_check",
+    "MAX_JAM_RATE",
     "DYNAMIC_MARGIN_FACTOR",
     "THICKNESS_FACTOR",
     "TRACK_MASS_RATIO",
@@ -110,6 +112,10 @@ TRACK_MASS_RATIO = 1.0e5
 #: a part that advances less than a tenth of its diameter in this time
 #: (seconds) has jammed (at the trap) or is stuck (elsewhere)
 JAM_TIME = 2.0
+
+#: a design whose measured jam rate (:func:`jam_check`) exceeds this in any
+#: orientation is refused by the jam rule (docs/traps.md)
+MAX_JAM_RATE = 0.05
 
 TWO_PI = 2.0 * math.pi
 G = 9.81
@@ -730,3 +736,46 @@ def trap_margin_needs(part: Part, kind: str, settings: TrackSettings | None = No
     return {"fed": max(delta, DYNAMIC_MARGIN_FACTOR * t), "reject": float(reject),
             "thickness": t, "static_margin": delta, "crossing_length": float(crossing),
             "railing_hold_depth": railing_hold_depth(t, s)}
+
+
+
+def jam_check(part: Part, trap: Trap, orientations: list[float], trials: int = 10,
+              seed: int = 0, settings: TrackSettings | None = None) -> dict[str, Any]:
+    """The jam rule's measurement: ``trials`` runs per stable orientation on
+    the track (as in the validation: front 0.05-0.5 diameters before the
+    cut-out after a one-diameter run-up, 0-5 % of the width off the railing,
+    random drive phase) and how many of them jam at the trap (outcome
+    ``"jammed"`` of :func:`run_trial`).
+
+    Returns ``{"trials", "per_orientation": [{"orientation", "jammed",
+    "rate"}], "jammed", "runs", "max_rate", "jams"}``; ``jams`` is whether
+    some orientation jams in more than :data:`MAX_JAM_RATE` of its runs.
+    Costs about ``0.05 s`` of CPU per run.
+
+    Raises
+    ------
+    InvalidInput
+        ``trials < 1`` or bad settings.
+    """
+    import mujoco
+
+    if trials < 1:
+        raise InvalidInput(f"the jam check needs at least 1 run per orientation, not {trials}")
+    scene = track_scene(part, trap, settings)
+    model = mujoco.MjModel.from_xml_string(scene.xml)
+    rng = np.random.default_rng(seed)
+    D, W = scene.diameter, scene.track_width
+    rows = []
+    for o in orientations:
+        n = 0
+        for _ in range(trials):
+            tr = run_trial(scene, float(o), model=model,
+                           x_gap=float(rng.uniform(0.05, 0.5)) * D, settle=1.0 * D,
+                           y_offset=float(rng.uniform(0.0, 0.05)) * W,
+                           phase=float(rng.uniform(0, TWO_PI)))
+            n += int(tr.outcome == "jammed")
+        rows.append({"orientation": float(o), "jammed": n, "rate": n / trials})
+    jam = sum(r["jammed"] for r in rows)
+    mx = max((r["rate"] for r in rows), default=0.0)
+    return {"trials": trials, "per_orientation": rows, "jammed": jam,
+            "runs": trials * len(rows), "max_rate": mx, "jams": bool(mx > MAX_JAM_RATE)}

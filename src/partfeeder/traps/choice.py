@@ -21,13 +21,18 @@ the highest yield delivers the most parts per minute.
    measured dynamic margin; designs below it are physically marginal,
    docs/traps.md "On a vibrating track"),
 2. yield (``criterion="yield"``) or margin (``criterion="margin"``),
-3. then the other of the two.
+3. then the other of the two;
+
+and, with a ``screen`` (the jam rule, ``partfeeder trap --jam-check N``),
+the first candidate in that order whose physics jam rate is at most
+:data:`partfeeder.physics.track.MAX_JAM_RATE` is chosen.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from typing import Any
 
 from partfeeder.errors import InvalidInput, NoDesignExists
@@ -53,17 +58,23 @@ class Candidate:
     margin: float
     buildable: bool
     design: TrapDesign
+    jam_check: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return {"kind": self.kind, "orientation": self.orientation, "yield": self.yield_,
-                "margin": self.margin, "margin_above_physical_limit": self.buildable}
+        out = {"kind": self.kind, "orientation": self.orientation, "yield": self.yield_,
+               "margin": self.margin, "margin_above_physical_limit": self.buildable}
+        if self.jam_check is not None:
+            out["jam_rate"] = self.jam_check["max_rate"]
+            out["jams"] = self.jam_check["jams"]
+        return out
 
 
 def choose_trap(part: Part, kinds: tuple[str, ...] | None = None,
                 track_width: float | None = None, *, criterion: str = "yield",
                 min_margin: float | None = None, feed: float | None = None,
-                tol: Tolerance = DEFAULT_TOLERANCE, **design_options: Any
-                ) -> tuple[TrapDesign, list[Candidate]]:
+                tol: Tolerance = DEFAULT_TOLERANCE,
+                screen: Callable[[TrapDesign], dict[str, Any]] | None = None,
+                **design_options: Any) -> tuple[TrapDesign, list[Candidate]]:
     """The best trap among ``kinds`` (default :data:`CHOOSABLE_KINDS`) and
     every orientation each can feed, and all candidates (best first).
 
@@ -78,6 +89,12 @@ def choose_trap(part: Part, kinds: tuple[str, ...] | None = None,
     criterion : {"yield", "margin"}
     feed : float, optional
         Only traps feeding this stable orientation (radians).
+    screen : callable, optional
+        The jam rule: called on the candidates in ranked order (a
+        :func:`partfeeder.physics.track.jam_check` of the design, a dict with
+        ``jams`` and ``max_rate``) until one does not jam; that one is chosen
+        and the screened ones that jam are ranked last (least jamming first).
+        Without it nothing is run on the track.
 
     Raises
     ------
@@ -130,4 +147,14 @@ def choose_trap(part: Part, kinds: tuple[str, ...] | None = None,
         cands.sort(key=lambda c: (not c.buildable, -c.yield_, -c.margin))
     else:
         cands.sort(key=lambda c: (not c.buildable, -c.margin, -c.yield_))
+    if screen is not None:
+        for k, c in enumerate(cands):
+            cands[k] = replace(c, jam_check=screen(c.design))
+            if not cands[k].jam_check["jams"]:  # type: ignore[index]
+                break
+        checked = [c for c in cands if c.jam_check is not None]
+        passed = [c for c in checked if not c.jam_check["jams"]]  # type: ignore[index]
+        bad = sorted((c for c in checked if c.jam_check["jams"]),  # type: ignore[index]
+                     key=lambda c: c.jam_check["max_rate"])  # type: ignore[index]
+        cands = passed + [c for c in cands if c.jam_check is None] + bad
     return cands[0].design, cands
