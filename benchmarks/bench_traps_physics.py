@@ -116,7 +116,8 @@ def _write(path: Path, rec: dict[str, Any]) -> None:
 
 
 def run(trials: int, out: Path, only: list[str] | None = None, kinds: list[str] | None = None,
-        shard: tuple[int, int] = (0, 1), seed: int = 0, estimate: bool = False) -> None:
+        shard: tuple[int, int] = (0, 1), seed: int = 0, estimate: bool = False,
+        midpoint: bool = False) -> None:
     """Design every (part, kind) task of this shard and run it on the track;
     one JSON file per (part, kind) in ``out`` (``PART__KIND.json``), skipped
     when it exists with the same design fingerprint (resumable), and one
@@ -134,7 +135,7 @@ def run(trials: int, out: Path, only: list[str] | None = None, kinds: list[str] 
         path = out / f"{part.name}__{kind}.json"
         t0 = time.process_time()
         try:
-            d = design_trap(part, kind)
+            d = design_trap(part, kind, physical=not midpoint)
         except (NoDesignExists, InternalCheckFailed) as exc:
             if not path.exists():
                 _write(path, {"part": part.name, "kind": kind, "status": "no design",
@@ -236,6 +237,22 @@ def _records(path: Path) -> tuple[list[dict[str, Any]], list[dict[str, Any]],
     return meas, none, rnd
 
 
+def _category(cause: str) -> str:
+    """Short name of a :func:`disagreement_cause` sentence."""
+    for key, name in (("jam", "jams (wedged in the cut-out)"),
+                      ("held by the railing", "held by the railing (rule 2)"),
+                      ("crosses the cut-out", "crosses before it falls (rule 3)"),
+                      ("turn", "turns over the cut-out (rule 5)"),
+                      ("falls: static", "fed orientation falls: static margin (rule 1)"),
+                      ("falls: bounces", "fed orientation falls while hopping (rule 6)"),
+                      ("passes: unsafe by less", "rejected passes: static margin (rule 1)"),
+                      ("passes while hopping", "rejected passes while hopping"),
+                      ("stuck", "stuck before the trap")):
+        if key in cause:
+            return name
+    return cause
+
+
 def summarise(path: Path) -> None:
     from partfeeder.stats import wilson_interval
     from partfeeder.validation.traps import disagreement_cause
@@ -274,7 +291,7 @@ def summarise(path: Path) -> None:
                 {**o, "jammed": jam, "stuck": stuck}, r["margin"], lim["static_margin"],
                 need, hold)
             if cause:
-                head = cause.split(":")[0]
+                head = _category(cause)
                 causes[head] = causes.get(head, 0) + 1
             print(f"| {r['part']} | {r['kind']} | {r['margin']:.3g} | "
                   f"{r['limits']['static_margin']:.2f} | {math.degrees(o['orientation']):.1f}° | "
@@ -333,6 +350,9 @@ def main() -> None:
     ap.add_argument("--kinds", nargs="*", default=None, choices=KINDS)
     ap.add_argument("--shard", type=_shard, default=(0, 1), help="I/N: every N-th task from I")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--midpoint", action="store_true",
+                    help="one-parameter kinds at the interval's midpoint (spec 6.3) instead "
+                    "of the track's margins (design_trap(physical=False)), for comparison")
     ap.add_argument("--estimate", action="store_true",
                     help="print what is left to run and its CPU estimate, run nothing")
     ap.add_argument("--summarise", type=Path, default=None,
@@ -341,7 +361,7 @@ def main() -> None:
     if a.summarise is not None:
         summarise(a.summarise)
         return
-    run(a.trials, a.out, a.parts, a.kinds, a.shard, a.seed, a.estimate)
+    run(a.trials, a.out, a.parts, a.kinds, a.shard, a.seed, a.estimate, a.midpoint)
     if not a.estimate:
         summarise(a.out)
 

@@ -90,11 +90,9 @@ def _build(part: Any, opts: Any, source: str | None) -> Design:
     cands: list[Any] = []
     screen = None
     if opts.jam_check > 0:
-        from partfeeder.physics.track import jam_check
+        from partfeeder.traps.choice import jam_screen
 
-        def screen(x: Any) -> dict[str, Any]:
-            return jam_check(x.part, x.trap, [v.orientation for v in x.verdicts],
-                             trials=opts.jam_check, seed=opts.seed)
+        screen = jam_screen(opts.jam_check, opts.seed)
     jams = None
     if opts.choose == "yield" or opts.kind == "any":
         from partfeeder.traps.choice import choose_trap

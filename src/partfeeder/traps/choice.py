@@ -41,7 +41,7 @@ from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 from partfeeder.traps.design import TrapDesign, design_trap
 from partfeeder.traps.model import stable_placements
 
-__all__ = ["Candidate", "choose_trap", "CHOOSABLE_KINDS"]
+__all__ = ["Candidate", "choose_trap", "jam_screen", "CHOOSABLE_KINDS"]
 
 #: kinds tried by ``choose_trap(kinds=None)`` (polygon searches are slow and
 #: seeded; ask for them explicitly)
@@ -158,3 +158,17 @@ def choose_trap(part: Part, kinds: tuple[str, ...] | None = None,
                      key=lambda c: c.jam_check["max_rate"])  # type: ignore[index]
         cands = passed + [c for c in cands if c.jam_check is None] + bad
     return cands[0].design, cands
+
+
+def jam_screen(trials: int, seed: int = 0) -> Callable[[TrapDesign], dict[str, Any]]:
+    """The jam rule as a ``screen`` for :func:`choose_trap` (or to call on one
+    design): :func:`partfeeder.physics.track.jam_check` of the design's trap
+    with ``trials`` track runs per stable orientation."""
+
+    def screen(d: TrapDesign) -> dict[str, Any]:
+        from partfeeder.physics.track import jam_check
+
+        return jam_check(d.part, d.trap, [v.orientation for v in d.verdicts], trials=trials,
+                         seed=seed)
+
+    return screen
