@@ -259,15 +259,22 @@ def summarise(path: Path) -> None:
 
     rows, none, rnds = _records(path)
     _add_depths(rows)
-    print("| part | trap | margin | delta | orientation | predicted | runs | fed | fell | jammed "
+    print("| part | trap | margin (its side) | delta | orientation | predicted | runs | fed | "
+          "fell | jammed "
           "| stuck | turned | unsafe length | depth | fed rate (Wilson 95 %) | agrees | cause |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     n_or = n_ok = 0
     by_kind: dict[str, list[int]] = {}
     causes: dict[str, int] = {}
     min_trials = None
+    by_rule: dict[tuple[str, bool], list[int]] = {}
     for r in rows:
         kk = by_kind.setdefault(r["kind"], [0, 0, 0, 0, 0])
+        if r.get("physical"):
+            rr = by_rule.setdefault((r["kind"], bool(r["physical"]["satisfied"])), [0, 0, 0])
+            rr[0] += 1
+            rr[1] += len(r["per_orientation"])
+            rr[2] += sum(int(o["agrees"]) for o in r["per_orientation"])
         for o in r["per_orientation"]:
             n_or += 1
             n_ok += int(o["agrees"])
@@ -287,13 +294,17 @@ def summarise(path: Path) -> None:
             need = lim["min_unsafe_length"] if lim["min_unsafe_length"] is not None else math.nan
             tr = r["track"]
             hold = tr["thickness"] * (tr["friction"] + 0.5 * math.tan(tr["tilt"]))
+            # one-parameter kinds: the margin on the side the orientation fails on
+            ph = r.get("physical") or {}
+            side = ph.get("fed_margin" if o["predicted"] == "fed" else "reject_margin",
+                          r["margin"])
             cause = "" if o["agrees"] else disagreement_cause(
-                {**o, "jammed": jam, "stuck": stuck}, r["margin"], lim["static_margin"],
+                {**o, "jammed": jam, "stuck": stuck}, side, lim["static_margin"],
                 need, hold)
             if cause:
                 head = _category(cause)
                 causes[head] = causes.get(head, 0) + 1
-            print(f"| {r['part']} | {r['kind']} | {r['margin']:.3g} | "
+            print(f"| {r['part']} | {r['kind']} | {side:.3g} | "
                   f"{r['limits']['static_margin']:.2f} | {math.degrees(o['orientation']):.1f}° | "
                   f"{o['predicted']} | {o['trials']} | {o['fed']} | {o['fell']} | {jam} | "
                   f"{stuck} | {o['turned']} | {o['unsafe_length']:.3g} | "
@@ -312,6 +323,11 @@ def summarise(path: Path) -> None:
             n, ok, runs, jam, bad = by_kind[k]
             lo, hi = wilson_interval(jam, runs)
             print(f"| {k} | {n} | {ok} | {runs} | {bad} | {jam} ({lo:.3f}-{hi:.3f}) |")
+    if by_rule:
+        print("\n| kind | track margins met | designs | orientations | agree in every run |")
+        print("|---|---|---|---|---|")
+        for (k, ok), (nd, no, na) in sorted(by_rule.items()):
+            print(f"| {k} | {'yes' if ok else 'no'} | {nd} | {no} | {na} |")
     print("\nCauses of the disagreements (largest group of disagreeing runs per orientation):")
     for c, n in sorted(causes.items(), key=lambda x: -x[1]):
         print(f"- {c}: {n}")
