@@ -14,18 +14,25 @@ the highest yield delivers the most parts per minute.
 (``feed=`` each stable orientation), and ranks them by
 
 1. whether the design's margin is at least the margin the vibrating track
-   needs (:func:`partfeeder.physics.track.physical_margin_limit`: the static
+   needs (one-parameter kinds: both sides of the interval keep what
+   :func:`partfeeder.physics.track.trap_margin_needs` asks, ``physical``;
+   the others: :func:`partfeeder.physics.track.physical_margin_limit`: the static
    margin a track tilted towards its railing leaves undecided, and the
    measured dynamic margin; designs below it are physically marginal,
    docs/traps.md "On a vibrating track"),
 2. yield (``criterion="yield"``) or margin (``criterion="margin"``),
-3. then the other of the two.
+3. then the other of the two;
+
+and, with a ``screen`` (the jam rule, ``partfeeder trap --jam-check N``),
+the first candidate in that order whose physics jam rate is at most
+:data:`partfeeder.physics.track.MAX_JAM_RATE` is chosen.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from typing import Any
 
 from partfeeder.errors import InvalidInput, NoDesignExists
@@ -34,7 +41,7 @@ from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 from partfeeder.traps.design import TrapDesign, design_trap
 from partfeeder.traps.model import stable_placements
 
-__all__ = ["Candidate", "choose_trap", "CHOOSABLE_KINDS"]
+__all__ = ["Candidate", "choose_trap", "jam_screen", "CHOOSABLE_KINDS"]
 
 #: kinds tried by ``choose_trap(kinds=None)`` (polygon searches are slow and
 #: seeded; ask for them explicitly)
@@ -51,29 +58,43 @@ class Candidate:
     margin: float
     buildable: bool
     design: TrapDesign
+    jam_check: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return {"kind": self.kind, "orientation": self.orientation, "yield": self.yield_,
-                "margin": self.margin, "margin_above_physical_limit": self.buildable}
+        out = {"kind": self.kind, "orientation": self.orientation, "yield": self.yield_,
+               "margin": self.margin, "margin_above_physical_limit": self.buildable}
+        if self.jam_check is not None:
+            out["jam_rate"] = self.jam_check["max_rate"]
+            out["jams"] = self.jam_check["jams"]
+        return out
 
 
 def choose_trap(part: Part, kinds: tuple[str, ...] | None = None,
                 track_width: float | None = None, *, criterion: str = "yield",
                 min_margin: float | None = None, feed: float | None = None,
-                tol: Tolerance = DEFAULT_TOLERANCE, **design_options: Any
-                ) -> tuple[TrapDesign, list[Candidate]]:
+                tol: Tolerance = DEFAULT_TOLERANCE,
+                screen: Callable[[TrapDesign], dict[str, Any]] | None = None,
+                **design_options: Any) -> tuple[TrapDesign, list[Candidate]]:
     """The best trap among ``kinds`` (default :data:`CHOOSABLE_KINDS`) and
     every orientation each can feed, and all candidates (best first).
 
     Parameters
     ----------
     min_margin : float, optional
-        Margins below this are physically marginal (default:
-        :func:`partfeeder.physics.track.physical_margin_limit` of the default
-        track).
+        Margins below this are physically marginal (default: one-parameter
+        kinds must meet both needs of
+        :func:`partfeeder.physics.track.trap_margin_needs`, ``physical``; the
+        others :func:`partfeeder.physics.track.physical_margin_limit` of the
+        default track).
     criterion : {"yield", "margin"}
     feed : float, optional
         Only traps feeding this stable orientation (radians).
+    screen : callable, optional
+        The jam rule: called on the candidates in ranked order (a
+        :func:`partfeeder.physics.track.jam_check` of the design, a dict with
+        ``jams`` and ``max_rate``) until one does not jam; that one is chosen
+        and the screened ones that jam are ranked last (least jamming first).
+        Without it nothing is run on the track.
 
     Raises
     ------
@@ -93,6 +114,7 @@ def choose_trap(part: Part, kinds: tuple[str, ...] | None = None,
 
     if criterion not in ("yield", "margin"):
         raise InvalidInput(f"criterion must be 'yield' or 'margin', not {criterion!r}")
+    given = min_margin is not None
     if min_margin is None:
         from partfeeder.physics.track import physical_margin_limit
 
@@ -115,8 +137,9 @@ def choose_trap(part: Part, kinds: tuple[str, ...] | None = None,
                 continue
             y = next((q for o, q in probs if tol.same_angle(o, d.fed_orientation)), 0.0)
             m = float(d.margin) if math.isfinite(d.margin) else 0.0
-            cands.append(Candidate(kind, float(d.fed_orientation), float(y), m,
-                                   m >= min_margin, d))
+            ok = bool(d.physical["satisfied"]) if d.physical and not given else \
+                m >= min_margin
+            cands.append(Candidate(kind, float(d.fed_orientation), float(y), m, ok, d))
     if not cands:
         raise NoDesignExists("no trap of kind " + ", ".join(kinds or CHOOSABLE_KINDS)
                              + " feeds exactly one stable orientation of this part")
@@ -124,4 +147,28 @@ def choose_trap(part: Part, kinds: tuple[str, ...] | None = None,
         cands.sort(key=lambda c: (not c.buildable, -c.yield_, -c.margin))
     else:
         cands.sort(key=lambda c: (not c.buildable, -c.margin, -c.yield_))
+    if screen is not None:
+        for k, c in enumerate(cands):
+            cands[k] = replace(c, jam_check=screen(c.design))
+            if not cands[k].jam_check["jams"]:  # type: ignore[index]
+                break
+        checked = [c for c in cands if c.jam_check is not None]
+        passed = [c for c in checked if not c.jam_check["jams"]]  # type: ignore[index]
+        bad = sorted((c for c in checked if c.jam_check["jams"]),  # type: ignore[index]
+                     key=lambda c: c.jam_check["max_rate"])  # type: ignore[index]
+        cands = passed + [c for c in cands if c.jam_check is None] + bad
     return cands[0].design, cands
+
+
+def jam_screen(trials: int, seed: int = 0) -> Callable[[TrapDesign], dict[str, Any]]:
+    """The jam rule as a ``screen`` for :func:`choose_trap` (or to call on one
+    design): :func:`partfeeder.physics.track.jam_check` of the design's trap
+    with ``trials`` track runs per stable orientation."""
+
+    def screen(d: TrapDesign) -> dict[str, Any]:
+        from partfeeder.physics.track import jam_check
+
+        return jam_check(d.part, d.trap, [v.orientation for v in d.verdicts], trials=trials,
+                         seed=seed)
+
+    return screen
