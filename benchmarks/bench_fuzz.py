@@ -94,10 +94,13 @@ def changed_reason(data: dict[str, Any], part: Any) -> str | None:
         if tuple(float(x) for x in data["center_of_mass"]) != (float(c[0]), float(c[1])):
             return "centre of mass changed"
     else:
+        # the rule: the exact centroid of the input polygon, carried exactly
+        # by the part, and printed as its correctly rounded float
         ce = exact_centroid([(Fraction(x), Fraction(y)) for x, y in vin])
-        dx, dy = Fraction(float(c[0])) - ce[0], Fraction(float(c[1])) - ce[1]
-        if dx * dx + dy * dy > Fraction(eps) ** 2:
+        if tuple(part.exact_center_of_mass) != ce:
             return "centre of mass moved"
+        if (float(c[0]), float(c[1])) != (float(ce[0]), float(ce[1])):
+            return "centre of mass not the rounded centroid"
     return None
 
 
@@ -204,54 +207,102 @@ def _judge_fences(part: Any, out: dict[str, Any]) -> None:
 
 def run(n: int, start: int, devices: tuple[str, ...], verbose: bool,
         checkpoint: str | None = None) -> dict[str, Counter]:
-    """Judge parts ``start .. start + n - 1``; with ``checkpoint``, the counts
-    so far are written there (JSON) every 100 parts, so that a long run
-    interrupted on a busy machine still reports what it judged."""
+    """Judge parts ``start .. start + n - 1`` (one process); with
+    ``checkpoint``, the counts so far are written there (JSON) every 100
+    parts."""
+    table, _fails, _dt = judge_range(start, start + n, devices, verbose, checkpoint)
+    return table
+
+
+def judge_range(a: int, b: int, devices: tuple[str, ...], verbose: bool = False,
+                checkpoint: str | None = None
+                ) -> tuple[dict[str, Counter], list[dict[str, Any]], float]:
+    """Counts per family, every failing part (family, seed, column, reason)
+    and the CPU seconds of parts ``a .. b - 1``.  Part ``i`` is
+    ``fuzz_part(families[i % 9], i // 9)``."""
     names = sorted(FAMILIES)
     table: dict[str, Counter] = defaultdict(Counter)
-    examples: dict[str, list[str]] = defaultdict(list)
-    t0 = time.perf_counter()
-    for i in range(start, start + n):
-        if checkpoint and (i - start) % 100 == 0 and i > start:
-            with open(checkpoint, "w") as f:
-                json.dump({"start": start, "done": i - start, "devices": list(devices),
-                           "seconds": time.perf_counter() - t0,
-                           "table": {k: dict(v) for k, v in table.items()},
-                           "examples": examples}, f, indent=1)
+    fails: list[dict[str, Any]] = []
+    t0 = time.process_time()
+    for i in range(a, b):
+        if checkpoint and (i - a) % 100 == 0 and i > a:
+            _write(checkpoint, {"seeds": [a, b], "done": i - a, "devices": list(devices),
+                                "cpu_seconds": time.process_time() - t0, "complete": False,
+                                "table": {k: dict(v) for k, v in table.items()},
+                                "failures": fails})
         fam = names[i % len(names)]
-        data = fuzz_part(fam, i // len(names))
+        seed = i // len(names)
+        data = fuzz_part(fam, seed)
         res = judge(data, devices)
         table[fam]["parts"] += 1
         for col in COLUMNS[1:]:
             if col in res:
                 table[fam][col] += 1
                 if col != "refused" or verbose:
-                    if len(examples[col]) < 5:
-                        raw = json.dumps({k: data[k] for k in data if k != "name"})[:300]
-                        examples[col].append(f"{data['name']}: {res[col]}  {raw}")
+                    fails.append({"index": i, "family": fam, "seed": seed, "column": col,
+                                  "why": str(res[col])[:200]})
         if "refused" in res:
             table["_reasons"][res["refused"]] += 1
-    for col, ex in examples.items():
-        for e in ex:
-            print(f"  [{col}] {e}", file=sys.stderr)
-    return table
+    return table, fails, time.process_time() - t0
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--parts", type=int, default=2000)
-    ap.add_argument("--start", type=int, default=0, help="index of the first part (chunks)")
-    ap.add_argument("--devices", default="push,squeeze,fences")
-    ap.add_argument("--json", help="write the counts to this file")
-    ap.add_argument("--verbose", action="store_true")
-    a = ap.parse_args(argv)
-    t0 = time.perf_counter()
-    table = run(a.parts, a.start, tuple(a.devices.split(",")), a.verbose,
-                checkpoint=a.json)
-    dt = time.perf_counter() - t0
-    reasons = table.pop("_reasons", Counter())
-    print(f"fuzz: parts {a.start}..{a.start + a.parts - 1}, devices {a.devices}, "
-          f"{dt:.0f} s ({1000 * dt / max(a.parts, 1):.1f} ms per part)")
+def _write(path: str, obj: dict[str, Any]) -> None:
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(obj, f, indent=1)
+    import os
+
+    os.replace(tmp, path)
+
+
+def run_shards(a: int, b: int, shard: int, out: str, devices: tuple[str, ...]) -> None:
+    """Judge parts ``a .. b - 1`` in shards of ``shard`` parts, one JSON per
+    shard in ``out`` (``shard-<first>-<end>.json``); a shard whose JSON is
+    complete is skipped, so an interrupted run resumes where it stopped."""
+    import os
+
+    os.makedirs(out, exist_ok=True)
+    for s0 in range(a, b, shard):
+        s1 = min(b, s0 + shard)
+        path = os.path.join(out, f"shard-{s0:06d}-{s1:06d}.json")
+        if os.path.exists(path):
+            with open(path) as f:
+                if json.load(f).get("complete"):
+                    continue
+        table, fails, cpu = judge_range(s0, s1, devices, checkpoint=path)
+        reasons = table.pop("_reasons", Counter())
+        _write(path, {"seeds": [s0, s1], "done": s1 - s0, "devices": list(devices),
+                      "cpu_seconds": cpu, "complete": True,
+                      "table": {k: dict(v) for k, v in table.items()},
+                      "reasons": dict(reasons), "failures": fails})
+        print(f"shard {s0}:{s1}: {cpu:.0f} s CPU, "
+              f"{sum(1 for x in fails if x['column'] != 'refused')} failures", flush=True)
+
+
+def summarise(out: str) -> tuple[dict[str, Counter], Counter, list[dict[str, Any]], float, int]:
+    """The merged counts of every shard JSON in ``out`` (complete ones and
+    the judged prefix of incomplete ones)."""
+    import glob
+    import os
+
+    table: dict[str, Counter] = defaultdict(Counter)
+    reasons: Counter = Counter()
+    fails: list[dict[str, Any]] = []
+    cpu, incomplete = 0.0, 0
+    for path in sorted(glob.glob(os.path.join(out, "shard-*.json"))):
+        with open(path) as f:
+            d = json.load(f)
+        for fam, cnt in d["table"].items():
+            table[fam].update(cnt)
+        reasons.update(d.get("reasons", {}))
+        fails.extend(d.get("failures", []))
+        cpu += d.get("cpu_seconds", 0.0)
+        incomplete += not d.get("complete")
+    return table, reasons, fails, cpu, incomplete
+
+
+def print_table(table: dict[str, Counter]) -> Counter:
+    """Print the counts per family as a markdown table; the totals."""
     print("| family | " + " | ".join(COLUMNS) + " |")
     print("|---|" + "---:|" * len(COLUMNS))
     total: Counter = Counter()
@@ -259,14 +310,50 @@ def main(argv: list[str] | None = None) -> int:
         total.update(table[fam])
         print(f"| {fam} | " + " | ".join(str(table[fam][c]) for c in COLUMNS) + " |")
     print("| **all** | " + " | ".join(f"**{total[c]}**" for c in COLUMNS) + " |")
+    return total
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", help="A:B, the part indices A .. B-1 (part i is family "
+                    "i % 9, seed i // 9); with --out, judged in shards")
+    ap.add_argument("--out", help="directory of one JSON per shard (resumable)")
+    ap.add_argument("--shard", type=int, default=450, help="parts per shard")
+    ap.add_argument("--summary", action="store_true",
+                    help="only merge and print the shards in --out")
+    ap.add_argument("--parts", type=int, default=2000)
+    ap.add_argument("--start", type=int, default=0, help="index of the first part (chunks)")
+    ap.add_argument("--devices", default="push,squeeze,fences")
+    ap.add_argument("--json", help="write the counts to this file")
+    ap.add_argument("--verbose", action="store_true")
+    a = ap.parse_args(argv)
+    devices = tuple(a.devices.split(","))
+    if a.seeds:
+        lo, hi = (int(x) for x in a.seeds.split(":"))
+    else:
+        lo, hi = a.start, a.start + a.parts
+    if a.out:
+        if not a.summary:
+            run_shards(lo, hi, a.shard, a.out, devices)
+        table, reasons, fails, cpu, incomplete = summarise(a.out)
+        n = sum(c["parts"] for c in table.values())
+        print(f"fuzz: {n} parts judged in {a.out} ({incomplete} shards incomplete), "
+              f"{cpu:.0f} s CPU ({1000 * cpu / max(n, 1):.1f} ms per part)")
+    else:
+        table, fails, cpu = judge_range(lo, hi, devices, a.verbose, checkpoint=a.json)
+        reasons = table.pop("_reasons", Counter())
+        print(f"fuzz: parts {lo}..{hi - 1}, devices {a.devices}, "
+              f"{cpu:.0f} s CPU ({1000 * cpu / max(hi - lo, 1):.1f} ms per part)")
+        if a.json:
+            _write(a.json, {"seeds": [lo, hi], "cpu_seconds": cpu, "complete": True,
+                            "table": {k: dict(v) for k, v in table.items()},
+                            "reasons": dict(reasons), "failures": fails})
+    total = print_table(table)
     print("refusals by reason:")
     for r, k in reasons.most_common(12):
         print(f"  {k:6d}  {r}")
-    if a.json:
-        with open(a.json, "w") as f:
-            json.dump({"start": a.start, "parts": a.parts, "seconds": dt,
-                       "table": {k: dict(v) for k, v in table.items()},
-                       "reasons": dict(reasons)}, f, indent=1)
+    for x in [f for f in fails if f["column"] != "refused"][:40]:
+        print(f"  [{x['column']}] {x['family']}-{x['seed']}: {x['why']}", file=sys.stderr)
     bad = sum(total[c] for c in COLUMNS[2:])
     return 1 if bad else 0
 

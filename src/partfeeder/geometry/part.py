@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from partfeeder.errors import InvalidPart
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
-__all__ = ["Part", "convex_hull", "clean_polygon"]
+__all__ = ["Part", "convex_hull", "clean_polygon", "exact_centroid"]
 
 
 def _readonly(a: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -36,6 +36,39 @@ def _signed_area(v: NDArray[np.float64]) -> float:
     w = v - v[0]
     x, y = w[:, 0], w[:, 1]
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def exact_centroid(vertices: NDArray[np.float64]) -> tuple[Fraction, Fraction]:
+    """The area centroid of the polygon ``vertices`` (either orientation),
+    exactly: every float is the rational it denotes, and the shoelace sums
+    are computed in integers (all coordinates scaled by one power of two), so
+    the result is the exact centroid of the input, whatever its position.
+
+    Examples
+    --------
+    >>> exact_centroid(np.array([[1e8, 1e8], [1e8 + 3, 1e8], [1e8, 1e8 + 3]]))
+    (Fraction(100000001, 1), Fraction(100000001, 1))
+    """
+    v = np.asarray(vertices, dtype=np.float64).reshape(-1, 2)
+    # every float is p / 2**k: scale all of them by the largest 2**k
+    ratios = [x.as_integer_ratio() for x in v.ravel().tolist()]
+    K = max(q.bit_length() - 1 for _, q in ratios)
+    flat = [p << (K - (q.bit_length() - 1)) for p, q in ratios]
+    m = [flat[i : i + 2] for i in range(0, len(flat), 2)]
+    n = len(m)
+    x0, y0 = m[0]
+    a = cx = cy = 0
+    for i in range(n):
+        xa, ya = m[i][0] - x0, m[i][1] - y0
+        xb, yb = m[(i + 1) % n][0] - x0, m[(i + 1) % n][1] - y0
+        cr = xa * yb - xb * ya
+        a += cr
+        cx += (xa + xb) * cr
+        cy += (ya + yb) * cr
+    if a == 0:
+        raise InvalidPart("a polygon of zero area has no centroid")
+    unit = Fraction(1, 1 << K)
+    return ((x0 + Fraction(cx, 3 * a)) * unit, (y0 + Fraction(cy, 3 * a)) * unit)
 
 
 def _segment_distances(w: NDArray[np.float64], keep: NDArray[np.int64]) -> NDArray[np.float64]:
@@ -257,7 +290,9 @@ class Part:
     vertices : (n, 2) read-only array
         The cleaned polygon, counter-clockwise, in the part frame (spec 2.2.1).
     center_of_mass : (2,) read-only array
-        The area centroid of the polygon unless the part file gave one.
+        The area centroid of the *input* polygon (exactly, then rounded:
+        :attr:`exact_center_of_mass`) unless the part file gave one; cleaning
+        never moves it.
     units : str
         Length units of the coordinates (``"mm"`` by default).
 
@@ -276,6 +311,9 @@ class Part:
     units: str = "mm"
     com_given: bool = False
     hull: NDArray[np.float64] = field(default=None, repr=False, compare=False)  # type: ignore[assignment,arg-type]
+    #: the exact default centre of mass (the input polygon's centroid)
+    exact_com: tuple[Fraction, Fraction] | None = field(default=None, repr=False,
+                                                        compare=False)
 
     def __post_init__(self) -> None:
         if self.hull is None:
@@ -369,9 +407,15 @@ class Part:
             keep = keep[::-1].copy()
             wc = w[keep]
             poly = shapely.Polygon(wc)
+        v_in = v
         v = v[keep]
+        exact: tuple[Fraction, Fraction] | None = None
         if center_of_mass is None:
-            c = np.array(poly.centroid.coords[0], dtype=np.float64) * scale + ref
+            # the centroid of the INPUT polygon, exactly; the cleaned part
+            # keeps it (removing nearly collinear vertices must not move it),
+            # and center_of_mass is its correctly rounded float
+            exact = exact_centroid(v_in)
+            c = np.array([float(exact[0]), float(exact[1])], dtype=np.float64)
             given = False
         else:
             try:
@@ -393,18 +437,22 @@ class Part:
             center_of_mass=_readonly(c),
             units=units,
             com_given=given,
+            exact_com=exact,
         )
 
     # ------------------------------------------------------------- properties
     @functools.cached_property
     def exact_center_of_mass(self) -> tuple[Fraction, Fraction]:
         """The centre of mass as exact rationals: the given one's floats, or
-        the exact area centroid of the polygon (the float
-        :attr:`center_of_mass` is its rounding).  Decisions that rounding
+        the exact area centroid of the *input* polygon (before cleaning; the
+        float :attr:`center_of_mass` is its correctly rounded value; a part
+        made by :meth:`transformed` uses its own polygon's centroid).  Decisions that rounding
         could flip (is the centre of mass exactly above a vertex?) use this,
         :func:`partfeeder.mechanics.push.edge_feet`."""
         if self.com_given:
             return Fraction(float(self.center_of_mass[0])), Fraction(float(self.center_of_mass[1]))
+        if self.exact_com is not None:
+            return self.exact_com
         pts = [(Fraction(float(x)), Fraction(float(y))) for x, y in np.asarray(self.vertices)]
         x0, y0 = pts[0]
         a = cx = cy = Fraction(0)

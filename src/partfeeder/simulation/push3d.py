@@ -100,6 +100,11 @@ class JawSimulator:
 
         self._rel = np.asarray(self.part.hull_vertices) - np.asarray(self.part.center_of_mass)
         self._eps = self.tol.coplanar * self.part.scale
+        # an edge or vertex contact is an equilibrium only when the centre of
+        # mass is straight above it to within the length tolerance (a saddle
+        # or maximum of the radius terrain, measure zero): within the looser
+        # coplanar band the part still tips, as a real part does
+        self._exact = self.tol.length * self.part.scale
         self._normals = np.array([fa.normal for fa in self.part.facets])
         self._frames: dict[int, NDArray[np.float64]] = {}
         self._proj: dict[int, Part] = {}
@@ -145,12 +150,12 @@ class JawSimulator:
                     pivot = (i, j)
                 else:
                     pivot = (i,) if t <= 0.5 else (j,)
-                if self._over(P, pivot):
+                if self._over(P, pivot, self._exact):
                     return R, "edge" if len(pivot) == 2 else "vertex", -1
             else:
                 interior = None
                 pivot = (int(S[0]),)
-                if self._over(P, pivot):
+                if self._over(P, pivot, self._exact):
                     return R, "vertex", -1
             axis = self._axis(P, pivot, interior)
             q = P[pivot[0]]
@@ -166,14 +171,17 @@ class JawSimulator:
             f"jaw simulation of {self.part.name!r} did not settle within the Lemma 5.6 bound"
         )
 
-    def _over(self, P: NDArray[np.float64], pivot: tuple[int, ...]) -> bool:
-        """Whether the centre of mass is straight above the pivot (an
-        equilibrium: no tipping)."""
+    def _over(self, P: NDArray[np.float64], pivot: tuple[int, ...],
+              eps: float | None = None) -> bool:
+        """Whether the centre of mass is straight above the pivot, within
+        ``eps`` (default the coplanar band of meta-stable facets; edge and
+        vertex equilibria use the length tolerance)."""
+        eps = self._eps if eps is None else eps
         if len(pivot) == 1:
-            return float(np.hypot(*P[pivot[0], :2])) <= self._eps
+            return float(np.hypot(*P[pivot[0], :2])) <= eps
         a, b = P[pivot[0], :2], P[pivot[1], :2]
         d = b - a
-        return abs(float(d[0] * (-a[1]) - d[1] * (-a[0]))) / float(np.hypot(*d)) <= self._eps
+        return abs(float(d[0] * (-a[1]) - d[1] * (-a[0]))) / float(np.hypot(*d)) <= eps
 
     def _axis(self, P: NDArray[np.float64], pivot: tuple[int, ...],
               interior: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
