@@ -35,6 +35,15 @@ Meaning of the fields
     planned with margins of at least ``margin``; a near-symmetric part is
     therefore either planned or reported as oriented up to symmetry, never
     "no design" (``docs/reliability.md`` measures it).
+``near_symmetry``
+    A step function within ``near_symmetry`` (``10 * margin``) of period
+    ``C / q`` whose differences from periodic are too small for any plan to
+    resolve with margins of ``margin`` is planned on the quotient, with the
+    margin grown by the actual deviation, and reported as oriented up to
+    that symmetry (:meth:`Tolerance.near_symmetric`); its final orientations
+    are known modulo ``C / q`` to within the deviation.  So "symmetric",
+    "plannable" and "verified" never contradict: a near-symmetric part is
+    either planned or oriented up to symmetry, never "no design".
 ``coplanar``
     Relative distance tolerance for polyhedral parts (spec ch. 5): hull
     points within ``coplanar * scale`` (``scale`` the part's diameter) of a
@@ -68,6 +77,18 @@ class Tolerance:
     margin: float = 1e-7
     coplanar: float = 1e-6
     symmetry: float = 4e-7
+    near_symmetry: float = 1e-6
+
+    def near_symmetric(self) -> Tolerance | None:
+        """The tolerance to plan with when no plan exists with this one: the
+        symmetry tolerance widened to ``near_symmetry`` (``None`` when it is
+        not wider).  Planners that fall back on it report the part as oriented
+        up to the symmetry it finds (see the module docstring)."""
+        if self.near_symmetry <= self.symmetry:
+            return None
+        from dataclasses import replace
+
+        return replace(self, symmetry=self.near_symmetry)
 
     def same_angle(self, a: float, b: float) -> bool:
         """Whether two angles (radians, any range) are equal modulo 2*pi."""

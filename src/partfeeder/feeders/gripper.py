@@ -288,17 +288,15 @@ def plan_grasp(
     _check_kind(kind)
     S = squeeze_function(part, tol)
     if kind == "squeeze":
-        system = step_system(S, name="squeeze", mode="squeeze", tol=tol)
-        transfer = StepMap.from_step_function(on_full_circle(S))
-    else:
-        transfer = push_grasp_function(part, tol)
-        system = step_map_system(transfer, name="push-grasp", mode="push-grasp", tol=tol)
-    ptol = tol
-    if kind == "squeeze":
-        from partfeeder.feeders.jaw import quotient_tolerance
+        from partfeeder.feeders.jaw import plan_step_function
 
-        ptol = quotient_tolerance(S, system.symmetry, tol)
-    return GripperPlan(part, kind, S, transfer, find_plan(system, method, ptol))
+        transfer = StepMap.from_step_function(on_full_circle(S))
+        _, _, plan = plan_step_function(S, name="squeeze", mode="squeeze", tol=tol,
+                                        method=method)
+        return GripperPlan(part, kind, S, transfer, plan)
+    transfer = push_grasp_function(part, tol)
+    system = step_map_system(transfer, name="push-grasp", mode="push-grasp", tol=tol)
+    return GripperPlan(part, kind, S, transfer, find_plan(system, method, tol))
 
 
 def plan_squeeze(part: Part, tol: Tolerance = DEFAULT_TOLERANCE) -> GripperPlan:

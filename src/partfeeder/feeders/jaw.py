@@ -21,7 +21,8 @@ from partfeeder.planning.plan import OrientingPlan
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
-    "quotient", "quotient_tolerance", "step_system", "jaw_system", "PushPlan", "plan_push",
+    "quotient", "quotient_tolerance", "step_system", "plan_step_function", "jaw_system",
+    "PushPlan", "plan_push",
 ]
 
 
@@ -81,6 +82,36 @@ def step_system(
     )
 
 
+def plan_step_function(
+    f: StepFunction, *, name: str, mode: str, tol: Tolerance = DEFAULT_TOLERANCE,
+    method: str | None = None,
+) -> tuple[TransferSystem, Tolerance, Plan]:
+    """A shortest plan of the one-mode system of ``f`` (a jaw or a gripper):
+    ``(system, planning tolerance, plan)``.
+
+    On the quotient by the symmetry ``f`` has within ``tol.symmetry``, with
+    the margin grown by the deviation (:func:`quotient_tolerance`).  When no
+    plan exists, the part is near-symmetric (its differences from a period
+    are below what a margin can resolve): it is planned on the quotient by
+    the symmetry found within ``tol.near_symmetry``
+    (:meth:`~partfeeder.tolerance.Tolerance.near_symmetric`) and so oriented
+    up to that symmetry (spec 2.2.1).  Any other failure is re-raised.
+    """
+    from partfeeder.errors import NoDesignExists
+
+    system = step_system(f, name=name, mode=mode, tol=tol)
+    ptol = quotient_tolerance(f, system.symmetry, tol)
+    try:
+        return system, ptol, find_plan(system, method, ptol)
+    except NoDesignExists:
+        wide = tol.near_symmetric()
+        if wide is None or f.symmetry_order(wide) <= system.symmetry:
+            raise
+    system = step_system(f, name=name, mode=mode, tol=wide)
+    ptol = quotient_tolerance(f, system.symmetry, tol)
+    return system, ptol, find_plan(system, method, ptol)
+
+
 def jaw_system(part: Part, tol: Tolerance = DEFAULT_TOLERANCE) -> TransferSystem:
     """The pushing jaw as a transfer system on the part's stable orientations."""
     return step_system(push_function(part, tol), name="push", tol=tol)
@@ -138,9 +169,7 @@ def plan_push(
     if isinstance(robust_extra, bool) or not isinstance(robust_extra, int) or robust_extra < 0:
         raise InvalidInput(f"robust_extra must be an integer >= 0, not {robust_extra!r}")
     f = push_function(part, tol)
-    system = step_system(f, name="push", tol=tol)
-    ptol = quotient_tolerance(f, system.symmetry, tol)
-    plan = find_plan(system, method, ptol)
+    system, ptol, plan = plan_step_function(f, name="push", mode="push", tol=tol, method=method)
     if robust or robust_extra > 0:
         from partfeeder.validation.robust import most_robust_plan
 

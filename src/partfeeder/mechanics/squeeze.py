@@ -46,9 +46,15 @@ Degenerate input (one tolerance, :data:`partfeeder.tolerance.DEFAULT_TOLERANCE`)
     * ``d`` is never constant on an interval for a polygon (every piece is a
       sinusoid of amplitude ``|D| > 0``).  A rectangle squeezed on its sides is
       a strict (V-shaped) minimum, not a flat one.
-    * Breakpoints closer than ``tol.angle`` are one breakpoint: parallel edges
-      lie flush on both jaws at once (rectangles, regular polygons with an
-      even number of sides).
+    * Breakpoints closer than ``tol.near_symmetry`` are one breakpoint, at the
+      middle of their cluster: parallel or nearly parallel edges lie flush on
+      both jaws at once (rectangles, regular polygons with an even number of
+      sides, also with noise).  The part stops within half the cluster of
+      that breakpoint, below what the near-symmetry relation and the
+      verification resolve (:mod:`partfeeder.tolerance`); keeping the tiny
+      piece inside a cluster split the clusters of a near-regular polygon
+      unevenly (one stable orientation at some, two at others), which broke
+      its near-symmetry and left it with no plan.
     * A piece whose maximum ``beta`` lies within ``tol.angle`` of one of its
       ends has a zero one-sided slope at that breakpoint (for example a
       parallelogram whose two parallel edges overlap in a single point when
@@ -161,11 +167,17 @@ def diameter_pieces(part: Part, tol: Tolerance = DEFAULT_TOLERANCE) -> DiameterP
     h = np.asarray(part.hull)
     edge_dirs = edge_contact_directions(part)
     theta = np.sort(np.mod(edge_dirs, PI))
-    # merge breakpoints closer than tol.angle (parallel edges), cyclically on the pi circle
+    # merge breakpoints closer than tol.near_symmetry (nearly parallel edges),
+    # cyclically on the pi circle: a cluster is one breakpoint at its middle
     gap = np.diff(theta, prepend=theta[-1] - PI)
-    b = theta[gap > tol.angle]
-    if len(b) == 0:  # pragma: no cover - a polygon has non-parallel edges
+    starts = np.flatnonzero(gap > tol.near_symmetry)
+    if len(starts) == 0:  # pragma: no cover - a polygon has non-parallel edges
         b = theta[:1]
+    else:
+        # the last cluster ends at theta[-1], or wraps around past pi
+        end = theta[-1] if starts[0] == 0 else theta[starts[0] - 1] + PI
+        last = np.r_[theta[starts[1:] - 1], end]
+        b = np.sort(np.mod(0.5 * (theta[starts] + last), PI))
     e = np.roll(b, -1)
     e[-1] += PI
     if len(b) == 1:

@@ -12,7 +12,9 @@ lies flush on a jaw; there the next pair of vertices takes over, and the part
 stops when the opening would increase on both sides (a local minimum).  A
 slope within ``tol.angle`` of zero at such a breakpoint does not stop the part
 (second order: the opening still decreases), matching the treatment in
-:mod:`partfeeder.mechanics.squeeze`.
+:mod:`partfeeder.mechanics.squeeze`; a move back to a breakpoint already
+passed (a piece shorter than ``tol.angle`` with both slopes zero to within
+it) stops the part there.
 
 A push-grasp (Goldberg 1993, after Brost) is
 :func:`partfeeder.simulation.push.simulate_push` by jaw 1 followed by a
@@ -125,10 +127,15 @@ def simulate_squeeze(part: Part, phi: float, tol: Tolerance = DEFAULT_TOLERANCE)
     def cone(a: float) -> tuple[int, int]:
         return _cone(theta, a, tol)
 
+    seen: set[float] = set()
     for _ in range(4 * n + 8):
         nxt = _move(h, theta, phi, tol, cone)
-        if nxt is None:
+        if nxt is None or nxt in seen:
+            # a move back to a breakpoint already passed: the two breakpoints
+            # bound a piece shorter than the angular tolerance on which both
+            # one-sided slopes are zero to within it; the part stops there
             return float(phi % TWO_PI)
+        seen.add(phi)
         phi = nxt
     raise RuntimeError("squeeze simulation did not settle")  # pragma: no cover
 
@@ -180,7 +187,7 @@ class SqueezeSimulator:
     def walk(self, phi: float) -> float:
         """Final direction from ``phi`` (scalar; remembers every breakpoint passed)."""
         phi = phi % TWO_PI
-        path = []
+        path: list[float] = []
         out = None
         for _ in range(4 * self.n + 8):
             if phi in self.memo:
@@ -188,7 +195,7 @@ class SqueezeSimulator:
                 break
             path.append(phi)
             nxt = _move(self.h, self.theta, phi, self.tol, self._cone)
-            if nxt is None:
+            if nxt is None or nxt in path:  # back to a breakpoint passed: it stops
                 out = float(phi % TWO_PI)
                 break
             phi = nxt

@@ -263,12 +263,24 @@ def design_fences(
         raise InvalidInput("the most robust design cannot be combined with the quality costs "
                            "--alternate / --max-same-side (bound angles with --min-angle/"
                            "--max-angle instead)")
-    system = fence_system(part, model, tol)
-    try:
+    def attempt(stol: Tolerance) -> tuple[TransferSystem, Plan, str]:
+        system = fence_system(part, model, stol)
+        ptol = _quotient_tolerance(part, model, system.symmetry, tol)
         if robust:
-            plan, name = _robust_plan(system, algorithm, robust_extra, tol), "most-robust"
-        else:
-            plan, name = _plan(system, algorithm, alternate, max_same_side, tol)
+            return system, _robust_plan(system, algorithm, robust_extra, ptol), "most-robust"
+        return system, *_plan(system, algorithm, alternate, max_same_side, ptol)
+
+    try:
+        try:
+            system, plan, name = attempt(tol)
+        except NoDesignExists:
+            # near-symmetric: plan on the quotient found within
+            # tol.near_symmetry (oriented up to that symmetry), as the jaw does
+            wide = tol.near_symmetric()
+            if wide is None or fence_system(part, model, wide).symmetry <= \
+                    fence_system(part, model, tol).symmetry:
+                raise
+            system, plan, name = attempt(wide)
     except NoDesignExists as exc:
         extra = []
         if robust_extra:
@@ -281,6 +293,19 @@ def design_fences(
                              f"{', '.join([model.describe(), *extra])}") from exc
     return FenceDesign(part, model, system, plan, fences_from_plan(plan, model), name,
                        robust_extra if robust else None)
+
+
+def _quotient_tolerance(part: Part, model: FenceModel, q: int, tol: Tolerance) -> Tolerance:
+    """The margin grown by the fence functions' deviation from period
+    ``C / q`` (as :func:`partfeeder.feeders.jaw.quotient_tolerance`), so that
+    a design made on one period keeps ``tol.margin`` on every period."""
+    if q <= 1:
+        return tol
+    from dataclasses import replace
+
+    fs = fence_functions(part, model.friction, tol)
+    dev = max(f.symmetry_deviation(q) for f in fs.values())
+    return replace(tol, margin=tol.margin + dev) if math.isfinite(dev) else tol
 
 
 def _robust_plan(system: TransferSystem, algorithm: str, extra: int, tol: Tolerance) -> Plan:
