@@ -119,14 +119,17 @@ class PushSimulator:
         c = np.asarray(part.center_of_mass, dtype=np.float64)
         n = len(h)
         theta = edge_contact_directions(part)
-        d = np.concatenate([h[1:], h[:1]]) - h
-        u = np.stack([np.cos(theta + offset), np.sin(theta + offset)], axis=1)
         rel = c - h
-        cr = d[:, 0] * u[:, 1] - d[:, 1] * u[:, 0]
-        t = (rel[:, 0] * u[:, 1] - rel[:, 1] * u[:, 0]) / cr
         idx = np.arange(n)
-        stable = (tol.angle < t) & (t < 1 - tol.angle)
-        nxt = np.where(stable, idx, np.where(t >= 1 - tol.angle, (idx + 1) % n, (idx - 1) % n))
+        # the one stability predicate (Mason's rule decided exactly), shared
+        # with the push function and simulate_push: a band of tol.angle here
+        # once sent a plan of a part with its centre of mass near a vertex's
+        # normal to another edge than the planner and the exact model
+        from partfeeder.mechanics.push import edge_classes
+
+        side = edge_classes(part, tol, offset=offset)
+        stable = side == 0
+        nxt = np.where(stable, idx, np.where(side > 0, (idx + 1) % n, (idx - 1) % n))
         for _ in range(max(1, int(n).bit_length() + 1)):
             nxt = nxt[nxt]
         # an edge whose chain does not end on a stable edge (a degenerate cycle)
