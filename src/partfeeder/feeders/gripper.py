@@ -290,9 +290,9 @@ def plan_grasp(
     if kind == "squeeze":
         from partfeeder.feeders.jaw import plan_step_function
 
+        S, _, _, plan = plan_step_function(S, name="squeeze", mode="squeeze", tol=tol,
+                                           method=method)
         transfer = StepMap.from_step_function(on_full_circle(S))
-        _, _, plan = plan_step_function(S, name="squeeze", mode="squeeze", tol=tol,
-                                        method=method)
         return GripperPlan(part, kind, S, transfer, plan)
     transfer = push_grasp_function(part, tol)
     system = step_map_system(transfer, name="push-grasp", mode="push-grasp", tol=tol)

@@ -85,31 +85,40 @@ def step_system(
 def plan_step_function(
     f: StepFunction, *, name: str, mode: str, tol: Tolerance = DEFAULT_TOLERANCE,
     method: str | None = None,
-) -> tuple[TransferSystem, Tolerance, Plan]:
+) -> tuple[StepFunction, TransferSystem, Tolerance, Plan]:
     """A shortest plan of the one-mode system of ``f`` (a jaw or a gripper):
-    ``(system, planning tolerance, plan)``.
+    ``(function planned on, system, planning tolerance, plan)``.
 
     On the quotient by the symmetry ``f`` has within ``tol.symmetry``, with
     the margin grown by the deviation (:func:`quotient_tolerance`).  When no
     plan exists, the part is near-symmetric (its differences from a period
     are below what a margin can resolve): it is planned on the quotient by
     the symmetry found within ``tol.near_symmetry``
-    (:meth:`~partfeeder.tolerance.Tolerance.near_symmetric`) and so oriented
-    up to that symmetry (spec 2.2.1).  Any other failure is re-raised.
+    (:meth:`~partfeeder.tolerance.Tolerance.near_symmetric`), after removing
+    steps narrower than that (:meth:`StepFunction.without_narrow_steps`, the
+    margin grown by their width), and so oriented up to that symmetry (spec
+    2.2.1).  Any other failure is re-raised.
     """
+    from dataclasses import replace
+
     from partfeeder.errors import NoDesignExists
 
     system = step_system(f, name=name, mode=mode, tol=tol)
     ptol = quotient_tolerance(f, system.symmetry, tol)
     try:
-        return system, ptol, find_plan(system, method, ptol)
+        return f, system, ptol, find_plan(system, method, ptol)
     except NoDesignExists:
         wide = tol.near_symmetric()
-        if wide is None or f.symmetry_order(wide) <= system.symmetry:
+        if wide is None:
             raise
-    system = step_system(f, name=name, mode=mode, tol=wide)
-    ptol = quotient_tolerance(f, system.symmetry, tol)
-    return system, ptol, find_plan(system, method, ptol)
+        # steps narrower than near_symmetry are features no action resolves
+        g, merged = f.without_narrow_steps(wide.near_symmetry)
+        if g.symmetry_order(wide) <= system.symmetry:
+            raise
+    system = step_system(g, name=name, mode=mode, tol=wide)
+    ptol = quotient_tolerance(g, system.symmetry, tol)
+    ptol = replace(ptol, margin=ptol.margin + merged)
+    return g, system, ptol, find_plan(system, method, ptol)
 
 
 def jaw_system(part: Part, tol: Tolerance = DEFAULT_TOLERANCE) -> TransferSystem:
@@ -169,7 +178,8 @@ def plan_push(
     if isinstance(robust_extra, bool) or not isinstance(robust_extra, int) or robust_extra < 0:
         raise InvalidInput(f"robust_extra must be an integer >= 0, not {robust_extra!r}")
     f = push_function(part, tol)
-    system, ptol, plan = plan_step_function(f, name="push", mode="push", tol=tol, method=method)
+    f, system, ptol, plan = plan_step_function(f, name="push", mode="push", tol=tol,
+                                               method=method)
     if robust or robust_extra > 0:
         from partfeeder.validation.robust import most_robust_plan
 

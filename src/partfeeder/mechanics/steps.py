@@ -169,6 +169,61 @@ class StepFunction:
         return np.asarray(self.stable)[j]
 
     # --------------------------------------------------------------- period
+    def without_narrow_steps(self, width: float) -> tuple[StepFunction, float]:
+        """The function with every step narrower than ``width`` removed (its
+        half-steps join the neighbouring steps, so the new boundary is its
+        stable orientation) and every two stable orientations closer than
+        ``width`` made one step; and the largest width or distance removed
+        (``0.0`` if none).
+
+        A step that narrow is a feature no action can aim at or avoid (every
+        action keeps a margin wider than it from the boundaries): for example
+        a corner chamfered by ``3e-8`` of the size.  Used only when planning
+        near-symmetric parts (:mod:`partfeeder.tolerance`).
+
+        Examples
+        --------
+        >>> f = StepFunction.from_steps([0.5, 2.0, 2.0 + 1e-8], [0.0, 2.0 - 1e-8, 2.0 + 5e-9])
+        >>> g, w = f.without_narrow_steps(1e-6)
+        >>> g.n_stable, w < 1e-7
+        (2, True)
+        """
+        s = [float(x) for x in self.stable]
+        lo = [float(x) for x in self.lower]
+        up = [float(x) for x in self.upper]
+        C = self.circumference
+        widest = 0.0
+        while len(s) > 1:
+            n = len(s)
+            widths = [u - a for a, u in zip(lo, up, strict=True)]
+            j = int(np.argmin(widths))
+            if widths[j] < width:
+                widest = max(widest, widths[j])
+                k, m = (j - 1) % n, (j + 1) % n
+                up[k] = s[j] + (C if k > j else 0.0)
+                lo[m] = s[j] - (C if m < j else 0.0)
+                del s[j], lo[j], up[j]
+                continue
+            # two stable orientations closer than ``width`` (an edge split
+            # into two nearly collinear ones): one step, the wider one's
+            gaps = [(s[(i + 1) % n] + (C if i == n - 1 else 0.0)) - s[i] for i in range(n)]
+            i = int(np.argmin(gaps))
+            if gaps[i] >= width:
+                break
+            widest = max(widest, gaps[i])
+            m = (i + 1) % n
+            keep_i = widths[i] >= widths[m]
+            if keep_i:
+                up[i] = up[m] + (C if m < i else 0.0)
+                del s[m], lo[m], up[m]
+            else:
+                lo[m] = lo[i] - (C if m < i else 0.0)
+                del s[i], lo[i], up[i]
+        if widest == 0.0:
+            return self, 0.0
+        return StepFunction(readonly(np.asarray(s)), readonly(np.asarray(lo)),
+                            readonly(np.asarray(up)), self.circumference), widest
+
     def symmetry_deviation(self, q: int) -> float:
         """How far the function is from having period ``circumference / q``:
         the largest difference (radians) between a stable orientation or step

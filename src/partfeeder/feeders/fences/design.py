@@ -263,9 +263,9 @@ def design_fences(
         raise InvalidInput("the most robust design cannot be combined with the quality costs "
                            "--alternate / --max-same-side (bound angles with --min-angle/"
                            "--max-angle instead)")
-    def attempt(stol: Tolerance) -> tuple[TransferSystem, Plan, str]:
-        system = fence_system(part, model, stol)
-        ptol = _quotient_tolerance(part, model, system.symmetry, tol)
+    def attempt(stol: Tolerance, narrow: float = 0.0) -> tuple[TransferSystem, Plan, str]:
+        system = fence_system(part, model, stol, narrow=narrow)
+        ptol = _quotient_tolerance(part, model, system.symmetry, tol, narrow)
         if robust:
             return system, _robust_plan(system, algorithm, robust_extra, ptol), "most-robust"
         return system, *_plan(system, algorithm, alternate, max_same_side, ptol)
@@ -277,10 +277,10 @@ def design_fences(
             # near-symmetric: plan on the quotient found within
             # tol.near_symmetry (oriented up to that symmetry), as the jaw does
             wide = tol.near_symmetric()
-            if wide is None or fence_system(part, model, wide).symmetry <= \
-                    fence_system(part, model, tol).symmetry:
+            if wide is None or fence_system(part, model, wide, narrow=wide.near_symmetry
+                                            ).symmetry <= fence_system(part, model, tol).symmetry:
                 raise
-            system, plan, name = attempt(wide)
+            system, plan, name = attempt(wide, wide.near_symmetry)
     except NoDesignExists as exc:
         extra = []
         if robust_extra:
@@ -295,17 +295,23 @@ def design_fences(
                        robust_extra if robust else None)
 
 
-def _quotient_tolerance(part: Part, model: FenceModel, q: int, tol: Tolerance) -> Tolerance:
+def _quotient_tolerance(part: Part, model: FenceModel, q: int, tol: Tolerance,
+                        narrow: float = 0.0) -> Tolerance:
     """The margin grown by the fence functions' deviation from period
-    ``C / q`` (as :func:`partfeeder.feeders.jaw.quotient_tolerance`), so that
-    a design made on one period keeps ``tol.margin`` on every period."""
-    if q <= 1:
+    ``C / q`` (as :func:`partfeeder.feeders.jaw.quotient_tolerance`), and by
+    the steps narrower than ``narrow`` removed from them, so that a design
+    made on one period keeps ``tol.margin`` on every period."""
+    if q <= 1 and narrow <= 0:
         return tol
     from dataclasses import replace
 
     fs = fence_functions(part, model.friction, tol)
-    dev = max(f.symmetry_deviation(q) for f in fs.values())
-    return replace(tol, margin=tol.margin + dev) if math.isfinite(dev) else tol
+    grow = 0.0
+    for f in fs.values():
+        g, merged = f.without_narrow_steps(narrow) if narrow > 0 else (f, 0.0)
+        dev = g.symmetry_deviation(q) if q > 1 else 0.0
+        grow = max(grow, merged + (dev if math.isfinite(dev) else 0.0))
+    return replace(tol, margin=tol.margin + grow)
 
 
 def _robust_plan(system: TransferSystem, algorithm: str, extra: int, tol: Tolerance) -> Plan:
@@ -333,11 +339,21 @@ def _plan(
 
 
 def verify_design(design: FenceDesign, n_random: int = VERIFY_RANDOM_STARTS, seed: int = 0):  # type: ignore[no-untyped-def]
-    """Simulate ``design`` in its exact model (every basin + random starts)."""
+    """Simulate ``design`` in its exact model (every basin + random starts).
+
+    Basins narrower than two margins (``2 * tol.margin``: a corner chamfered
+    by a hair) are not starting states, as in the exact judge
+    (:meth:`partfeeder.simulation.exact.ExactPart.judge_plan`): they lie
+    within a margin of their unstable equilibria, which no design resolves.
+    """
     from partfeeder.simulation.fences import simulate_fence_design
 
     fs = fence_functions(design.part, design.model.friction)
-    unstable = np.concatenate([f.unstable for f in fs.values()])
+    two_margins = 2 * DEFAULT_TOLERANCE.margin
+    # without friction both sides share their boundaries: once each (a
+    # repeated boundary made a zero-width "basin" whose middle is the boundary)
+    unstable = np.unique(np.concatenate([f.without_narrow_steps(two_margins)[0].unstable
+                                         for f in fs.values()]))
     return simulate_fence_design(
         design.part, design.sides, design.period, design.final_orientation,
         friction=design.model.friction, exit_angle=design.model.exit_angle,

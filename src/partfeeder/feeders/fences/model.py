@@ -417,7 +417,8 @@ def merge_angles(
 
 
 def fence_system(
-    part: Part, model: FenceModel | None = None, tol: Tolerance = DEFAULT_TOLERANCE
+    part: Part, model: FenceModel | None = None, tol: Tolerance = DEFAULT_TOLERANCE,
+    *, narrow: float = 0.0,
 ) -> TransferSystem:
     """Conveyor fences as a transfer system (spec 3.1-3.2, 3.6-3.7).
 
@@ -440,6 +441,8 @@ def fence_system(
     model = model or FenceModel()
     model.magnitude_range()  # raises NoDesignExists when no angle is admissible
     fs = fence_functions(part, model.friction, tol)
+    if narrow > 0:  # near-symmetric parts: features narrower than this removed
+        fs = {side: f.without_narrow_steps(narrow)[0] for side, f in fs.items()}
     q = math.gcd(*(f.symmetry_order(tol) for f in fs.values()))
     fq = {side: _reduce(f, q, tol) for side, f in fs.items()}
     C = fq["left"].circumference
