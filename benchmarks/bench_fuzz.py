@@ -104,11 +104,17 @@ def changed_reason(data: dict[str, Any], part: Any) -> str | None:
     return None
 
 
+def _mark(out: dict[str, Any], col: str, device: str, why: str) -> None:
+    """Count ``col`` for this part (once) and record it per device."""
+    out.setdefault(col, f"{device}: {why}")
+    out["by_device"].append((device, col, why))
+
+
 def judge(data: dict[str, Any], devices: tuple[str, ...]) -> dict[str, Any]:
     """Every count of one part file (the keys of ``COLUMNS`` that apply)."""
     from partfeeder.io.parts import part_from_json
 
-    out: dict[str, Any] = {"notes": []}
+    out: dict[str, Any] = {"by_device": []}
     try:
         part = part_from_json(data)
     except PartfeederError as exc:
@@ -119,13 +125,13 @@ def judge(data: dict[str, Any], devices: tuple[str, ...]) -> dict[str, Any]:
         return out
     why = changed_reason(data, part)
     if why:
-        out["changed"] = why
+        _mark(out, "changed", "read", why)
     if "push" in devices:
         _judge_push(data, part, out)
     if "squeeze" in devices:
         _judge_squeeze(part, out)
     if "fences" in devices:
-        _judge_fences(part, out)
+        _judge_fences(data, part, out)
     return out
 
 
@@ -133,76 +139,88 @@ def _judge_push(data: dict[str, Any], part: Any, out: dict[str, Any]) -> None:
     from partfeeder.feeders.jaw import plan_push
     from partfeeder.simulation.push import simulate_push_plan
 
+    dev = "push"
     try:
         pp = plan_push(part)
         sim = simulate_push_plan(part, pp.reorientations, pp.period, pp.final_orientation,
                                  unstable=pp.function.unstable, n_random=50)
     except NoDesignExists as exc:
-        out["no_design"] = f"push: {exc}"
+        _mark(out, "no_design", dev, str(exc))
         return
     except PartfeederError as exc:
-        out["refused"] = f"push: {exc}"[:80]
+        _mark(out, "refused", dev, str(exc)[:80])
         return
     except Exception as exc:  # noqa: BLE001
-        out["internal"] = f"push: {type(exc).__name__}: {exc}"
+        _mark(out, "internal", dev, f"{type(exc).__name__}: {exc}")
         return
     if not sim.verified:
-        out["unverified"] = "push"
+        _mark(out, "unverified", dev, "the project's own check fails")
+    _exact(data, pp.reorientations, pp.period, pp.final_orientation, pp.plan, dev, out)
+
+
+def _exact(data: dict[str, Any], reo: list[float], period: float, final: float, plan: Any,
+           dev: str, out: dict[str, Any]) -> None:
+    """Judge a sequence of pushes in exact arithmetic on the input polygon, as
+    planned and with every reorientation moved by +-0.99 margins."""
     ex = ExactPart.of(data["vertices"], data.get("center_of_mass"))
-    reo = pp.reorientations
-    if not ex.judge_plan(reo, pp.period, pp.final_orientation).ok:
-        out["exact_fail"] = f"push ({len(reo) + 1} pushes, period {pp.period:.6g})"
-    if pp.plan.length > 1:
+    if not ex.judge_plan(reo, period, final).ok:
+        _mark(out, "exact_fail", dev, f"{len(reo) + 1} actions, period {period:.6g}")
+    if plan.length > 1:
         g = 0.99 * TOL.margin
-        low = pp.plan.min_margin < TOL.margin
-        if not low and not all(ex.judge_plan(reo, pp.period, pp.final_orientation, s).ok
-                               for s in (g, -g)):
+        low = plan.min_margin < TOL.margin
+        if not low and not all(ex.judge_plan(reo, period, final, s).ok for s in (g, -g)):
             low = True
         if low:
-            out["margin_low"] = f"push {pp.plan.min_margin:.3g}"
+            _mark(out, "margin_low", dev, f"{plan.min_margin:.3g}")
 
 
 def _judge_squeeze(part: Any, out: dict[str, Any]) -> None:
     from partfeeder.feeders.gripper import plan_squeeze, verify
 
+    dev = "squeeze"
     try:
         gp = plan_squeeze(part)
         sim = verify(gp, n_random=50)
     except NoDesignExists as exc:
-        out.setdefault("no_design", f"squeeze: {exc}")
+        _mark(out, "no_design", dev, str(exc))
         return
     except PartfeederError as exc:
-        out.setdefault("refused", f"squeeze: {exc}"[:80])
+        _mark(out, "refused", dev, str(exc)[:80])
         return
     except Exception as exc:  # noqa: BLE001
-        out.setdefault("internal", f"squeeze: {type(exc).__name__}: {exc}")
+        _mark(out, "internal", dev, f"{type(exc).__name__}: {exc}")
         return
     if not sim.verified:
-        out.setdefault("unverified", "squeeze")
+        _mark(out, "unverified", dev, "the project's own check fails")
     if gp.plan.length > 1 and gp.plan.min_margin < TOL.margin:
-        out.setdefault("margin_low", f"squeeze {gp.plan.min_margin:.3g}")
+        _mark(out, "margin_low", dev, f"{gp.plan.min_margin:.3g}")
 
 
-def _judge_fences(part: Any, out: dict[str, Any]) -> None:
+def _judge_fences(data: dict[str, Any], part: Any, out: dict[str, Any]) -> None:
     from partfeeder.feeders.fences.design import design_fences, verify_design
+    from partfeeder.feeders.fences.model import reorientation
 
+    dev = "fences"
     try:
         d = design_fences(part)
         sim = verify_design(d, n_random=50)
     except NoDesignExists as exc:
-        out.setdefault("no_design", f"fences: {exc}")
+        _mark(out, "no_design", dev, str(exc))
         return
     except PartfeederError as exc:
-        out.setdefault("refused", f"fences: {exc}"[:80])
+        _mark(out, "refused", dev, str(exc)[:80])
         return
     except Exception as exc:  # noqa: BLE001
-        out.setdefault("internal", f"fences: {type(exc).__name__}: {exc}")
+        _mark(out, "internal", dev, f"{type(exc).__name__}: {exc}")
         return
     if not sim.verified:
-        out.setdefault("unverified", "fences")
-    plan = d.plan
-    if plan.length > 1 and plan.min_margin < TOL.margin:
-        out.setdefault("margin_low", f"fences {plan.min_margin:.3g}")
+        _mark(out, "unverified", dev, "the project's own check fails")
+    # frictionless fences are pushes: the reorientation between two fences
+    # (spec 3.1) makes the design a push plan, judged exactly
+    sides = d.sides
+    reo = [reorientation(sides[k - 1][0], a, d.model.exit_angle)
+           for k, (_side, a) in enumerate(sides) if k > 0]
+    _exact(data, reo, d.period, d.final_orientation, d.plan, dev, out)
 
 
 def run(n: int, start: int, devices: tuple[str, ...], verbose: bool,
@@ -238,9 +256,11 @@ def judge_range(a: int, b: int, devices: tuple[str, ...], verbose: bool = False,
         for col in COLUMNS[1:]:
             if col in res:
                 table[fam][col] += 1
-                if col != "refused" or verbose:
-                    fails.append({"index": i, "family": fam, "seed": seed, "column": col,
-                                  "why": str(res[col])[:200]})
+        for dev, col, why in res.get("by_device", []):
+            table["_devices"][f"{dev} {col}"] += 1
+            if col != "refused" or verbose:
+                fails.append({"index": i, "family": fam, "seed": seed, "device": dev,
+                              "column": col, "why": str(why)[:200]})
         if "refused" in res:
             table["_reasons"][res["refused"]] += 1
     return table, fails, time.process_time() - t0
@@ -306,10 +326,12 @@ def print_table(table: dict[str, Counter]) -> Counter:
     print("| family | " + " | ".join(COLUMNS) + " |")
     print("|---|" + "---:|" * len(COLUMNS))
     total: Counter = Counter()
-    for fam in sorted(table):
+    for fam in sorted(k for k in table if not k.startswith("_")):
         total.update(table[fam])
         print(f"| {fam} | " + " | ".join(str(table[fam][c]) for c in COLUMNS) + " |")
     print("| **all** | " + " | ".join(f"**{total[c]}**" for c in COLUMNS) + " |")
+    per = table.get("_devices", Counter())
+    print("by device: " + (", ".join(f"{k} {v}" for k, v in sorted(per.items())) or "none"))
     return total
 
 
