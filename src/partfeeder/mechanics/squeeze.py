@@ -46,15 +46,9 @@ Degenerate input (one tolerance, :data:`partfeeder.tolerance.DEFAULT_TOLERANCE`)
     * ``d`` is never constant on an interval for a polygon (every piece is a
       sinusoid of amplitude ``|D| > 0``).  A rectangle squeezed on its sides is
       a strict (V-shaped) minimum, not a flat one.
-    * Breakpoints closer than ``tol.near_symmetry`` are one breakpoint, at the
-      middle of their cluster: parallel or nearly parallel edges lie flush on
-      both jaws at once (rectangles, regular polygons with an even number of
-      sides, also with noise).  The part stops within half the cluster of
-      that breakpoint, below what the near-symmetry relation and the
-      verification resolve (:mod:`partfeeder.tolerance`); keeping the tiny
-      piece inside a cluster split the clusters of a near-regular polygon
-      unevenly (one stable orientation at some, two at others), which broke
-      its near-symmetry and left it with no plan.
+    * Breakpoints closer than ``tol.angle`` are one breakpoint: parallel edges
+      lie flush on both jaws at once (rectangles, regular polygons with an
+      even number of sides).
     * A piece whose maximum ``beta`` lies within ``tol.angle`` of one of its
       ends has a zero one-sided slope at that breakpoint (for example a
       parallelogram whose two parallel edges overlap in a single point when
@@ -167,17 +161,11 @@ def diameter_pieces(part: Part, tol: Tolerance = DEFAULT_TOLERANCE) -> DiameterP
     h = np.asarray(part.hull)
     edge_dirs = edge_contact_directions(part)
     theta = np.sort(np.mod(edge_dirs, PI))
-    # merge breakpoints closer than tol.near_symmetry (nearly parallel edges),
-    # cyclically on the pi circle: a cluster is one breakpoint at its middle
+    # merge breakpoints closer than tol.angle (parallel edges), cyclically on the pi circle
     gap = np.diff(theta, prepend=theta[-1] - PI)
-    starts = np.flatnonzero(gap > tol.near_symmetry)
-    if len(starts) == 0:  # pragma: no cover - a polygon has non-parallel edges
+    b = theta[gap > tol.angle]
+    if len(b) == 0:  # pragma: no cover - a polygon has non-parallel edges
         b = theta[:1]
-    else:
-        # the last cluster ends at theta[-1], or wraps around past pi
-        end = theta[-1] if starts[0] == 0 else theta[starts[0] - 1] + PI
-        last = np.r_[theta[starts[1:] - 1], end]
-        b = np.sort(np.mod(0.5 * (theta[starts] + last), PI))
     e = np.roll(b, -1)
     e[-1] += PI
     if len(b) == 1:
@@ -206,7 +194,19 @@ def _extrema(dp: DiameterPieces, tol: Tolerance) -> list[tuple[float, int, float
     # breakpoint 0 is the last piece, which ends at b[0] + pi
     b_left = b.copy()
     b_left[0] += PI
-    is_min = (b_left - np.roll(beta, 1) > tol.angle) & (beta - b > tol.angle)
+    # the part stops at a breakpoint exactly where the simulator
+    # (partfeeder.simulation.squeeze) stops: the opening goes down on neither
+    # side, and a one-sided slope within tol.angle of zero (the part rolls that
+    # way) is on both sides or on neither; two breakpoints whose slopes are
+    # zero towards each other (a piece shorter than about 2 tol.angle, flat to
+    # within it) hold the part between them
+    beta_l = np.roll(beta, 1)
+    zl = np.abs(b_left - beta_l) <= tol.angle
+    zr = np.abs(beta - b) <= tol.angle
+    still = ~(b - beta > tol.angle) & ~(beta_l - b_left > tol.angle)
+    to_right = still & zr & ~zl
+    to_left = still & zl & ~zr
+    is_min = (still & ~(zl ^ zr)) | (to_right & np.roll(to_left, -1))
     d_min = D[:, 0] * np.cos(b) + D[:, 1] * np.sin(b)
     d_max = np.hypot(D[:, 0], D[:, 1])
     ang = np.concatenate([np.mod(beta[is_max], PI), np.mod(b[is_min], PI)])
