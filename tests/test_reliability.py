@@ -193,6 +193,178 @@ def test_g_centre_of_mass_in_the_band_verifies_exactly(seed: int) -> None:
     assert sim.verified and exact_ok(data, pp)
 
 
+# ------------------------------------------- the default centre of mass
+@pytest.mark.parametrize("family,seed", [("offset", 60), ("offset", 65), ("offset", 73),
+                                         ("collinear", 207), ("split", 89)])
+def test_default_centre_of_mass_is_the_input_centroid(family: str, seed: int) -> None:
+    """The default centre of mass is the exact centroid of the INPUT polygon
+    (not of the cleaned one, which removing nearly collinear vertices moves),
+    carried exactly and printed as its correctly rounded float; these parts
+    (offset by up to 1e8 sizes, collinear runs) once got the cleaned
+    polygon's centroid, farther than the tolerance from the input's."""
+    from fractions import Fraction
+
+    from partfeeder.simulation.exact import exact_centroid
+
+    data = fuzz_part(family, seed)
+    part = part_from_json(data)
+    ce = exact_centroid([(Fraction(x), Fraction(y)) for x, y in data["vertices"]])
+    assert part.exact_center_of_mass == ce
+    assert part.center_of_mass.tolist() == [float(ce[0]), float(ce[1])]
+    assert exact_ok(data)
+
+
+def test_cleaning_never_moves_the_default_centre_of_mass() -> None:
+    # a vertex 4e-10 of the size off the bottom edge: cleaning removes it,
+    # the centre of mass stays the input polygon's
+    from fractions import Fraction
+
+    from partfeeder.geometry.part import exact_centroid
+
+    v = [[0.0, 0.0], [0.25, -4e-10], [1.0, 0.0], [1.0, 1.0], [0.0, 2.0]]
+    part = Part.from_vertices(v)
+    assert part.n == 4
+    ce = exact_centroid(np.array(v))
+    assert part.exact_center_of_mass == ce != exact_centroid(np.asarray(part.vertices))
+    assert isinstance(ce[0], Fraction)
+
+
+# ------------------------------------- near-symmetric: planned or up to symmetry
+@pytest.mark.parametrize("family,seed", [("regular", 81), ("regular", 179), ("regular", 209),
+                                         ("regular", 282), ("split", 48), ("split", 445)])
+def test_near_symmetric_parts_are_planned_or_oriented_up_to_symmetry(family: str,
+                                                                     seed: int) -> None:
+    """A near-square broken by 6e-7 rad, a square chamfered by 3e-8 of its
+    size, a side split into two nearly collinear edges: differences no margin
+    resolves.  Push, squeeze and fences all plan them (up to the symmetry
+    found within tol.near_symmetry), verify, and the exact judge agrees."""
+    data = fuzz_part(family, seed)
+    part = part_from_json(data)
+    pp = plan_push(part)
+    assert pp.plan.length == 1 or pp.plan.min_margin >= TOL.margin
+    sim = simulate_push_plan(part, pp.reorientations, pp.period, pp.final_orientation,
+                             unstable=pp.function.unstable, n_random=100)
+    assert sim.verified and exact_ok(data, pp)
+    gp = plan_squeeze(part)
+    assert verify(gp, n_random=100).verified
+    d = design_fences(part)
+    assert verify_design(d, n_random=100).verified
+    assert d.plan.length == 1 or d.plan.min_margin >= TOL.margin
+
+
+def test_without_narrow_steps_removes_a_chamfer_and_a_split_side() -> None:
+    from partfeeder.mechanics.steps import StepFunction
+
+    q = math.pi / 2
+    # a square's four steps and a chamfer step 3e-8 wide at the corner 7*pi/4
+    c = 7 * q / 2
+    f = StepFunction.from_steps([0, q, 2 * q, 3 * q, c],
+                                [-q / 2 + 1.5e-8, q / 2, 3 * q / 2, 5 * q / 2, c - 1.5e-8])
+    g, w = f.without_narrow_steps(TOL.near_symmetry)
+    assert g.n_stable == 4 and g.symmetry_order() == 4 and w == pytest.approx(3e-8, rel=1e-3)
+    # a side split in two: two stable orientations 2e-8 apart, a boundary between
+    f = StepFunction.from_steps([0, q, 2 * q, 3 * q, 3 * q + 2e-8],
+                                [-q / 2, q / 2, 3 * q / 2, 5 * q / 2, 3 * q + 1e-8])
+    g, w = f.without_narrow_steps(TOL.near_symmetry)
+    assert g.n_stable == 4 and g.symmetry_order() == 4 and w == pytest.approx(2e-8, rel=1e-3)
+    assert f.without_narrow_steps(1e-9) == (f, 0.0)
+
+
+# ------------------------------------------------- squeeze: nearly parallel edges
+@pytest.mark.parametrize("family,seed", [("regular", 104), ("regular", 118), ("regular", 189),
+                                         ("regular", 266), ("regular", 291),
+                                         ("collinear", 29)])
+def test_squeeze_function_stops_where_the_simulator_stops(family: str, seed: int) -> None:
+    """Nearly parallel edges 1e-9 to 1e-8 apart: the planner's squeeze
+    function once lost or split stable orientations that the simulator has
+    (so a noisy octagon had no squeeze plan, and a noisy decagon's plan
+    failed its own check).  Every stable orientation is a fixed point of the
+    simulator and every simulated squeeze ends on one."""
+    from partfeeder.mechanics.squeeze import squeeze_function
+    from partfeeder.simulation.squeeze import simulate_squeeze
+
+    part = part_from_json(fuzz_part(family, seed))
+    S = squeeze_function(part)
+    st = np.asarray(S.stable)
+    for x in st:
+        assert abs(math.remainder(simulate_squeeze(part, float(x)) - x, math.pi)) < 1e-6
+    for phi in np.linspace(0, TWO_PI, 997):
+        y = simulate_squeeze(part, float(phi))
+        assert np.min(np.abs(np.remainder(y - st + math.pi / 2, math.pi) - math.pi / 2)) < 1e-6
+
+
+@pytest.mark.parametrize("seed", [104, 118, 119, 128, 189, 266])
+def test_squeeze_of_a_noisy_regular_polygon_is_oriented_up_to_symmetry(seed: int) -> None:
+    """Its squeeze states differ from periodic by less than any margin
+    resolves: one squeeze, oriented up to the polygon's symmetry (it was
+    "no squeeze plan exists")."""
+    data = fuzz_part("regular", seed)
+    part = part_from_json(data)
+    n = len(data["vertices"])
+    gp = plan_squeeze(part)
+    assert gp.plan.length == 1 and gp.plan.system.symmetry == (n // 2 if n % 2 == 0 else n)
+    assert verify(gp, n_random=100).verified
+
+
+# ------------------------------------ one predicate: vectorised push simulator
+@pytest.mark.parametrize("family,seed", [("com_edge", 96), ("com_edge", 148),
+                                         ("com_edge", 23), ("offset", 457)])
+def test_vectorised_push_simulator_uses_the_exact_predicate(family: str, seed: int) -> None:
+    """The centre of mass within 1e-9 of a vertex's normal: the vectorised
+    simulator (plans, fences) classified edges with its own tol.angle band
+    and sent the plan elsewhere than the planner and the exact model."""
+    from partfeeder.simulation.push import PushSimulator
+
+    data = fuzz_part(family, seed)
+    part = part_from_json(data)
+    phis = np.linspace(0, TWO_PI, 3001)
+    a = PushSimulator(part)(phis)
+    b = np.array([simulate_push(part, float(x)) for x in phis])
+    assert np.all(np.abs(np.remainder(a - b + math.pi, TWO_PI) - math.pi) < 1e-12)
+    pp = plan_push(part)
+    sim = simulate_push_plan(part, pp.reorientations, pp.period, pp.final_orientation,
+                             unstable=pp.function.unstable, n_random=100)
+    assert sim.verified and exact_ok(data, pp)
+    d = design_fences(part)
+    assert verify_design(d, n_random=100).verified
+
+
+# ------------------------------------------------------ class G in 3D
+HULL = [[0, 0, 0], [3, 0, 0], [0, 2, 0], [0, 0, 1], [1, 1, 1.5]]
+
+
+def test_g3d_a_start_near_a_saddle_tips_on() -> None:
+    """A random start of the jaw simulator comes within 1.5e-6 of the saddle
+    over hull edge (1, 4): inside the coplanar band (3e-6), which the
+    simulator took for an equilibrium, so the project's own check rejected
+    its own jaw plan and plate design.  An edge or vertex is an equilibrium
+    only within the length tolerance; the part tips on and lands on a face."""
+    from partfeeder.geometry.polyhedron import Polyhedron
+    from partfeeder.simulation.push3d import JawSimulator, random_rotations
+
+    part = Polyhedron.from_mesh(HULL, name="hull")
+    sim = JawSimulator(part)
+    R = random_rotations(200, 0)[147]
+    _, kind, face = sim.primary(R)
+    assert kind == "face" and face >= 0
+    kinds = {sim.primary(R)[1] for R in random_rotations(1000, 1)}
+    assert kinds == {"face"}
+
+
+@pytest.mark.slow
+def test_g3d_jaw_plan_and_plate_design_of_the_hull_verify() -> None:
+    """What ``partfeeder jaw3d`` and ``partfeeder plates --no-physics`` check
+    (about 15 s of CPU: 1,000 random starts each)."""
+    from partfeeder.feeders.jaw3d import plan_jaw3d, verify_plan
+    from partfeeder.feeders.plates import design_plates
+    from partfeeder.feeders.plates import verify_design as verify_plates
+    from partfeeder.geometry.polyhedron import Polyhedron
+
+    part = Polyhedron.from_mesh(HULL, name="hull")
+    assert verify_plan(plan_jaw3d(part)).verified
+    assert verify_plates(design_plates(part, search=False)).verified
+
+
 # ---------------------------------------------------------------- schemas
 def _push_design() -> dict:
     from partfeeder.feeders.jaw import MODEL, push_plan_json
@@ -307,3 +479,31 @@ def test_fuzz_families_are_read_exactly_and_planned(family: str, seed: int) -> N
         raise AssertionError(f"{family}-{seed}: {exc}") from exc
     assert pp.plan.length == 1 or pp.plan.min_margin >= TOL.margin
     assert exact_ok(data, pp), f"{family}-{seed}"
+
+
+@settings(max_examples=40, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(family=st.sampled_from(sorted(FAMILIES)), seed=st.integers(0, 10**6))
+def test_fuzz_families_get_squeeze_plans_and_fence_designs(family: str, seed: int) -> None:
+    """Every fuzz part read gets a squeeze plan and a frictionless fence
+    design that pass their own checks with the documented margin; the fence
+    design, a sequence of pushes (spec 3.1), also orients the exact input
+    polygon."""
+    from partfeeder.feeders.fences.model import reorientation
+
+    data = fuzz_part(family, seed)
+    try:
+        part = part_from_json(data)
+    except (InvalidPart, InvalidInput):
+        return
+    gp = plan_squeeze(part)
+    assert verify(gp, n_random=50).verified, f"{family}-{seed}"
+    assert gp.plan.length == 1 or gp.plan.min_margin >= TOL.margin
+    d = design_fences(part)
+    assert verify_design(d, n_random=50).verified, f"{family}-{seed}"
+    assert d.plan.length == 1 or d.plan.min_margin >= TOL.margin
+    sides = d.sides
+    reo = [reorientation(sides[k - 1][0], a, d.model.exit_angle)
+           for k, (_s, a) in enumerate(sides) if k > 0]
+    ex = ExactPart.of(data["vertices"], data.get("center_of_mass"))
+    assert ex.judge_plan(reo, d.period, d.final_orientation).ok, f"{family}-{seed}"
