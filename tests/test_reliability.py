@@ -459,6 +459,46 @@ def test_cli_refusals_are_one_line(files: dict[str, Path]) -> None:
         assert what in line, (args, line)
 
 
+def test_cli_refusals_of_the_remaining_inputs_are_one_line(
+        files: dict[str, Path], tmp_path: Path) -> None:
+    """The rest of the command-line list: a DXF bulge of NaN, coordinates
+    whose range overflows (numpy's warning must not be printed), a mesh of
+    200,000 faces, infinite reorientations, and periods of zero, NaN and
+    1e308 in a design file."""
+    import ezdxf
+
+    doc = ezdxf.new()
+    doc.modelspace().add_lwpolyline([(0, 0, 0, 0, 0), (10, 0, 0, 0, float("nan")),
+                                     (10, 10, 0, 0, 0), (0, 10, 0, 0, 0)],
+                                    format="xyseb", close=True)
+    dxf = tmp_path / "nan-bulge.dxf"
+    doc.saveas(dxf)
+    huge = tmp_path / "huge.json"
+    huge.write_text(json.dumps({"vertices": [[-1e308, 0], [1e308, 0], [0, 1e308]]}))
+    k = 200_000
+    mesh = tmp_path / "mesh.json"
+    mesh.write_text(json.dumps({"vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
+                                "faces": [[0, 1, 2]] * k}))
+    d2 = json.loads(files["push.json"].read_text())
+    cases: list[tuple[list[str], str]] = [
+        (["push", str(dxf)], "bulge"),
+        (["push", str(huge)], "too large"),
+        (["jaw3d", str(mesh)], "faces"),
+    ]
+    for name, field, value in [("inf-reo.json", "reorientations", [float("inf")]),
+                               ("zero-period.json", "period", 0.0),
+                               ("nan-period.json", "period", float("nan")),
+                               ("big-period.json", "period", 1e308)]:
+        bad = dict(d2)
+        bad[field] = value
+        path = tmp_path / name
+        path.write_text(json.dumps(bad))
+        cases.append((["simulate", str(path)], field))
+    for args, what in cases:
+        line = one_line_error(args)
+        assert what in line, (args, line)
+
+
 # ----------------------------------------------------------- property suite
 @settings(max_examples=60, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow])
