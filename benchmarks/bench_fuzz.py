@@ -162,7 +162,9 @@ def _exact(data: dict[str, Any], reo: list[float], period: float, final: float, 
            dev: str, out: dict[str, Any]) -> None:
     """Judge a sequence of pushes in exact arithmetic on the input polygon, as
     planned and with every reorientation moved by +-0.99 margins."""
-    ex = ExactPart.of(data["vertices"], data.get("center_of_mass"))
+    ex = out.get("_exact")
+    if ex is None:  # once per part (push and fences share it)
+        ex = out["_exact"] = ExactPart.of(data["vertices"], data.get("center_of_mass"))
     if not ex.judge_plan(reo, period, final).ok:
         _mark(out, "exact_fail", dev, f"{len(reo) + 1} actions, period {period:.6g}")
     if plan.length > 1:

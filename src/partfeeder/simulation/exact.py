@@ -23,6 +23,7 @@ True
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -98,16 +99,54 @@ class ExactPart:
            center_of_mass: Sequence[float] | None = None) -> ExactPart:
         """From the input file's vertices (and centre of mass, else the exact
         area centroid of the input polygon)."""
-        pts = [(Q(float(x)), Q(float(y))) for x, y in vertices]
-        com = (exact_centroid(pts) if center_of_mass is None
-               else (Q(float(center_of_mass[0])), Q(float(center_of_mass[1]))))
-        return cls(tuple(exact_hull(pts)), com)
+        # every float is p / 2**k: integers over the largest 2**k (the same
+        # exact hull as in Fractions, an order of magnitude faster)
+        ratios = [(float(x).as_integer_ratio(), float(y).as_integer_ratio())
+                  for x, y in vertices]
+        K = max(q for r in ratios for _, q in r)
+        ints = [(px * (K // qx), py * (K // qy)) for (px, qx), (py, qy) in ratios]
+        hull = [(Q(x, K), Q(y, K)) for x, y in exact_hull(ints)]  # type: ignore[arg-type]
+        if center_of_mass is None:
+            cx, cy = exact_centroid(ints)  # type: ignore[arg-type]
+            com = (cx / K, cy / K)
+        else:
+            com = (Q(float(center_of_mass[0])), Q(float(center_of_mass[1])))
+        return cls(tuple(hull), com)
 
     # ------------------------------------------------------------ mechanics
+    # The rationals share one denominator: in integers scaled by it every
+    # test below is the same exact comparison, an order of magnitude faster
+    # than in Fractions.
+    @functools.cached_property
+    def _ints(self) -> tuple[list[tuple[int, int]], tuple[int, int], list[int]]:
+        """Hull and centre of mass scaled by their common denominator, and
+        per edge where the centre of mass projects: ``-1`` onto or before
+        its first vertex, ``+1`` onto or past its second, ``0`` strictly
+        inside (Mason's rule)."""
+        qs = [q for p in self.hull for q in p] + list(self.com)
+        D = 1
+        for q in qs:
+            D = D * q.denominator // math.gcd(D, q.denominator)
+        H = [(int(x * D), int(y * D)) for x, y in self.hull]
+        C = (int(self.com[0] * D), int(self.com[1] * D))
+        n = len(H)
+        side = []
+        for e in range(n):
+            (ax, ay), (bx, by) = H[e], H[(e + 1) % n]
+            dx, dy = bx - ax, by - ay
+            num = (C[0] - ax) * dx + (C[1] - ay) * dy
+            side.append(-1 if num <= 0 else (1 if num >= dx * dx + dy * dy else 0))
+        return H, C, side
+
     def normal(self, e: int) -> Vec:
         """Inward normal (contact direction, not unit) of hull edge ``e``."""
         a, b = self.hull[e], self.hull[(e + 1) % len(self.hull)]
         return (a[1] - b[1], b[0] - a[0])
+
+    def _normal_int(self, e: int) -> tuple[int, int]:
+        H = self._ints[0]
+        (ax, ay), (bx, by) = H[e], H[(e + 1) % len(H)]
+        return (ay - by, bx - ax)
 
     def edge_angle(self, e: int) -> float:
         """Contact direction of edge ``e`` in ``[0, 2*pi)``."""
@@ -125,9 +164,10 @@ class ExactPart:
         contact directions from which a push ends on it) is wider than
         ``min_basin`` radians."""
         n = len(self.hull)
+        side = self._ints[2]
         out = []
         for e in range(n):
-            if not 0 < self._foot(e) < 1:
+            if side[e] != 0:
                 continue
             if min_basin > 0:
                 a, b = self.hull[e], self.hull[(e + 1) % n]
@@ -138,12 +178,17 @@ class ExactPart:
             out.append(e)
         return out
 
-    def push(self, u: Vec) -> int | None:
-        """The resting edge after a push with contact direction ``u``
-        (``None`` on an exact equilibrium boundary, which never decides)."""
-        h = self.hull
-        n = len(h)
-        dots = [_dot(p, u) for p in h]
+    def push(self, u: Vec | tuple[int, int]) -> int | None:
+        """The resting edge after a push with contact direction ``u`` (exact
+        rationals or integers; ``None`` on an exact equilibrium boundary,
+        which never decides)."""
+        H, C, side = self._ints
+        n = len(H)
+        if isinstance(u[0], Fraction) or isinstance(u[1], Fraction):
+            den = math.lcm(Fraction(u[0]).denominator, Fraction(u[1]).denominator)
+            u = (int(u[0] * den), int(u[1] * den))
+        ux, uy = int(u[0]), int(u[1])
+        dots = [x * ux + y * uy for x, y in H]
         lo = min(dots)
         ks = [k for k in range(n) if dots[k] == lo]
         if len(ks) == 2:  # an edge flush
@@ -151,17 +196,16 @@ class ExactPart:
             e = k0 if (k0 + 1) % n == k1 else k1
         else:
             k = ks[0]
-            cr = _cross(_sub(self.com, h[k]), u)
+            cr = (C[0] - H[k][0]) * uy - (C[1] - H[k][1]) * ux
             if cr == 0:
                 return None
             e = k if cr > 0 else (k - 1) % n
         for _ in range(n + 1):
-            t = self._foot(e)
-            if 0 < t < 1:
+            if side[e] == 0:
                 return e
-            # t == 0 or 1: the centre of mass exactly above a vertex, a
-            # meta-stable equilibrium (spec 2.2.3): the part rolls on
-            e = (e - 1) % n if t <= 0 else (e + 1) % n
+            # the centre of mass exactly above a vertex is a meta-stable
+            # equilibrium (spec 2.2.3): the part rolls on
+            e = (e - 1) % n if side[e] < 0 else (e + 1) % n
         return None  # pragma: no cover
 
     def judge_plan(self, reorientations: Sequence[float], period: float, final: float,
@@ -180,10 +224,14 @@ class ExactPart:
             e: int | None = e0
             for a in reorientations:
                 assert e is not None
-                c, s = math.cos(a + perturb), math.sin(a + perturb)
-                nx, ny = self.normal(e)
-                cq, sq = Q(c), Q(s)
-                e = self.push((cq * nx - sq * ny, sq * nx + cq * ny))
+                # the rotation by the rounded cos and sin, as integers over
+                # one power of two
+                (pc, qc), (ps, qs) = (math.cos(a + perturb).as_integer_ratio(),
+                                      math.sin(a + perturb).as_integer_ratio())
+                K = max(qc, qs)
+                ci, si = pc * (K // qc), ps * (K // qs)
+                nx, ny = self._normal_int(e)
+                e = self.push((ci * nx - si * ny, si * nx + ci * ny))
                 if e is None:
                     break
             finals.append(e)
