@@ -30,16 +30,16 @@ Meaning of the fields
     A step function whose stable orientations and boundaries are within
     ``symmetry`` radians of having period ``C / q`` has that period: the part
     is oriented up to symmetry (spec 2.2.1).  Tied to ``margin``:
-    ``symmetry = 4 * margin`` by default, so that a function farther from
-    periodic than that differs by more than two margins somewhere and is
-    planned with margins of at least ``margin``; a near-symmetric part is
-    therefore either planned or reported as oriented up to symmetry, never
-    "no design" (``docs/reliability.md`` measures it).
+    ``symmetry = 4 * margin`` by default; the plan on the quotient keeps
+    ``margin`` plus the deviation, so ``margin`` holds on every period of the
+    real, nearly symmetric part.
 ``near_symmetry``
     A step function within ``near_symmetry`` (``10 * margin``) of period
     ``C / q`` whose differences from periodic are too small for any plan to
-    resolve with margins of ``margin`` is planned on the quotient, with the
-    margin grown by the actual deviation, and reported as oriented up to
+    resolve with margins of ``margin`` (after removing steps and gaps
+    between stable orientations narrower than ``near_symmetry``: a corner
+    chamfered by a hair) is planned on the quotient, with the margin grown
+    by the deviation and the removed widths, and reported as oriented up to
     that symmetry (:meth:`Tolerance.near_symmetric`); its final orientations
     are known modulo ``C / q`` to within the deviation.  So "symmetric",
     "plannable" and "verified" never contradict: a near-symmetric part is

@@ -248,9 +248,11 @@ class StepFunction:
         up to ``tol.symmetry`` (:meth:`symmetry_deviation`).
 
         ``tol.symmetry`` is tied to the planning margin (see
-        :mod:`partfeeder.tolerance`): a function farther than that from a
-        period is distinguishable by actions with margins of at least
-        ``tol.margin``, so "symmetric" and "plannable" never contradict.
+        :mod:`partfeeder.tolerance`); a function that is farther from a
+        period but has no plan with margins of ``tol.margin`` is planned up
+        to the symmetry found within ``tol.near_symmetry``
+        (:func:`partfeeder.feeders.jaw.plan_step_function`), so "symmetric"
+        and "plannable" never contradict.
 
         Examples
         --------
