@@ -37,8 +37,11 @@ def quotient(f: StepFunction, tol: Tolerance = DEFAULT_TOLERANCE) -> tuple[StepF
     if q == 1:
         return f, 1
     m = f.n_stable // q
+    # one period of the function as it is: no merging of half-steps (the
+    # push function's steps are decided exactly; merging here once dropped
+    # a stable orientation whose half-step is 1e-13 wide, and the plan with it)
     fq = StepFunction.from_steps(
-        f.stable[:m], f.lower[:m], circumference=f.circumference / q, tol=tol
+        f.stable[:m], f.lower[:m], circumference=f.circumference / q, tol=tol, merge=False
     )
     return fq, q
 

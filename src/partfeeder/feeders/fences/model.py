@@ -366,7 +366,7 @@ def _reduce(f: StepFunction, q: int, tol: Tolerance) -> StepFunction:
         return f
     m = f.n_stable // q
     return StepFunction.from_steps(f.stable[:m], f.lower[:m], circumference=f.circumference / q,
-                                   tol=tol)
+                                   tol=tol, merge=False)
 
 
 def fence_functions(
