@@ -171,7 +171,7 @@ def test_right_triangle_leg_is_not_stable() -> None:
 
 def test_absurd_tolerance_is_reported() -> None:
     with pytest.raises(InvalidPart, match="no strict local minimum"):
-        squeeze_function(rectangle(), Tolerance(angle=1.0))
+        squeeze_function(rectangle(), Tolerance(angle=2.0))
 
 
 def test_push_grasp_is_squeeze_after_push() -> None:

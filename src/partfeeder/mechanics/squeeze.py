@@ -197,7 +197,7 @@ def _extrema(dp: DiameterPieces, tol: Tolerance) -> list[tuple[float, int, float
     # the part stops at a breakpoint exactly where the simulator
     # (partfeeder.simulation.squeeze) stops: the opening goes down on neither
     # side, and a one-sided slope within tol.angle of zero (the part rolls that
-    # way) is on both sides or on neither; two breakpoints whose slopes are
+    # way) is on neither side; two breakpoints whose slopes are
     # zero towards each other (a piece shorter than about 2 tol.angle, flat to
     # within it) hold the part between them
     beta_l = np.roll(beta, 1)
@@ -206,13 +206,19 @@ def _extrema(dp: DiameterPieces, tol: Tolerance) -> list[tuple[float, int, float
     still = ~(b - beta > tol.angle) & ~(beta_l - b_left > tol.angle)
     to_right = still & zr & ~zl
     to_left = still & zl & ~zr
-    is_min = (still & ~(zl ^ zr)) | (to_right & np.roll(to_left, -1))
+    # (zero slopes on both sides: maxima within tol.angle on both sides, a
+    # meta-stable minimum, as a half-step that short is merged)
+    is_min = (still & ~zl & ~zr) | (to_right & np.roll(to_left, -1))
     d_min = D[:, 0] * np.cos(b) + D[:, 1] * np.sin(b)
     d_max = np.hypot(D[:, 0], D[:, 1])
-    ang = np.concatenate([np.mod(beta[is_max], PI), np.mod(b[is_min], PI)])
-    kind = np.concatenate([-np.ones(int(is_max.sum()), dtype=int), np.ones(int(is_min.sum()),
-                                                                              dtype=int)])
-    val = np.concatenate([d_max[is_max], d_min[is_min]])
+    # a breakpoint flat to within tol.angle on both sides lies between two
+    # maxima closer than that (a corner chamfered by a hair): one maximum
+    flat = still & zl & zr
+    ang = np.concatenate([np.mod(beta[is_max], PI), np.mod(b[flat], PI),
+                          np.mod(b[is_min], PI)])
+    n_max = int(is_max.sum()) + int(flat.sum())
+    kind = np.concatenate([-np.ones(n_max, dtype=int), np.ones(int(is_min.sum()), dtype=int)])
+    val = np.concatenate([d_max[is_max], d_min[flat], d_min[is_min]])
     order = np.lexsort((kind, ang))
     ev = [(float(ang[i]), int(kind[i]), float(val[i])) for i in order]
     # keep minima and maxima alternating (robustness against round-off only:
