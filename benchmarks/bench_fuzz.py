@@ -148,7 +148,7 @@ def _judge_push(data: dict[str, Any], part: Any, out: dict[str, Any]) -> None:
         _mark(out, "no_design", dev, str(exc))
         return
     except PartfeederError as exc:
-        _mark(out, "refused", dev, str(exc)[:80])
+        _mark(out, "no_design", dev, f"refused: {exc}"[:80])  # a valid part: false
         return
     except Exception as exc:  # noqa: BLE001
         _mark(out, "internal", dev, f"{type(exc).__name__}: {exc}")
@@ -187,7 +187,7 @@ def _judge_squeeze(part: Any, out: dict[str, Any]) -> None:
         _mark(out, "no_design", dev, str(exc))
         return
     except PartfeederError as exc:
-        _mark(out, "refused", dev, str(exc)[:80])
+        _mark(out, "no_design", dev, f"refused: {exc}"[:80])  # a valid part: false
         return
     except Exception as exc:  # noqa: BLE001
         _mark(out, "internal", dev, f"{type(exc).__name__}: {exc}")
@@ -210,7 +210,7 @@ def _judge_fences(data: dict[str, Any], part: Any, out: dict[str, Any]) -> None:
         _mark(out, "no_design", dev, str(exc))
         return
     except PartfeederError as exc:
-        _mark(out, "refused", dev, str(exc)[:80])
+        _mark(out, "no_design", dev, f"refused: {exc}"[:80])  # a valid part: false
         return
     except Exception as exc:  # noqa: BLE001
         _mark(out, "internal", dev, f"{type(exc).__name__}: {exc}")

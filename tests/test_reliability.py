@@ -306,6 +306,38 @@ def test_squeeze_of_a_noisy_regular_polygon_is_oriented_up_to_symmetry(seed: int
     assert verify(gp, n_random=100).verified
 
 
+@pytest.mark.parametrize("seed,states", [(539, 1), (748, 2), (1855, 2), (1906, 2)])
+def test_squeeze_of_a_hair_chamfered_square(seed: int, states: int) -> None:
+    """A square (or right triangle) with a corner chamfered by about 2e-9 of
+    its size: the chamfer's breakpoint, flat to within tol.angle on both
+    sides, is one maximum (it was taken for a minimum and a real one was
+    dropped: "no strict local minimum", or a plan that failed its own
+    check)."""
+    from partfeeder.mechanics.squeeze import squeeze_function
+
+    part = part_from_json(fuzz_part("split", seed))
+    assert squeeze_function(part).n_stable == states
+    assert verify(plan_squeeze(part), n_random=100).verified
+
+
+def test_quotient_keeps_an_exactly_decided_stable_orientation() -> None:
+    """A split corner gives a stable orientation with a half-step 1e-13
+    wide; the quotient by the 2-fold symmetry merged it away and a one-push
+    "plan" was returned."""
+    from partfeeder.feeders.jaw import quotient
+
+    data = fuzz_part("split", 1159)
+    part = part_from_json(data)
+    f = push_function(part)
+    fq, q = quotient(f)
+    assert q == 2 and fq.n_stable == f.n_stable // 2
+    pp = plan_push(part)
+    assert pp.plan.length > 1 and exact_ok(data, pp)
+    sim = simulate_push_plan(part, pp.reorientations, pp.period, pp.final_orientation,
+                             unstable=f.unstable, n_random=100)
+    assert sim.verified
+
+
 # ------------------------------------ one predicate: vectorised push simulator
 @pytest.mark.parametrize("family,seed", [("com_edge", 96), ("com_edge", 148),
                                          ("com_edge", 23), ("offset", 457)])
