@@ -21,7 +21,8 @@ from partfeeder.planning.plan import OrientingPlan
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
-    "quotient", "quotient_tolerance", "step_system", "jaw_system", "PushPlan", "plan_push",
+    "quotient", "quotient_tolerance", "step_system", "plan_step_function", "jaw_system",
+    "PushPlan", "plan_push",
 ]
 
 
@@ -36,8 +37,11 @@ def quotient(f: StepFunction, tol: Tolerance = DEFAULT_TOLERANCE) -> tuple[StepF
     if q == 1:
         return f, 1
     m = f.n_stable // q
+    # one period of the function as it is: no merging of half-steps (the
+    # push function's steps are decided exactly; merging here once dropped
+    # a stable orientation whose half-step is 1e-13 wide, and the plan with it)
     fq = StepFunction.from_steps(
-        f.stable[:m], f.lower[:m], circumference=f.circumference / q, tol=tol
+        f.stable[:m], f.lower[:m], circumference=f.circumference / q, tol=tol, merge=False
     )
     return fq, q
 
@@ -79,6 +83,45 @@ def step_system(
         symmetry=q,
         name=name,
     )
+
+
+def plan_step_function(
+    f: StepFunction, *, name: str, mode: str, tol: Tolerance = DEFAULT_TOLERANCE,
+    method: str | None = None,
+) -> tuple[StepFunction, TransferSystem, Tolerance, Plan]:
+    """A shortest plan of the one-mode system of ``f`` (a jaw or a gripper):
+    ``(function planned on, system, planning tolerance, plan)``.
+
+    On the quotient by the symmetry ``f`` has within ``tol.symmetry``, with
+    the margin grown by the deviation (:func:`quotient_tolerance`).  When no
+    plan exists, the part is near-symmetric (its differences from a period
+    are below what a margin can resolve): it is planned on the quotient by
+    the symmetry found within ``tol.near_symmetry``
+    (:meth:`~partfeeder.tolerance.Tolerance.near_symmetric`), after removing
+    steps narrower than that (:meth:`StepFunction.without_narrow_steps`, the
+    margin grown by their width), and so oriented up to that symmetry (spec
+    2.2.1).  Any other failure is re-raised.
+    """
+    from dataclasses import replace
+
+    from partfeeder.errors import NoDesignExists
+
+    system = step_system(f, name=name, mode=mode, tol=tol)
+    ptol = quotient_tolerance(f, system.symmetry, tol)
+    try:
+        return f, system, ptol, find_plan(system, method, ptol)
+    except NoDesignExists:
+        wide = tol.near_symmetric()
+        if wide is None:
+            raise
+        # steps narrower than near_symmetry are features no action resolves
+        g, merged = f.without_narrow_steps(wide.near_symmetry)
+        if g.symmetry_order(wide) <= system.symmetry:
+            raise
+    system = step_system(g, name=name, mode=mode, tol=wide)
+    ptol = quotient_tolerance(g, system.symmetry, tol)
+    ptol = replace(ptol, margin=ptol.margin + merged)
+    return g, system, ptol, find_plan(system, method, ptol)
 
 
 def jaw_system(part: Part, tol: Tolerance = DEFAULT_TOLERANCE) -> TransferSystem:
@@ -138,9 +181,10 @@ def plan_push(
     if isinstance(robust_extra, bool) or not isinstance(robust_extra, int) or robust_extra < 0:
         raise InvalidInput(f"robust_extra must be an integer >= 0, not {robust_extra!r}")
     f = push_function(part, tol)
-    system = step_system(f, name="push", tol=tol)
-    ptol = quotient_tolerance(f, system.symmetry, tol)
-    plan = find_plan(system, method, ptol, robust=robust or robust_extra > 0, extra=robust_extra)
+    f, system, ptol, plan = plan_step_function(f, name="push", mode="push", tol=tol,
+                                               method=method)
+    if robust or robust_extra > 0:
+        plan = find_plan(system, method, ptol, robust=True, extra=robust_extra)
     return PushPlan(part, f, plan)
 
 
