@@ -685,7 +685,7 @@ PLANAR_BAD = {
     "huge-coordinate": '{"name": "x", "vertices": [[0, 0], [4e160, 0], [1e160, 2e160]]}',
 }
 PLANAR_MESSAGES = {
-    "missing": "no such file", "empty": "not valid JSON", "bad-json": "not valid JSON",
+    "missing": "no such file", "empty": "is an empty file", "bad-json": "not valid JSON",
     "nan-vertex": "NaN", "self-intersecting": "self-intersecting", "zero-area": "zero area",
     "com-outside": "not inside", "huge-coordinate": "too large",
 }
@@ -704,7 +704,7 @@ MESH_BAD = {
 MESH_MESSAGES = {
     "missing": "no such file", "bad-json": "not valid JSON", "nan-vertex": "NaN",
     "open-mesh": "not watertight", "open-stl": "not watertight", "zero-volume": "degenerate",
-    "com-outside": "not strictly inside", "planar-file": "[x, y, z]",
+    "com-outside": "not strictly inside", "planar-file": "is a planar part",
     "huge-coordinate": "too large",
 }
 PLANAR_COMMANDS = [("push",), ("squeeze",), ("squeeze", "--grasp", "push-grasp"), ("fences",),
@@ -767,7 +767,7 @@ def _tampered(files: dict[str, Path], how: str) -> str | None:
 
 
 DESIGN_BAD = {
-    "missing": "no such file", "bad-json": "not valid JSON", "part-file": "no 'schema'",
+    "missing": "no such file", "bad-json": "not valid JSON", "part-file": "is a planar part",
     "unknown-schema": "unknown design schema", "nan-vertex": "NaN",
     "self-intersecting": "self-intersecting", "com-outside": "not inside",
     "bad-field": "reorientations",

@@ -53,11 +53,11 @@ MALFORMED = [
     ("words.json", '{"vertices": "square"}', "vertices"),
     ("part.txt", "0 0\n1 0\n0 1\n", "unknown part format '.txt'"),
     ("part", "0 0\n1 0\n0 1\n", "unknown part format ''"),
-    ("garbage.dxf", b"\x00\x01\x02 not a drawing", "not a valid DXF file"),
+    ("garbage.dxf", b"\x00\x01\x02 not a drawing", "is binary data"),
     ("garbage.svg", "<svg><path", "not a valid SVG file"),
     ("open.svg", '<svg xmlns="http://www.w3.org/2000/svg"><path d="M0 0 L1 0 L1 1"/></svg>',
      "no closed path"),
-    ("latin1.json", b'{"name": "\xe9", "vertices": []}', "cannot read part file"),
+    ("latin1.json", b'{"name": "\xe9", "vertices": []}', "not UTF-8 text"),
 ]
 
 
@@ -73,7 +73,7 @@ def test_malformed_input_gets_one_line_and_exit_2(tmp_path: Path, name: str, tex
 
 def test_missing_file_and_dxf_errors(tmp_path: Path) -> None:
     assert "no such file" in one_line_error(["push", str(tmp_path / "nope.json")])
-    assert "no such file" in one_line_error(["push", str(tmp_path)])
+    assert "is a folder" in one_line_error(["push", str(tmp_path)])
     f = _dxf(tmp_path, "open.dxf", lambda m: m.add_line((0, 0), (1, 0)))
     assert "no closed outline" in one_line_error(["push", str(f)])
     g = _dxf(tmp_path, "c.dxf", lambda m: m.add_circle((0, 0), 5))

@@ -130,7 +130,7 @@ def test_errors(tmp_path: Path) -> None:
         load_part(tmp_path / "missing.dxf")
     bad = tmp_path / "garbage.dxf"
     bad.write_bytes(b"\x00\x01 this is not a drawing \xff")
-    with pytest.raises(InvalidInput, match="not a valid DXF file"):
+    with pytest.raises(InvalidInput, match="is binary data"):
         load_part(bad)
     doc, msp = _doc()
     msp.add_line((0, 0), (1, 0))

@@ -143,6 +143,9 @@ def register(app: typer.Typer) -> None:
         if (scheduler is not None or dask_local is not None) and jobs is not None:
             raise InvalidInput("--jobs is for local processes; with Dask the cluster's "
                                "workers run the tasks")
+        from partfeeder.io.kinds import require_catalogue
+
+        require_catalogue(catalogue)  # not a design, a trap file, binary data, empty
         entries = read_catalogue(catalogue, exclude=[out])
         if chord_tolerance is not None:
             entries = [e if e.chord_tolerance is not None else

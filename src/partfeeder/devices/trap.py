@@ -125,14 +125,19 @@ def analyse_trap(part: Any, trap: Mapping[str, Any] | str | Path, *,
     from partfeeder.io.design_json import load_design
     from partfeeder.traps import evaluate, trap_from_json
 
+    from partfeeder.io.kinds import json_kind, require_kind
+
     raw: Any = trap
     if isinstance(trap, str | Path):
+        if Path(trap).exists():
+            require_kind(trap, "trap")  # a mesh, a drawing, a folder, binary data, empty
         try:
             raw = json.loads(Path(trap).read_text(encoding="utf-8"))
         except FileNotFoundError as exc:
             raise InvalidInput(f"cannot read trap file {str(trap)!r}: no such file") from exc
         except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise InvalidInput(f"cannot read trap file {str(trap)!r}: {exc}") from exc
+        require_kind(trap, "trap", json_kind(raw))  # a part, another device's design
         if isinstance(raw, dict) and "schema" in raw:
             raw = load_design(trap)
     if track_width is not None and isinstance(raw, dict):

@@ -55,7 +55,11 @@ def common_fields(
 def load_design(path: str | Path) -> dict[str, Any]:
     """Read a design JSON file (as written by ``--json``), validated against
     the schema of its kind (:func:`partfeeder.io.schemas.validate_design`)."""
+    from partfeeder.io.kinds import json_kind, require_kind
+
     p = Path(path)
+    if p.exists():
+        require_kind(p, "design")  # a mesh, a drawing, a folder, binary data, an empty file
     try:
         data = json.loads(p.read_text(encoding="utf-8"))
     except RecursionError:
@@ -68,6 +72,7 @@ def load_design(path: str | Path) -> dict[str, Any]:
         raise InvalidDesign(
             f"design file {str(p)!r} is not valid JSON: {exc.msg} at line {exc.lineno}"
         ) from exc
+    require_kind(p, "design", json_kind(data))  # a part, a trap file, a report
     if not isinstance(data, dict) or not isinstance(data.get("schema"), str):
         raise InvalidDesign(f"design file {str(p)!r} has no 'schema' field")
     from partfeeder.io.schemas import validate_design

@@ -77,10 +77,16 @@ def load_polyhedron(
     InvalidPart
         A malformed mesh (the message says what is wrong).
     """
+    from partfeeder.io.kinds import json_kind, require_kind
+
+    if Path(path).exists():
+        require_kind(path, "mesh")  # a planar drawing, a folder, binary data, an empty file
     p = part_file(path)
     ext = p.suffix.lower()
     if ext == ".json":
-        return polyhedron_from_json(read_part_json(p), default_name=p.stem, tol=tol)
+        data = read_part_json(p)
+        require_kind(path, "mesh", json_kind(data))  # a planar part, a design, a trap file
+        return polyhedron_from_json(data, default_name=p.stem, tol=tol)
     if ext in (".step", ".stp"):
         from partfeeder.io.step import load_step_polyhedron
 

@@ -123,10 +123,16 @@ def load_part(
     InvalidPart
         The polygon is malformed.
     """
+    from partfeeder.io.kinds import json_kind, require_kind
+
+    if Path(path).exists():
+        require_kind(path, "part")  # a mesh, a folder, binary data, an empty file
     p = part_file(path)
     ext = p.suffix.lower()
     if ext == ".json":
-        return part_from_json(read_part_json(p), default_name=p.stem, tol=tol)
+        data = read_part_json(p)
+        require_kind(path, "part", json_kind(data))  # a design, a trap file, a mesh
+        return part_from_json(data, default_name=p.stem, tol=tol)
     if ext == ".dxf":
         from partfeeder.io.dxf import read_dxf_part
 
