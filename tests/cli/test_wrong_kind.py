@@ -147,3 +147,25 @@ def test_binary_mesh_is_not_binary_junk(files):
     from partfeeder.io.kinds import path_kind
 
     assert path_kind(files["mesh"]).kind == "mesh"
+
+
+def test_trap_kinds_match_the_trap_schemas():
+    from partfeeder.io.kinds import TRAP_KINDS
+    from partfeeder.io.schemas import TRAP_PARAMETERS
+
+    assert tuple(TRAP_PARAMETERS) == TRAP_KINDS
+
+
+def test_help_imports_no_heavy_module():
+    """``partfeeder --help`` starts without numpy, pydantic, scipy, matplotlib,
+    networkx or shapely (benchmarks/bench_startup.py measures the time)."""
+    import subprocess
+    import sys
+
+    code = ("import sys, contextlib, io\nfrom partfeeder.cli.main import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    try:\n        main(['--help'])\n    except SystemExit:\n        pass\n"
+            "print(sorted(m for m in ('numpy', 'pydantic', 'scipy', 'matplotlib', 'networkx', "
+            "'shapely', 'trimesh') if m in sys.modules))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert r.stdout.strip() == "[]", r.stdout

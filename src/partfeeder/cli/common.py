@@ -7,15 +7,16 @@ import json
 import math
 import sys
 from collections.abc import Callable, Sequence
-from typing import Annotated, Any, TypeVar
+from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 
 import typer
 from rich.console import Console
 from rich.table import Table
 
-from partfeeder.devices.record import unverified
 from partfeeder.errors import InternalCheckFailed, PartfeederError
-from partfeeder.io.jsonable import jsonable as _clean
+
+if TYPE_CHECKING:
+    from partfeeder.devices.record import unverified
 
 __all__ = [
     "SolidOption", "FaceOption", "PlaneOption",
@@ -76,8 +77,20 @@ def guarded(func: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
+def __getattr__(name: str) -> Any:
+    """``unverified`` on first use (the device records import pydantic,
+    which ``partfeeder --help`` does not need)."""
+    if name == "unverified":
+        from partfeeder.devices.record import unverified
+
+        return unverified
+    raise AttributeError(f"module 'partfeeder.cli.common' has no attribute {name!r}")
+
+
 def emit_json(obj: dict[str, Any]) -> None:
     """Print exactly one JSON object on stdout (docs/formats.md)."""
+    from partfeeder.io.jsonable import jsonable as _clean
+
     sys.stdout.write(json.dumps(_clean(obj), indent=2) + "\n")
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.table import Table
@@ -17,9 +17,21 @@ from partfeeder.cli.common import (
     emit_json,
     guarded,
 )
-from partfeeder.devices.fences import parse_angles, parse_exit_angle
+
+if TYPE_CHECKING:
+    from partfeeder.devices.fences import parse_angles, parse_exit_angle
 
 __all__ = ["register", "parse_angles", "parse_exit_angle"]
+
+
+def __getattr__(name: str) -> Any:
+    """``parse_angles`` and ``parse_exit_angle`` of :mod:`partfeeder.devices.fences`,
+    imported on first use (pydantic is not needed for ``--help``)."""
+    if name in ("parse_angles", "parse_exit_angle"):
+        from partfeeder.devices import fences
+
+        return getattr(fences, name)
+    raise AttributeError(f"module 'partfeeder.cli.fences' has no attribute {name!r}")
 
 
 def register(app: typer.Typer) -> None:

@@ -26,9 +26,8 @@ partfeeder.errors.InvalidInput: --robust-extra must be >= 0, not -1
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from importlib import import_module
-from types import MappingProxyType
 from typing import Any
 
 from partfeeder.devices.record import Design, Device, Options, Verification
@@ -43,12 +42,38 @@ __all__ = ["DEVICES", "Device", "Design", "Options", "Verification", "get_device
 _MODULES = ("push", "squeeze", "fences", "pull", "trap", "jaw3d", "plates")
 
 _REGISTRY: dict[str, Device] = {}
-for _m in _MODULES:
-    _dev: Device = import_module(f"partfeeder.devices.{_m}").DEVICE
-    _REGISTRY[_dev.name] = _dev
+
+
+def _load(name: str) -> None:
+    """Import the module of device ``name`` (one of ``_MODULES``) on first use,
+    so that a command imports only the device it runs."""
+    if name in _MODULES and name not in _REGISTRY:
+        dev: Device = import_module(f"partfeeder.devices.{name}").DEVICE
+        _REGISTRY[dev.name] = dev
+
+
+class _Devices(Mapping[str, Device]):
+    """Every device by name, read-only, in the order of ``_MODULES`` then of
+    :func:`register`; a device's module is imported when it is first used."""
+
+    def __getitem__(self, name: str) -> Device:
+        _load(name)
+        return _REGISTRY[name]
+
+    def __iter__(self) -> Iterator[str]:
+        for m in _MODULES:
+            _load(m)
+        return iter([*_MODULES, *(n for n in _REGISTRY if n not in _MODULES)])
+
+    def __len__(self) -> int:
+        return len(list(iter(self)))
+
+    def __repr__(self) -> str:
+        return f"DEVICES({list(self)})"
+
 
 #: Every device by name (read-only).
-DEVICES: Mapping[str, Device] = MappingProxyType(_REGISTRY)
+DEVICES: Mapping[str, Device] = _Devices()
 
 
 def register(device: Device) -> Device:
@@ -60,7 +85,7 @@ def register(device: Device) -> Device:
     InvalidInput
         If a device of that name exists already.
     """
-    if device.name in _REGISTRY:
+    if device.name in _REGISTRY or device.name in _MODULES:
         raise InvalidInput(f"a device named {device.name!r} exists already")
     _REGISTRY[device.name] = device
     return device
@@ -80,10 +105,10 @@ def get_device(name: str) -> Device:
     ('planar', 'polyhedral')
     """
     try:
-        return _REGISTRY[name]
+        return DEVICES[name]
     except (KeyError, TypeError):
         raise InvalidInput(f"unknown device {name!r}; use one of "
-                           f"{', '.join(_REGISTRY)}") from None
+                           f"{', '.join(DEVICES)}") from None
 
 
 def design(name: str, part: Any, /, options: Options | Mapping[str, Any] | None = None, *,

@@ -35,6 +35,10 @@ EXPECTED = {
     "catalogue": "a catalogue (a folder of parts, a .csv or .json manifest, or a part file)",
 }
 
+#: the kinds of trap files (:data:`partfeeder.io.schemas.TRAP_PARAMETERS`, which
+#: imports pydantic; a test keeps the two equal)
+TRAP_KINDS = ("balcony", "reverse-balcony", "balcony-pair", "gap", "canyon", "slot", "polygon")
+
 _PLANAR_COMMANDS = ("push", "squeeze", "fences", "pull", "trap")
 _MESH_COMMANDS = ("jaw3d", "plates")
 
@@ -110,9 +114,7 @@ def json_kind(data: Any) -> FileKind:
         return FileKind("report", f"{label} (written by `{writer}`)", (), schema)
     if isinstance(schema, str):
         return FileKind("unknown", f"a file of schema {schema!r}", (), schema)
-    from partfeeder.io.schemas import TRAP_PARAMETERS
-
-    if data.get("kind") in TRAP_PARAMETERS:
+    if data.get("kind") in TRAP_KINDS:
         return FileKind("trap", "a trap file", ("trap PART --analyse FILE",))
     verts = data.get("vertices")
     if isinstance(verts, list) and verts and isinstance(verts[0], list | tuple):
