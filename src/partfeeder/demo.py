@@ -27,14 +27,15 @@ class Section:
     verified: bool = True
 
 
-#: "module:function" of every demo section, in order
+#: "module:function" of every demo section, in the spec's chapter order (the
+#: gripper with the jaw it builds on)
 SECTIONS: list[str] = [
     "partfeeder.demos.push:demo_section",
-    "partfeeder.demos.traps:demo_section",
     "partfeeder.demos.squeeze:demo_section",
     "partfeeder.demos.fences:demo_section",
     "partfeeder.demos.pull:demo_section",
     "partfeeder.demos.plates:demo_section",
+    "partfeeder.demos.traps:demo_section",
     "partfeeder.validation:demo_section",
     "partfeeder.demos.cad:demo_section",
     "partfeeder.demos.planar:demo_section",
@@ -44,11 +45,11 @@ SECTIONS: list[str] = [
 
 #: what a person reads while a section runs
 _TITLES = {
-    "jaw": "push plan for a jaw (ch. 2)",
-    "traps": "bowl-feeder traps (ch. 6)",
-    "gripper": "squeeze and push-grasp plans for a gripper",
+    "push": "push plan for a jaw (ch. 2)",
+    "squeeze": "squeeze and push-grasp plans for a gripper",
     "fences": "fences over a conveyor belt (ch. 3)",
-    "finger": "pull plans for an inside-out finger (ch. 4)",
+    "pull": "pull plans for an inside-out finger (ch. 4)",
+    "traps": "bowl-feeder traps (ch. 6)",
     "plates": "plates with fences for a polyhedral part (ch. 5)",
     "validation": "validation in physics and under tolerances",
     "cad": "STEP solids and drawings",
@@ -60,8 +61,10 @@ _TITLES = {
 def section_title(target: str) -> str:
     """A person's name for the demo section ``"module:function"``.
 
-    >>> section_title("partfeeder.feeders.fences:demo_section")
+    >>> section_title("partfeeder.demos.fences:demo_section")
     'fences over a conveyor belt (ch. 3)'
+    >>> [section_title(t) for t in SECTIONS][:2]
+    ['push plan for a jaw (ch. 2)', 'squeeze and push-grasp plans for a gripper']
     """
     key = target.split(":")[0].rsplit(".", 1)[-1]
     return _TITLES.get(key, key.replace("_", " "))

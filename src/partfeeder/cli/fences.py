@@ -215,7 +215,7 @@ def _write_outputs(out: Path, part, design, data) -> list[Path]:  # type: ignore
     except ImportError:  # pragma: no cover - pymunk is an optional extra
         runs = []
     written += plot_layout(part, layout, runs, out / "fence-layout",
-                           title=f"{part.name}: {design.length} fences (pymunk traversals)")
+                           title=f"{part.name}: {design.length} fences")
     if runs:
         written.append(animate_traversal(part, layout, runs[0], out / "fence-traversal.gif"))
     return written

@@ -10,9 +10,12 @@ from typing import Any
 __all__ = ["demo_section"]
 
 
-def _layout_figure(part: Any, design: Any, data: dict[str, Any], base: Path) -> list[str]:
+def _layout_figure(part: Any, design: Any, data: dict[str, Any], base: Path,
+                   cut: bool = False) -> list[str]:
     """Overhead view of the belt with three pymunk traversals (spec Fig. 3.1),
-    when the layout, physics and render modules are installed."""
+    when the layout, physics and render modules are installed; with ``cut``
+    also the layout as DXF (``base.dxf``, to cut the fences) and an animated
+    GIF of the first traversal (``base-traversal.gif``)."""
     try:
         from partfeeder.feeders.fences.design import belt_layout, physical_traversals
         from partfeeder.render.fences import plot_layout
@@ -27,7 +30,16 @@ def _layout_figure(part: Any, design: Any, data: dict[str, Any], base: Path) -> 
         runs = []
     paths = plot_layout(part, layout, runs, base,
                         title=f"{part.name}: {design.length} fences, μ = "
-                              f"{design.model.friction:g} (pymunk traversals)")
+                              f"{design.model.friction:g}")
+    if cut:
+        from partfeeder.io.layout_dxf import write_layout_dxf
+        from partfeeder.render.fences import animate_traversal
+
+        paths.append(write_layout_dxf(layout, base.with_name(base.name + ".dxf"),
+                                      units=part.units))
+        if runs:
+            paths.append(animate_traversal(part, layout, runs[0],
+                                           base.with_name(base.name + "-traversal.gif")))
     return [Path(p).name for p in paths]
 
 
@@ -74,5 +86,6 @@ def demo_section(out: Path) -> Any:
             lines.append(f"{label}: physics {rec.physics.sentence()}"
                          + ("" if rec.physics.passed else " — FAILS"))
         lines += [f"{label}: note: {n}" for n in rec.notes]
-        files += _layout_figure(part, design, d, out / f"{name}-layout")
+        files += _layout_figure(part, design, d, out / f"{name}-layout",
+                                cut=name == "fence-design")
     return Section("Conveyor fence design (spec ch. 3)", lines, files, data, ok)

@@ -156,13 +156,39 @@ def plot_layout(
             a0 = math.degrees(poses[0, 2]) % 360
             ax.set_title(f"start rotated {a0:.0f}°", fontsize=9)
         if k == 0:
-            ax.set_ylabel("y along the belt (upstream +)", fontsize=8)
-        ax.set_xlabel("x across the belt", fontsize=8)
+            ax.set_ylabel(f"y along the belt, upstream + ({part.units})", fontsize=8)
+        ax.set_xlabel(f"x across the belt ({part.units})", fontsize=8)
         ax.annotate("", xy=(1.04 * W, 0.80 * Lb), xytext=(1.04 * W, 0.92 * Lb),
                     arrowprops={"arrowstyle": "->", "color": "#868e96"})
     sides = "".join("L" if f.side == "left" else "R" for f in layout.fences)
-    fig.suptitle(title or (f"{part.name}: {len(layout.fences)} fences ({sides}) on a "
-                           f"{W:.0f} x {Lb:.0f} {part.units} belt"), fontsize=10)
+    head = title or (f"{part.name}: {len(layout.fences)} fences ({sides}) on a "
+                     f"{W:.0f} x {Lb:.0f} {part.units} belt")
+    if traversals:
+        head += f" ({len(traversals)} pymunk traversals)"
+    fig.suptitle(head, fontsize=10)
+    fig.legend(handles=layout_legend_handles(bool(traversals)), loc="lower center",
+               ncol=3, fontsize=7, frameon=False, bbox_to_anchor=(0.5, -0.01))
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    return _save(fig, base)
+
+
+def layout_legend_handles(traversals: bool = True) -> list[Any]:
+    """Legend entries of a belt layout figure: rails, fences, their tractrix
+    tips, the entry zone, the belt's motion and (with ``traversals``) the
+    part and its path."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    h = [Line2D([], [], color=_RAIL, lw=2.0, label="belt rails"),
+         Patch(facecolor=_FENCE, label="fence (numbered in order)"),
+         Line2D([], [], color=_TIP, lw=1.6, label="curved fence tip"),
+         Patch(facecolor="#d3f9d8", label="entry zone"),
+         Line2D([], [], color="#868e96", marker=r"$\downarrow$", ls="none", markersize=9,
+                label="belt moves down the page")]
+    if traversals:
+        h += [Patch(facecolor=_PART, edgecolor=_EDGE, label="part (pymunk snapshots)"),
+              Line2D([], [], color=_PATH, lw=0.8, label="path of its centre of mass")]
+    return h
     fig.tight_layout()
     return _save(fig, base)
 

@@ -153,10 +153,19 @@ def plot_jaw_plan(plan: Any, stem: Path) -> list[Path]:
     ax.plot_surface(X, Y, np.zeros_like(X), color="#999999", alpha=0.35)
     Yv, Zv = np.meshgrid(ym, np.array([0.0, 1.1 * span]))
     ax.plot_surface(np.zeros_like(Yv), Yv, Zv, color="#c9a15a", alpha=0.3)
-    ax.set_title("final pose: primary plane z=0, secondary plane x=0", fontsize=9)
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    ax.set_zlabel("z")
+    ax.set_title("final pose on the jaw", fontsize=9)
+    u = getattr(part, "units", "mm")
+    ax.set_xlabel(f"x ({u})")
+    ax.set_ylabel(f"y ({u})")
+    ax.set_zlabel(f"z ({u})")
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    ax.legend(handles=[Patch(facecolor="#4c8bd6", label="part"),
+                       Line2D([], [], color="#e07b39", lw=2, label="resting facet"),
+                       Patch(facecolor="#999999", alpha=0.5, label="primary plane z = 0"),
+                       Patch(facecolor="#c9a15a", alpha=0.5, label="secondary plane x = 0")],
+              loc="upper left", fontsize=7)
     ax.view_init(elev=20, azim=-55)
     _equal(ax, np.r_[hv, [[e[0], ym[0], 0], [e[1], ym[1], 1.1 * span]]])
     ax2 = fig.add_subplot(1, 2, 2)
@@ -164,13 +173,15 @@ def plot_jaw_plan(plan: Any, stem: Path) -> list[Path]:
     kinds = [a.kind for a in plan.actions]
     col = {"first": "#777777", "roll": "#4c8bd6", "primary": "#e07b39"}
     ax2.bar(range(1, len(counts) + 1), counts, color=[col[k] for k in kinds])
-    ax2.set_xlabel("jaw application")
-    ax2.set_ylabel("possible poses after")
-    ax2.set_title(
-        f"{plan.method}: {plan.length} applications (blue: roll action, orange: primary action)",
-        fontsize=9,
-    )
+    ax2.set_xlabel("jaw application (step)")
+    ax2.set_ylabel("possible poses after the step (log scale)")
+    ax2.set_title(f"possible poses after each of the {plan.length} applications "
+                  f"({plan.method})", fontsize=9)
     ax2.set_yscale("log")
+    ax2.legend(handles=[Patch(facecolor=col["first"], label="first: meets an unknown pose"),
+                        Patch(facecolor=col["roll"], label="roll action"),
+                        Patch(facecolor=col["primary"], label="primary action")],
+               fontsize=8, loc="upper right")
     fig.suptitle(f"{part.name}: push plan for the generic jaw (spec 5.2)", fontsize=11)
     fig.tight_layout()
     return _save(fig, stem)
@@ -200,18 +211,28 @@ def plot_plate_design(design: Any, stem: Path, seed: int = 3) -> list[Path]:
         for Q in acts:
             R, _, _ = sim.apply(R, None if not poses else Q)
             poses.append(R.copy())
-    fig = plt.figure(figsize=(9, 9))
-    ax = fig.add_subplot(1, 1, 1, projection="3d")
+    n_pl = len(lay)
+    cols = min(n_pl, 5)
+    zrows = math.ceil(n_pl / cols)
+    fig = plt.figure(figsize=(10, 8 + 2.6 * zrows))
+    gs = fig.add_gridspec(3 + zrows, cols)
+    ax = fig.add_subplot(gs[0:3, :], projection="3d")
+    u = getattr(part, "units", "mm")
     pts = []
     k = 0
     path = []
     c_rel = np.asarray(part.center_of_mass)
+    plate_quads: list[list[Any]] = []
+    fence_quads: list[list[Any]] = []
+    last_part: list[tuple[Any, Any, Any]] = []
     for p in lay:
         F = np.asarray(p["frame_matrix"])
         o = np.asarray(p["origin"])
         W, L = p["width"], p["length"]
         corners = [o, o + W * F[:, 0], o + W * F[:, 0] + L * F[:, 1], o + L * F[:, 1]]
         ax.add_collection3d(P3([corners], facecolors=(0.75, 0.75, 0.78, 0.45), edgecolors="#555"))
+        plate_quads.append(corners)
+        fence_quads.append([])
         pts += corners
         for fe in p["fences"]:
             x0 = 0.0 if fe["side"] == "left" else W
@@ -229,8 +250,10 @@ def plot_plate_design(design: Any, stem: Path, seed: int = 3) -> list[Path]:
             for q0, q1 in zip(face[:-1], face[1:], strict=True):
                 A = o + q0[0] * F[:, 0] + q0[1] * F[:, 1]
                 B = o + q1[0] * F[:, 0] + q1[1] * F[:, 1]
-                ax.add_collection3d(P3([[A, B, B + hgt * F[:, 2], A + hgt * F[:, 2]]],
-                                       facecolors=(0.85, 0.45, 0.2, 0.9), edgecolors="#8a5a14"))
+                quad = [A, B, B + hgt * F[:, 2], A + hgt * F[:, 2]]
+                fence_quads[-1].append(quad)
+                ax.add_collection3d(P3([quad], facecolors=(0.85, 0.45, 0.2, 0.9),
+                                       edgecolors="#8a5a14"))
             b = face[-1] if fe.get("points") else b
             # the part at the fence tip, resting on the plate after this fence
             Rj = poses[k]
@@ -249,17 +272,43 @@ def plot_plate_design(design: Any, stem: Path, seed: int = 3) -> list[Path]:
             path.append(centre + tvec)
             pts += list(hv + tvec)
             k += 1
+        last_part.append((Rw, tvec, hv + tvec))
     path_a = np.asarray(path)
     ax.plot(path_a[:, 0], path_a[:, 1], path_a[:, 2], color="#d62728", lw=1.2, ls="--")
     _equal(ax, np.asarray(pts))
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    ax.set_zlabel("z (up)")
+    ax.set_xlabel(f"x ({u})")
+    ax.set_ylabel(f"y ({u})")
+    ax.set_zlabel(f"z, up ({u})")
     ax.view_init(elev=25, azim=-50)
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    ax.legend(handles=[Patch(facecolor=(0.75, 0.75, 0.78), edgecolor="#555", label="plate"),
+                       Patch(facecolor=(0.85, 0.45, 0.2), label="fence"),
+                       Patch(facecolor="#4c8bd6", label="part after each fence"),
+                       Line2D([], [], color="#d62728", ls="--", label="path of the part")],
+              loc="upper left", fontsize=8)
     ax.set_title(
         f"{part.name}: {len(lay)} plates, {design.n_fences} fences; part after each "
-        "fence of one simulated run (dashed: its path)",
+        "fence of one simulated run",
         fontsize=10,
     )
+    # close-ups: the part at the end of each plate, on readable axes
+    fig.text(0.5, 1.0 - 3.0 / (3 + zrows) + 0.005, "close-ups: the part at the end of each "
+             "plate (axes in " + u + ")", ha="center", fontsize=9)
+    diam = float(np.ptp(np.asarray(part.hull_vertices), axis=0).max())
+    for i, (Rw, tvec, hvw) in enumerate(last_part):
+        zx = fig.add_subplot(gs[3 + i // cols, i % cols], projection="3d")
+        zx.add_collection3d(P3([plate_quads[i]], facecolors=(0.75, 0.75, 0.78, 0.45),
+                               edgecolors="#555"))
+        for quad in fence_quads[i]:
+            zx.add_collection3d(P3([quad], facecolors=(0.85, 0.45, 0.2, 0.6),
+                                   edgecolors="#8a5a14"))
+        _draw_part(zx, P3, part, Rw, tvec, alpha=0.9)
+        c = hvw.mean(axis=0)
+        _equal(zx, np.r_[hvw, [c - 1.0 * diam, c + 1.0 * diam]])
+        zx.set_title(f"end of plate {i + 1}", fontsize=8)
+        zx.tick_params(labelsize=6)
+        zx.view_init(elev=25, azim=-50)
     fig.tight_layout()
     return _save(fig, stem)
