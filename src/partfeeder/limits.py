@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 from partfeeder.errors import InvalidInput, InvalidPart
 
-__all__ = ["Limits", "LIMITS", "check_options"]
+__all__ = ["Limits", "LIMITS", "LENGTH_UNITS", "check_options"]
 
 
 @dataclass(frozen=True)
@@ -103,6 +103,10 @@ class Limits:
 LIMITS = Limits()
 
 
+#: the length units partfeeder knows (those of DXF's $INSUNITS it reads)
+LENGTH_UNITS = ("mm", "cm", "dm", "m", "um", "in", "ft", "yd", "mil", "microinch")
+
+
 def check_options(options: dict[str, object]) -> None:
     """Range checks of the command-line options every command shares, by
     name (``seed``, ``trials``, ``robust_extra``, ``chord_tolerance``,
@@ -119,6 +123,10 @@ def check_options(options: dict[str, object]) -> None:
     Traceback (most recent call last):
     ...
     partfeeder.errors.InvalidInput: --trials must be at most 1000000, not 100000000000000000000
+    >>> check_options({"units": "furlong"})
+    Traceback (most recent call last):
+    ...
+    partfeeder.errors.InvalidInput: --units 'furlong' is not a supported unit; use one of mm, cm, dm, m, um, in, ft, yd, mil, microinch
     """  # noqa: E501
     L = LIMITS
 
@@ -155,3 +163,7 @@ def check_options(options: dict[str, object]) -> None:
         v = options.get(name)
         if isinstance(v, str) and len(v) > 10_000:
             raise InvalidInput(f"{opt(name)} is too long ({len(v)} characters)")
+    units = options.get("units")
+    if isinstance(units, str) and units not in LENGTH_UNITS:
+        raise InvalidInput(f"--units {units[:40]!r} is not a supported unit; use one of "
+                           f"{', '.join(LENGTH_UNITS)}")

@@ -84,10 +84,10 @@ def register(app: typer.Typer) -> None:
             "polygon), jaw3d, plates.")] = DEFAULT_DEVICES,
         options_file: Annotated[Path | None, typer.Option(
             "--options", help="Device options, TOML or JSON: one table per device, e.g. "
-            "\\[fences] friction = 0.2.")] = None,
+            "\\[fences] friction = 0.2 (default: every device's defaults).")] = None,
         set_: Annotated[list[str] | None, typer.Option(
             "--set", help="One device option, DEVICE.OPTION=VALUE (e.g. fences.friction=0.2); "
-            "repeatable; wins over --options.")] = None,
+            "repeatable; wins over --options (default: none).")] = None,
         physics: Annotated[int, typer.Option(
             "--physics", help="Physics runs per design where an engine models the device "
             "(fences: pymunk, plates: MuJoCo).")] = 0,
@@ -96,15 +96,15 @@ def register(app: typer.Typer) -> None:
             "process).")] = None,
         scheduler: Annotated[str | None, typer.Option(
             "--scheduler", help="Run on a Dask cluster: the scheduler's address, "
-            "tcp://HOST:8786.")] = None,
+            "tcp://HOST:8786 (default: local processes, --jobs).")] = None,
         dask_local: Annotated[int | None, typer.Option(
             "--dask-local", help="Run on a Dask LocalCluster with N single-threaded "
-            "workers.")] = None,
+            "workers (default: local processes, --jobs).")] = None,
         retries: Annotated[int, typer.Option(
             "--retries", help="Dask: re-run a chunk this often when its worker dies.")] = 2,
         dask_resources: Annotated[str | None, typer.Option(
             "--dask-resources", help="Dask: worker resources each unit of work needs, "
-            "NAME=N,... (workers started with dask worker --resources).")] = None,
+            "NAME=N,... (workers started with dask worker --resources; default: none).")] = None,
         chunk_size: Annotated[int | None, typer.Option(
             "--chunk-size", help="Tasks per unit of work (default: about 8 units per "
             "worker, at most 16 tasks).")] = None,
@@ -112,7 +112,7 @@ def register(app: typer.Typer) -> None:
             "--retry-errors", help="Recompute finished rows whose status is error.")] = False,
         chord_tolerance: Annotated[float | None, typer.Option(
             "--chord-tolerance", help="Chord tolerance for arcs in DXF/SVG (manifest entries "
-            "may set their own).")] = None,
+            "may set their own; default: 0.05 in the part's units).")] = None,
         report: Annotated[bool, typer.Option(
             "--report/--no-report", help="Write report.md with figures.")] = True,
         json_out: Annotated[bool, typer.Option(

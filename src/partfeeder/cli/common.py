@@ -181,11 +181,11 @@ def _state_list(names: Sequence[str], most: int = 8) -> str:
 #: STEP files: which solid (all part commands)
 SolidOption = Annotated[str | None, typer.Option(
     "--solid", help="STEP files: the solid to use, by index (from 0) or product name; "
-    "needed when the file holds several.")]
+    "needed when the file holds several (default: its only solid).")]
 #: STEP files: a planar face instead of the footprint (planar commands)
 FaceOption = Annotated[int | None, typer.Option(
     "--face", help="STEP files: use planar face N (from 0) of the solid, seen from outside, "
-    "instead of its footprint.")]
+    "instead of its footprint (default: the footprint).")]
 #: STEP files: the plane of the footprint (planar commands)
 PlaneOption = Annotated[str, typer.Option(
     "--plane", help="STEP files: the plane of the solid's footprint: xy (seen from +z), "

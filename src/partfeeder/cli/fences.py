@@ -43,7 +43,8 @@ def register(app: typer.Typer) -> None:
             "--friction", help="Coulomb friction mu between part and fences.")] = 0.0,
         angles: Annotated[str | None, typer.Option(
             "--angles", help="Modular fences: the only available angles, degrees, "
-            "comma-separated; negative = left fence, positive = right fence.")] = None,
+            "comma-separated; negative = left fence, positive = right fence (default: any "
+            "angle within --min-angle/--max-angle).")] = None,
         alternate: Annotated[bool, typer.Option(
             "--alternate", help="Prefer alternating belt sides (fewest same-side successions, "
             "then fewest fences).")] = False,
@@ -64,12 +65,15 @@ def register(app: typer.Typer) -> None:
             "printed (default 24; 0: skip the physics check).")] = None,
         seed: Annotated[int, typer.Option("--seed", help="Seed of the physics check.")] = 0,
         max_same_side: Annotated[int | None, typer.Option(
-            "--max-same-side", help="At most K consecutive fences on one side.")] = None,
+            "--max-same-side", help="At most K consecutive fences on one side (default: no "
+            "limit).")] = None,
         belt_width: Annotated[float | None, typer.Option(
-            "--belt-width", help="Belt width (part units); refused if too small.")] = None,
+            "--belt-width", help="Belt width, in the part's units (default: the narrowest belt "
+            "the layout fits on); refused if too small.")] = None,
         algorithm: Annotated[str | None, typer.Option(
             "--algorithm", help="graph | output-sensitive | bfs: the shortest design by this "
-            "algorithm (implies --shortest; all give designs of equal length).")] = None,
+            "algorithm (implies --shortest; all give designs of equal length; default: the design "
+            "to build).")] = None,
         exit_angle: Annotated[str, typer.Option(
             "--exit-angle", help="Measured direction of the part's edge leaving a fence tip, "
             "degrees ccw from the belt direction (0: the ideal tip): one value, LEFT,RIGHT per "
@@ -82,11 +86,12 @@ def register(app: typer.Typer) -> None:
             "--robust-extra", help="Most robust design with K more fences than the shortest "
             "(implies --robust).")] = 0,
         out: Annotated[Path | None, typer.Option(
-            "--out", help="Also write the JSON and figures here.")] = None,
+            "--out", help="Also write the JSON, DXF and figures here (default: nothing "
+            "written).")] = None,
         json_out: Annotated[bool, typer.Option(
             "--json", help="Print the design as JSON.")] = False,
         chord_tolerance: Annotated[float, typer.Option(
-            help="Chord tolerance for arcs in DXF/SVG.")] = 0.05,
+            help="Chord tolerance for arcs in DXF/SVG, in the part's units.")] = 0.05,
         solid: SolidOption = None,
         face: FaceOption = None,
         plane: PlaneOption = "xy",

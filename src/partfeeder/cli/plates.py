@@ -65,6 +65,17 @@ def _have_mujoco() -> bool:
     return True
 
 
+def _deprecated(old: str, new: str, old_value: float | None, value: float) -> float:
+    """The value of an option given under its old name (with a note on
+    stderr), else the value under the new name."""
+    if old_value is None:
+        return value
+    from partfeeder.cli.common import err_console
+
+    err_console.print(f"partfeeder: {old} is deprecated; use {new} (same meaning, degrees)")
+    return old_value
+
+
 def _quat(q: list[float]) -> str:
     return " ".join(f"{x:+.3f}" for x in q)
 
@@ -80,13 +91,17 @@ def register(app: typer.Typer) -> None:
             bool, typer.Option("--json", help="Print the plan as JSON.")
         ] = False,
         out: Annotated[
-            Path | None, typer.Option("--out", help="Also write figures and the JSON here.")
+            Path | None, typer.Option("--out", help="Also write figures and the JSON here "
+                                      "(default: nothing "
+            "written).")
         ] = None,
-        units: Annotated[str, typer.Option(help="Length units of the mesh file.")] = "mm",
+        units: Annotated[str, typer.Option(
+            help="Length units of the mesh file: mm, cm, dm, m, um, in, ft, yd, mil or "
+            "microinch.")] = "mm",
         solid: SolidOption = None,
         chord_tolerance: Annotated[float | None, typer.Option(
             help="STEP files: largest distance between the surface and its triangles, in "
-            "the file's units [default: 0.2 % of the solid's size].")] = None,
+            "the file's units (default: 0.2% of the solid's size).")] = None,
         trials: Annotated[
             int, typer.Option(help="Random initial orientations for verification.")
         ] = 1000,
@@ -159,17 +174,27 @@ def register(app: typer.Typer) -> None:
         ],
         json_out: Annotated[bool, typer.Option("--json", help="Print the design as JSON.")] = False,
         out: Annotated[
-            Path | None, typer.Option("--out", help="Also write figures and the JSON here.")
+            Path | None, typer.Option("--out", help="Also write figures and the JSON here "
+                                      "(default: nothing "
+            "written).")
         ] = None,
-        units: Annotated[str, typer.Option(help="Length units of the mesh file.")] = "mm",
+        units: Annotated[str, typer.Option(
+            help="Length units of the mesh file: mm, cm, dm, m, um, in, ft, yd, mil or "
+            "microinch.")] = "mm",
         solid: SolidOption = None,
         chord_tolerance: Annotated[float | None, typer.Option(
             help="STEP files: largest distance between the surface and its triangles, in "
-            "the file's units [default: 0.2 % of the solid's size].")] = None,
+            "the file's units (default: 0.2% of the solid's size).")] = None,
         min_slope: Annotated[float, typer.Option(help="Smallest plate slope, degrees.")] = 15.0,
         max_slope: Annotated[float, typer.Option(help="Largest plate slope, degrees.")] = 75.0,
-        min_fence: Annotated[float, typer.Option(help="Smallest |fence angle|, degrees.")] = 5.0,
-        max_fence: Annotated[float, typer.Option(help="Largest |fence angle|, degrees.")] = 85.0,
+        min_angle: Annotated[float, typer.Option(
+            "--min-angle", help="Smallest |fence angle| to the plate's fall line, degrees.")] = 5.0,
+        max_angle: Annotated[float, typer.Option(
+            "--max-angle", help="Largest |fence angle| to the plate's fall line, degrees.")] = 85.0,
+        min_fence: Annotated[float | None, typer.Option(
+            "--min-fence", hidden=True, help="Deprecated name of --min-angle.")] = None,
+        max_fence: Annotated[float | None, typer.Option(
+            "--max-fence", hidden=True, help="Deprecated name of --max-angle.")] = None,
         friction: Annotated[
             float,
             typer.Option(
@@ -200,8 +225,10 @@ def register(app: typer.Typer) -> None:
         from partfeeder.devices import get_device
 
         dev = get_device("plates")
-        opts = dev.parse_options(min_slope=min_slope, max_slope=max_slope, min_fence=min_fence,
-                                 max_fence=max_fence, friction=friction, trials=trials,
+        min_angle = _deprecated("--min-fence", "--min-angle", min_fence, min_angle)
+        max_angle = _deprecated("--max-fence", "--max-angle", max_fence, max_angle)
+        opts = dev.parse_options(min_slope=min_slope, max_slope=max_slope, min_fence=min_angle,
+                                 max_fence=max_angle, friction=friction, trials=trials,
                                  seed=seed, speed=speed,
                                  spacing=spacing, physics=physics, drops=drops)
         part = _load(part_file, units, solid, chord_tolerance)

@@ -39,14 +39,15 @@ def register(app: typer.Typer) -> None:
         json_out: Annotated[bool, typer.Option(
             "--json", help="Print the design as JSON.")] = False,
         out: Annotated[Path | None, typer.Option(
-            "--out", help="Also write figures and the JSON here.")] = None,
+            "--out", help="Also write figures and the JSON here (default: nothing "
+            "written).")] = None,
         max_nodes: Annotated[int, typer.Option(
             help="Effort bound of the search for non-monotonic parts (sets of stable vertices "
             "visited).")] = 200_000,
         trials: Annotated[int, typer.Option(
             help="Random initial configurations simulated (besides every basin).")] = 32,
         chord_tolerance: Annotated[float, typer.Option(
-            help="Chord tolerance for arcs in DXF/SVG.")] = 0.05,
+            help="Chord tolerance for arcs in DXF/SVG, in the part's units.")] = 0.05,
         solid: SolidOption = None,
         face: FaceOption = None,
         plane: PlaneOption = "xy",

@@ -32,8 +32,10 @@ def register(app: typer.Typer) -> None:
     def push_cmd(
         part_file: Path = typer.Argument(..., help="Part file: .json, .dxf, .svg or .step"),
         json_out: bool = typer.Option(False, "--json", help="Print the design as JSON."),
-        out: Path | None = typer.Option(None, "--out", help="Also write figures and JSON here."),
-        chord_tolerance: float = typer.Option(0.05, help="Chord tolerance for arcs in DXF/SVG."),
+        out: Path | None = typer.Option(None, "--out", help="Also write figures and JSON here "
+                                        "(default: nothing written)."),
+        chord_tolerance: float = typer.Option(0.05, help="Chord tolerance for arcs in DXF/SVG, "
+                                              "in the part's units."),
         solid: SolidOption = None,
         face: FaceOption = None,
         plane: PlaneOption = "xy",

@@ -25,8 +25,9 @@ _GRASP_OPT = typer.Option(
     "squeeze", "--grasp", help="'squeeze' (both jaws at once) or 'push-grasp' (jaw 1 pushes first)."
 )
 _JSON_OPT = typer.Option(False, "--json", help="Print the design as JSON.")
-_OUT_OPT = typer.Option(None, "--out", help="Also write figures and the JSON here.")
-_CHORD_OPT = typer.Option(0.05, help="Chord tolerance for arcs in DXF/SVG.")
+_OUT_OPT = typer.Option(None, "--out", help="Also write figures and the JSON here (default: "
+                        "nothing written).")
+_CHORD_OPT = typer.Option(0.05, help="Chord tolerance for arcs in DXF/SVG, in the part's units.")
 
 
 def register(app: typer.Typer) -> None:

@@ -74,10 +74,12 @@ def register(app: typer.Typer) -> None:
         kind: Annotated[str | None, typer.Option(
             "--kind",
             help="balcony | reverse-balcony | balcony-pair | gap | canyon | slot | polygon | "
-            "any (every kind but polygon; the best by --choose)",
+            "any (every kind but polygon; the best by --choose); no default: required unless "
+            "--analyse",
         )] = None,
         analyse_file: Annotated[Path | None, typer.Option(
-            "--analyse", help="Analyse the trap in this JSON file instead of designing.")] = None,
+            "--analyse", help="Analyse the trap in this JSON file instead of designing "
+            "(default: design one with --kind).")] = None,
         track_width: Annotated[float | None, typer.Option(
             "--track-width",
             help="Track width (part units); default 1.25 x the tallest stable orientation.",
@@ -100,9 +102,9 @@ def register(app: typer.Typer) -> None:
             "diameters).")] = None,
         json_out: Annotated[bool, typer.Option("--json", help="Print the design as JSON.")] = False,
         out: Annotated[Path | None, typer.Option(
-            "--out", help="Write JSON, DXF and figures here.")] = None,
+            "--out", help="Write JSON, DXF and figures here (default: nothing written).")] = None,
         chord_tolerance: Annotated[float, typer.Option(
-            help="Chord tolerance for arcs in DXF/SVG.")] = 0.05,
+            help="Chord tolerance for arcs in DXF/SVG, in the part's units.")] = 0.05,
         solid: SolidOption = None,
         face: FaceOption = None,
         plane: PlaneOption = "xy",

@@ -44,7 +44,8 @@ def register(app: typer.Typer) -> None:
         seed: Annotated[int, typer.Option("--seed", help="Random seed.")] = 0,
         json_out: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
         out: Annotated[Path | None, typer.Option(
-            "--out", help="Write validation.json and the plot (PNG, SVG) here.")] = None,
+            "--out", help="Write validation.json and the plot (PNG, SVG) here (default: nothing "
+            "written).")] = None,
     ) -> None:
         """Success probability of a design under manufacturing tolerances and in physics."""
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn

@@ -151,9 +151,9 @@ class PlateLimits:
 
     def __post_init__(self) -> None:
         if not 0 < self.min_slope < self.max_slope < HALF_PI:
-            raise InvalidInput("plate slopes need 0 < min_slope < max_slope < 90°")
+            raise InvalidInput("plate slopes need 0 < --min-slope < --max-slope < 90°")
         if not 0 <= self.min_fence < self.max_fence <= HALF_PI:
-            raise InvalidInput("fence angles need 0 <= min_fence < max_fence <= 90°")
+            raise InvalidInput("fence angles need 0 <= --min-angle < --max-angle <= 90°")
         if not (math.isfinite(self.friction) and self.friction >= 0):
             raise InvalidInput(f"friction must be a number >= 0, not {self.friction}")
         if not self.fence_floor < self.max_fence:

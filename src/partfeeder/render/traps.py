@@ -98,6 +98,7 @@ def plot_trap_design(d: TrapDesign, base: Path) -> list[Path]:
         ax.set_ylim(-0.08 * W, 1.08 * W)
         ax.set_aspect("equal")
         ax.set_xlabel(f"x along track ({d.part.units}), part moves →", fontsize=8)
+        ax.set_ylabel(f"y from the railing ({d.part.units})", fontsize=8)
         ax.tick_params(labelsize=7)
     flat: dict[str, float] = {}
     for kk, vv in d.parameters.items():
