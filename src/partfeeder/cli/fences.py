@@ -16,6 +16,7 @@ from partfeeder.cli.common import (
     deg,
     emit_json,
     guarded,
+    length,
 )
 
 if TYPE_CHECKING:
@@ -149,11 +150,17 @@ def register(app: typer.Typer) -> None:
         console.print(t)
         if design.length > 1:
             console.print(f"smallest margin {deg(design.plan.min_margin)}")
+            from partfeeder.fragile import margin_warning
+
+            if (w := margin_warning(design.plan.min_margin)) is not None:
+                console.print(f"[yellow]warning: {w}[/]")
         console.print(f"final orientation {deg(design.final_orientation)} (contact direction of "
                       f"the last fence; up to period {deg(design.period)})")
         if data.get("belt_length") is not None:
-            console.print(f"belt: width {data['belt_width']:.4g}, length {data['belt_length']:.4g}"
-                          f", minimum width {data['min_belt_width']:.4g} {part.units}")
+            L = part.units
+            console.print(f"belt: width {length(data['belt_width'], L)}, length "
+                          f"{length(data['belt_length'], L)}, minimum width "
+                          f"{length(data['min_belt_width'], L)}")
         console.print(f"verified: {ver.starts} initial orientations (every basin + random) "
                       f"in the model: {data['model']}")
         console.print(f"angles within {deg(model.magnitude_range()[0])}-"

@@ -273,8 +273,14 @@ def register(app: typer.Typer) -> None:
             )
         console.print(t)
         dmax = max(lay["length"] for lay in data["plates"]) / data["part_diameter"]
-        console.print(f"part diameter {data['part_diameter']:.4g} {part.units}; longest plate "
-                      f"{dmax:.1f} diameters")
+        from partfeeder.cli.common import length
+
+        console.print(f"part diameter {length(data['part_diameter'], part.units)}; longest "
+                      f"plate {length(dmax * data['part_diameter'], part.units)} "
+                      f"({dmax:.1f} diameters)")
+        if dmax > 30:
+            console.print(f"[yellow]warning: the longest plate is {dmax:.0f} part diameters "
+                          "long; check the space the cascade needs (docs/plates.md)[/]")
         console.print(
             f"final orientation {_quat(data['final_orientation'])} (last fence's frame) "
             f"on stable facet {data['final_face']}, oriented up to {data['oriented_up_to']}"

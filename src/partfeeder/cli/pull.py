@@ -85,9 +85,16 @@ def register(app: typer.Typer) -> None:
         if data.get("lemma_4_6_pulls") is not None:
             console.print(f"cross-check: the simple plan of spec Lemma 4.6 orients the part in "
                           f"{data['lemma_4_6_pulls']} pulls (>= {pp.plan.length})")
+        if pp.plan.length > 1:
+            console.print(f"smallest margin {deg(pp.plan.min_margin)}")
+            from partfeeder.fragile import margin_warning
+
+            if (w := margin_warning(pp.plan.min_margin)) is not None:
+                console.print(f"[yellow]warning: {w}[/]")
         fv = pp.final_vertex
         sym = f" (up to {pp.symmetry}-fold symmetry)" if pp.symmetry > 1 else ""
-        console.print(f"final vertex ({fv[0]:.6g}, {fv[1]:.6g}){sym}; orientation: pull "
+        console.print(f"final vertex ({fv[0]:.6g}, {fv[1]:.6g}) {part.units}{sym}; "
+                      f"orientation: pull "
                       f"direction {deg(pp.final_orientation)} in the part frame")
         console.print(f"verified: {ver.starts} initial configurations (every basin + "
                       f"random) in the model: {ver.model}")

@@ -75,6 +75,10 @@ def register(app: typer.Typer) -> None:
                                       pp.plan.system.positions))
         if pp.plan.length > 1:
             console.print(f"smallest margin {deg(pp.plan.min_margin)}")
+            from partfeeder.fragile import margin_warning
+
+            if (w := margin_warning(pp.plan.min_margin)) is not None:
+                console.print(f"[yellow]warning: {w}[/]")
         if pp.plan.planner:
             console.print(f"planner: {PLANNERS[pp.plan.planner]}")
         console.print(f"final orientation {deg(pp.final_orientation)} (contact direction; up to "

@@ -78,6 +78,12 @@ def register(app: typer.Typer) -> None:
         console.print(push_plan_table(f"{grasp} plan: {gp.plan.length} "
                                       f"{'squeezes' if grasp == 'squeeze' else 'push-grasps'}",
                                       gp.plan, gp.plan.system.positions))
+        if gp.plan.length > 1:
+            console.print(f"smallest margin {deg(gp.plan.min_margin)}")
+            from partfeeder.fragile import margin_warning
+
+            if (w := margin_warning(gp.plan.min_margin)) is not None:
+                console.print(f"[yellow]warning: {w}[/]")
         console.print(f"final orientation {deg(gp.final_orientation)} (contact direction of "
                       f"jaw 1; up to period {deg(gp.period)})")
         console.print(f"planner: {PLANNERS[gp.plan.planner]}")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from pathlib import Path
@@ -18,6 +19,7 @@ from partfeeder.cli.common import (
     deg,
     emit_json,
     guarded,
+    length,
 )
 from partfeeder.errors import InvalidInput
 
@@ -29,9 +31,10 @@ def trap_table(d: Any) -> Table:
     fed or rejected, where it falls."""
     t = Table(title=f"{d.kind} trap: every stable orientation (exact analysis, spec 6.2)")
     t.add_column("orientation", justify="right")
-    t.add_column("c from railing", justify="right")
+    u = d.part.units
+    t.add_column(f"centre of mass from railing ({u})", justify="right")
     t.add_column("result", justify="left")
-    t.add_column("falls at x (centre of mass)", justify="right")
+    t.add_column(f"falls at x ({u}, centre of mass)", justify="right")
     t.add_column("analysis", justify="left")
     t.add_column("P(arrives)", justify="right")
     from partfeeder.throughput import orientation_probabilities
@@ -40,9 +43,9 @@ def trap_table(d: Any) -> Table:
     for v, p in zip(d.verdicts, d.placements, strict=True):
         pr = next((q for o, q in probs if abs(math.remainder(o - v.orientation, 2 * math.pi))
                    < 1e-6), math.nan)
-        t.add_row(deg(v.orientation), f"{p.com[1]:.4g}",
+        t.add_row(deg(v.orientation), _num(p.com[1], d.part.scale),
                   "[green]fed[/]" if v.fed else "[red]rejected[/]",
-                  "—" if v.falls_at is None else f"{v.falls_at:.4g}", v.method,
+                  "—" if v.falls_at is None else _num(v.falls_at, d.part.scale), v.method,
                   f"{pr:.1%}")
     return t
 
@@ -134,9 +137,8 @@ def register(app: typer.Typer) -> None:
             return
         console.print(f"[bold]{part.name}[/]: {part.n} vertices, {len(d.placements)} stable "
                       f"orientations up to period {deg(d.period)}; track width "
-                      f"{d.track_width:.4g} {part.units}")
-        par = json.dumps(d.parameters)
-        console.print(f"{d.kind} trap, parameters {par} ({part.units})")
+                      f"{length(d.track_width, part.units)}")
+        console.print(f"{d.kind} trap: {parameters_text(d.parameters, part.units, part.scale)}")
         console.print(trap_table(d))
         if d.verified:
             console.print(f"[green]feeds only {deg(d.fed_orientation)}[/] — verified by the "
@@ -144,11 +146,18 @@ def register(app: typer.Typer) -> None:
             if d.region:
                 console.print(f"feasible region: {_region_text(d)}")
             if tt is not None:
-                console.print("tolerance: may grow by {grow:.4g}, shrink by {shrink:.4g}"
-                              .format(**tt) + (", shift {shift_up:.4g} away from / "
-                                               "{shift_down:.4g} towards the railing"
-                                               .format(**tt) if tt["shift_up"] is not None
-                                               else ""))
+                L = functools.partial(length, units=part.units, scale=part.scale)
+                console.print(f"tolerance: the trap may grow by {L(tt['grow'])}, shrink by "
+                              f"{L(tt['shrink'])}" + (
+                                  f", shift {L(tt['shift_up'])} away from / "
+                                  f"{L(tt['shift_down'])} towards the railing"
+                                  if tt["shift_up"] is not None else "") + " and still feed "
+                              "only this orientation")
+                from partfeeder.fragile import trap_tolerance_warning
+
+                w = trap_tolerance_warning(tt, part.scale, part.units)
+                if w:
+                    console.print(f"[yellow]warning: {w}[/]")
         else:
             fed = [deg(v.orientation) for v in d.verdicts if v.fed]
             console.print(f"[red]no feeding property[/]: fed orientations: "
@@ -163,26 +172,66 @@ def register(app: typer.Typer) -> None:
         if cands:
             console.print(f"chosen by {choose} among {len(cands)} designs: " + "; ".join(
                 f"{c.kind} feeding {deg(c.orientation)} (yield {c.yield_:.1%}, margin "
-                f"{c.margin:.3g}{'' if c.buildable else ', below the physical limit'})"
+                f"{length(c.margin, part.units, part.scale)}"
+                f"{'' if c.buildable else ', below the physical limit'})"
                 for c in cands[:6]))
 
         if files:
             console.print(f"written to {out}: {', '.join(files)}")
 
 
+def _num(v: float, scale: float) -> str:
+    """A length without its unit (the column header has it)."""
+    return length(v, "", scale).strip()
+
+
+def parameters_text(params: dict[str, Any], units: str, scale: float) -> str:
+    """A trap's parameters for people: lengths with units at sensible
+    precision, a polygon as its vertex count and extent.
+
+    >>> parameters_text({"lower": 2.1e-15, "upper": 17.980629012452866}, "mm", 60.0)
+    'lower 0 mm, upper 17.98 mm'
+    >>> parameters_text({"balcony": {"width": 3.0}, "reverse_balcony": {"width": 4.5}}, "mm", 60)
+    'balcony width 3 mm, reverse balcony width 4.5 mm'
+    """
+    out = []
+    for k, v in params.items():
+        name = k.replace("_", " ")
+        if k == "vertices" and isinstance(v, list):
+            xs = [float(p[0]) for p in v]
+            ys = [float(p[1]) for p in v]
+            out.append(f"{len(v)} vertices, {length(max(xs) - min(xs), units, scale)} along x "
+                       f"{length(max(ys) - min(ys), units, scale)} across (--json for "
+                       f"the coordinates)")
+        elif isinstance(v, dict):
+            out += [f"{name} {kk.replace('_', ' ')} {length(float(vv), units, scale)}"
+                    for kk, vv in v.items()]
+        elif isinstance(v, int | float):
+            out.append(f"{name} {length(float(v), units, scale)}")
+        else:
+            out.append(f"{name} {v}")
+    return ", ".join(out)
+
+
+#: the search statistics of a region, for people
+_REGION_WORDS = {"k": "vertices", "candidates_feeding_one": "candidate traps feeding one "
+                 "orientation", "seeds": "search starts"}
+
+
 def _region_text(d: Any) -> str:
+    L = functools.partial(length, units=d.part.units, scale=d.part.scale)
     r = d.region
+    margin = f"margin {L(d.margin)}"
     if "interval" in r:
         lo, hi = r["interval"]
-        return (f"[{lo:.4g}, {hi:.4g})" if r.get("closed") == "left" else
-                f"({lo:.4g}, {hi:.4g}]") + f", margin {d.margin:.4g}"
+        return (f"[{L(lo)}, {L(hi)})" if r.get("closed") == "left" else
+                f"({L(lo)}, {L(hi)}]") + f", {margin}"
     if "polygons" in r:
-        return f"{len(r['polygons'])} polygon(s) in ({', '.join(r['axes'])}), margin " \
-               f"{d.margin:.4g}"
+        return f"{len(r['polygons'])} polygon(s) in ({', '.join(r['axes'])}), {margin}"
     if "slabs" in r:
-        return f"{len(r['slabs'])} slab polygons in (lower, upper) by length, margin " \
-               f"{d.margin:.4g}"
-    return ", ".join(f"{k}={v}" for k, v in r.items())
+        return f"{len(r['slabs'])} slab polygons in (lower, upper) by length, {margin}"
+    return "searched: " + ", ".join(f"{v} {_REGION_WORDS.get(k, k.replace('_', ' '))}"
+                                    for k, v in r.items())
 
 
 _ = math
