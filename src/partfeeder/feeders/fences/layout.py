@@ -541,7 +541,7 @@ def _solve_exits(
     if belt_width is not None and belt_width < w_min * (1 - 1e-12):
         raise InvalidInput(
             f"belt width {belt_width:.6g} is too small: this fence design needs at least "
-            f"{w_min:.6g} (part units)"
+            f"{w_min:.6g} in the part's units"
         )
     fixed = [(R, 0, W), (0, R, -W)]
     lo = longest(fixed)

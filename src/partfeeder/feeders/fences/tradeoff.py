@@ -625,6 +625,15 @@ def recommend(
                      <= max_same_side]
         if not queue:
             why = {c.note for c in cands if c.note}
+            import re
+
+            need = [float(m.group(1)) for n in why
+                    if (m := re.search(r"too small: .* needs at least ([0-9.eE+-]+)", n))]
+            if need and len(need) == len(why):  # every design is too wide for the belt
+                raise NoDesignExists(
+                    f"no fence design on the trade-off fits a belt {belt_width:g} {part.units} "
+                    f"wide: the narrowest needs {min(need):.4g} {part.units} (--belt-width "
+                    f"{math.ceil(min(need))} or more)")
             raise NoDesignExists("no fence design on the trade-off fits"
                                  + (f": {'; '.join(sorted(why))}" if why else ""))
         mode = "trade-off"
