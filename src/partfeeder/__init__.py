@@ -77,7 +77,6 @@ which would shadow the standard library.)
 from __future__ import annotations
 
 from importlib import import_module
-from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
 
 from partfeeder.errors import (
@@ -90,10 +89,16 @@ from partfeeder.errors import (
 )
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
-try:
-    __version__ = version("partfeeder")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0+unknown"
+
+def _version() -> str:
+    """The installed distribution's version, looked up on first use of
+    ``__version__`` (reading the package metadata costs start-up time)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("partfeeder")
+    except PackageNotFoundError:  # pragma: no cover - running from a source tree
+        return "0+unknown"
 
 #: name -> module of the names imported on first use
 _LAZY = {
@@ -164,6 +169,8 @@ if TYPE_CHECKING:  # pragma: no cover
 
 
 def __getattr__(name: str) -> Any:
+    if name == "__version__":
+        return _version()
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'partfeeder' has no attribute {name!r}")

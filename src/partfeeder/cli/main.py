@@ -12,15 +12,16 @@ import typer
 
 __all__ = ["app", "main"]
 
-app = typer.Typer(
-    name="partfeeder",
-    help="Sensorless part-feeder design from a part's geometry (push plans, fences, "
+_APP_SETTINGS = {
+    "name": "partfeeder",
+    "help": "Sensorless part-feeder design from a part's geometry (push plans, fences, "
     "pulling fingers, plates, bowl-feeder traps). Every design printed is verified "
     "by an exact simulation of its idealised model.",
-    no_args_is_help=True,
-    add_completion=False,
-    pretty_exceptions_enable=False,
-)
+    "no_args_is_help": True,
+    "add_completion": False,
+    "pretty_exceptions_enable": False,
+}
+app = typer.Typer(**_APP_SETTINGS)  # type: ignore[arg-type]
 
 COMMAND_MODULES = (
     "demo",
@@ -55,6 +56,24 @@ def _root(
 
 for _name in COMMAND_MODULES:
     importlib.import_module(f"partfeeder.cli.{_name}").register(app)
+
+#: commands registered by a module of another name
+_MODULE_OF = {"jaw3d": "plates"}
+
+
+def _app_for(argv: list[str]) -> typer.Typer:
+    """The app to run ``argv`` with: for ``partfeeder COMMAND ...`` one with
+    only that command (typer builds every command's parameters before it
+    runs one; this keeps the start-up of a command to its own), else
+    :data:`app`."""
+    name = argv[0] if argv else ""
+    module = _MODULE_OF.get(name, name)
+    if module not in COMMAND_MODULES:
+        return app
+    one = typer.Typer(**_APP_SETTINGS)  # type: ignore[arg-type]
+    one.callback()(_root)
+    importlib.import_module(f"partfeeder.cli.{module}").register(one)
+    return one
 
 
 def _flags_without_type() -> None:
@@ -105,8 +124,9 @@ def main(argv: list[str] | None = None) -> None:
     import sys
 
     cx = _click_exceptions()
+    args = sys.argv[1:] if argv is None else list(argv)
     try:
-        rv = app(args=argv, prog_name="partfeeder", standalone_mode=False)
+        rv = _app_for(args)(args=args, prog_name="partfeeder", standalone_mode=False)
     except cx.NoArgsIsHelpError:  # type: ignore[attr-defined]
         sys.exit(0)  # the help was shown
     except cx.UsageError as exc:  # type: ignore[attr-defined]
