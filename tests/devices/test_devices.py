@@ -82,6 +82,11 @@ def test_the_simulate_table_matches_the_records() -> None:
     assert {d.schema: d.resimulate for d in DEVICES.values()} == SIMULATORS
 
 
+#: option fields whose command-line name differs (one name for fence-angle
+#: bounds on every command; the JSON keeps the field's name)
+CLI_NAMES = {("plates", "min_fence"): "min_angle", ("plates", "max_fence"): "max_angle"}
+
+
 def test_options_have_the_cli_defaults_and_a_description() -> None:
     """Every option of a device is an option of its command, with its default."""
     commands = {c.name: c for c in typer.main.get_command(app).commands.values()}
@@ -89,10 +94,11 @@ def test_options_have_the_cli_defaults_and_a_description() -> None:
         params = {p.name: p for p in commands[name].params}
         for field, info in dev.options.model_fields.items():
             assert info.description, (name, field)
-            assert field in params, (name, field)
+            opt = CLI_NAMES.get((name, field), field)
+            assert opt in params, (name, field)
             if info.is_required():
                 continue
-            assert params[field].default == info.default, (name, field)
+            assert params[opt].default == info.default, (name, field)
 
 
 @pytest.mark.parametrize(("name", "args", "options"), CASES)
