@@ -167,9 +167,24 @@ def test_examples_are_found():
     assert any(e.exit_code == 2 for e in RUNNABLE)  # docs/pull.md's unfeedable pocket
 
 
+def _slow(examples: list[Example]) -> set[Example]:
+    """The slow examples: by :data:`_SLOW`, or reading a file a slow one
+    writes (``> f.json``)."""
+    slow: set[Example] = set()
+    written: set[str] = set()
+    for e in examples:
+        if _SLOW.search(e.command) or any(w in e.command.split() for w in written):
+            slow.add(e)
+            written |= set(re.findall(r">\s*(\S+)", e.command))
+    return slow
+
+
+SLOW = _slow(RUNNABLE)
+
+
 @pytest.mark.parametrize(
-    "ex", [pytest.param(e, id=e.id, marks=[pytest.mark.slow] if _SLOW.search(e.command)
-                        else []) for e in RUNNABLE])
+    "ex", [pytest.param(e, id=e.id, marks=[pytest.mark.slow] if e in SLOW else [])
+           for e in RUNNABLE])
 def test_example_runs_as_written(folder: Path, ex: Example) -> None:
     r = _run(folder, ex, ALL[: ALL.index(ex)])
     assert r.returncode == ex.exit_code, (
