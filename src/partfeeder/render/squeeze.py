@@ -71,10 +71,12 @@ def _step_plot(ax: Any, H: StepMap, color: str, label: str) -> None:
                     label=label if (k == 0 and j == 0) else None)
             if 0 < lo < TWO_PI:
                 ax.plot([math.degrees(lo)], [math.degrees(lo % TWO_PI)], "o", ms=3,
-                        color=_UNSTABLE)
-    ax.plot([0, 360], [0, 360], color="#adb5bd", lw=0.8, ls=":")
+                        color=_UNSTABLE,
+                        label="step boundary (unstable)" if (k == 0 and j == 1) else None)
+    ax.plot([0, 360], [0, 360], color="#adb5bd", lw=0.8, ls=":", label="no change")
     _deg_axis(ax, "x")
     _deg_axis(ax, "y")
+    ax.legend(fontsize=7, loc="upper left")
 
 
 def _draw_part(ax: Any, part: Part, theta: float, pushing: bool = False) -> None:
@@ -136,13 +138,13 @@ def plot_squeeze_function(part: Part, base: str | Path,
     ax = axs[1, 0]
     _step_plot(ax, StepMap.from_step_function(S2), _STABLE, "squeeze function")
     ax.set_xlabel("initial jaw-1 contact direction")
-    ax.set_ylabel("after squeezing")
+    ax.set_ylabel("jaw-1 contact direction after squeezing")
     ax.set_title(f"squeeze function (period {math.degrees(S.period(tol)):.1f}°)", fontsize=10)
     ax.grid(alpha=0.3)
     ax = axs[1, 1]
     _step_plot(ax, H, _PUSH, "push-grasp function")
     ax.set_xlabel("initial jaw-1 contact direction (pushing jaw)")
-    ax.set_ylabel("after push-grasp")
+    ax.set_ylabel("jaw-1 contact direction after the push-grasp")
     ax.set_title(f"push-grasp function S∘P (period "
                  f"{math.degrees(H.circumference / H.symmetry_order(tol)):.1f}°)", fontsize=10)
     ax.grid(alpha=0.3)
