@@ -71,8 +71,9 @@ def _draw_belt(ax: Any, layout: BeltLayout, *, labels: bool = True) -> None:
         ax.plot(pts[1:, 0], pts[1:, 1], color=_TIP, lw=1.6, zorder=4)
         if labels:
             mx, my = f.mount
-            ax.annotate(f"{k + 1}", (mx, my), xytext=(-14 if f.side == "left" else 6, 2),
-                        textcoords="offset points", fontsize=8, color=_RAIL)
+            # left labels inside the belt, clear of the axis' tick labels
+            ax.annotate(f"{k + 1}", (mx, my), xytext=(3 if f.side == "left" else 6, 2),
+                        textcoords="offset points", fontsize=8, color=_RAIL, zorder=7)
     ax.set_xlim(-0.08 * W, 1.08 * W)
     ax.set_ylim(-0.02 * Lb, 1.02 * Lb)
     ax.set_aspect("equal")
@@ -189,8 +190,6 @@ def layout_legend_handles(traversals: bool = True) -> list[Any]:
         h += [Patch(facecolor=_PART, edgecolor=_EDGE, label="part (pymunk snapshots)"),
               Line2D([], [], color=_PATH, lw=0.8, label="path of its centre of mass")]
     return h
-    fig.tight_layout()
-    return _save(fig, base)
 
 
 def animate_traversal(
