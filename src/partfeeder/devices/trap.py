@@ -123,9 +123,8 @@ def analyse_trap(part: Any, trap: Mapping[str, Any] | str | Path, *,
         If the file cannot be read or the trap is malformed.
     """
     from partfeeder.io.design_json import load_design
-    from partfeeder.traps import evaluate, trap_from_json
-
     from partfeeder.io.kinds import json_kind, require_kind
+    from partfeeder.traps import evaluate, trap_from_json
 
     raw: Any = trap
     if isinstance(trap, str | Path):
