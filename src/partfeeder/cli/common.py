@@ -7,16 +7,17 @@ import json
 import math
 import sys
 from collections.abc import Callable, Sequence
-from typing import Annotated, Any, TypeVar
+from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 
 import typer
 from rich.console import Console
 from rich.table import Table
 
-from partfeeder.devices.record import unverified
 from partfeeder.errors import InternalCheckFailed, PartfeederError
-from partfeeder.io.jsonable import jsonable as _clean
 from partfeeder.tolerance import DEFAULT_TOLERANCE
+
+if TYPE_CHECKING:
+    from partfeeder.devices.record import unverified
 
 __all__ = [
     "SolidOption", "FaceOption", "PlaneOption",
@@ -77,8 +78,20 @@ def guarded(func: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
+def __getattr__(name: str) -> Any:
+    """``unverified`` on first use (the device records import pydantic,
+    which ``partfeeder --help`` does not need)."""
+    if name == "unverified":
+        from partfeeder.devices.record import unverified
+
+        return unverified
+    raise AttributeError(f"module 'partfeeder.cli.common' has no attribute {name!r}")
+
+
 def emit_json(obj: dict[str, Any]) -> None:
     """Print exactly one JSON object on stdout (docs/formats.md)."""
+    from partfeeder.io.jsonable import jsonable as _clean
+
     sys.stdout.write(json.dumps(_clean(obj), indent=2) + "\n")
 
 
@@ -169,11 +182,11 @@ def _state_list(names: Sequence[str], most: int = 8) -> str:
 #: STEP files: which solid (all part commands)
 SolidOption = Annotated[str | None, typer.Option(
     "--solid", help="STEP files: the solid to use, by index (from 0) or product name; "
-    "needed when the file holds several.")]
+    "needed when the file holds several (default: its only solid).")]
 #: STEP files: a planar face instead of the footprint (planar commands)
 FaceOption = Annotated[int | None, typer.Option(
     "--face", help="STEP files: use planar face N (from 0) of the solid, seen from outside, "
-    "instead of its footprint.")]
+    "instead of its footprint (default: the footprint).")]
 #: STEP files: the plane of the footprint (planar commands)
 PlaneOption = Annotated[str, typer.Option(
     "--plane", help="STEP files: the plane of the solid's footprint: xy (seen from +z), "

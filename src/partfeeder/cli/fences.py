@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.table import Table
@@ -16,10 +16,23 @@ from partfeeder.cli.common import (
     deg,
     emit_json,
     guarded,
+    length,
 )
-from partfeeder.devices.fences import parse_angles, parse_exit_angle
+
+if TYPE_CHECKING:
+    from partfeeder.devices.fences import parse_angles, parse_exit_angle
 
 __all__ = ["register", "parse_angles", "parse_exit_angle"]
+
+
+def __getattr__(name: str) -> Any:
+    """``parse_angles`` and ``parse_exit_angle`` of :mod:`partfeeder.devices.fences`,
+    imported on first use (pydantic is not needed for ``--help``)."""
+    if name in ("parse_angles", "parse_exit_angle"):
+        from partfeeder.devices import fences
+
+        return getattr(fences, name)
+    raise AttributeError(f"module 'partfeeder.cli.fences' has no attribute {name!r}")
 
 
 def register(app: typer.Typer) -> None:
@@ -31,7 +44,8 @@ def register(app: typer.Typer) -> None:
             "--friction", help="Coulomb friction mu between part and fences.")] = 0.0,
         angles: Annotated[str | None, typer.Option(
             "--angles", help="Modular fences: the only available angles, degrees, "
-            "comma-separated; negative = left fence, positive = right fence.")] = None,
+            "comma-separated; negative = left fence, positive = right fence (default: any "
+            "angle within --min-angle/--max-angle).")] = None,
         alternate: Annotated[bool, typer.Option(
             "--alternate", help="Prefer alternating belt sides (fewest same-side successions, "
             "then fewest fences).")] = False,
@@ -52,12 +66,15 @@ def register(app: typer.Typer) -> None:
             "printed (default 24; 0: skip the physics check).")] = None,
         seed: Annotated[int, typer.Option("--seed", help="Seed of the physics check.")] = 0,
         max_same_side: Annotated[int | None, typer.Option(
-            "--max-same-side", help="At most K consecutive fences on one side.")] = None,
+            "--max-same-side", help="At most K consecutive fences on one side (default: no "
+            "limit).")] = None,
         belt_width: Annotated[float | None, typer.Option(
-            "--belt-width", help="Belt width (part units); refused if too small.")] = None,
+            "--belt-width", help="Belt width, in the part's units (default: the narrowest belt "
+            "the layout fits on); refused if too small.")] = None,
         algorithm: Annotated[str | None, typer.Option(
             "--algorithm", help="graph | output-sensitive | bfs: the shortest design by this "
-            "algorithm (implies --shortest; all give designs of equal length).")] = None,
+            "algorithm (implies --shortest; all give designs of equal length; default: the design "
+            "to build).")] = None,
         exit_angle: Annotated[str, typer.Option(
             "--exit-angle", help="Measured direction of the part's edge leaving a fence tip, "
             "degrees ccw from the belt direction (0: the ideal tip): one value, LEFT,RIGHT per "
@@ -70,11 +87,12 @@ def register(app: typer.Typer) -> None:
             "--robust-extra", help="Most robust design with K more fences than the shortest "
             "(implies --robust).")] = 0,
         out: Annotated[Path | None, typer.Option(
-            "--out", help="Also write the JSON and figures here.")] = None,
+            "--out", help="Also write the JSON, DXF and figures here (default: nothing "
+            "written).")] = None,
         json_out: Annotated[bool, typer.Option(
             "--json", help="Print the design as JSON.")] = False,
         chord_tolerance: Annotated[float, typer.Option(
-            help="Chord tolerance for arcs in DXF/SVG.")] = 0.05,
+            help="Chord tolerance for arcs in DXF/SVG, in the part's units.")] = 0.05,
         solid: SolidOption = None,
         face: FaceOption = None,
         plane: PlaneOption = "xy",
@@ -132,11 +150,17 @@ def register(app: typer.Typer) -> None:
         console.print(t)
         if design.length > 1:
             console.print(f"smallest margin {deg(design.plan.min_margin)}")
+            from partfeeder.fragile import margin_warning
+
+            if (w := margin_warning(design.plan.min_margin)) is not None:
+                console.print(f"[yellow]warning: {w}[/]")
         console.print(f"final orientation {deg(design.final_orientation)} (contact direction of "
                       f"the last fence; up to period {deg(design.period)})")
         if data.get("belt_length") is not None:
-            console.print(f"belt: width {data['belt_width']:.4g}, length {data['belt_length']:.4g}"
-                          f", minimum width {data['min_belt_width']:.4g} {part.units}")
+            L = part.units
+            console.print(f"belt: width {length(data['belt_width'], L)}, length "
+                          f"{length(data['belt_length'], L)}, minimum width "
+                          f"{length(data['min_belt_width'], L)}")
         console.print(f"verified: {ver.starts} initial orientations (every basin + random) "
                       f"in the model: {data['model']}")
         console.print(f"angles within {deg(model.magnitude_range()[0])}-"
@@ -203,7 +227,7 @@ def _write_outputs(out: Path, part, design, data) -> list[Path]:  # type: ignore
     except ImportError:  # pragma: no cover - pymunk is an optional extra
         runs = []
     written += plot_layout(part, layout, runs, out / "fence-layout",
-                           title=f"{part.name}: {design.length} fences (pymunk traversals)")
+                           title=f"{part.name}: {design.length} fences")
     if runs:
         written.append(animate_traversal(part, layout, runs[0], out / "fence-traversal.gif"))
     return written

@@ -32,8 +32,10 @@ def register(app: typer.Typer) -> None:
     def push_cmd(
         part_file: Path = typer.Argument(..., help="Part file: .json, .dxf, .svg or .step"),
         json_out: bool = typer.Option(False, "--json", help="Print the design as JSON."),
-        out: Path | None = typer.Option(None, "--out", help="Also write figures and JSON here."),
-        chord_tolerance: float = typer.Option(0.05, help="Chord tolerance for arcs in DXF/SVG."),
+        out: Path | None = typer.Option(None, "--out", help="Also write figures and JSON here "
+                                        "(default: nothing written)."),
+        chord_tolerance: float = typer.Option(0.05, help="Chord tolerance for arcs in DXF/SVG, "
+                                              "in the part's units."),
         solid: SolidOption = None,
         face: FaceOption = None,
         plane: PlaneOption = "xy",
@@ -73,6 +75,10 @@ def register(app: typer.Typer) -> None:
                                       pp.plan.system.positions))
         if pp.plan.length > 1:
             console.print(f"smallest margin {deg(pp.plan.min_margin)}")
+            from partfeeder.fragile import margin_warning
+
+            if (w := margin_warning(pp.plan.min_margin)) is not None:
+                console.print(f"[yellow]warning: {w}[/]")
         if pp.plan.planner:
             console.print(f"planner: {PLANNERS[pp.plan.planner]}")
         console.print(f"final orientation {deg(pp.final_orientation)} (contact direction; up to "

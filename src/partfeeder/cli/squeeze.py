@@ -25,8 +25,9 @@ _GRASP_OPT = typer.Option(
     "squeeze", "--grasp", help="'squeeze' (both jaws at once) or 'push-grasp' (jaw 1 pushes first)."
 )
 _JSON_OPT = typer.Option(False, "--json", help="Print the design as JSON.")
-_OUT_OPT = typer.Option(None, "--out", help="Also write figures and the JSON here.")
-_CHORD_OPT = typer.Option(0.05, help="Chord tolerance for arcs in DXF/SVG.")
+_OUT_OPT = typer.Option(None, "--out", help="Also write figures and the JSON here (default: "
+                        "nothing written).")
+_CHORD_OPT = typer.Option(0.05, help="Chord tolerance for arcs in DXF/SVG, in the part's units.")
 
 
 def register(app: typer.Typer) -> None:
@@ -77,6 +78,12 @@ def register(app: typer.Typer) -> None:
         console.print(push_plan_table(f"{grasp} plan: {gp.plan.length} "
                                       f"{'squeezes' if grasp == 'squeeze' else 'push-grasps'}",
                                       gp.plan, gp.plan.system.positions))
+        if gp.plan.length > 1:
+            console.print(f"smallest margin {deg(gp.plan.min_margin)}")
+            from partfeeder.fragile import margin_warning
+
+            if (w := margin_warning(gp.plan.min_margin)) is not None:
+                console.print(f"[yellow]warning: {w}[/]")
         console.print(f"final orientation {deg(gp.final_orientation)} (contact direction of "
                       f"jaw 1; up to period {deg(gp.period)})")
         console.print(f"planner: {PLANNERS[gp.plan.planner]}")
