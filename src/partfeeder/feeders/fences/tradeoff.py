@@ -619,8 +619,8 @@ def recommend(
             why = {c.note for c in cands if c.note}
             import re
 
-            need = [float(m.group(1)) for n in why
-                    if (m := re.search(r"too small: .* needs at least ([0-9.eE+-]+)", n))]
+            need = [float(g.group(1)) for n in why
+                    if (g := re.search(r"too small: .* needs at least ([0-9.eE+-]+)", n))]
             if need and len(need) == len(why):  # every design is too wide for the belt
                 raise NoDesignExists(
                     f"no fence design on the trade-off fits a belt {belt_width:g} {part.units} "
