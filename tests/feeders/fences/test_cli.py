@@ -102,7 +102,7 @@ def test_out_dir_and_simulate(part_file: Path, tmp_path: Path) -> None:
     (["--max-same-side", "0"], "at least 1"),
     (["--algorithm", "fast"], "unknown algorithm"),
     (["--belt-width", "-3"], "belt-width"),
-    (["--belt-width", "1"], "too small"),
+    (["--belt-width", "1"], "narrowest needs"),
     (["--exit-angle", "100"], "exit-angle"),
 ])
 def test_errors_are_one_line_exit_2(part_file: Path, args: list[str], message: str) -> None:
