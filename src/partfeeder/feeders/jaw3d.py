@@ -40,6 +40,7 @@ and says so (``oriented_up_to``).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -51,9 +52,24 @@ from partfeeder.geometry.polyhedron import (
     Polyhedron,
     matrix_from_quaternion,
     quaternion_from_matrix,
-    rotation_about,
 )
 from partfeeder.mechanics.push3d import JawModel, rot_z
+from partfeeder.planning.polyhedral import (
+    Images,
+    best_collision,
+    boundary_distance,
+    class_representatives,
+    collide_primary_actions,
+    collision_pairs,
+    greedy_search,
+    min_rotation_to_z,
+    n_classes,
+    orient_search,
+    pose_classes,
+    roll_class_goal,
+    roll_image,
+    spread_directions,
+)
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
@@ -80,9 +96,6 @@ MODEL = (
     "primary plane z=0 by simple rotations, then a planar push by the secondary plane x=0"
 )
 SCHEMA = "partfeeder/jaw3d-plan@1"
-
-#: perturbation angles (radians) of the robustness test of primary actions
-_PERTURB = (math.radians(2.0), math.radians(1.0), math.radians(0.5), math.radians(0.2))
 
 
 @dataclass(frozen=True)
@@ -176,58 +189,6 @@ class Plan3D(FinalPose3D):
 
 
 # ------------------------------------------------------------------ helpers
-def pose_classes(model: JawModel) -> NDArray[np.int64]:
-    """Physical pose class of every state: states whose orientations put the
-    hull in the same place (the part's own rotational symmetry) share a class.
-
-    Examples
-    --------
-    >>> from partfeeder.geometry.polyhedron import box
-    >>> m = JawModel(box(2, 2, 2))
-    >>> len(m.states), len(set(pose_classes(m).tolist()))
-    (24, 1)
-    """
-    from scipy.spatial import cKDTree
-
-    part = model.part
-    rel = np.asarray(part.hull_vertices) - np.asarray(part.center_of_mass)
-    eps = 1e3 * model.tol.coplanar * part.scale
-    out = np.full(len(model.states), -1, dtype=np.int64)
-    reps: dict[tuple[int, ...], list[tuple[int, Any]]] = {}
-    for s in range(len(model.states)):
-        P = rel @ model.rotation(s).T
-        key = tuple(np.round(np.sort(P[:, 2]) / (1e4 * eps)).astype(np.int64).tolist())
-        bucket = reps.setdefault(key, [])
-        for cls, tree in bucket:
-            d, _ = tree.query(P)
-            if float(np.max(d)) <= eps:
-                out[s] = cls
-                break
-        else:
-            out[s] = s
-            bucket.append((s, cKDTree(P)))
-    # renumber
-    _, inv = np.unique(out, return_inverse=True)
-    return inv.astype(np.int64)
-
-
-def _boundary_distance(model: JawModel, states: tuple[int, ...], a: float) -> float:
-    """Smallest angular distance of ``sigma + a`` to a step boundary of its
-    facet's push function, over the given states."""
-    best = math.inf
-    for s in states:
-        st = model.states[s]
-        lo = np.asarray(model.push[st.face].lower)
-        x = st.sigma + a
-        d = np.abs(np.remainder(x - lo + math.pi, 2 * math.pi) - math.pi)
-        best = min(best, float(d.min()))
-    return best
-
-
-def _roll_image(model: JawModel, states: tuple[int, ...], a: float) -> tuple[int, ...]:
-    return tuple(sorted({model.apply_planar(s, a) for s in states}))
-
-
 def collide_rolls_sequence(
     model: JawModel, f: int, tol: Tolerance = DEFAULT_TOLERANCE
 ) -> list[tuple[float, tuple[float, float]]]:
@@ -257,162 +218,47 @@ def collide_rolls_sequence(
     return out
 
 
-def _min_rotation_to_z(
-    w: NDArray[np.float64], tol: Tolerance = DEFAULT_TOLERANCE
-) -> NDArray[np.float64]:
-    """The smallest rotation taking unit vector ``w`` (jaw frame) to ``e_z``."""
-    z = np.array([0.0, 0.0, 1.0])
-    axis = np.cross(w, z)
-    s = float(np.linalg.norm(axis))
-    c = float(w @ z)
-    if s <= tol.angle:
-        return np.eye(3) if c > 0 else rotation_about([1.0, 0.0, 0.0], math.pi)
-    return rotation_about(axis, math.atan2(s, c))
-
-
-def collide_primary_actions(model: JawModel, s1: int, s2: int) -> list[NDArray[np.float64]]:
-    """COLLIDEPRIMARYACTION (spec Lemma 5.3): the two antipodal primary
-    actions after which states ``s1`` and ``s2`` meet the primary plane with
-    the same contact direction (the rotation axis of ``R2^T R1``), so that
-    both descend to the same facet.  Empty if the two orientations are equal.
-    """
-    R1, R2 = model.rotation(s1), model.rotation(s2)
-    M = R2.T @ R1
-    axis = np.array([M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]])
-    if float(np.linalg.norm(axis)) <= model.tol.angle:
-        # angle 0 or pi: the axis is the eigenvector of eigenvalue 1
-        vals, vecs = np.linalg.eig(M)
-        k = int(np.argmin(np.abs(vals - 1.0)))
-        axis = np.real(vecs[:, k])
-        if np.allclose(M, np.eye(3), atol=model.tol.angle):
-            return []
-    u = axis / float(np.linalg.norm(axis))
-    return [_min_rotation_to_z(R1 @ (sgn * u), model.tol) for sgn in (1.0, -1.0)]
-
-
-class _Images:
-    """Exact images of state sets under actions (cached per action)."""
-
-    def __init__(self, model: JawModel) -> None:
-        self.model = model
-
-    def primary(self, states: tuple[int, ...], Q: NDArray[np.float64]) -> tuple[int, ...] | None:
-        out = set()
-        for s in states:
-            t = self.model.apply(s, Q)
-            if t is None:
-                return None
-            out.add(t)
-        return tuple(sorted(out))
-
-    def margin(self, states: tuple[int, ...], Q: NDArray[np.float64]) -> float:
-        """Largest tested perturbation angle that changes no state's image."""
-        base = [self.model.apply(s, Q) for s in states]
-        axes = (
-            np.array([1.0, 0, 0]),
-            np.array([0, 1.0, 0]),
-            np.array([0, 0, 1.0]),
-            np.array([1.0, 1.0, 0]) / math.sqrt(2),
-            np.array([1.0, -1.0, 0]) / math.sqrt(2),
-        )
-        for d in _PERTURB:
-            ok = True
-            for ax in axes:
-                for sg in (1.0, -1.0):
-                    P = rotation_about(ax, sg * d) @ Q
-                    if [self.model.apply(s, P) for s in states] != base:
-                        ok = False
-                        break
-                if not ok:
-                    break
-            if ok:
-                return d
-        return 0.0
-
-
-def _n_classes(classes: NDArray[np.int64], states: tuple[int, ...]) -> int:
-    return len({int(classes[s]) for s in states})
-
-
-def class_representatives(classes: NDArray[np.int64], states: tuple[int, ...]) -> list[int]:
-    """The first of ``states`` in each pose class (``classes`` from
-    :func:`pose_classes`), in the order of ``states``.
-
-    Examples
-    --------
-    >>> class_representatives(np.array([0, 1, 0, 2]), (2, 0, 1, 3))
-    [2, 1, 3]
-    """
-    reps: dict[int, int] = {}
-    for s in states:
-        reps.setdefault(int(classes[s]), s)
-    return list(reps.values())
-
-
-def collision_pairs(
-    model: JawModel, classes: NDArray[np.int64], states: tuple[int, ...]
-) -> list[tuple[int, int]]:
-    """Pairs of :func:`class_representatives` of ``states`` to collide by a
-    primary action (spec 5.2, Lemma 5.3): pairs on different resting facets
-    first (a collision can merge them), then by state index.
-
-    Examples
-    --------
-    >>> from partfeeder.geometry.polyhedron import box
-    >>> m = JawModel(box(3, 2, 1))
-    >>> cls = pose_classes(m)
-    >>> pairs = collision_pairs(m, cls, tuple(range(len(m.states))))
-    >>> len(set(cls.tolist())), len(pairs), all(cls[p] != cls[q] for p, q in pairs)
-    (6, 15, True)
-    """
-    rep = class_representatives(classes, states)
-    pairs = [(p, q) for i, p in enumerate(rep) for q in rep[i + 1 :]]
-    pairs.sort(key=lambda pq: (model.states[pq[0]].face == model.states[pq[1]].face, pq))
-    return pairs
-
-
-def _roll_class_goal(model: JawModel, states: tuple[int, ...]) -> bool:
-    faces = {model.states[s].face for s in states}
-    if len(faces) != 1:
-        return False
-    f = faces.pop()
-    q = model.symmetry[f]
-    m = model.push[f].n_stable // q
-    return len({model.states[s].index % m for s in states}) == 1
-
-
 def _safe_roll(
     model: JawModel, states: tuple[int, ...], a: float, lo: float, hi: float, tol: Tolerance
 ) -> float:
     """A reorientation in ``(lo, hi)`` (default ``a``) as far as possible from
     every state's step boundaries, among 33 evenly spaced candidates."""
-    best_a, best_d = a, _boundary_distance(model, states, a)
+    best_a, best_d = a, boundary_distance(model, states, a)
     lo2, hi2 = lo + tol.margin, hi - tol.margin
     if hi2 > lo2:
         for x in np.linspace(lo2, hi2, 33):
-            d = _boundary_distance(model, states, float(x))
+            d = boundary_distance(model, states, float(x))
             if d > best_d + tol.angle:
                 best_a, best_d = float(x), d
     return best_a
 
 
-class _Builder:
-    """Accumulates actions and the possible states."""
+class _JawSpace:
+    """The jaw's actions for the drivers of :mod:`partfeeder.planning.polyhedral`
+    (any roll, any primary action); accumulates actions and the possible
+    states."""
 
-    def __init__(self, model: JawModel, tol: Tolerance) -> None:
+    def __init__(self, model: JawModel, tol: Tolerance, classes: NDArray[np.int64],
+                 max_length: int | None = None, n_directions: int = 24) -> None:
         self.model = model
         self.tol = tol
-        self.images = _Images(model)
+        self.classes = classes
+        self.images = Images(model)
         self.current: tuple[int, ...] = tuple(range(len(model.states)))
         self.actions: list[Action3D] = [
             Action3D("first", np.eye(3), None, None, self.current, math.inf)
         ]
+        self.seqs = {f: collide_rolls_sequence(model, f, tol) for f in model.faces}
+        self.limit = max_length if max_length is not None else 10 * len(model.states) + 10
+        self.n_directions = n_directions
+        self.cands: dict[int, list[float]] = {}
 
+    # -------------------------------------------------------- building
     def roll(self, a: float, face: int | None, interval: tuple[float, float] | None = None) -> None:
         if interval is not None:
             a = _safe_roll(self.model, self.current, a, interval[0], interval[1], self.tol)
-        margin = _boundary_distance(self.model, self.current, a)
-        self.current = _roll_image(self.model, self.current, a)
+        margin = boundary_distance(self.model, self.current, a)
+        self.current = roll_image(self.model, self.current, a)
         self.actions.append(Action3D("roll", rot_z(-a), float(a), face, self.current, margin))
 
     def primary(self, Q: NDArray[np.float64], img: tuple[int, ...], face: int | None) -> None:
@@ -420,71 +266,109 @@ class _Builder:
         self.current = img
         self.actions.append(Action3D("primary", Q, None, face, img, margin))
 
-    def rolls(self, f: int, seqs: dict[int, list[tuple[float, tuple[float, float]]]]) -> None:
-        for a, iv in seqs[f]:
+    def rolls(self, f: int) -> None:
+        for a, iv in self.seqs[f]:
             self.roll(a, f, iv)
 
+    # ------------------------------------------------- the search space
+    def planar_moves(self) -> Iterator[tuple[tuple[int, ...], float, Any]]:
+        if not self.cands:
+            from partfeeder.feeders.jaw import jaw_system
+            from partfeeder.planning import candidate_actions
 
-def _finish(model: JawModel, b: _Builder, classes: NDArray[np.int64], method: str) -> Plan3D:
-    if _n_classes(classes, b.current) == 1:
+            for f in self.model.faces:
+                sysf = jaw_system(self.model.projections[f], self.tol)
+                self.cands[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0],
+                                                                 self.tol)]
+        cur = self.current
+        for f in sorted({self.model.states[s].face for s in cur}):
+            for a in self.cands[f]:
+                yield roll_image(self.model, cur, a), boundary_distance(self.model, cur, a), a
+
+    def primary_moves(self) -> list[Iterator[tuple[Any, tuple[int, ...]]]]:
+        rep = class_representatives(self.classes, self.current)
+        prim = [
+            Q
+            for i, p in enumerate(rep[:6])
+            for q in rep[i + 1 : 6]
+            for Q in collide_primary_actions(self.model, p, q)
+        ] + [min_rotation_to_z(d) for d in spread_directions(self.n_directions)]
+
+        def moves() -> Iterator[tuple[Any, tuple[int, ...]]]:
+            for Q in prim:
+                img = self.images.primary(self.current, Q)
+                if img is not None:
+                    yield Q, img
+
+        return [moves()]
+
+    def commit(self, kind: str, move: Any, image: tuple[int, ...]) -> None:
+        if kind == "planar":
+            self.roll(float(move), None)
+        else:
+            self.primary(move, image, self.model.states[image[0]].face)
+
+    def facet_rolls(self, f: int) -> bool:
+        if not self.seqs[f]:
+            return False
+        self.rolls(f)
+        return True
+
+    def orient_step(self) -> bool:
+        def after(f: int, img: tuple[int, ...]) -> tuple[int, ...]:
+            for a, _ in self.seqs[f]:
+                img = roll_image(self.model, img, a)
+            return img
+
+        def actions(s1: int, s2: int) -> Iterator[tuple[NDArray[np.float64], Any]]:
+            for Q in collide_primary_actions(self.model, s1, s2):
+                yield Q, None
+
+        hit = best_collision(self.model, self.classes, self.current, self.images, actions, after)
+        if hit is None:
+            return False
+        self.primary(hit.rotation, hit.image, hit.face)
+        self.rolls(hit.face)
+        return True
+
+    def at_limit(self) -> bool:
+        return len(self.actions) >= self.limit
+
+    def limit_error(self, greedy: bool) -> Exception:
+        if greedy:
+            return NoDesignExists(f"search found no jaw plan within {self.limit} actions")
+        return NoDesignExists(
+            f"no jaw plan found for {self.model.part.name!r} (iteration bound reached)")
+
+    def no_design(self, greedy: bool) -> Exception:
+        if greedy:
+            return NoDesignExists(f"search found no jaw plan for {self.model.part.name!r}")
+        return NoDesignExists(
+            f"no jaw plan found for {self.model.part.name!r}: "
+            f"{n_classes(self.classes, self.current)} poses "
+            "remain and no primary action collides them (symmetric projections: "
+            + _symmetry_text(self.model)
+            + ")"
+        )
+
+
+def _finish(space: _JawSpace, method: str) -> Plan3D:
+    model, classes = space.model, space.classes
+    if n_classes(classes, space.current) == 1:
         up_to = "pose"
-    elif _roll_class_goal(model, b.current):
+    elif roll_class_goal(model, space.current):
         up_to = "projection-symmetry"
     else:  # pragma: no cover - callers check
         raise NoDesignExists("internal: plan does not end in one state")
-    return Plan3D(model, tuple(b.actions), method, up_to, classes)
-
-
-def _done(
-    model: JawModel, classes: NDArray[np.int64], states: tuple[int, ...], strict: bool
-) -> bool:
-    return _n_classes(classes, states) == 1 or (not strict and _roll_class_goal(model, states))
-
-
-def _best_collision(
-    model: JawModel,
-    b: _Builder,
-    classes: NDArray[np.int64],
-    seqs: dict[int, list[tuple[float, tuple[float, float]]]],
-    max_pairs: int = 12,
-) -> tuple[NDArray[np.float64], tuple[int, ...], int] | None:
-    """The best COLLIDEPRIMARYACTION over a few pairs of remaining states:
-    fewest pose classes after the action and the facet's roll sequence."""
-    cur = b.current
-    pairs = collision_pairs(model, classes, cur)
-    found: list[tuple[int, NDArray[np.float64], tuple[int, ...], int]] = []
-    n0 = _n_classes(classes, cur)
-    for s1, s2 in pairs[:max_pairs]:
-        for Q in collide_primary_actions(model, s1, s2):
-            img = b.images.primary(cur, Q)
-            if img is None:
-                continue
-            t1, t2 = model.apply(s1, Q), model.apply(s2, Q)
-            assert t1 is not None and t2 is not None
-            f = model.states[t1].face
-            if model.states[t2].face != f:
-                continue  # degenerate: the common contact direction is on a basin boundary
-            after = img
-            for a, _ in seqs[f]:
-                after = _roll_image(model, after, a)
-            n = _n_classes(classes, after)
-            if n < n0:
-                found.append((n, Q, img, f))
-        if found and min(x[0] for x in found) <= 1:
-            break
-    if not found:
-        return None
-    nbest = min(x[0] for x in found)
-    top = [x for x in found if x[0] == nbest][:4]
-    # among the best, the most robust to perturbations of the action
-    _, Q, img, f = max(top, key=lambda x: b.images.margin(cur, x[1]))
-    return Q, img, f
+    return Plan3D(model, tuple(space.actions), method, up_to, classes)
 
 
 def orient_polyhedron(
     part_or_model: Polyhedron | JawModel, tol: Tolerance = DEFAULT_TOLERANCE
 ) -> Plan3D:
-    """ORIENTPOLYHEDRON (spec 5.2, Theorem 5.4).
+    """ORIENTPOLYHEDRON (spec 5.2, Theorem 5.4;
+    :func:`partfeeder.planning.polyhedral.orient_search` over the jaw's
+    actions).
 
     Raises
     ------
@@ -500,36 +384,9 @@ def orient_polyhedron(
     ('pose', 1)
     """
     model = part_or_model if isinstance(part_or_model, JawModel) else JawModel(part_or_model, tol)
-    classes = pose_classes(model)
-    seqs = {f: collide_rolls_sequence(model, f, tol) for f in model.faces}
-    b = _Builder(model, tol)
-    if _done(model, classes, b.current, True):
-        return _finish(model, b, classes, "orient-polyhedron")
-    for f in model.faces:  # initialisation: one roll per facet
-        if len({model.states[s].face for s in b.current} & {f}):
-            b.rolls(f, seqs)
-        if _done(model, classes, b.current, True):
-            return _finish(model, b, classes, "orient-polyhedron")
-    for _ in range(4 * len(model.states) + 4):
-        if _done(model, classes, b.current, True):
-            break
-        hit = _best_collision(model, b, classes, seqs)
-        if hit is None:
-            if _done(model, classes, b.current, False):
-                break
-            raise NoDesignExists(
-                f"no jaw plan found for {model.part.name!r}: "
-                f"{_n_classes(classes, b.current)} poses "
-                "remain and no primary action collides them (symmetric projections: "
-                + _symmetry_text(model)
-                + ")"
-            )
-        Q, img, f = hit
-        b.primary(Q, img, f)
-        b.rolls(f, seqs)
-    if not _done(model, classes, b.current, False):
-        raise NoDesignExists(f"no jaw plan found for {model.part.name!r} (iteration bound reached)")
-    return _finish(model, b, classes, "orient-polyhedron")
+    space = _JawSpace(model, tol, pose_classes(model))
+    orient_search(space)
+    return _finish(space, "orient-polyhedron")
 
 
 def _symmetry_text(model: JawModel) -> str:
@@ -539,21 +396,15 @@ def _symmetry_text(model: JawModel) -> str:
     return ", ".join(f"facet {f}: {q}-fold" for f, q in sorted(sym.items()))
 
 
-def _fibonacci(n: int) -> NDArray[np.float64]:
-    i = np.arange(n) + 0.5
-    z = 1 - 2 * i / n
-    r = np.sqrt(1 - z * z)
-    t = math.pi * (1 + 5**0.5) * i
-    return np.c_[r * np.cos(t), r * np.sin(t), z]
-
-
 def search_plan(
     part_or_model: Polyhedron | JawModel,
     tol: Tolerance = DEFAULT_TOLERANCE,
     max_length: int | None = None,
     n_directions: int = 24,
 ) -> Plan3D:
-    """A greedy search for a short plan (module docstring).
+    """A greedy search for a short plan (module docstring;
+    :func:`partfeeder.planning.polyhedral.greedy_search` over the jaw's
+    actions).
 
     At each step: the planar action (one per distinct transfer map of every
     occupied facet, from :func:`partfeeder.planning.candidate_actions`) or
@@ -566,74 +417,10 @@ def search_plan(
     NoDesignExists
         If it finds no plan within ``max_length`` actions.
     """
-    from partfeeder.feeders.jaw import jaw_system
-    from partfeeder.planning import candidate_actions
-
     model = part_or_model if isinstance(part_or_model, JawModel) else JawModel(part_or_model, tol)
-    classes = pose_classes(model)
-    seqs = {f: collide_rolls_sequence(model, f, tol) for f in model.faces}
-    systems = {f: jaw_system(model.projections[f], tol) for f in model.faces}
-    cands = {
-        f: [a for a, _ in candidate_actions(systems[f], systems[f].transitions[0], tol)]
-        for f in model.faces
-    }
-    dirs = [_min_rotation_to_z(d) for d in _fibonacci(n_directions)]
-    limit = max_length if max_length is not None else 10 * len(model.states) + 10
-    b = _Builder(model, tol)
-    while not _done(model, classes, b.current, True):
-        if len(b.actions) >= limit:
-            if _done(model, classes, b.current, False):
-                break
-            raise NoDesignExists(f"search found no jaw plan within {limit} actions")
-        n0 = _n_classes(classes, b.current)
-        best: tuple[tuple[int, float], str, Any, tuple[int, ...]] | None = None
-        for f in sorted({model.states[s].face for s in b.current}):
-            for a in cands[f]:
-                img = _roll_image(model, b.current, a)
-                n = _n_classes(classes, img)
-                m = _boundary_distance(model, b.current, a)
-                if n < n0 and m > tol.margin and (best is None or (n, -m) < best[0]):
-                    best = ((n, -m), "roll", a, img)
-        if best is None:
-            rep = class_representatives(classes, b.current)
-            prim = [
-                Q
-                for i, p in enumerate(rep[:6])
-                for q in rep[i + 1 : 6]
-                for Q in collide_primary_actions(model, p, q)
-            ] + dirs
-            for Q in prim:
-                img = b.images.primary(b.current, Q)  # type: ignore[assignment]
-                if img is None:
-                    continue
-                n = _n_classes(classes, img)
-                if n < n0 and (best is None or (n, 0.0) < best[0]):
-                    best = ((n, 0.0), "primary", Q, img)
-        if best is not None:
-            _, kind, act, img = best
-            if kind == "roll":
-                b.roll(float(act), None)
-            else:
-                b.primary(act, img, model.states[img[0]].face)
-            continue
-        # nothing reduces: the roll sequence of the facet with most poses, or an ORIENT step
-        per_face: dict[int, set[int]] = {}
-        for s in b.current:
-            per_face.setdefault(model.states[s].face, set()).add(int(classes[s]))
-        f = max(per_face, key=lambda k: len(per_face[k]))
-        if len(per_face[f]) > 1 and seqs[f]:
-            b.rolls(f, seqs)
-            if _n_classes(classes, b.current) < n0:
-                continue
-        hit = _best_collision(model, b, classes, seqs)
-        if hit is None:
-            if _done(model, classes, b.current, False):
-                break
-            raise NoDesignExists(f"search found no jaw plan for {model.part.name!r}")
-        Q, img, f = hit
-        b.primary(Q, img, f)
-        b.rolls(f, seqs)
-    return _finish(model, b, classes, "search")
+    space = _JawSpace(model, tol, pose_classes(model), max_length, n_directions)
+    greedy_search(space)
+    return _finish(space, "search")
 
 
 def plan_jaw3d(part: Polyhedron, tol: Tolerance = DEFAULT_TOLERANCE, search: bool = True) -> Plan3D:
@@ -660,7 +447,6 @@ def plan_jaw3d(part: Polyhedron, tol: Tolerance = DEFAULT_TOLERANCE, search: boo
         ):
             best = other
     return best
-
 
 # ------------------------------------------------------------ verification
 def verify_plan(plan: Plan3D, n_random: int = 1000, seed: int = 0):  # type: ignore[no-untyped-def]

@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -59,23 +60,26 @@ import numpy as np
 from numpy.typing import NDArray
 
 from partfeeder.errors import InvalidDesign, InvalidInput, NoDesignExists
-from partfeeder.feeders.jaw3d import (
-    FinalPose3D,
-    _boundary_distance,
-    _Images,
-    _n_classes,
-    _roll_class_goal,
-    _roll_image,
-    collide_primary_actions,
-    pose_classes,
-    stable_faces_json,
-)
+from partfeeder.feeders.jaw3d import FinalPose3D, stable_faces_json
 from partfeeder.geometry.polyhedron import (
     Polyhedron,
     matrix_from_quaternion,
     quaternion_from_matrix,
 )
 from partfeeder.mechanics.push3d import JawModel, rot_z
+from partfeeder.planning.polyhedral import (
+    Images,
+    best_collision,
+    boundary_distance,
+    class_representatives,
+    collide_primary_actions,
+    done,
+    greedy_search,
+    n_classes,
+    orient_search,
+    pose_classes,
+    roll_image,
+)
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = [
@@ -309,7 +313,7 @@ class _PlateBuilder:
         self.limits = limits
         self.tol = tol
         self.fm: FenceModel = limits.fence_model()
-        self.images = _Images(model)
+        self.images = Images(model)
         self.current: tuple[int, ...] = tuple(range(len(model.states)))
         side = "left"
         first = FenceSpec(side, self.fm.first_angle(side), None, self.current, math.inf)
@@ -336,8 +340,8 @@ class _PlateBuilder:
             lo, hi = max(lo, interval[0]), min(hi, interval[1])
         a = self._safe(a, lo, hi)
         angle = fence_angle(self.last_side, a)
-        margin = _boundary_distance(self.model, self.current, a)
-        self.current = _roll_image(self.model, self.current, a)
+        margin = boundary_distance(self.model, self.current, a)
+        self.current = roll_image(self.model, self.current, a)
         self.plates[-1]["fences"].append(
             FenceSpec(side, float(angle), float(a), self.current, margin)
         )
@@ -347,9 +351,9 @@ class _PlateBuilder:
         if not lo2 < hi2:
             return a
         best_a = min(max(a, lo2), hi2)
-        best_d = _boundary_distance(self.model, self.current, best_a)
+        best_d = boundary_distance(self.model, self.current, best_a)
         for x in np.linspace(lo2, hi2, 33):
-            d = _boundary_distance(self.model, self.current, float(x))
+            d = boundary_distance(self.model, self.current, float(x))
             if d > best_d + self.tol.angle:
                 best_a, best_d = float(x), d
         return best_a
@@ -473,9 +477,7 @@ def design_plates(
 
 
 def _done(model: JawModel, classes: NDArray[np.int64], b: _PlateBuilder, strict: bool) -> bool:
-    return _n_classes(classes, b.current) == 1 or (
-        not strict and _roll_class_goal(model, b.current)
-    )
+    return done(model, classes, b.current, strict)
 
 
 def _orient_step(
@@ -513,11 +515,109 @@ def _no_design(
     part: Polyhedron, b: _PlateBuilder, classes: NDArray[np.int64], limits: PlateLimits
 ) -> NoDesignExists:
     return NoDesignExists(
-        f"no plate design found for {part.name!r}: {_n_classes(classes, b.current)} poses "
+        f"no plate design found for {part.name!r}: {n_classes(classes, b.current)} poses "
         "remain and no admissible plate (slope in "
         f"({math.degrees(limits.min_slope):.0f}°, {math.degrees(limits.max_slope):.0f}°)) "
         "collides them"
     )
+
+
+class _PlateSpace(_PlateBuilder):
+    """The plates' actions for the drivers of
+    :mod:`partfeeder.planning.polyhedral`: fences on the current plate
+    (planar actions within the fence model's transition intervals) and new
+    plates in the reachable hemisphere with admissible slopes (primary
+    actions, spec 5.4)."""
+
+    def __init__(self, model: JawModel, limits: PlateLimits, tol: Tolerance,
+                 classes: NDArray[np.int64], fplans: dict[int, Any],
+                 max_fences: int | None = None) -> None:
+        super().__init__(model, limits, tol)
+        self.classes = classes
+        self.fplans = fplans
+        self.max_fences = max_fences
+        self.cands: dict[int, list[float]] = {}
+
+    def planar_moves(self) -> Iterator[tuple[tuple[int, ...], float, Any]]:
+        if not self.cands:
+            from partfeeder.feeders.jaw import jaw_system
+            from partfeeder.planning import candidate_actions
+
+            for f in self.model.faces:
+                sysf = jaw_system(self.model.projections[f], self.tol)
+                self.cands[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0],
+                                                                 self.tol)]
+        model, tol, cur = self.model, self.tol, self.current
+        for f in sorted({model.states[s].face for s in cur}):
+            T = 2 * math.pi / model.symmetry[f]
+            for a in self.cands[f]:
+                for side in ("left", "right"):
+                    lo, hi = self.transition_interval(side)
+                    x = a + math.ceil((lo + tol.margin - a) / T) * T
+                    while x < hi - tol.margin:
+                        yield roll_image(model, cur, x), boundary_distance(model, cur, x), (side, x)
+                        x += T
+
+    def primary_moves(self) -> list[Iterator[tuple[Any, tuple[int, ...]]]]:
+        model, limits, cur = self.model, self.limits, self.current
+        if len(cur) > 30:
+            return []
+        rep = class_representatives(self.classes, cur)[:6]
+        plates = []
+        for i, p in enumerate(rep):
+            for q in rep[i + 1 :]:
+                for Qj in collide_primary_actions(model, p, q):
+                    sh = self.plate_for(Qj.T @ np.array([0.0, 0.0, 1.0]))
+                    if sh is not None:
+                        plates.append(sh)
+        grid = [
+            (float(sl), float(h))
+            for sl in np.linspace(limits.min_slope, limits.max_slope, 6)[1:-1]
+            for h in np.linspace(-math.pi, math.pi, 12, endpoint=False)
+        ]
+
+        def moves(group: list[tuple[float, float]]) -> Iterator[tuple[Any, tuple[int, ...]]]:
+            for sl, h in group:
+                for side, angle in _first_angles(self.fm)[:2]:
+                    Q = self.new_plate_action(sl, h, side, angle)
+                    img = self.images.primary(cur, Q)
+                    if img is not None:
+                        yield (sl, h, side, angle, Q), img
+
+        # the spread grid only if no Lemma 5.3 plate reduces
+        return [moves(plates), moves(grid)]
+
+    def commit(self, kind: str, move: Any, image: tuple[int, ...]) -> None:
+        if kind == "planar":
+            side, x = move
+            self.fence(side, x, (x - self.tol.angle, x + self.tol.angle))
+        else:
+            sl, h, side, angle, Q = move
+            self.new_plate(sl, h, side, angle, image, self.images.margin(self.current, Q))
+
+    def facet_rolls(self, f: int) -> bool:
+        if self.fplans[f] is None:
+            return False
+        self.sequence(self.fplans[f])
+        return True
+
+    def orient_step(self) -> bool:
+        return _orient_step(self.model, self, self.classes, self.fplans)
+
+    def at_limit(self) -> bool:
+        return self.max_fences is not None and self.n_fences() >= self.max_fences
+
+    def n_fences(self) -> int:
+        return sum(len(p["fences"]) for p in self.plates)
+
+    def limit_error(self, greedy: bool) -> Exception:
+        if greedy:
+            return NoDesignExists("greedy plate design is not shorter")
+        return NoDesignExists(
+            f"no plate design found for {self.model.part.name!r} (iteration bound)")
+
+    def no_design(self, greedy: bool) -> Exception:
+        return _no_design(self.model.part, self, self.classes, self.limits)
 
 
 def _orient_plates(
@@ -527,21 +627,8 @@ def _orient_plates(
     limits: PlateLimits,
     tol: Tolerance,
 ) -> PlateDesign:
-    b = _PlateBuilder(model, limits, tol)
-    for f in model.faces:  # initialisation: one roll per facet (COLLIDEROLLSSEQUENCE)
-        if _done(model, classes, b, True):
-            break
-        if f in {model.states[s].face for s in b.current} and fplans[f] is not None:
-            b.sequence(fplans[f])
-    guard = 4 * len(model.states) + 4
-    while not _done(model, classes, b, True) and guard > 0:
-        guard -= 1
-        if not _orient_step(model, b, classes, fplans):
-            if _done(model, classes, b, False):
-                break
-            raise _no_design(model.part, b, classes, limits)
-    if not _done(model, classes, b, False):
-        raise NoDesignExists(f"no plate design found for {model.part.name!r} (iteration bound)")
+    b = _PlateSpace(model, limits, tol, classes, fplans)
+    orient_search(b)
     up_to = "pose" if _done(model, classes, b, True) else "projection-symmetry"
     return PlateDesign(model, b.specs(), up_to, limits, classes, "orient-polyhedron")
 
@@ -554,86 +641,8 @@ def _greedy_plates(
     tol: Tolerance,
     max_fences: int,
 ) -> PlateDesign:
-    from partfeeder.feeders.jaw import jaw_system
-    from partfeeder.planning import candidate_actions
-
-    b = _PlateBuilder(model, limits, tol)
-    cands: dict[int, list[float]] = {}
-    for f in model.faces:
-        sysf = jaw_system(model.projections[f], tol)
-        cands[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0], tol)]
-    period = {f: 2 * math.pi / model.symmetry[f] for f in model.faces}
-    while not _done(model, classes, b, True):
-        if sum(len(p["fences"]) for p in b.plates) >= max_fences:
-            raise NoDesignExists("greedy plate design is not shorter")
-        cur = b.current
-        n0 = _n_classes(classes, cur)
-        best: tuple[tuple[int, float], str, Any, tuple[int, ...]] | None = None
-        for f in sorted({model.states[s].face for s in cur}):
-            T = period[f]
-            for a in cands[f]:
-                for side in ("left", "right"):
-                    lo, hi = b.transition_interval(side)
-                    k0 = math.ceil((lo + tol.margin - a) / T)
-                    x = a + k0 * T
-                    while x < hi - tol.margin:
-                        img = _roll_image(model, cur, x)
-                        n = _n_classes(classes, img)
-                        m = _boundary_distance(model, cur, x)
-                        if n < n0 and m > tol.margin and (best is None or (n, -m) < best[0]):
-                            best = ((n, -m), side, x, img)
-                        x += T
-        if best is None and len(cur) <= 30:
-            reps: dict[int, int] = {}
-            for s in cur:
-                reps.setdefault(int(classes[s]), s)
-            rep = list(reps.values())[:6]
-            plates = []
-            for i, p in enumerate(rep):
-                for q in rep[i + 1 :]:
-                    for Qj in collide_primary_actions(model, p, q):
-                        sh = b.plate_for(Qj.T @ np.array([0.0, 0.0, 1.0]))
-                        if sh is not None:
-                            plates.append(sh)
-            grid = [
-                (float(sl), float(h))
-                for sl in np.linspace(limits.min_slope, limits.max_slope, 6)[1:-1]
-                for h in np.linspace(-math.pi, math.pi, 12, endpoint=False)
-            ]
-            for group in (plates, grid):  # the spread grid only if no Lemma 5.3 plate reduces
-                for sl, h in group:
-                    for side, angle in _first_angles(b.fm)[:2]:
-                        Q = b.new_plate_action(sl, h, side, angle)
-                        img = b.images.primary(cur, Q)  # type: ignore[assignment]
-                        if img is None:
-                            continue
-                        n = _n_classes(classes, img)
-                        if n < n0 and (best is None or (n, 0.0) < best[0]):
-                            best = ((n, 0.0), "plate", (sl, h, side, angle, Q), img)
-                if best is not None:
-                    break
-        if best is not None:
-            _, kind, act, img = best
-            if kind == "plate":
-                sl, h, side, angle, Q = act
-                b.new_plate(sl, h, side, angle, img, b.images.margin(cur, Q))
-            else:
-                x = float(act)
-                b.fence(kind, x, (x - tol.angle, x + tol.angle))
-            continue
-        # nothing reduces: the fences of the facet with most poses, or an ORIENT step
-        per_face: dict[int, set[int]] = {}
-        for s in cur:
-            per_face.setdefault(model.states[s].face, set()).add(int(classes[s]))
-        f = max(per_face, key=lambda k: len(per_face[k]))
-        if len(per_face[f]) > 1 and fplans[f] is not None:
-            b.sequence(fplans[f])
-            if _n_classes(classes, b.current) < n0:
-                continue
-        if not _orient_step(model, b, classes, fplans):
-            if _done(model, classes, b, False):
-                break
-            raise _no_design(model.part, b, classes, limits)
+    b = _PlateSpace(model, limits, tol, classes, fplans, max_fences)
+    greedy_search(b, symmetric_at_limit=False)
     up_to = "pose" if _done(model, classes, b, True) else "projection-symmetry"
     return PlateDesign(model, b.specs(), up_to, limits, classes, "search")
 
@@ -645,49 +654,31 @@ def _collide_with_plate(
     fplans: dict[int, Any],
     max_pairs: int = 12,
 ) -> Any:
-    cur = b.current
-    reps: dict[int, int] = {}
-    for s in cur:
-        reps.setdefault(int(classes[s]), s)
-    rep = list(reps.values())
-    pairs = [(p, q) for i, p in enumerate(rep) for q in rep[i + 1 :]]
-    pairs.sort(key=lambda pq: (model.states[pq[0]].face == model.states[pq[1]].face, pq))
-    n0 = _n_classes(classes, cur)
-    found = []
-    for s1, s2 in pairs[:max_pairs]:
+    """COLLIDEPRIMARYACTION with a new plate
+    (:func:`partfeeder.planning.polyhedral.best_collision`): the admissible
+    plate in the reachable hemisphere, with either first fence, that leaves
+    the fewest poses after the landing facet's fences."""
+
+    def actions(s1: int, s2: int) -> Iterator[tuple[NDArray[np.float64], Any]]:
         for Qj in collide_primary_actions(model, s1, s2):
-            w = Qj.T @ np.array([0.0, 0.0, 1.0])
-            sh = b.plate_for(w)
+            sh = b.plate_for(Qj.T @ np.array([0.0, 0.0, 1.0]))
             if sh is None:
                 continue
             slope, heading = sh
             for side, angle in _first_angles(b.fm)[:2]:
-                Q = b.new_plate_action(slope, heading, side, angle)
-                img = b.images.primary(cur, Q)
-                if img is None:
-                    continue
-                t1, t2 = model.apply(s1, Q), model.apply(s2, Q)
-                assert t1 is not None and t2 is not None
-                f = model.states[t1].face
-                if model.states[t2].face != f:
-                    continue
-                after = img
-                for st in fplans[f].steps[1:] if fplans[f] is not None else ():
-                    after = _roll_image(model, after, float(st.reorientation))
-                n = _n_classes(classes, after)
-                if n < n0:
-                    found.append((n, slope, heading, side, angle, img, Q, f))
-        if found and min(x[0] for x in found) <= 1:
-            break
-    if not found:
-        return None
-    nbest = min(x[0] for x in found)
-    top = [x for x in found if x[0] == nbest][:4]
-    scored = [(b.images.margin(cur, x[6]), x) for x in top]
-    margin, x = max(scored, key=lambda mx: mx[0])
-    _, slope, heading, side, angle, img, _, f = x
-    return slope, heading, side, angle, img, margin, f
+                yield b.new_plate_action(slope, heading, side, angle), (slope, heading, side,
+                                                                        angle)
 
+    def after(f: int, img: tuple[int, ...]) -> tuple[int, ...]:
+        for st in fplans[f].steps[1:] if fplans[f] is not None else ():
+            img = roll_image(model, img, float(st.reorientation))
+        return img
+
+    hit = best_collision(model, classes, b.current, b.images, actions, after, max_pairs)
+    if hit is None:
+        return None
+    slope, heading, side, angle = hit.extra
+    return slope, heading, side, angle, hit.image, hit.margin, hit.face
 
 def _sampled_plate(
     model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64], fplans: dict[int, Any]
@@ -699,7 +690,7 @@ def _sampled_plate(
     colliding plate returned)."""
     lim = b.limits
     cur = b.current
-    n0 = _n_classes(classes, cur)
+    n0 = n_classes(classes, cur)
     # a coarse grid first; a finer one (few states left) only if it finds nothing
     grids = [(7, 16, 2)] + ([(13, 48, 6)] if len(cur) <= 8 else [])
     cands: list[Any] = []
@@ -713,7 +704,7 @@ def _sampled_plate(
                     if img is None:
                         continue
                     cands.append(
-                        (_n_classes(classes, img), float(sl), float(h), side, angle, img, Q)
+                        (n_classes(classes, img), float(sl), float(h), side, angle, img, Q)
                     )
         cands.sort(key=lambda x: x[0])
         if cands and cands[0][0] < n0:
@@ -1301,9 +1292,9 @@ def _greedy_fences(model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64]
     tol = b.tol
     period = {f: 2 * math.pi / model.symmetry[f] for f in model.faces}
     added = 0
-    while added < budget and _n_classes(classes, b.current) > 1:
+    while added < budget and n_classes(classes, b.current) > 1:
         cur = b.current
-        n0 = _n_classes(classes, cur)
+        n0 = n_classes(classes, cur)
         best: Any = None
         for f in sorted({model.states[s].face for s in cur}):
             T = period[f]
@@ -1312,9 +1303,9 @@ def _greedy_fences(model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64]
                     lo, hi = b.transition_interval(side)
                     x = a + math.ceil((lo + tol.margin - a) / T) * T
                     while x < hi - tol.margin:
-                        img = _roll_image(model, cur, x)
-                        n = _n_classes(classes, img)
-                        mg = _boundary_distance(model, cur, x)
+                        img = roll_image(model, cur, x)
+                        n = n_classes(classes, img)
+                        mg = boundary_distance(model, cur, x)
                         # a fence on the same side as the previous one
                         # must reach further across: prefer alternating
                         same = side == b.last_side
@@ -1335,7 +1326,7 @@ def _greedy_fences(model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64]
         if len(per_face[f]) > 1 and plan is not None and len(plan.steps) - 1 <= budget - added:
             saved = (b.current, list(b.plates[-1]["fences"]))
             b.sequence(plan)
-            if _n_classes(classes, b.current) < n0:
+            if n_classes(classes, b.current) < n0:
                 added += len(b.plates[-1]["fences"]) - len(saved[1])
                 continue
             b.current, b.plates[-1]["fences"] = saved
@@ -1409,7 +1400,7 @@ def design_plates_measured(
         raise NoDesignExists(f"no plate design found for {part.name!r}: the part sticks on or "
                              "falls off the first plate in MuJoCo")
     # random drops may miss rare poses: keep the model's as well
-    _log.debug("plate 1: model %d poses %s, measured %s", _n_classes(classes, b.current),
+    _log.debug("plate 1: model %d poses %s, measured %s", n_classes(classes, b.current),
                b.current, got)
     _commit_measured(b, tuple(sorted(set(b.current) | set(got))))
     slopes = [math.radians(s) for s in HANDOVER_SLOPES
@@ -1417,16 +1408,16 @@ def design_plates_measured(
     if not slopes:
         slopes = [0.5 * (limits.min_slope + limits.max_slope)]
     stalls = 0
-    while _n_classes(classes, b.current) > 1:
+    while n_classes(classes, b.current) > 1:
         if len(b.plates) >= max_plates:
             ho.save()
             raise NoDesignExists(
                 f"no plate design found for {part.name!r} within {max_plates} plates: "
-                f"{_n_classes(classes, b.current)} poses remain after the measured hand-overs")
+                f"{n_classes(classes, b.current)} poses remain after the measured hand-overs")
         cur = b.current
-        reps = class_reps(classes, cur)
+        reps = class_representatives(classes, cur)
         prev_slope, side = float(b.plates[-1]["slope"]), b.last_side
-        n0 = _n_classes(classes, cur)
+        n0 = n_classes(classes, cur)
         def evaluate(sl: float, dh: float, n_pert: int, reps: list[int] = reps,
                      prev_slope: float = prev_slope, side: str = side) -> Any:
             land = ho.measure(reps, prev_slope, side, sl, dh, n_pert)
@@ -1453,7 +1444,7 @@ def design_plates_measured(
                     trial.plates = [dict(b.plates[-1], fences=list(b.plates[-1]["fences"]))]
                     trial.new_plate(sl, 0.0, fside, fangle, timg, margin)
                     _greedy_fences(model, trial, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
-                    key = (_n_classes(classes, trial.current), len(trial.plates[-1]["fences"]),
+                    key = (n_classes(classes, trial.current), len(trial.plates[-1]["fences"]),
                            -margin)
                     if found is None or key < found[0]:
                         found = (key, sl, dh, fside, fangle, timg, margin)
@@ -1497,13 +1488,6 @@ def design_plates_measured(
     )
     return PlateDesign(model, specs, "pose", limits, classes, "measured-handover",
                        mu_plate=mu, handover_runs=ho.runs)
-
-
-def class_reps(classes: NDArray[np.int64], states: tuple[int, ...]) -> list[int]:
-    reps: dict[int, int] = {}
-    for s in states:
-        reps.setdefault(int(classes[s]), s)
-    return list(reps.values())
 
 
 MEASURED_MODEL = (
