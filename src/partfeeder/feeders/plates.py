@@ -256,7 +256,7 @@ def plate_frame(slope: float, heading: float) -> NDArray[np.float64]:
     ez = np.array([0.0, 0.0, 1.0])
     z = math.sin(slope) * g + math.cos(slope) * ez
     y = -math.cos(slope) * g + math.sin(slope) * ez
-    x = np.cross(y, z)
+    x = np.array([y[1] * z[2] - y[2] * z[1], y[2] * z[0] - y[0] * z[2], y[0] * z[1] - y[1] * z[0]])
     return np.stack([x, y, z], axis=1)
 
 
@@ -314,6 +314,8 @@ class _PlateBuilder:
         self.tol = tol
         self.fm: FenceModel = limits.fence_model()
         self.images = Images(model)
+        self._frame_key: Any = None
+        self._frame_tip = np.eye(3)
         self.current: tuple[int, ...] = tuple(range(len(model.states)))
         side = "left"
         first = FenceSpec(side, self.fm.first_angle(side), None, self.current, math.inf)
@@ -387,7 +389,12 @@ class _PlateBuilder:
     def new_plate_action(
         self, slope: float, heading: float, side: str, angle: float
     ) -> NDArray[np.float64]:
-        return rot_z(-_beta(side, angle)) @ plate_frame(slope, heading).T @ self.tip()
+        key = (len(self.plates), self.last_side, self.plates[-1]["slope"],
+               self.plates[-1]["heading"], slope, heading)
+        if self._frame_key != key:  # the same plate with another first fence: reuse
+            self._frame_key = key
+            self._frame_tip = plate_frame(slope, heading).T @ self.tip()
+        return rot_z(-_beta(side, angle)) @ self._frame_tip
 
     def new_plate(
         self,

@@ -43,7 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from partfeeder.errors import PartfeederError
 from partfeeder.geometry.part import Part
-from partfeeder.geometry.polyhedron import Polyhedron, rotation_about
+from partfeeder.geometry.polyhedron import Polyhedron
 from partfeeder.mechanics.push import push_function
 from partfeeder.mechanics.steps import StepFunction
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
@@ -57,6 +57,7 @@ __all__ = [
     "face_projection",
     "Alignment",
     "align_primary",
+    "facet_rings",
     "rot_z",
     "roll_on_face",
     "JawModel",
@@ -278,6 +279,20 @@ def _min_norm(
             cr = d[:, 0] * (-h[:, 1]) - d[:, 1] * (-h[:, 0])
             if np.all(cr >= 0.0):
                 return np.zeros(3), list(range(len(G)))
+    if len(G) == 2:  # an edge on the plane (the common case): the same arithmetic, unrolled
+        g0, g1 = G[0], G[1]
+        v0, v1 = float(g0 @ g0), float(g1 @ g1)
+        bv, bg, bs = (v1, g1, [1]) if v1 < v0 else (v0, g0, [0])
+        d = g1 - g0
+        dd = float(d @ d)
+        if dd != 0.0:
+            t = -float(g0 @ d) / dd
+            if 0.0 < t < 1.0:
+                g = g0 + t * d
+                val = float(g @ g)
+                if val < bv:
+                    return g, [0, 1]
+        return bg.copy(), bs
     best = None
     for i in range(len(G)):
         g = G[i]
@@ -308,11 +323,17 @@ def align_primary(
     stable: set[int] | None = None,
     normals: NDArray[np.float64] | None = None,
     frames: dict[int, NDArray[np.float64]] | None = None,
+    rings: list[NDArray[np.int64]] | None = None,
 ) -> Alignment:
     """Align a part in orientation ``R`` with the primary plane (spec 5.1.2).
 
     Follows the steepest-descent path of simple rotations (module docstring)
-    exactly, event by event, tracking the roll.
+    exactly, event by event, tracking the roll.  ``rings`` (from
+    :func:`facet_rings`) restrict the search for the next contact of each
+    simple rotation to the vertices of the hull facets at the pivot: the
+    supporting plane leaves the pivot's cone of contact directions through
+    one of them, so the result is the same, found in time independent of
+    the number of hull vertices.
 
     Raises
     ------
@@ -343,10 +364,14 @@ def align_primary(
         low = float(h.min())
         S = np.flatnonzero(h <= low + eps)
         a = c - hv[S]
-        G = a - np.outer(a @ u, u)
-        g, sup = _min_norm(G, u)
-        gn = float(np.linalg.norm(g))
-        if gn <= tol.coplanar * max(1.0, float(np.linalg.norm(a, axis=1).max())):
+        if len(S) == 1:  # one vertex on the plane: its gradient (the common case)
+            g = a[0] - (a[0] @ u) * u
+            sup = [0]
+        else:
+            G = a - np.outer(a @ u, u)
+            g, sup = _min_norm(G, u)
+        gn = math.sqrt(float(g @ g))
+        if gn <= tol.coplanar * max(1.0, math.sqrt(float(np.max(np.sum(a * a, axis=1))))):
             al = _classify(part, R, S, faces_of, stable, tuple(path), normals, frames)
             if al.kind != "unstable-face":
                 return al
@@ -356,19 +381,28 @@ def align_primary(
         else:
             p = -g / gn
         ref = int(S[sup[0]])
-        # vertices not on the pivot: first one to reach the plane along u(t)
-        A = (hv - hv[ref]) @ u
-        B = (hv - hv[ref]) @ p
         piv = {int(S[i]) for i in sup}
-        cand = B < 0.0
-        cand[S] = False  # on the plane but not pivots: they leave it
-        if not np.any(cand):
+        # vertices not on the pivot: first one to reach the plane along u(t)
+        if rings is None:
+            D = hv - hv[ref]
+            A = D @ u
+            B = D @ p
+            cand = B < 0.0
+            cand[S] = False  # on the plane but not pivots: they leave it
+        else:
+            # on a convex hull the next contact lies on a facet at the pivot
+            idx = rings[ref] if len(piv) == 1 else np.concatenate([rings[i] for i in piv])
+            D = hv[idx] - hv[ref]
+            A = D @ u
+            B = D @ p
+            cand = (B < 0.0) & (h[idx] > low + eps)  # not on the plane (S)
+        if not cand.any():
             raise PartfeederError(
                 f"primary alignment of {part.name!r} found no next contact (internal error)"
             )
         tmin = float(np.min(np.arctan2(np.maximum(A[cand], 0.0), -B[cand])))
         k_axis = _cross(u, p)
-        R = R @ rotation_about(k_axis, -tmin)
+        R = R @ _rotation(k_axis, -tmin)
         path.append(
             (
                 tuple(sorted(piv)),
@@ -380,6 +414,34 @@ def align_primary(
         f"primary alignment of {part.name!r} exceeded the Lemma 5.6 bound "
         f"of {limit} simple rotations"
     )
+
+
+def facet_rings(part: Polyhedron) -> list[NDArray[np.int64]]:
+    """Per hull vertex, the other vertices of the hull facets that contain it.
+
+    Examples
+    --------
+    >>> from partfeeder.geometry.polyhedron import box
+    >>> sorted(len(r) for r in facet_rings(box(3, 2, 1)))[:2]  # 3 squares at a corner
+    [6, 6]
+    """
+    rings: list[set[int]] = [set() for _ in range(len(part.hull_vertices))]
+    for fa in part.facets:
+        vs = [int(i) for i in fa.vertices]
+        for v in vs:
+            rings[v].update(vs)
+    return [np.array(sorted(r - {v}), dtype=np.int64) for v, r in enumerate(rings)]
+
+
+def _rotation(k: NDArray[np.float64], angle: float) -> NDArray[np.float64]:
+    """:func:`partfeeder.geometry.polyhedron.rotation_about` (Rodrigues'
+    formula, the same arithmetic) without its argument conversions."""
+    k = k / math.sqrt(float(k @ k))
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return _EYE3 + math.sin(angle) * K + (1 - math.cos(angle)) * (K @ K)
+
+
+_EYE3 = np.eye(3)
 
 
 def _meta_stable_tip(
@@ -487,6 +549,7 @@ class JawModel:
         }
         self.frames = {f: face_frame(part, f) for f in self.faces}
         self._normals = np.array([fa.normal for fa in part.facets])
+        self._rings = facet_rings(part)
         self.projections: dict[int, Part] = {f: face_projection(part, f, tol) for f in self.faces}
         self.push: dict[int, StepFunction] = {
             f: push_function(self.projections[f], tol) for f in self.faces
@@ -517,15 +580,20 @@ class JawModel:
         state reached, or ``None`` with the alignment when the part stops at an
         unstable equilibrium."""
         al = align_primary(
-            self.part, R, self.tol, self._faces_of, self._stable, self._normals, self.frames
+            self.part, R, self.tol, self._faces_of, self._stable, self._normals, self.frames,
+            self._rings,
         )
         if not al.stable:
             return None, al
-        f = int(al.feature)  # type: ignore[call-overload]
-        th = roll_on_face(self.part, f, al.rotation, self.frames[f])
+        return self.pushed_state(int(al.feature), al.rotation), al  # type: ignore[call-overload]
+
+    def pushed_state(self, f: int, R: NDArray[np.float64]) -> int:
+        """The state the secondary push leaves a part in that rests on stable
+        facet ``f`` with orientation ``R``."""
+        th = roll_on_face(self.part, f, R, self.frames[f])
         fn = self.push[f]
         j = int(np.mod(fn.index(np.array([-th]))[0], fn.n_stable))
-        return self.state_id(f, j), al
+        return self.state_id(f, j)
 
     def apply(self, s: int, Q: NDArray[np.float64]) -> int | None:
         """State after one jaw application with action ``Q`` (``R <- Q R``)."""

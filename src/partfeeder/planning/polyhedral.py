@@ -31,6 +31,7 @@ business: the jaw's or the fences' system).
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -238,17 +239,44 @@ def spread_directions(n: int) -> NDArray[np.float64]:
     return np.c_[r * np.cos(t), r * np.sin(t), z]
 
 
+#: alignments already computed, per model (shared by every search over it)
+_ALIGNMENTS: weakref.WeakKeyDictionary[JawModel, dict[Any, Any]] = weakref.WeakKeyDictionary()
+
+
 class Images:
     """Exact images of state sets under primary actions (spec §5.1: steepest
-    descent onto the primary plane, then the secondary push)."""
+    descent onto the primary plane, then the secondary push).
+
+    The descent depends only on the contact direction ``u = R^T e_z``: its
+    simple rotations are about axes fixed in the part frame and horizontal
+    in the jaw frame, so a spin ``Rz(a)`` of the jaw commutes with it,
+    ``align(Rz(a) R) = Rz(a) align(R)``.  Alignments are therefore cached per
+    state and contact direction (rounded to ``1e-12``) and reused for every
+    action that differs only by such a spin (the first fence's angle on a new
+    plate, perturbations about the plate normal); only the secondary push is
+    recomputed.
+    """
 
     def __init__(self, model: JawModel) -> None:
         self.model = model
+        self._cache = _ALIGNMENTS.setdefault(model, {})
 
     def apply(self, s: int, Q: NDArray[np.float64]) -> int | None:
         """State after the primary action ``Q`` from state ``s`` (``None``:
         the part stops at an unstable equilibrium)."""
-        return self.model.apply(s, Q)
+        q = Q[2]
+        key = (s, round(float(q[0]), 12), round(float(q[1]), 12), round(float(q[2]), 12))
+        hit = self._cache.get(key)
+        if hit is None:
+            t, al = self.model.settle(Q @ self.model.rotation(s))
+            self._cache[key] = (Q, t, al)
+            return t
+        Q0, t0, al = hit
+        if t0 is None:
+            return None
+        if Q0 is Q or np.array_equal(Q0, Q):
+            return int(t0)
+        return self.model.pushed_state(int(al.feature), (Q @ Q0.T) @ al.rotation)
 
     def primary(self, states: States, Q: NDArray[np.float64]) -> States | None:
         """The image of ``states`` under ``Q``, or ``None`` when one of them
