@@ -159,3 +159,22 @@ def test_wedge_design_drops_reach_the_last_plate() -> None:
     r = run_drops(data, 2, seed=1, mu_plate=0.1)
     assert r.extra["failures"].get("wrong orientation", 0) == r.trials - r.successes
     assert all(e is not None for e in r.finals), r.extra["failures"]
+
+
+def test_measured_designs_resimulate_in_mujoco() -> None:
+    """``partfeeder simulate`` of a measured design drops it in MuJoCo (the
+    model it was designed in), not in spec 5.4's idealised model; the
+    report's rate is the drops' and matches a direct run."""
+    from partfeeder.feeders.plates import resimulate
+    from partfeeder.physics.plates import physics_check
+
+    d = {**_design(), "method": "measured-handover",
+         "physics": {"drops": 3, "mu_plate": 0.1, "terminal_speed": 0.3}}
+    rep = resimulate(d, n_random=1000, seed=2)
+    assert rep["initial_orientations"] == 3  # the design's own count, not 1000
+    assert "MuJoCo" in rep["model"]
+    direct = physics_check(d, 3, 2, mu_plate=0.1)
+    assert rep["successes"] == direct["successes"]
+    assert rep["verified"] == (direct["rate"] >= 0.9)
+    with pytest.raises(InvalidDesign):
+        resimulate({**d, "plates": [{"slope": 0.5}]}, n_random=3)

@@ -996,7 +996,12 @@ def _plates_from_json(data: dict[str, Any]) -> list[PlateSpec]:
 
 
 def resimulate(data: dict[str, Any], n_random: int = 1000, seed: int = 0) -> dict[str, Any]:
-    """Re-run a saved plate design from its physical fields in the exact model."""
+    """Re-run a saved plate design in the model it was made in: a spec 5.4
+    design from its physical fields in the exact model (``n_random`` random
+    orientations), a ``measured-handover`` design by MuJoCo drops through its
+    laid-out cascade (:func:`resimulate_physics`)."""
+    if data.get("method") == "measured-handover":
+        return resimulate_physics(data, n_random, seed)
     from partfeeder.feeders.jaw3d import _spins_from, part_from_design3d
     from partfeeder.simulation.push3d import simulate_jaw_plan
 
@@ -1018,6 +1023,61 @@ def resimulate(data: dict[str, Any], n_random: int = 1000, seed: int = 0) -> dic
         "final_faces": sim.final_faces.tolist(),
         "success_rate": sim.success_rate,
         "verified": sim.verified,
+    }
+
+
+#: largest number of MuJoCo drops ``partfeeder simulate`` runs for a
+#: measured design (each drop runs the whole cascade)
+MAX_RESIMULATION_DROPS = 100
+
+
+def resimulate_physics(data: dict[str, Any], n_random: int = 1000,
+                       seed: int = 0) -> dict[str, Any]:
+    """Re-run a ``measured-handover`` plate design in MuJoCo, the model it was
+    designed and checked in: ``min(n_random, the design's own drop count
+    (30 if absent), MAX_RESIMULATION_DROPS)`` seeded drops from uniformly
+    random orientations through the laid-out cascade, with the plate friction
+    and speed of the design's ``physics`` record; verified when at least
+    :data:`partfeeder.physics.plates.REQUIRED_RATE` end in the predicted pose.
+
+    Raises
+    ------
+    InvalidDesign
+        MuJoCo is not installed, or the design misses a field the drops need.
+    """
+    try:
+        import mujoco  # noqa: F401
+    except ImportError as exc:
+        raise InvalidDesign("a measured-handover plate design is re-simulated in MuJoCo, "
+                            "which is not installed (pip install mujoco)") from exc
+    from partfeeder.physics.plates import REQUIRED_RATE, physics_check
+
+    ph = data.get("physics") if isinstance(data.get("physics"), dict) else {}
+    assert isinstance(ph, dict)
+    try:
+        own = int(ph.get("drops", 30))
+        mu = float(ph.get("mu_plate", 0.1))
+        speed = float(ph.get("terminal_speed", 0.3))
+    except (TypeError, ValueError) as exc:
+        raise InvalidDesign(f"plate design has a bad 'physics' field: {exc}") from exc
+    drops = max(1, min(int(n_random), max(own, 1), MAX_RESIMULATION_DROPS))
+    try:
+        res = physics_check(data, drops, seed, mu_plate=mu, terminal_speed=speed)
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        raise InvalidDesign(f"plate design is missing or has a bad field: {exc}") from exc
+    lo, hi = res["interval"]
+    return {
+        "schema": "partfeeder/simulation@1",
+        "design_schema": SCHEMA,
+        "model": f"{MEASURED_MODEL}; re-simulated: {drops} seeded MuJoCo drops "
+                 f"(plate friction {mu:g}), success = predicted pose up to the part's symmetry",
+        "initial_orientations": drops,
+        "successes": res["successes"],
+        "success_rate": res["rate"],
+        "interval": [lo, hi],
+        "required_rate": REQUIRED_RATE,
+        "verified": bool(res["recommended"]),
+        "physics": res,
     }
 
 
