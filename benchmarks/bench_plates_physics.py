@@ -12,7 +12,15 @@ diameters, hand-over runs measured, design time, and the success rate with
 its 95% Wilson interval.  Hand-overs are cached
 (``$PARTFEEDER_CACHE``), so a second run only re-drops.
 
-    python benchmarks/bench_plates_physics.py --drops 50
+Columns: ``L max/D`` the longest plate, ``H/D`` the cascade's height (top of
+the first plate to the end of the last tip) and ``H/plate`` that height per
+plate, all in part diameters; ``success`` the drops ending in the predicted
+pose (up to the part's symmetry) with the 95% Wilson interval.  Each part's
+row is written to ``--out`` (``<part>.json``) as soon as it is measured, and
+parts already there are printed from their file, not re-run, so a run cut
+off by a time limit resumes where it stopped.
+
+    python benchmarks/bench_plates_physics.py --drops 50 --out /tmp/plates-bench
     python benchmarks/bench_plates_physics.py --parts wedge,box --drops 20
 """
 
@@ -41,45 +49,80 @@ def parts() -> dict[str, object]:
     return out
 
 
-def main() -> None:
+HEADER = (f"{'part':>10} {'method':>8} {'plates':>6} {'fences':>6} {'L max/D':>7} {'H/D':>6} "
+          f"{'H/plate':>7} {'runs':>5} {'CPU s':>7} {'success':>9} {'Wilson 95%':>11} "
+          "recommended")
+
+
+def row_text(r: dict) -> str:
+    """One table row from a result record."""
+    if "refused" in r:
+        return f"{r['part']:>10}  {r['refused']}"
+    lo, hi = r["interval"]
+    return (f"{r['part']:>10} {r['method'][:8]:>8} {r['plates']:6d} {r['fences']:6d} "
+            f"{r['longest_plate_D']:7.1f} {r['height_D']:6.1f} {r['height_per_plate_D']:7.1f} "
+            f"{r['runs']:5d} {r['cpu_s']:7.1f} {r['successes']:4d}/{r['drops']:<4d} "
+            f"{lo:5.0%}-{hi:4.0%}  {r['recommended']}")
+
+
+def measure(name: str, part: object, drops: int, seed: int) -> dict:
+    """Design (``physical_design``) and drop one part; the result record."""
     from partfeeder.errors import NoDesignExists
     from partfeeder.feeders.plates import PlateLimits, physical_design
+
+    t0 = time.process_time()
+    try:
+        design, data = physical_design(part, PlateLimits(), drops=drops, seed=seed,
+                                       require=False)
+    except NoDesignExists as exc:
+        return {"part": name, "refused": str(exc), "cpu_s": time.process_time() - t0}
+    ph = data["physics"]
+    D = data["part_diameter"]
+    p0, pl = data["plates"][0], data["plates"][-1]
+    top = p0["origin"][2] + p0["length"] * np.sin(p0["slope"])
+    bottom = pl["origin"][2] - pl["tip_radius"] * (1 - np.sin(pl["slope"]))
+    H = float((top - bottom) / D)
+    return {
+        "part": name, "method": design.method, "plates": len(design.plates),
+        "fences": design.n_fences,
+        "longest_plate_D": float(max(p["length"] for p in data["plates"]) / D),
+        "height_D": H, "height_per_plate_D": H / len(design.plates),
+        "runs": design.handover_runs, "cpu_s": time.process_time() - t0,
+        "successes": int(ph["successes"]), "drops": int(ph["drops"]),
+        "interval": [float(x) for x in ph["interval"]],
+        "recommended": bool(ph["recommended"]), "seed": seed,
+    }
+
+
+def main() -> None:
+    import json
+    from pathlib import Path
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--drops", type=int, default=50)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--parts", default="wedge,box,L-prism,hull-0,hull-1,hull-2")
     ap.add_argument("--cache", default=None, help="hand-over cache directory")
+    ap.add_argument("--out", default=None, help="directory of per-part result files (resume)")
     a = ap.parse_args()
     if a.cache:
         import os
 
         os.environ["PARTFEEDER_CACHE"] = a.cache
+    out = Path(a.out) if a.out else None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
     allp = parts()
-    print(f"{'part':>18} {'method':>8} {'plates':>6} {'fences':>6} {'L max/D':>7} {'H/D':>6} "
-          f"{'runs':>5} {'design s':>8} {'success':>9} {'Wilson 95%':>12} recommended")
+    print(HEADER, flush=True)
     for name in a.parts.split(","):
-        part = allp[name]
-        t0 = time.perf_counter()
-        try:
-            design, data = physical_design(part, PlateLimits(), drops=a.drops, seed=a.seed,
-                                           require=False)
-            ph = data["physics"]
-        except NoDesignExists as exc:
-            print(f"{name:>18}  {exc}", flush=True)
-            continue
-        dt = time.perf_counter() - t0
-        D = data["part_diameter"]
-        lmax = max(p["length"] for p in data["plates"]) / D
-        p0, pl = data["plates"][0], data["plates"][-1]
-        top = p0["origin"][2] + p0["length"] * np.sin(p0["slope"])
-        bottom = pl["origin"][2] - pl["tip_radius"] * (1 - np.sin(pl["slope"]))
-        drop = (top - bottom) / D
-        lo, hi = ph["interval"]
-        print(f"{name:>18} {design.method[:8]:>8} {len(design.plates):6d} {design.n_fences:6d} "
-              f"{lmax:7.1f} {drop:6.1f} {design.handover_runs:5d} {dt:8.1f} "
-              f"{ph['successes']:4d}/{ph['drops']:<4d} "
-              f"{lo:5.0%}-{hi:4.0%}  {ph['recommended']}", flush=True)
+        f = out / f"{name}-d{a.drops}-s{a.seed}.json" if out is not None else None
+        if f is not None and f.exists():
+            r = json.loads(f.read_text())
+        else:
+            r = measure(name, allp[name], a.drops, a.seed)
+            if f is not None:
+                f.write_text(json.dumps(r))
+        print(row_text(r), flush=True)
 
 
 if __name__ == "__main__":
