@@ -200,13 +200,19 @@ def plot_plate_design(design: Any, stem: Path, seed: int = 3) -> list[Path]:
         for Q in acts:
             R, _, _ = sim.apply(R, None if not poses else Q)
             poses.append(R.copy())
-    fig = plt.figure(figsize=(9, 9))
-    ax = fig.add_subplot(1, 1, 1, projection="3d")
+    n_pl = len(lay)
+    ncol = min(n_pl, 4)
+    nrow = (n_pl + ncol - 1) // ncol
+    fig = plt.figure(figsize=(9, 9 + 3.2 * nrow))
+    gs = fig.add_gridspec(1 + nrow, ncol, height_ratios=[9] + [3.2] * nrow)
+    ax = fig.add_subplot(gs[0, :], projection="3d")
     pts = []
     k = 0
     path = []
+    # per plate, in plate coordinates: the part's footprint after each fence
+    feet: list[list[NDArray[np.float64]]] = [[] for _ in lay]
     c_rel = np.asarray(part.center_of_mass)
-    for p in lay:
+    for ip, p in enumerate(lay):
         F = np.asarray(p["frame_matrix"])
         o = np.asarray(p["origin"])
         W, L = p["width"], p["length"]
@@ -246,6 +252,7 @@ def plot_plate_design(design: Any, stem: Path, seed: int = 3) -> list[Path]:
             tvec = at - centre
             tvec = tvec - float(((hv + tvec - o) @ F[:, 2]).min()) * F[:, 2]
             _draw_part(ax, P3, part, Rw, tvec, alpha=0.9)
+            feet[ip].append((hv + tvec - o) @ F[:, :2])
             path.append(centre + tvec)
             pts += list(hv + tvec)
             k += 1
@@ -261,5 +268,42 @@ def plot_plate_design(design: Any, stem: Path, seed: int = 3) -> list[Path]:
         "fence of one simulated run (dashed: its path)",
         fontsize=10,
     )
+    _plate_views(fig, gs, lay, feet, part)
     fig.tight_layout()
     return _save(fig, stem)
+
+
+def _plate_views(fig: Any, gs: Any, lay: list[dict[str, Any]],
+                 feet: list[list[NDArray[np.float64]]], part: Any) -> None:
+    """One plan view per plate, in its own coordinates (``x`` across from the
+    left rail, ``y`` up the plate, the lower edge at ``y = 0``): outline,
+    fences (face and tip) and the part's footprint after each fence, to scale,
+    so that part and fences stay visible however long the cascade is."""
+    from scipy.spatial import ConvexHull
+
+    hv = np.asarray(part.hull_vertices)
+    D = float(np.max(np.linalg.norm(hv[:, None, :] - hv[None, :, :], axis=2)))
+    ncol = gs.ncols
+    for i, p in enumerate(lay):
+        a2 = fig.add_subplot(gs[1 + i // ncol, i % ncol])
+        W, L = float(p["width"]), float(p["length"])
+        a2.fill([0, W, W, 0], [0, 0, L, L], color=(0.75, 0.75, 0.78, 0.45), ec="#555")
+        for fe in p["fences"]:
+            q = np.asarray(fe.get("points") or [], dtype=np.float64)
+            if len(q) >= 2:
+                a2.plot(q[:, 0], q[:, 1], color="#d9731f", lw=2.5, solid_capstyle="round")
+        for foot in feet[i]:
+            try:
+                ring = foot[ConvexHull(foot).vertices]
+            except Exception:  # noqa: BLE001 - a degenerate footprint: skip it
+                continue
+            a2.fill(ring[:, 0], ring[:, 1], color="#4c8bd6", alpha=0.8, ec="#1f4e8c", lw=0.6)
+        lp = p.get("landing_point")
+        if lp is not None and i > 0:
+            a2.plot([lp[0]], [lp[1]], marker="x", color="#d62728")
+        a2.set_aspect("equal")
+        a2.set_title(f"plate {i + 1}: slope {math.degrees(float(p['slope'])):.0f}°, "
+                     f"{L / D:.1f} x {W / D:.1f} D", fontsize=8)
+        a2.tick_params(labelsize=6)
+        a2.set_xlabel(f"x ({part.units})", fontsize=7)
+        a2.set_ylabel("y, up the plate", fontsize=7)
