@@ -15,7 +15,8 @@ mesh checks run too), and random point hulls.  For each part it times
 and prints a table and the growth exponents (least-squares slope of log time
 against log hull facets).
 
-Run: ``python benchmarks/bench_push3d.py [--quick]``.
+Times are CPU seconds (``time.process_time``).  Run:
+``python benchmarks/bench_push3d.py [--quick] [--only mesh-4,points-200]``.
 """
 
 from __future__ import annotations
@@ -49,17 +50,17 @@ def point_hull(n: int, rng: np.random.Generator) -> tuple[np.ndarray, None]:
 def run(kind: str, arg: int, seed: int) -> dict[str, float]:
     rng = np.random.default_rng(seed)
     v, f = ellipsoid_mesh(arg, rng) if kind == "mesh" else point_hull(arg, rng)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     part = Polyhedron.from_mesh(v, f, name=f"{kind}-{arg}")
-    t1 = time.perf_counter()
+    t1 = time.process_time()
     model = JawModel(part)
-    t2 = time.perf_counter()
+    t2 = time.process_time()
     plan = plan_jaw3d(part)
-    t3 = time.perf_counter()
+    t3 = time.process_time()
     design = design_plates(part)
-    t4 = time.perf_counter()
+    t4 = time.process_time()
     sim = verify_plan(plan, n_random=200, seed=seed)
-    t5 = time.perf_counter()
+    t5 = time.process_time()
     return {
         "triangles": float(len(part.faces)),
         "facets": float(part.n_facets),
@@ -86,6 +87,11 @@ def main() -> None:
     quick = "--quick" in sys.argv
     cases = [("mesh", k) for k in ((1, 2) if quick else (1, 2, 3, 4))]
     cases += [("points", n) for n in ((50, 200) if quick else (50, 200, 800, 2500))]
+    if "--only" in sys.argv:
+        keep = set(sys.argv[sys.argv.index("--only") + 1].split(","))
+        cases = [("mesh", int(x[5:])) if x.startswith("mesh-") else ("points", int(x[7:]))
+                 for x in keep]
+        cases.sort()
     rows = []
     print(f"{'part':>12} {'tris':>6} {'facets':>6} {'stable':>6} {'states':>6} {'push':>5} "
           f"{'plates':>6} {'fences':>6} {'part s':>7} {'model s':>7} {'jaw3d s':>7} "
@@ -97,6 +103,8 @@ def main() -> None:
               f"{r['stable']:6.0f} {r['states']:6.0f} {r['pushes']:5.0f} {r['plates']:6.0f} "
               f"{r['fences']:6.0f} {r['part']:7.3f} {r['model']:7.3f} {r['jaw3d']:7.3f} "
               f"{r['plates_t']:8.3f} {r['verify']:8.3f} {bool(r['ok'])}")
+    if len(rows) < 2:
+        return
     F = [r["facets"] for r in rows]
     print("growth exponents (time ~ facets^e, all parts):")
     for key in ("part", "model", "jaw3d", "plates_t", "verify"):
