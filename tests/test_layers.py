@@ -22,7 +22,8 @@ RANK = {
     "cad": 5.5, "render": 5, "throughput": 1.2, "limits": 0.2,
     "feeders": 2, "traps": 2, "physics": 1.8, "simulation": 1.7, "io": 1.5, "planning": 1.1,
     "mechanics": 1,
-    "geometry": 0.5, "errors": 0, "tolerance": 0, "angles": 0, "arrays": 0, "stats": 0,
+    "geometry": 0.5, "fragile": 0.1, "errors": 0, "tolerance": 0, "angles": 0, "arrays": 0,
+    "stats": 0,
 }
 
 def _edges() -> set[tuple[str, str]]:

@@ -44,7 +44,7 @@ def test_unknown_extension_and_missing_file(tmp_path: Path) -> None:
         load_part(f)
     with pytest.raises(InvalidInput, match="no such file"):
         load_part(tmp_path / "nope.json")
-    with pytest.raises(InvalidInput, match="no such file"):
+    with pytest.raises(InvalidInput, match="is a folder"):
         load_part(tmp_path)  # a directory
 
 
