@@ -11,3 +11,4 @@ from hypothesis import settings  # noqa: E402
 
 settings.register_profile("ci", max_examples=50, deadline=None)
 settings.load_profile("ci")
+
