@@ -14,7 +14,7 @@ runner = CliRunner()
 
 
 def part_file(tmp_path: Path, part: Part, name: str | None = None) -> Path:
-    """Write ``part`` as a part JSON file (CONVENTIONS) named after it, or ``name``."""
+    """Write ``part`` as a part JSON file (docs/formats.md) named after it, or ``name``."""
     d = {"name": part.name, "units": part.units, "vertices": part.vertices.tolist()}
     if part.com_given:
         d["center_of_mass"] = part.center_of_mass.tolist()

@@ -1,10 +1,10 @@
 """An outside checker's test: every design command's ``--json`` output read by
-CONVENTIONS.md alone, and malformed input everywhere.
+docs/formats.md alone, and malformed input everywhere.
 
 For each design command (``push``, ``squeeze`` both grasps, ``fences``
 frictionless / with friction / modular / alternating, ``pull``, ``trap`` of
 every kind, ``jaw3d``, ``plates``) on the embedded example parts and on
-canonical parts (``tests/parts.py``) the test asserts what CONVENTIONS.md
+canonical parts (``tests/parts.py``) the test asserts what docs/formats.md
 promises: exactly one JSON object on stdout, the common fields
 (``schema``, ``part``, ``stable_orientations``, ``period``,
 ``final_orientation``, ``verified``), the device's fields, radians
@@ -178,7 +178,7 @@ def _signed_area(v: np.ndarray) -> float:
 
 class RadiusPush:
     """Frictionless push function of a convex hull from its radius function
-    (spec 2.2), written from CONVENTIONS only: the orientation is the contact
+    (spec 2.2), written from docs/formats.md only: the orientation is the contact
     direction (inward normal of the jaw line, the push direction) in the part
     frame; the part turns so that its radius decreases, and rests where the
     radius has a local minimum, which is at an edge whose perpendicular from
@@ -221,7 +221,7 @@ class RadiusPush:
 
 class GridSqueeze:
     """Frictionless squeeze function (Goldberg 1993) on a fine grid, written
-    from CONVENTIONS only: the orientation is the contact direction of jaw 1;
+    from docs/formats.md only: the orientation is the contact direction of jaw 1;
     the part turns so that its width between the jaws decreases and rests at a
     local minimum of the width.  Steepest descent on ``2**17`` grid angles,
     every start's sink found by pointer doubling."""
@@ -322,7 +322,7 @@ def check_mesh_part(p: dict[str, Any]) -> None:
 
 def check_part_matches_file(p: dict[str, Any], path: Path, polyhedral: bool) -> None:
     """The printed part is the file's: same units, hull of its vertices, and the
-    centre of mass CONVENTIONS defines (area centroid of the polygon itself,
+    centre of mass docs/formats.md defines (area centroid of the polygon itself,
     volume centroid of the mesh, unless the file gives one)."""
     if polyhedral:
         import trimesh
@@ -403,7 +403,7 @@ def check_fences(d: dict[str, Any]) -> None:
 
 
 def _reorientations_from_angles(fences: list[dict[str, Any]]) -> list[float]:
-    """CONVENTIONS: reorientation into fence i from the angles and sides alone."""
+    """docs/formats.md: reorientation into fence i from the angles and sides alone."""
     return [f["angle"] + (math.pi / 2 if p["side"] == "left" else -math.pi / 2)
             for p, f in zip(fences, fences[1:], strict=False)]
 
@@ -421,7 +421,7 @@ TRAP_PARAMETERS = {
 def check_trap(d: dict[str, Any], kind: str) -> None:
     assert d["kind"] == kind
     par = d["parameters"]
-    if kind == "balcony-pair":  # not in CONVENTIONS: a balcony and a reverse balcony
+    if kind == "balcony-pair":  # not in docs/formats.md: a balcony and a reverse balcony
         assert set(par) == {"balcony", "reverse_balcony"}
         assert set(par["balcony"]) == {"width"} and set(par["reverse_balcony"]) == {"width"}
     else:
@@ -526,7 +526,7 @@ def test_push_plan_in_an_independent_radius_model(files: dict[str, Path], part: 
 
 
 def _safe_on_track(d: dict[str, Any], sigma: float, keep: Any) -> bool:
-    """Lemma 6.2 in the CONVENTIONS track frame: the part in stable orientation
+    """Lemma 6.2 in the docs/formats.md track frame: the part in stable orientation
     ``sigma`` rests on the railing y = 0 with its contact direction along +y;
     it is safe when its centre of mass lies in the convex hull of the part of it
     that the track still supports (``keep``: a shapely region of the track)."""
@@ -604,7 +604,7 @@ def test_squeeze_plan_in_an_independent_width_model(files: dict[str, Path], part
 def test_random_parts_push_and_squeeze(tmp_path_factory: pytest.TempPathFactory, seed: int,
                                        n: int, star: bool) -> None:
     """Random convex and star-shaped parts: the push and squeeze --json follow
-    CONVENTIONS and their plans orient the part in the independent models."""
+    docs/formats.md and their plans orient the part in the independent models."""
     rng = np.random.default_rng(seed)
     part = random_star(rng, n + 2) if star else random_convex(rng, n)
     f = part_file(tmp_path_factory.mktemp("random"), part)
@@ -634,7 +634,7 @@ def test_frictionless_fences_in_an_independent_radius_model(
     files: dict[str, Path], args: tuple[str, ...], part: str
 ) -> None:
     """Frictionless fences are pushes (spec 3.1); the reorientations come from the
-    printed angles and sides by the CONVENTIONS rule, not from the JSON's own field."""
+    printed angles and sides by the docs/formats.md rule, not from the JSON's own field."""
     d = design(files, args, part)
     model = RadiusPush(np.asarray(d["part"]["hull"]), np.asarray(d["part"]["center_of_mass"]))
     assert model.stable == pytest.approx(d["stable_orientations"], abs=1e-9)

@@ -1,5 +1,5 @@
 """``partfeeder push`` and ``partfeeder simulate`` end to end (CliRunner):
-one-line errors with exit status 2 for every malformed input of issue 2,
+one-line errors with exit status 2 for every malformed input,
 ``--json`` checked field by field, symmetric parts, saved plans re-simulated."""
 
 from __future__ import annotations
@@ -108,7 +108,7 @@ def _signed_area(v: list[list[float]]) -> float:
 
 
 def _check_push_json(d: dict, part: Part) -> None:  # type: ignore[type-arg]
-    """Every CONVENTIONS field, checked against an independent simulation."""
+    """Every docs/formats.md field, checked against an independent simulation."""
     assert d["schema"] == "partfeeder/push-plan@1"
     assert d["part"]["name"] == part.name and d["part"]["units"] == part.units
     assert np.allclose(d["part"]["center_of_mass"], part.center_of_mass)

@@ -1,5 +1,5 @@
 """``partfeeder squeeze`` end to end (CliRunner): the table, ``--json`` per
-CONVENTIONS for both grasps, ``--out`` figures, one-line errors with exit
+docs/formats.md for both grasps, ``--out`` figures, one-line errors with exit
 status 2, and saved plans re-simulated by ``partfeeder simulate``."""
 
 from __future__ import annotations

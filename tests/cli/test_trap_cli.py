@@ -1,4 +1,4 @@
-"""``partfeeder trap`` end to end: JSON per CONVENTIONS, files, one-line
+"""``partfeeder trap`` end to end: JSON per docs/formats.md, files, one-line
 errors with exit 2, ``--analyse`` round trip, ``partfeeder simulate``."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""``partfeeder pull``: table, JSON per CONVENTIONS, figures, errors, re-simulation, demo."""
+"""``partfeeder pull``: table, JSON per docs/formats.md, figures, errors, re-simulation, demo."""
 
 from __future__ import annotations
 

@@ -48,7 +48,7 @@ def _check_constraints(design):
     k = 0
     for i, p in enumerate(design.plates):
         for j, fe in enumerate(p.fences):
-            if j > 0:  # a fence after a fence: CONVENTIONS' reorientation
+            if j > 0:  # a fence after a fence: docs/formats.md's reorientation
                 a = reorientation(p.fences[j - 1].side, fe.angle)
                 assert np.allclose(acts[k], rot_z(-a))
             elif i > 0:

@@ -1,4 +1,4 @@
-"""Plates with fences: the layout a part can follow (issue 6/7, round 2) and
+"""Plates with fences: the layout a part can follow and
 the friction constraint of ``--friction``.
 
 The layout is checked geometrically: every plate after the first lies

@@ -1,4 +1,4 @@
-"""Validation and cleaning of planar parts at the boundary (issue 2, item 2)."""
+"""Validation and cleaning of planar parts at the boundary."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """pymunk conveyor physics: support friction is Coulomb friction over the
 footprint, runs are deterministic, the friction model's sign matches physics,
-and the layout's tips align parts (issue 3 items 2 and 5, issue 7 item 1)."""
+and the layout's tips align parts."""
 
 import math
 
@@ -240,7 +240,7 @@ def test_design_from_the_planner_succeeds_in_physics():
 def test_every_step_matches_the_exact_model():
     """Per fence, the edge the part leaves on equals the exact model's
     orientation after that fence (push functions with the side's friction
-    offset, reorientations of CONVENTIONS)."""
+    offset, reorientations of docs/formats.md)."""
     part = bracket()
     mu = 0.3
     design = [("left", -0.3 * PI), ("right", 0.25 * PI), ("left", -0.2 * PI)]

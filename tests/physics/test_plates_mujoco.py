@@ -1,4 +1,4 @@
-"""MuJoCo plates scene (issue 7): the scene matches the design's frames, a
+"""MuJoCo plates scene: the scene matches the design's frames, a
 part slides down and along a fence exactly when Coulomb friction allows it
 (``mu < tan(s) sin|theta|``, checked on both sides of the threshold), and
 drops are reproducible with a fixed seed."""

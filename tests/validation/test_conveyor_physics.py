@@ -1,4 +1,4 @@
-"""Fence designs in pymunk (issue 7): small seeded runs, the fence-by-fence
+"""Fence designs in pymunk: small seeded runs, the fence-by-fence
 diagnosis against the exact model, and the calibration of the model."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Monte Carlo tolerance analysis (issue 7): spec parsing, Wilson intervals,
+"""Monte Carlo tolerance analysis: spec parsing, Wilson intervals,
 perturbations, classification cross-checked against the exact simulation, and
 the margin property (action errors below every step's margin never fail)."""
 

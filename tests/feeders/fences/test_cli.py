@@ -1,4 +1,4 @@
-"""``partfeeder fences``: table, JSON per CONVENTIONS, one-line errors (exit 2)."""
+"""``partfeeder fences``: table, JSON per docs/formats.md, one-line errors (exit 2)."""
 
 import json
 import math

@@ -1,5 +1,5 @@
 """Belt layout geometry: mounts, tips, non-overlap, fit, catch, width refusal,
-and the minimum width against an independent linear program (issue 3 item 5)."""
+and the minimum width against an independent linear program."""
 
 import math
 
@@ -48,7 +48,7 @@ def _check_layout(part, design, lay: BeltLayout, exit_angle=0.0):
         d = np.asarray(f.tip_start) - pts[0]
         assert np.hypot(*d) == pytest.approx(f.length)
         assert d / np.hypot(*d) == pytest.approx(np.asarray(f.direction))
-        # the face direction is perpendicular to the CONVENTIONS normal, which
+        # the face direction is perpendicular to the docs/formats.md normal, which
         # points upstream (+y) and into the belt
         n = np.asarray(f.normal)
         assert abs(n @ f.direction) < 1e-12 and n[1] > 0
@@ -120,7 +120,7 @@ def test_wider_belt_keeps_every_promise(part):
     _check_layout(part, SPEC_FIG_3_3, lay)
 
 
-#: the bracket's most robust 4-fence design (validation, issue 7): its steep
+#: the bracket's most robust 4-fence design (validation): its steep
 #: right fence is mounted upstream of the first fence
 ROBUST_BRACKET = [("left", math.radians(-45.0)), ("right", math.radians(78.72)),
                   ("left", math.radians(-15.37)), ("left", math.radians(-38.62))]

@@ -1,5 +1,5 @@
 """The fence model: reorientation table, angle conversion, friction signs,
-transitions, quotient circles (spec 3.1, 3.6, 3.7.1; CONVENTIONS)."""
+transitions, quotient circles (spec 3.1, 3.6, 3.7.1; docs/formats.md)."""
 
 import math
 

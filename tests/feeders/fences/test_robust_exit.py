@@ -1,5 +1,5 @@
 """The most robust fence and push designs (``--robust``, ``--robust-extra``)
-and per-side exit angles (physics findings of issue 7 fed back into issue 3)."""
+and per-side exit angles (physics findings fed back into the design)."""
 
 import json
 import math
@@ -258,7 +258,7 @@ def test_cli_fences_exit_angles(part_file: Path):
     d = _json(["fences", str(part_file), "--exit-angle", "0.5,-0.25"])
     assert d["exit_angle"]["left"] == pytest.approx(math.radians(0.5))
     assert d["exit_angle"]["right"] == pytest.approx(math.radians(-0.25))
-    assert d["tip_exit_angle"] == d["exit_angle"]  # CONVENTIONS: tips end along exit_angle
+    assert d["tip_exit_angle"] == d["exit_angle"]  # docs/formats.md: tips end along exit_angle
     for bad in ("1,2,3", "abc", "95", "0,-90"):
         r = runner.invoke(app, ["fences", str(part_file), "--exit-angle", bad])
         assert r.exit_code == 2 and "--exit-angle" in r.stderr
