@@ -486,7 +486,7 @@ def test_cli_refusals_are_one_line(files: dict[str, Path]) -> None:
         (["simulate", str(files["long.json"])], "reorientations"),
         (["trap", tri, "--analyse", str(files["gap.json"])], "length"),
         (["trap", tri, "--analyse", str(files["canyon.json"])], "below"),
-        (["trap", tri, "--analyse", tri], "part file"),
+        (["trap", tri, "--analyse", tri], "planar part, not a trap file"),
     ]
     for args, what in cases:
         line = one_line_error(args)

@@ -161,11 +161,14 @@ def test_plate_design_figure(caught, tmp_path):
     plot_plate_design(design, tmp_path / "p")
     fig = caught[0]
     _check(fig, units=("x (mm)", "y (mm)", "z, up (mm)"))
-    # close-ups on readable axes: the part fills a good share of each
+    # one to-scale plan view per plate: its outline, and the part's footprint
+    # after each fence, on axes in the part's units
     diam = float(np.ptp(np.asarray(design.model.part.hull_vertices), axis=0).max())
-    close = [ax for ax in fig.axes if ax.get_title().startswith("end of plate")]
-    assert len(close) == len(design.plates)
-    for ax in close:
-        span = ax.get_xlim()[1] - ax.get_xlim()[0]
-        assert span <= 3 * diam
+    views = [ax for ax in fig.axes if ax.get_title().startswith("plate ")]
+    assert len(views) == len(design.plates)
+    n_fences = sum(len(p.fences) for p in design.plates)
+    assert sum(len(ax.patches) for ax in views) == len(views) + n_fences
+    for ax in views:
+        assert ax.get_xlabel() == "x (mm)"
+        assert ax.get_aspect() == 1.0
     assert math.isfinite(diam)
