@@ -22,7 +22,8 @@ from numpy.typing import NDArray
 from partfeeder.geometry.part import Part
 from partfeeder.tolerance import DEFAULT_TOLERANCE
 
-__all__ = ["SOLVER_ITERATIONS", "COLLISION_SLOP", "RIM_RADIUS", "PartSpace", "part_space",
+__all__ = ["support_friction", "SOLVER_ITERATIONS", "COLLISION_SLOP", "RIM_RADIUS", "PartSpace",
+           "part_space",
            "convex_pieces", "support_points"]
 
 #: pymunk solver iterations per step
@@ -138,3 +139,24 @@ def support_points(
     pts = np.stack([shapely.get_x(cen), shapely.get_y(cen)], axis=1)
     w = area[keep] / area[keep].sum()
     return pts, w
+
+
+def support_friction(body: Any, ci: NDArray[np.float64], rx: NDArray[np.float64],
+                     ry: NDArray[np.float64], vx: float, vy: float, w: float, *,
+                     mass: float, moment: float, dt: float) -> None:
+    """Set ``body``'s force and torque for one step of support friction: the
+    viscous law ``c_i u_i`` of the support points (offsets ``rx, ry`` from the
+    centre of mass, coefficients ``ci``) integrated implicitly,
+    ``q_new = (M + dt D)^-1 M q`` with ``q = (vx, vy, w)`` the velocity
+    relative to the support; ``A = [[a, 0, -bb], [0, a, cc], [-bb, cc, d]]``
+    solved by elimination (unconditionally stable)."""
+    c0, cx, cy = float(ci.sum()), float(ci @ rx), float(ci @ ry)
+    cr = float(ci @ (rx * rx + ry * ry))
+    aa = mass + dt * c0
+    bb, cc, d = dt * cy, dt * cx, moment + dt * cr
+    r1, r2, r3 = mass * vx, mass * vy, moment * w
+    wn = (r3 + (bb * r1 - cc * r2) / aa) / (d - (bb * bb + cc * cc) / aa)
+    xn = (r1 + bb * wn) / aa
+    yn = (r2 - cc * wn) / aa
+    body.force = (mass * (xn - vx) / dt, mass * (yn - vy) / dt)
+    body.torque = moment * (wn - w) / dt

@@ -43,7 +43,7 @@ from partfeeder.angles import wrap_angle as _wrap
 from partfeeder.errors import InvalidInput
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.push import edge_contact_directions
-from partfeeder.physics._pymunk import part_space
+from partfeeder.physics._pymunk import part_space, support_friction
 from partfeeder.physics._pymunk import support_points as _support_points
 from partfeeder.tolerance import DEFAULT_TOLERANCE, ORIENTATION, Tolerance
 
@@ -285,20 +285,8 @@ class _Scene:
         sp = np.sqrt(ux * ux + uy * uy) - self.mu_belt * self.gravity * self.dt
         np.maximum(sp, self.v_reg, out=sp)
         ci = (self.mu_belt * self.load) / sp
-        c0 = float(ci.sum())
-        cx = float(ci @ rx)
-        cy = float(ci @ ry)
-        cr = float(ci @ (rx * rx + ry * ry))
-        m, inertia, dt = self.mass, self.moment, self.dt
-        # A = [[a, 0, -bb], [0, a, cc], [-bb, cc, d]] solved by elimination
-        aa = m + dt * c0
-        bb, cc, d = dt * cy, dt * cx, inertia + dt * cr
-        r1, r2, r3 = m * vx, m * qy, inertia * w
-        wn = (r3 + (bb * r1 - cc * r2) / aa) / (d - (bb * bb + cc * cc) / aa)
-        xn = (r1 + bb * wn) / aa
-        yn = (r2 - cc * wn) / aa
-        b.force = (m * (xn - vx) / dt, m * (yn - qy) / dt)
-        b.torque = inertia * (wn - w) / dt
+        support_friction(b, ci, rx, ry, vx, qy, w, mass=self.mass, moment=self.moment,
+                         dt=self.dt)
         self.space.step(self.dt)
         hit: set[int] = set()
         if not contacts:

@@ -44,7 +44,7 @@ from numpy.typing import NDArray
 from partfeeder.angles import HALF_PI, TWO_PI
 from partfeeder.errors import InvalidDesign, InvalidInput
 from partfeeder.geometry.part import Part
-from partfeeder.physics._pymunk import part_space
+from partfeeder.physics._pymunk import part_space, support_friction
 from partfeeder.physics._pymunk import support_points as _support_points
 from partfeeder.physics.conveyor import GRAVITY_MM, scaled_speed
 
@@ -141,23 +141,14 @@ class TableScene:
         sp = np.sqrt(ux * ux + uy * uy) - self.mu * self.g * self.dt
         np.maximum(sp, self.v_reg, out=sp)
         ci = (self.mu * self.load) / sp
-        c0, cx, cy = float(ci.sum()), float(ci @ rx), float(ci @ ry)
-        cr = float(ci @ (rx * rx + ry * ry))
-        m, inertia, dt = self.mass, self.moment, self.dt
-        aa = m + dt * c0
-        bb, cc, d = dt * cy, dt * cx, inertia + dt * cr
-        r1, r2, r3 = m * vx, m * vy, inertia * w
-        wn = (r3 + (bb * r1 - cc * r2) / aa) / (d - (bb * bb + cc * cc) / aa)
-        xn = (r1 + bb * wn) / aa
-        yn = (r2 - cc * wn) / aa
-        b.force = (m * (xn - vx) / dt, m * (yn - vy) / dt)
-        b.torque = inertia * (wn - w) / dt
+        support_friction(b, ci, rx, ry, vx, vy, w, mass=self.mass, moment=self.moment,
+                         dt=self.dt)
         for (jb, n, fmax), v_t in zip(self.jaws, targets, strict=True):
             vn = float(np.dot(jb.velocity, n))
-            f = jb.mass * (v_t - vn) / dt
+            f = jb.mass * (v_t - vn) / self.dt
             f = max(-fmax, min(fmax, f))
             jb.force = (float(f * n[0]), float(f * n[1]))
-        self.space.step(dt)
+        self.space.step(self.dt)
 
     def rest(self) -> None:
         self.body.velocity = (0.0, 0.0)
