@@ -21,6 +21,12 @@ ezdxf, pymunk, mujoco, fastapi, pydantic, numpy, shapely) each of
 ``--help`` and ``push`` imports: ``--help`` needs none of them, ``push``
 only numpy, shapely and pydantic.
 
+The children run with compiled bytecode, as an installed package does (pip
+writes ``.pyc`` files; a checkout writes them on its first run): the
+``PYTHONDONTWRITEBYTECODE`` of the caller is dropped, the bytecode goes to a
+temporary ``PYTHONPYCACHEPREFIX`` (the tree stays clean) and one unmeasured
+run of each child writes it.
+
 Target: start-up (the process minus the work, less the interpreter floor)
 under 0.3 s for ``--help`` and for ``push`` on a small part.
 
@@ -36,6 +42,7 @@ import resource
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -89,9 +96,15 @@ print(json.dumps({"import": time.process_time() - t}))
 """
 
 
+#: the children's bytecode cache (see the module notes)
+_PYCACHE = Path(tempfile.gettempdir()) / "partfeeder-bench-startup-pycache"
+
+
 def _child(code: str, *args: str) -> tuple[dict[str, object], float]:
     """The JSON a child prints and its wall time."""
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "src"), "MPLBACKEND": "Agg"}
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env.update(PYTHONPATH=str(ROOT / "src"), MPLBACKEND="Agg",
+               PYTHONPYCACHEPREFIX=str(_PYCACHE))
     t = time.perf_counter()
     r = subprocess.run([sys.executable, "-c", f"HEAVY = {HEAVY!r}\n" + code, *args],
                        capture_output=True, text=True, env=env, check=True)
@@ -116,6 +129,8 @@ def main() -> None:
     rows: dict[str, list[float]] = {k: [] for k in (
         "floor", "import", "help", "push", "push work", "floor wall", "help wall", "push wall")}
     heavy: dict[str, list[str]] = {}
+    for code, args in ((_IMPORT, ()), (_HELP, ()), (_PUSH, (str(PART),))):
+        _child(code, *args)  # writes the bytecode; not measured
     for _ in range(a.repeats):
         cpu, wall = _floor()
         rows["floor"].append(cpu)

@@ -1,16 +1,32 @@
 """Entry point of the ``partfeeder`` command.
 
 Each command lives in its own module ``partfeeder.cli.<name>`` with a
-``register(app)`` function; this file only lists them.
+``register(app)`` function; this file only lists them.  ``partfeeder COMMAND``
+imports only that command's module, and :data:`app` (every command, for
+``partfeeder --help``) is built on first use (start-up: docs/performance.md).
 """
 
 from __future__ import annotations
 
 import importlib
+from typing import Any
 
 import typer
 
+from partfeeder.cli.startup import (
+    no_pydantic_plugins,
+    plain_value_coercion,
+    single_threaded_blas,
+)
+
 __all__ = ["app", "main"]
+
+#: the app with every command (built on first use, see :func:`__getattr__`)
+app: typer.Typer
+
+single_threaded_blas()
+no_pydantic_plugins()
+plain_value_coercion()
 
 _APP_SETTINGS = {
     "name": "partfeeder",
@@ -21,8 +37,6 @@ _APP_SETTINGS = {
     "add_completion": False,
     "pretty_exceptions_enable": False,
 }
-app = typer.Typer(**_APP_SETTINGS)  # type: ignore[arg-type]
-
 COMMAND_MODULES = (
     "demo",
     "push",
@@ -46,7 +60,6 @@ def _version(value: bool) -> None:
         raise typer.Exit()
 
 
-@app.callback()
 def _root(
     version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
                                  help="Print the version and exit."),
@@ -54,8 +67,25 @@ def _root(
     """Sensorless part-feeder design from a part's geometry."""
 
 
-for _name in COMMAND_MODULES:
-    importlib.import_module(f"partfeeder.cli.{_name}").register(app)
+_FULL: list[typer.Typer] = []
+
+
+def _full_app() -> typer.Typer:
+    """The app with every command (built once)."""
+    if not _FULL:
+        full = typer.Typer(**_APP_SETTINGS)  # type: ignore[arg-type]
+        full.callback()(_root)
+        for name in COMMAND_MODULES:
+            importlib.import_module(f"partfeeder.cli.{name}").register(full)
+        _FULL.append(full)
+    return _FULL[0]
+
+
+def __getattr__(name: str) -> Any:
+    """:data:`app`, the ``partfeeder`` app with every command, on first use."""
+    if name == "app":
+        return _full_app()
+    raise AttributeError(f"module 'partfeeder.cli.main' has no attribute {name!r}")
 
 #: commands registered by a module of another name
 _MODULE_OF = {"jaw3d": "plates"}
@@ -69,7 +99,7 @@ def _app_for(argv: list[str]) -> typer.Typer:
     name = argv[0] if argv else ""
     module = _MODULE_OF.get(name, name)
     if module not in COMMAND_MODULES:
-        return app
+        return _full_app()
     one = typer.Typer(**_APP_SETTINGS)  # type: ignore[arg-type]
     one.callback()(_root)
     importlib.import_module(f"partfeeder.cli.{module}").register(one)
