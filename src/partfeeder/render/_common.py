@@ -8,7 +8,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["pyplot", "save", "deg_axis", "PART", "EDGE", "STABLE", "UNSTABLE"]
+__all__ = ["pyplot", "save", "deg_axis", "num", "scale_bar", "PART", "EDGE", "STABLE",
+           "UNSTABLE"]
 
 #: palette shared by the figures
 PART = "#a5d8ff"
@@ -52,3 +53,39 @@ def deg_axis(ax: Any, axis: str = "x") -> None:
         ax.set_ylim(0, 360)
         ax.set_yticks(ticks)
         ax.set_yticklabels([f"{t}°" for t in ticks])
+
+
+def num(v: float, scale: float = 1.0) -> str:
+    """A number for a figure label: three significant figures, one decimal
+    from 100 up, and rounding noise (below 1e-9 of ``scale``) shown as 0.
+
+    >>> num(8.13e-16, scale=80.0), num(24.4999), num(1957.04), num(0.01234)
+    ('0', '24.5', '1957.0', '0.0123')
+    """
+    if abs(v) <= 1e-9 * abs(scale):
+        return "0"
+    return f"{v:.1f}" if abs(v) >= 100 else f"{v:.3g}"
+
+
+def scale_bar(ax: Any, size: float, units: str, x: float, y: float) -> float:
+    """Draw a scale bar of a round length (1, 2 or 5 times a power of ten,
+    about half of ``size``) starting at ``(x, y)`` in data units, labelled
+    with its length and ``units``, on a picture without axes; returns the
+    length.
+
+    >>> import matplotlib; _ = matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots()
+    >>> scale_bar(ax, 66.0, "mm", 0.0, 0.0), ax.texts[0].get_text()
+    (20.0, '20 mm')
+    >>> plt.close(fig)
+    """
+    import math
+
+    target = max(size, 1e-12) / 2
+    p = 10 ** math.floor(math.log10(target))
+    length = max((m * p for m in (1, 2, 5) if m * p <= target), default=p)
+    ax.plot([x, x + length], [y, y], color="black", lw=2, solid_capstyle="butt", zorder=8)
+    ax.text(x + length / 2, y, f"{length:g} {units}", ha="center", va="bottom", fontsize=7,
+            zorder=8)
+    return float(length)

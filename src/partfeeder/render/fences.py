@@ -65,15 +65,15 @@ def _draw_belt(ax: Any, layout: BeltLayout, *, labels: bool = True) -> None:
     ex0, ex1 = (0.0, layout.entry_width) if f0.side == "left" else (W - layout.entry_width, W)
     ax.add_patch(_patch_rect(ex0, layout.entry_y, ex1 - ex0, Lb - layout.entry_y, "#d3f9d8"))
     thick = layout.thickness
-    for k, f in enumerate(layout.fences):
+    for f in layout.fences:
         out = f.outline(thickness=thick, belt_width=W)
         ax.fill(out[:, 0], out[:, 1], color=_FENCE, lw=0, zorder=3)
         pts = np.asarray(f.points)
         ax.plot(pts[1:, 0], pts[1:, 1], color=_TIP, lw=1.6, zorder=4)
-        if labels:
-            mx, my = f.mount
+    if labels:
+        for text, side, (mx, my) in _fence_labels(layout):
             # left labels inside the belt, clear of the axis' tick labels
-            ax.annotate(f"{k + 1}", (mx, my), xytext=(3 if f.side == "left" else 6, 2),
+            ax.annotate(text, (mx, my), xytext=(3 if side == "left" else 6, 2),
                         textcoords="offset points", fontsize=8, color=_RAIL, zorder=7)
     ax.set_xlim(-0.08 * W, 1.08 * W)
     ax.set_ylim(-0.02 * Lb, 1.02 * Lb)
@@ -81,6 +81,24 @@ def _draw_belt(ax: Any, layout: BeltLayout, *, labels: bool = True) -> None:
     ax.set_xticks([0, W])
     ax.set_xticklabels(["0", f"{W:.0f}"])
     ax.tick_params(labelsize=7)
+
+
+def _fence_labels(layout: BeltLayout,
+                  gap: float = 0.03) -> list[tuple[str, str, tuple[float, float]]]:
+    """The fence numbers to write at the mounts: numbers of fences mounted on
+    the same rail less than ``gap`` belt lengths apart share one label
+    ("3, 4"), so that no two labels overlap."""
+    out: list[tuple[str, str, tuple[float, float]]] = []
+    near = gap * layout.belt_length
+    for k, f in enumerate(layout.fences):
+        mx, my = (float(t) for t in f.mount)
+        for j, (text, side, (x0, y0)) in enumerate(out):
+            if side == f.side and abs(y0 - my) < near:
+                out[j] = (f"{text}, {k + 1}", side, (x0, max(y0, my)))
+                break
+        else:
+            out.append((f"{k + 1}", f.side, (mx, my)))
+    return out
 
 
 def _fixed_locator(length: float) -> Any:
@@ -165,7 +183,7 @@ def plot_layout(
     sides = "".join("L" if f.side == "left" else "R" for f in layout.fences)
     head = title or (f"{part.name}: {len(layout.fences)} fences ({sides}) on a "
                      f"{W:.0f} x {Lb:.0f} {part.units} belt")
-    if traversals:
+    if traversals and "pymunk" not in head:
         head += f" ({len(traversals)} pymunk traversals)"
     fig.suptitle(head, fontsize=10)
     fig.legend(handles=layout_legend_handles(bool(traversals)), loc="lower center",

@@ -112,8 +112,47 @@ def _draw_part(ax: Any, model: PullModel, colors: list[Any] | None = None, lw: f
                         zorder=6)
     ax.set_aspect("equal")
     ax.margins(0.12)
-    ax.set_xticks([])
-    ax.set_yticks([])
+    _part_axes(ax, model.part.units, "part frame")
+
+
+def _part_axes(ax: Any, units: str, frame: str) -> None:
+    """Small ticks and axis labels in the part's units on a picture of the part."""
+    ax.tick_params(labelsize=7)
+    ax.set_xlabel(f"x, {frame} ({units})", fontsize=8)
+    ax.set_ylabel(f"y, {frame} ({units})", fontsize=8)
+
+
+def _model_legend(ax: Any) -> None:
+    """What the marks of :func:`_draw_part` are."""
+    from matplotlib.lines import Line2D
+
+    ax.legend(handles=[
+        Line2D([], [], ls="", marker="+", color="k", ms=8, mew=1.5, label="centre of mass"),
+        Line2D([], [], ls="", marker="o", color="k", ms=4, label="stable vertex v_i"),
+        Line2D([], [], ls="", marker="o", mfc="white", mec="0.2", ms=4,
+               label="unstable contact"),
+        Line2D([], [], color="tab:blue", lw=3.6, alpha=0.55,
+               label="rim basin, coloured by its vertex"),
+        Line2D([], [], color="0.25", lw=0.7, ls="--",
+               label="pull meeting an unstable contact"),
+    ], fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
+
+
+def _plan_legend(fig: Any) -> None:
+    """What the marks of :func:`plot_pull_plan` are."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    fig.legend(handles=[
+        Line2D([], [], color="tab:blue", lw=1.0, label="finger: straight move"),
+        Line2D([], [], color="tab:blue", lw=2.4, label="finger: slide along the rim"),
+        Line2D([], [], ls="", marker="o", mfc="none", mec="tab:blue", ms=10, mew=1.8,
+               label="finger keeps its vertex"),
+        Line2D([], [], color="0.45", lw=1, ls="--", label="part before the pull"),
+        Patch(fc="tab:blue", alpha=0.3, ec="0.1", label="part after the pull"),
+        Line2D([], [], color="k", lw=1, marker=">", ms=4, label="pull direction"),
+        Line2D([], [], ls="", marker="+", color="k", ms=8, label="centre of mass"),
+    ], loc="lower center", ncol=7, fontsize=8, frameon=False)
 
 
 def plot_pull_model(model: PullModel, functions: tuple[PullFunction, ...], stem: Path,
@@ -144,6 +183,7 @@ def plot_pull_model(model: PullModel, functions: tuple[PullFunction, ...], stem:
                 ls="--", zorder=3)
     ax.set_title(f"(a) basins of the stable vertices; dashed: pull\ndirections from v{state + 1} "
                  f"that meet unstable contacts", fontsize=9)
+    _model_legend(ax)
     # (b) distance along the rim
     ax = axs[1]
     t = np.linspace(0, 1, 1200)  # type: ignore[assignment]
@@ -202,7 +242,7 @@ def plot_pull_plan(pp: Any, stem: Path, n_first: int = 12, seed: int = 0) -> lis
     colors = _colors(m)
     steps = pp.plan.steps
     k = len(steps)
-    fig, axs = plt.subplots(2, k, figsize=(3.6 * k + 0.5, 7.2), squeeze=False)
+    fig, axs = plt.subplots(2, k, figsize=(3.6 * k + 0.5, 8.4), squeeze=False)
     sim = FingerSimulator(model.part)
     state_of = {int(v): s for s, v in enumerate(model.stable)}
     # step 1: unknown configurations
@@ -279,12 +319,12 @@ def plot_pull_plan(pp: Any, stem: Path, n_first: int = 12, seed: int = 0) -> lis
         ax.set_aspect("equal")
         ax.set_xlim(-1.2 * R, 1.55 * R)
         ax.set_ylim(-1.2 * R, 1.2 * R)
-        ax.set_xticks([])
-        ax.set_yticks([])
+        _part_axes(ax, model.part.units, "world frame")
+    u = model.part.units
     fig.suptitle(f"Pull plan for part '{model.part.name}': {k} pulls, final vertex "
-                 f"v{pp.final_state + 1} ({pp.final_vertex[0]:.4g}, {pp.final_vertex[1]:.4g})\n"
-                 "top: finger paths in the part frame (thin: straight move, thick: slide along "
-                 "the rim, ring: the finger keeps its vertex); bottom: part before (dashed) and "
-                 "after the pull, pull direction to the right", fontsize=10)
-    fig.tight_layout()
+                 f"v{pp.final_state + 1} ({pp.final_vertex[0]:.4g}, {pp.final_vertex[1]:.4g}) "
+                 f"{u}\ntop: the finger's paths on the part; bottom: the part turning in each "
+                 "pull (centre of mass at 0)", fontsize=10)
+    _plan_legend(fig)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     return _save(fig, stem)

@@ -22,6 +22,7 @@ from partfeeder.render._common import UNSTABLE as _UNSTABLE
 from partfeeder.render._common import deg_axis as _deg_axis
 from partfeeder.render._common import pyplot as _pyplot
 from partfeeder.render._common import save as _save
+from partfeeder.render._common import scale_bar as _scale_bar
 
 if TYPE_CHECKING:  # pragma: no cover
     from partfeeder.feeders.jaw import PushPlan
@@ -252,6 +253,24 @@ def plot_push_plan(
                 ax.set_title(title, fontsize=7.5)
     sym = "" if not push_plan.symmetric else f" (up to the period {math.degrees(period):.1f}°)"
     fig.suptitle(f"{part.name}: {k}-push plan; every start ends in "
-                 f"{math.degrees(final):.1f}°{sym}", fontsize=9.5)
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
+                 f"{math.degrees(final):.1f}°{sym}\none row per start; under each drawing: the "
+                 "contact direction (jaw frame, degrees)", fontsize=9.5)
+    _scale_bar(axes[0][0], 2 * R, part.units, -1.2 * R, 1.95 * R)
+    _storyboard_legend(fig, [("jaw (pushes up)", _JAW)])
+    fig.tight_layout(rect=(0, 0.05, 1, 0.97))
     return _save(fig, base)
+
+
+def _storyboard_legend(fig: object, lines: list[tuple[str, str]]) -> None:
+    """The legend of a plan's storyboard (this module and
+    :mod:`partfeeder.render.squeeze`): the part, its centre of mass, the
+    jaws (``lines``: label and colour) and the colour of a finished run."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles = [Patch(fc=_PART, ec=_EDGE, label="part"),
+               Patch(fc="#b2f2bb", ec=_EDGE, label="after the last action: final orientation"),
+               Line2D([], [], ls="", marker="o", color="black", ms=3, label="centre of mass"),
+               *(Line2D([], [], color=c, lw=3, label=t) for t, c in lines)]
+    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 4),  # type: ignore[attr-defined]
+               fontsize=7, frameon=False)

@@ -99,7 +99,7 @@ def plot_resting_poses(model: Any, stem: Path, max_faces: int = 12) -> list[Path
     n = len(faces)
     cols = min(4, n)
     rows = math.ceil(n / cols)
-    fig = plt.figure(figsize=(3.3 * cols, 3.3 * rows + 0.5))
+    fig = plt.figure(figsize=(3.3 * cols, 3.9 * rows + 0.8))
     part = model.part
     for k, f in enumerate(faces):
         ax = fig.add_subplot(rows, cols, k + 1, projection="3d")
@@ -122,15 +122,25 @@ def plot_resting_poses(model: Any, stem: Path, max_faces: int = 12) -> list[Path
         )
         ax.view_init(elev=22, azim=-60)
         _equal(ax, np.r_[hv, [[gx[0], gy[0], 0], [gx[1], gy[1], 0]]])
-        ax.set_xticks([])
-        ax.set_yticks([])
-        ax.set_zticks([])
+        ax.tick_params(labelsize=6, pad=0)
+        for name in "xyz":
+            getattr(ax, f"set_{name}label")(f"{name} ({part.units})", fontsize=7, labelpad=-4)
     fig.suptitle(
         f"{part.name}: stable resting facets on the primary plane "
         f"({len(model.faces)} of {part.n_facets} hull facets)",
         fontsize=11,
     )
-    fig.tight_layout()
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    fig.legend(handles=[
+        Patch(fc="#4c8bd6", alpha=0.8, label="part"),
+        Line2D([], [], color="#e07b39", lw=2, label="resting facet"),
+        Patch(fc="#bbbbbb", alpha=0.35, label="primary plane z = 0"),
+        Line2D([], [], color="k", ls="--", lw=0.8, marker="o", ms=4,
+               label="centre of mass above the facet"),
+    ], loc="lower center", ncol=4, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     return _save(fig, stem)
 
 
@@ -282,7 +292,9 @@ def plot_plate_design(design: Any, stem: Path, seed: int = 3) -> list[Path]:
     ax.legend(handles=[Patch(facecolor=(0.75, 0.75, 0.78), edgecolor="#555", label="plate"),
                        Patch(facecolor=(0.85, 0.45, 0.2), label="fence"),
                        Patch(facecolor="#4c8bd6", label="part after each fence"),
-                       Line2D([], [], color="#d62728", ls="--", label="path of the part")],
+                       Line2D([], [], color="#d62728", ls="--", label="path of the part"),
+                       Line2D([], [], color="#d62728", ls="", marker="x",
+                              label="plan views: where the part lands")],
               loc="upper left", fontsize=8)
     ax.set_title(
         f"{part.name}: {len(lay)} plates, {design.n_fences} fences; part after each "
@@ -327,4 +339,4 @@ def _plate_views(fig: Any, gs: Any, lay: list[dict[str, Any]],
                      f"{L / D:.1f} x {W / D:.1f} D", fontsize=8)
         a2.tick_params(labelsize=6)
         a2.set_xlabel(f"x ({part.units})", fontsize=7)
-        a2.set_ylabel("y, up the plate", fontsize=7)
+        a2.set_ylabel(f"y, up the plate ({part.units})", fontsize=7)

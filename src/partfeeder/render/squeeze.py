@@ -22,6 +22,7 @@ from partfeeder.render._common import UNSTABLE as _UNSTABLE
 from partfeeder.render._common import deg_axis as _deg_axis
 from partfeeder.render._common import pyplot as _pyplot
 from partfeeder.render._common import save as _save
+from partfeeder.render._common import scale_bar as _scale_bar
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -184,7 +185,22 @@ def plot_grasp_plan(gp: GripperPlan, base: str | Path, n_traces: int = 3,
             _draw_part(axs[r, k + 1], gp.part, o, pushing=gp.kind == "push-grasp")
             axs[r, k + 1].set_title(f"{head}\n→ {math.degrees(o % TWO_PI):.1f}°", fontsize=8)
     fig.suptitle(f"{gp.kind} plan for {gp.part.name!r}: {gp.plan.length} actions, final "
-                 f"{math.degrees(gp.final_orientation):.1f}° (mod {math.degrees(gp.period):.0f}°)",
-                 fontsize=10)
-    fig.tight_layout()
+                 f"{math.degrees(gp.final_orientation):.1f}° (mod {math.degrees(gp.period):.0f}°)"
+                 "\none row per start; angles: jaw-1 contact direction (degrees)", fontsize=10)
+    ax = axs[-1, 0]
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    _scale_bar(ax, x1 - x0, gp.part.units, x0, y0 - 0.12 * (y1 - y0))  # below jaw 1
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles = [Patch(fc=_PART, ec=_EDGE, label="part"),
+               Line2D([], [], ls="", marker="+", color="k", ms=7, mew=1.5,
+                      label="centre of mass"),
+               Line2D([], [], color=_JAW, lw=4, label="jaws 1 and 2")]
+    if gp.kind == "push-grasp":
+        handles.append(Line2D([], [], color=_PUSH, lw=4, label="jaw 1 pushes first"))
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8,
+               frameon=False)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     return _save(fig, base)

@@ -14,6 +14,7 @@ import numpy as np
 
 from partfeeder.render._common import EDGE as _EDGE
 from partfeeder.render._common import PART as _PART
+from partfeeder.render._common import num as _num
 from partfeeder.render._common import pyplot as _pyplot
 from partfeeder.render._common import save as _save_common
 
@@ -74,11 +75,12 @@ def plot_trap_design(d: TrapDesign, base: Path) -> list[Path]:
         if v.fed:
             q = float(np.mean(d.trap.polygons[0][:, 0]))
             q = min(max(q, x_lo + span / 2), x_hi - span / 2)
-            title = f"{math.degrees(v.orientation):.1f}°: fed"
+            title = f"orientation {math.degrees(v.orientation):.1f}°: fed"
             col = _FED
         else:
             q = float(v.witness if v.witness is not None else v.falls_at or 0.0)
-            title = f"{math.degrees(v.orientation):.1f}°: rejected, falls at x = {v.falls_at:.3g}"
+            title = (f"orientation {math.degrees(v.orientation):.1f}°: rejected, falls at x = "
+                     f"{_num(v.falls_at or 0.0, W)} {d.part.units}")
             col = _REJ
         P = p.at(q)
         S = shapely.Polygon(P).difference(trap_g)
@@ -107,11 +109,32 @@ def plot_trap_design(d: TrapDesign, base: Path) -> list[Path]:
         elif isinstance(vv, dict):
             flat.update({f"{kk}.{k2}": float(v2) for k2, v2 in vv.items()
                          if isinstance(v2, int | float)})
-    par = ", ".join(f"{kk}={vv:.3g}" for kk, vv in flat.items())
-    fig.suptitle(f"{d.part.name}: {d.kind} trap {par} (track width {W:.3g}); "
-                 "yellow: hull of supported area, blue: supported part", fontsize=10)
-    fig.tight_layout()
+    u = d.part.units
+    par = ", ".join(f"{kk.replace('_', ' ')} {_num(vv, W)} {u}" for kk, vv in flat.items())
+    fig.suptitle(f"{d.part.name}: {d.kind} trap ({par}; track width {_num(W)} {u}), each "
+                 "stable orientation of the part arriving at the cut-out", fontsize=10)
+    _trap_legend(fig)
+    fig.tight_layout(rect=(0, 0.06 if nrow < 3 else 0.04, 1, 1))
     return _save(fig, base)
+
+
+def _trap_legend(fig: Any) -> None:
+    """The legend of :func:`plot_trap_design`: what each kind of mark is."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles = [
+        Patch(fc=_TRACK, ec="none", label="track"),
+        Patch(fc=_CUT, ec=_CUT_EDGE, ls="--", label="cut-out of the trap"),
+        Line2D([], [], color="black", lw=3, label="railing"),
+        Patch(fc="none", ec=_EDGE, lw=1.4, label="part"),
+        Patch(fc=_PART, ec="none", label="part supported by the track"),
+        Patch(fc=_HULL, alpha=0.35, ec="none", label="convex hull of the support"),
+        Line2D([], [], ls="", marker="o", color=_FED, label="centre of mass: fed"),
+        Line2D([], [], ls="", marker="o", color=_REJ,
+               label="centre of mass: rejected (outside the hull)"),
+    ]
+    fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=8, frameon=False)
 
 
 def plot_trap_region(d: TrapDesign, base: Path) -> list[Path]:
