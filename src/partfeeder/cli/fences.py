@@ -97,11 +97,11 @@ def register(app: typer.Typer) -> None:
         face: FaceOption = None,
         plane: PlaneOption = "xy",
         speed: Annotated[float | None, typer.Option(
-            "--speed", help="Belt speed for the feed rate, part units/s (default 150 mm/s).")
+            "--speed", help="Belt speed for the feed rate, part units/s (default: 150 mm/s).")
         ] = None,
         spacing: Annotated[float | None, typer.Option(
-            "--spacing", help="Part spacing on the belt, centre to centre (default 2 "
-            "diameters).")] = None,
+            "--spacing", help="Part spacing on the belt, centre to centre, part units "
+            "(default: 2 part diameters).")] = None,
     ) -> None:
         """Fence design for a conveyor belt that orients the part up to symmetry: the
         design to build (margins, compact belt, checked in physics) or --shortest."""

@@ -207,10 +207,11 @@ def register(app: typer.Typer) -> None:
         ] = 1000,
         seed: Annotated[int, typer.Option(help="Random seed of the verification.")] = 0,
         speed: Annotated[float | None, typer.Option(
-            "--speed", help="Feed speed for the feed rate, part units/s (default 150 mm/s).")
+            "--speed", help="Feed speed for the feed rate, part units/s (default: 150 mm/s).")
         ] = None,
         spacing: Annotated[float | None, typer.Option(
-            "--spacing", help="Part spacing, centre to centre (default 2 diameters).")] = None,
+            "--spacing", help="Part spacing, centre to centre, part units (default: 2 part "
+            "diameters).")] = None,
         physics: Annotated[
             bool,
             typer.Option(
@@ -219,7 +220,7 @@ def register(app: typer.Typer) -> None:
                 "predicted orientation (docs/plates.md). --no-physics: spec 5.4's model only."
             ),
         ] = True,
-        drops: Annotated[int, typer.Option(help="Seeded MuJoCo drops of the check.")] = 30,
+        drops: Annotated[int, typer.Option(help="Seeded MuJoCo drops of the check (at least 10).")] = 30,
     ) -> None:
         """Plate-and-fence design for a polyhedral part (spec 5.4)."""
         from partfeeder.devices import get_device

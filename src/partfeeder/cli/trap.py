@@ -86,7 +86,8 @@ def register(app: typer.Typer) -> None:
             "(default: design one with --kind).")] = None,
         track_width: Annotated[float | None, typer.Option(
             "--track-width",
-            help="Track width (part units); default 1.25 x the tallest stable orientation.",
+            help="Track width, in the part's units (default: 1.25 x the tallest stable "
+                 "orientation).",
         )] = None,
         feed: Annotated[float | None, typer.Option(
             "--feed", help="Feed this stable orientation (degrees, as printed); default: the "
@@ -99,11 +100,11 @@ def register(app: typer.Typer) -> None:
             "kind) to feed; yield = the most probable orientation a trap can feed.")
         ] = "margin",
         speed: Annotated[float | None, typer.Option(
-            "--speed", help="Track conveying speed for the feed rate, part units/s (default "
+            "--speed", help="Track conveying speed for the feed rate, part units/s (default: "
             "50 mm/s).")] = None,
         spacing: Annotated[float | None, typer.Option(
-            "--spacing", help="Part spacing on the track, centre to centre (default 2 "
-            "diameters).")] = None,
+            "--spacing", help="Part spacing on the track, centre to centre, part units "
+            "(default: 2 part diameters).")] = None,
         jam_check: Annotated[int, typer.Option(
             "--jam-check", help="Jam rule: N MuJoCo track runs per orientation; a design "
             "jamming in > 5 % of some orientation's runs is refused (with --choose yield / "

@@ -32,7 +32,7 @@ def register(app: typer.Typer) -> None:
                  "part's diameter), angle (degrees, or rad), mu. Names not given keep their "
                  "default; start with 'none,' to vary only those given; 'none' alone skips "
                  "the Monte Carlo. Default: vertex=0.5%,com=0.5%,angle=0.5,position=0.5%,"
-                 "mu=0.05.")] = "default",
+                 "mu=0.05.", show_default=False)] = "default",
         robust: Annotated[bool, typer.Option(
             "--robust", help="Also build the most robust among the shortest designs and "
                              "analyse it the same way.")] = False,
