@@ -220,7 +220,8 @@ def register(app: typer.Typer) -> None:
                 "predicted orientation (docs/plates.md). --no-physics: spec 5.4's model only."
             ),
         ] = True,
-        drops: Annotated[int, typer.Option(help="Seeded MuJoCo drops of the check (at least 10).")] = 30,
+        drops: Annotated[int, typer.Option(
+            help="Seeded MuJoCo drops of the check (at least 10).")] = 30,
     ) -> None:
         """Plate-and-fence design for a polyhedral part (spec 5.4)."""
         from partfeeder.devices import get_device
