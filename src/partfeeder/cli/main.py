@@ -77,6 +77,12 @@ def _full_app() -> typer.Typer:
         full.callback()(_root)
         for name in COMMAND_MODULES:
             importlib.import_module(f"partfeeder.cli.{name}").register(full)
+        for info in full.registered_commands:
+            # the list of commands shows the first paragraph of each docstring
+            # as one paragraph (typer keeps the docstring's line breaks)
+            doc = info.help or (info.callback.__doc__ if info.callback else None) or ""
+            if info.short_help is None and doc:
+                info.short_help = " ".join(doc.strip().split("\n\n")[0].split())
         _FULL.append(full)
     return _FULL[0]
 
