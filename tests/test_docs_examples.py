@@ -41,11 +41,9 @@ NOT_RUN = {
 }
 
 #: examples of these commands or options run physics engines or many trials
-#: (fences --out: pymunk traversals drawn and animated)
-#: examples that run MuJoCo plate or validation checks of minutes each: run
-#: only when ``PARTFEEDER_DOCS_HEAVY=1`` (the benchmarks measure the same
-#: checks), so that CI stays within its time budget
-_HEAVY = re.compile(r"^partfeeder plates(?!.*--no-physics)|validate .*--physics")
+#: (fences --out: pymunk traversals drawn and animated).  Every example runs:
+#: the pages keep the commands a user copies cheap (``plates --no-physics``,
+#: ``validate --trials 10``), and describe the checks of minutes in prose
 _SLOW = re.compile(r"^partfeeder (plates|jaw3d|batch|validate)\b|--physics|fences .*--out")
 
 _PLACEHOLDER = re.compile(r"(^|[\s=/,])[A-Z][A-Z_]*[A-Z](\.[a-z]+)?\b|\[|\||<[a-z]")
@@ -171,18 +169,6 @@ def test_examples_are_found():
     assert any(e.exit_code == 2 for e in RUNNABLE)  # docs/pull.md's unfeedable pocket
 
 
-def _heavy(examples: list[Example]) -> set[Example]:
-    """The heavy examples: by :data:`_HEAVY`, or reading a file a heavy one
-    writes."""
-    heavy: set[Example] = set()
-    written: set[str] = set()
-    for e in examples:
-        if _HEAVY.search(e.command) or any(w in e.command.split() for w in written):
-            heavy.add(e)
-            written |= set(re.findall(r">\s*(\S+)", e.command))
-    return heavy
-
-
 def _slow(examples: list[Example]) -> set[Example]:
     """The slow examples: by :data:`_SLOW`, or reading a file a slow one
     writes (``> f.json``)."""
@@ -196,14 +182,24 @@ def _slow(examples: list[Example]) -> set[Example]:
 
 
 SLOW = _slow(RUNNABLE)
-HEAVY = _heavy(RUNNABLE)
-_SKIP_HEAVY = pytest.mark.skipif(os.environ.get("PARTFEEDER_DOCS_HEAVY") != "1",
-                                 reason="MuJoCo checks of minutes: PARTFEEDER_DOCS_HEAVY=1")
+
+
+def test_no_example_runs_minutes_of_physics():
+    """The examples a user copies run in seconds: a plate design dropped in
+    MuJoCo before printing takes minutes, so the pages show it with
+    ``--no-physics`` and say so; a MuJoCo or pymunk validation runs few
+    trials."""
+    for e in RUNNABLE:
+        for cmd in e.command.split("&&"):
+            if re.search(r"^\s*partfeeder plates\b", cmd):
+                assert "--no-physics" in cmd, e.id
+            if re.search(r"validate .*--physics", cmd):
+                m = re.search(r"--trials[ =](\d+)", cmd)
+                assert m is not None and int(m.group(1)) <= 50, e.id
 
 
 @pytest.mark.parametrize(
-    "ex", [pytest.param(e, id=e.id, marks=([pytest.mark.slow] if e in SLOW else [])
-                        + ([_SKIP_HEAVY] if e in HEAVY else []))
+    "ex", [pytest.param(e, id=e.id, marks=[pytest.mark.slow] if e in SLOW else [])
            for e in RUNNABLE])
 def test_example_runs_as_written(folder: Path, ex: Example) -> None:
     r = _run(folder, ex, ALL[: ALL.index(ex)])

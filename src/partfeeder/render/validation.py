@@ -23,6 +23,14 @@ _ROB = "#f08c00"
 _PHY = "#7048e8"
 
 
+#: what a design schema is, for a figure's title
+_KIND = {"push-plan": "push plan", "squeeze-plan": "squeeze plan",
+         "push-grasp-plan": "push-grasp plan", "grasp-plan": "gripper plan",
+         "fence-design": "fence design", "pull-plan": "pull plan",
+         "plate-design": "plate design", "jaw3d-plan": "two-plane jaw plan",
+         "trap-design": "trap design"}
+
+
 def plot_validation(rep: dict[str, Any], path: str | Path) -> list[Path]:
     """Draw the report; writes ``path.png`` and ``path.svg`` and returns both.
 
@@ -50,7 +58,12 @@ def plot_validation(rep: dict[str, Any], path: str | Path) -> list[Path]:
     has_causes = bool(phy and (phy.get("causes") or phy.get("failures")))
     ncols = 2 + has_scatter + has_causes
     fig, axes = plt.subplots(1, ncols, figsize=(4.6 * ncols, 4.0), constrained_layout=True)
-    title = f"Validation of {rep.get('design_schema')} for part {rep.get('part')!r}"
+    schema = str(rep.get("design_schema"))
+    what = _KIND.get(schema.split("/")[-1].split("@")[0], schema)
+    where = [w for w, on in (("under manufacturing tolerances", tol or rtol),
+                             ("in physics", phy)) if on]
+    title = (f"Validation of the {what} for part {rep.get('part')!r}"
+             + (f": success {' and '.join(where)}" if where else ""))
     fig.suptitle(title, fontsize=11)
 
     # (a) success probabilities
@@ -82,8 +95,8 @@ def plot_validation(rep: dict[str, Any], path: str | Path) -> list[Path]:
                     color="white" if inside else "black", fontweight="bold")
         ax.set_xticks(x, [b[0] for b in bars], fontsize=8)
         ax.axhline(95, color="grey", ls=":", lw=1)
-        ax.text(0.99, 95.5, "95%", color="grey", fontsize=7, ha="right", va="bottom",
-                transform=ax.get_yaxis_transform())
+        ax.text(1.01, 95, "95%", color="grey", fontsize=7, ha="left", va="center",
+                transform=ax.get_yaxis_transform())  # outside the bars
     else:
         ax.text(0.5, 0.5, "no Monte Carlo or physics runs", ha="center", va="center",
                 transform=ax.transAxes)
@@ -112,7 +125,10 @@ def plot_validation(rep: dict[str, Any], path: str | Path) -> list[Path]:
         n = max(len(m_nom), len(m_rob))
         allm = [v for v in m_nom + m_rob if v > 0]
         if allm and max(allm) > 20 * min(allm):
+            from matplotlib.ticker import FuncFormatter
+
             ax.set_yscale("log")
+            ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}°"))
         ax.set_xticks(np.arange(2, 2 + n))
         ax.set_xlabel("action (the first meets an unknown orientation)")
         ax.set_ylabel("margin (°)")
