@@ -38,6 +38,32 @@ def caught(monkeypatch: pytest.MonkeyPatch) -> list[Any]:
     return figs
 
 
+@pytest.fixture
+def caught_validation(monkeypatch: pytest.MonkeyPatch) -> list[Any]:
+    """The figures :func:`partfeeder.render.validation.plot_validation` saves."""
+    import matplotlib.pyplot as plt
+
+    figs: list[Any] = []
+    monkeypatch.setattr(plt.Figure, "savefig", lambda fig, *a, **k: figs.append(fig)
+                        if fig not in figs else None)
+    return figs
+
+
+def _legend_names(fig: Any) -> set[str]:
+    legends = [*fig.legends, *(ax.get_legend() for ax in fig.axes if ax.get_legend())]
+    return {t.get_text() for lg in legends for t in lg.get_texts()}
+
+
+def _scale_bar(fig: Any) -> str:
+    """The text of the figure's scale bar (a length and its unit)."""
+    import re
+
+    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+    found = [t for t in texts if re.fullmatch(r"\d+(\.\d+)? [a-z]+", t)]
+    assert found, f"no scale bar in {texts}"
+    return found[0]
+
+
 def _title(fig: Any) -> str:
     sup = fig._suptitle.get_text() if fig._suptitle is not None else ""
     return " ".join([sup, *(ax.get_title() for ax in fig.axes)]).strip()
@@ -75,7 +101,10 @@ def test_push_figures(caught, tmp_path):
     plot_push_plan(part, pp, tmp_path / "p")
     fn, plan = caught
     _check(fn, units=("[mm]", "φ"))
-    _check(plan, legend=False)  # pictures of the part, one kind of mark
+    _check(plan)  # pictures of the part: a legend of its marks, no axes
+    assert {"part", "centre of mass", "jaw (pushes up)"} <= _legend_names(plan)
+    assert _scale_bar(plan).endswith(" mm")
+    assert "degrees" in _title(plan)  # what the number under each drawing is
 
 
 def test_squeeze_figures(caught, tmp_path):
@@ -87,7 +116,9 @@ def test_squeeze_figures(caught, tmp_path):
     plot_grasp_plan(plan_grasp(part, "squeeze"), tmp_path / "p")
     fn, plan = caught
     _check(fn, units=("[mm]", "direction"))
-    _check(plan, legend=False)
+    _check(plan)
+    assert {"part", "centre of mass", "jaws 1 and 2"} <= _legend_names(plan)
+    assert _scale_bar(plan).endswith(" mm")
 
 
 def test_fence_layout_figure(caught, tmp_path):
@@ -115,9 +146,16 @@ def test_trap_figure(caught, tmp_path):
     from partfeeder.devices import get_device
     from partfeeder.render.traps import plot_trap_design
 
-    d = get_device("trap").design(example_part(), kind="gap")
-    plot_trap_design(d.raw, tmp_path / "t")
-    _check(caught[0], units=("x along track (mm)", "y from the railing (mm)"), legend=False)
+    for kind in ("gap", "canyon"):
+        d = get_device("trap").design(example_part(), kind=kind)
+        plot_trap_design(d.raw, tmp_path / kind)
+    for fig in caught:
+        _check(fig, units=("x along track (mm)", "y from the railing (mm)"))
+        assert {"track", "cut-out of the trap", "railing", "centre of mass: fed"} <= \
+            _legend_names(fig)
+        title = _title(fig)
+        assert "mm" in fig._suptitle.get_text()  # the trap's parameters with their unit
+        assert "e-" not in title and "e+" not in title  # no 8.13e-16 for 0
 
 
 def test_pull_figures(caught, tmp_path):
@@ -128,9 +166,12 @@ def test_pull_figures(caught, tmp_path):
     pp = dev.design(example_part(), dev.parse_options()).raw
     plot_pull_model(pp.model, pp.functions, tmp_path / "m")
     plot_pull_plan(pp, tmp_path / "p")
-    model, _plan = caught
-    _check(model, units=("[mm]", "[°]"), legend=False)
-    _check(_plan, legend=False)
+    model, plan = caught
+    _check(model, units=("[mm]", "[°]", "x, part frame (mm)"))
+    assert {"centre of mass", "stable vertex v_i", "unstable contact"} <= _legend_names(model)
+    _check(plan, units=("x, part frame (mm)", "y, world frame (mm)"))
+    assert {"finger: straight move", "finger: slide along the rim", "part before the pull",
+            "part after the pull"} <= _legend_names(plan)
 
 
 def test_jaw3d_figures(caught, tmp_path):
@@ -147,7 +188,43 @@ def test_jaw3d_figures(caught, tmp_path):
     names = {t.get_text() for ax in jaw.axes if ax.get_legend() for t in
              ax.get_legend().get_texts()}
     assert "first: meets an unknown pose" in names  # the grey bar is explained
-    _check(resting, legend=False)
+    _check(resting, units=("x (mm)", "y (mm)", "z (mm)"))
+    assert {"part", "resting facet", "primary plane z = 0"} <= _legend_names(resting)
+
+
+def test_fence_labels_do_not_overlap():
+    """Fences mounted close together on one rail share one label ("3, 4")."""
+    from types import SimpleNamespace
+
+    from partfeeder.render.fences import _fence_labels
+
+    def fence(side: str, y: float) -> SimpleNamespace:
+        return SimpleNamespace(side=side, mount=(0.0 if side == "left" else 800.0, y))
+
+    lay = SimpleNamespace(belt_length=2000.0, fences=[
+        fence("right", 1900), fence("right", 1600), fence("right", 1230), fence("right", 1205),
+        fence("left", 1210)])
+    labels = [(t, side) for t, side, _ in _fence_labels(lay)]
+    assert labels == [("1", "right"), ("2", "right"), ("3, 4", "right"), ("5", "left")]
+
+
+def test_validation_figure(caught_validation, tmp_path):
+    from partfeeder.devices import get_device
+    from partfeeder.render.validation import plot_validation
+    from partfeeder.validation.report import validate_design
+    from partfeeder.validation.tolerance import ToleranceSpec
+
+    dev = get_device("push")
+    data = dev.design(example_part(), dev.parse_options()).to_json()
+    rep = validate_design(data, trials=20, seed=0, spec=ToleranceSpec.parse("default"),
+                          robust=True, robust_extra=1)
+    plot_validation(rep, tmp_path / "v")
+    fig = caught_validation[0]
+    _check(fig, units=("success probability (%)", "margin (°)",
+                       "largest action error in the instance (°)"))
+    title = fig._suptitle.get_text()
+    assert "push plan" in title and "tolerances" in title and "physics" not in title
+    assert "partfeeder/" not in title  # no schema ids for people
 
 
 @pytest.mark.slow
