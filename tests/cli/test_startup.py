@@ -81,7 +81,9 @@ def test_plain_values_convert_as_typer_does(annotation, text, expected) -> None:
     from typer.models import OptionInfo
     from typer.testing import CliRunner
 
-    import partfeeder.cli.main  # noqa: F401 - installs the fast path
+    from partfeeder.cli.startup import plain_value_coercion
+
+    plain_value_coercion()  # what partfeeder.cli.main.main does first
 
     seen = []
 
@@ -108,7 +110,9 @@ def test_bad_values_get_typers_message(annotation, text) -> None:
     import typer
     from typer.testing import CliRunner
 
-    import partfeeder.cli.main  # noqa: F401
+    from partfeeder.cli.startup import plain_value_coercion
+
+    plain_value_coercion()
 
     def cmd(value=typer.Option(..., "--value")) -> None:  # type: ignore[no-untyped-def]
         pass

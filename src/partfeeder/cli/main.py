@@ -24,9 +24,6 @@ __all__ = ["app", "main"]
 #: the app with every command (built on first use, see :func:`__getattr__`)
 app: typer.Typer
 
-single_threaded_blas()
-no_pydantic_plugins()
-plain_value_coercion()
 
 _APP_SETTINGS = {
     "name": "partfeeder",
@@ -159,6 +156,11 @@ def main(argv: list[str] | None = None) -> None:
     """
     import sys
 
+    # start-up (partfeeder.cli.startup): for this command's process only, not
+    # on import, so that importing this module changes nothing elsewhere
+    single_threaded_blas()
+    no_pydantic_plugins()
+    plain_value_coercion()
     cx = _click_exceptions()
     args = sys.argv[1:] if argv is None else list(argv)
     try:
