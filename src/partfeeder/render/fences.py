@@ -101,6 +101,23 @@ def _fence_labels(layout: BeltLayout,
     return out
 
 
+def _arrow_span(layout: BeltLayout) -> tuple[float, float]:
+    """Where the belt-direction arrow goes beside the right rail, as fractions
+    of the belt length: the highest span clear of the right rail's fence
+    labels.
+
+    >>> from types import SimpleNamespace as N
+    >>> _arrow_span(N(belt_length=100.0, fences=[N(side="right", mount=(1, 81))]))
+    (0.6, 0.72)
+    """
+    right = [float(f.mount[1]) / layout.belt_length for f in layout.fences
+             if f.side == "right"]
+    for top in (0.92, 0.72, 0.52, 0.32, 0.12):
+        if all(not (top - 0.16 < y < top + 0.04) for y in right):
+            return round(top - 0.12, 2), top
+    return 0.80, 0.92
+
+
 def _fixed_locator(length: float) -> Any:
     from matplotlib.ticker import FixedLocator
 
@@ -178,7 +195,8 @@ def plot_layout(
         if k == 0:
             ax.set_ylabel(f"y along the belt, upstream + ({part.units})", fontsize=8)
         ax.set_xlabel(f"x across the belt ({part.units})", fontsize=8)
-        ax.annotate("", xy=(1.04 * W, 0.80 * Lb), xytext=(1.04 * W, 0.92 * Lb),
+        lo, hi = _arrow_span(layout)
+        ax.annotate("", xy=(1.04 * W, lo * Lb), xytext=(1.04 * W, hi * Lb),
                     arrowprops={"arrowstyle": "->", "color": "#868e96"})
     sides = "".join("L" if f.side == "left" else "R" for f in layout.fences)
     head = title or (f"{part.name}: {len(layout.fences)} fences ({sides}) on a "
