@@ -63,9 +63,9 @@ def plain_value_coercion() -> None:
         from typer._param_types import coerce_cli_path
     except ImportError:  # pragma: no cover - another typer release
         return
-    param_cls = getattr(core, "_TyperParameter", None)
-    runtime_cls = getattr(_coercion, "RuntimeParam", None)
-    build = getattr(_coercion, "build_runtime_param", None)
+    param_cls: Any = getattr(core, "_TyperParameter", None)
+    runtime_cls: Any = getattr(_coercion, "RuntimeParam", None)
+    build: Any = getattr(_coercion, "build_runtime_param", None)
     if param_cls is None or runtime_cls is None or build is None or \
             getattr(param_cls, "_partfeeder_plain", False):
         return
