@@ -57,12 +57,16 @@ def deg_axis(ax: Any, axis: str = "x") -> None:
 
 def num(v: float, scale: float = 1.0) -> str:
     """A number for a figure label: three significant figures, one decimal
-    from 100 up, and rounding noise (below 1e-9 of ``scale``) shown as 0.
+    from 100 up, and rounding noise (below the length tolerance of
+    :data:`~partfeeder.tolerance.DEFAULT_TOLERANCE` relative to ``scale``)
+    shown as 0.
 
     >>> num(8.13e-16, scale=80.0), num(24.4999), num(1957.04), num(0.01234)
     ('0', '24.5', '1957.0', '0.0123')
     """
-    if abs(v) <= 1e-9 * abs(scale):
+    from partfeeder.tolerance import DEFAULT_TOLERANCE
+
+    if abs(v) <= DEFAULT_TOLERANCE.length * abs(scale):
         return "0"
     return f"{v:.1f}" if abs(v) >= 100 else f"{v:.3g}"
 
@@ -82,7 +86,7 @@ def scale_bar(ax: Any, size: float, units: str, x: float, y: float) -> float:
     """
     import math
 
-    target = max(size, 1e-12) / 2
+    target = (size if size > 0 else 1.0) / 2
     p = 10 ** math.floor(math.log10(target))
     length = max((m * p for m in (1, 2, 5) if m * p <= target), default=p)
     ax.plot([x, x + length], [y, y], color="black", lw=2, solid_capstyle="butt", zorder=8)
