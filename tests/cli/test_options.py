@@ -77,3 +77,20 @@ def test_units_are_checked(capsys, cmd):
 def test_chord_tolerance_says_its_unit(name):
     p = next(p for p in _options(_commands()[name]) if "--chord-tolerance" in p.opts)  # type: ignore[attr-defined]
     assert "units" in p.help  # type: ignore[attr-defined]
+
+
+#: how an option's help names the unit of its number
+_UNIT = ("degrees", "part units", "part's units", "file's units", "seconds", "friction mu",
+         "friction coefficient")
+
+
+@pytest.mark.parametrize("name", sorted(_commands()))
+def test_every_number_option_says_its_unit(name):
+    """A decimal-number option says its unit (or that it is a friction
+    coefficient) in --help: angles in degrees, lengths in the part's units,
+    times in seconds."""
+    for p in _options(_commands()[name]):
+        if getattr(p, "hidden", False) or p.type_descriptor.annotation is not float:  # type: ignore[attr-defined]
+            continue
+        text = (p.help or "").lower()  # type: ignore[attr-defined]
+        assert any(u in text for u in _UNIT), f"{name} {p.opts}: {p.help}"  # type: ignore[attr-defined]
