@@ -581,3 +581,84 @@ def test_fuzz_families_get_squeeze_plans_and_fence_designs(family: str, seed: in
            for k, (_s, a) in enumerate(sides) if k > 0]
     ex = ExactPart.of(data["vertices"], data.get("center_of_mass"))
     assert ex.judge_plan(reo, d.period, d.final_orientation).ok, f"{family}-{seed}"
+
+
+# ------------------------------------- cleaning and the meta-stable test
+def _fence_pushes(d):  # type: ignore[no-untyped-def]
+    from partfeeder.feeders.fences.model import reorientation
+
+    sides = d.sides
+    return [reorientation(sides[k - 1][0], a, d.model.exit_angle)
+            for k, (_s, a) in enumerate(sides) if k > 0]
+
+
+def _exact_push_angles(data: dict, phis: np.ndarray) -> np.ndarray:
+    """Final contact directions of pushes of the exact input polygon."""
+    from fractions import Fraction
+
+    ex = ExactPart.of(data["vertices"], data.get("center_of_mass"))
+    out = []
+    for p in phis:
+        e = ex.push((Fraction(math.cos(p)), Fraction(math.sin(p))))
+        out.append(math.nan if e is None else ex.edge_angle(e))
+    return np.array(out)
+
+
+def test_a_close_call_of_cleaning_is_decided_on_the_input_polygon() -> None:
+    """A corner split into two points 1.2e-12 of the size apart is one vertex
+    after cleaning, and the centre of mass lies within 6e-13 of the normal
+    through the next vertex: Mason's rule on the cleaned hull made that edge
+    stable, the input polygon rolls over it; the push plan and the fence
+    design failed on the exact input (fuzz ``split-1216``)."""
+    from partfeeder.simulation.push import PushSimulator
+
+    data = fuzz_part("split", 1216)
+    part = part_from_json(data)
+    assert len(part.hull) == 4  # cleaned: the split corner is one vertex
+    # every push of the cleaned part ends where the input polygon's does,
+    # away from the basin boundaries
+    f = push_function(part)
+    phis = np.linspace(0.0, TWO_PI, 2001, endpoint=False)
+    dist = np.min(np.abs(np.remainder(phis[:, None] - f.unstable[None, :] + math.pi, TWO_PI)
+                         - math.pi), axis=1)
+    phis = phis[dist > 1e-6]
+    got = PushSimulator(part)(phis)
+    want = _exact_push_angles(data, phis)
+    assert np.all(np.abs(np.remainder(got - want + math.pi, TWO_PI) - math.pi) < 1e-9)
+    assert {round(float(x), 9) for x in f.stable} == {
+        round(ExactPart.of(data["vertices"]).edge_angle(e), 9)
+        for e in ExactPart.of(data["vertices"]).stable_edges(2 * TOL.margin)}
+    pp = plan_push(part)
+    assert exact_ok(data, pp)
+    d = design_fences(part)
+    assert verify_design(d, n_random=100).verified
+    ex = ExactPart.of(data["vertices"])
+    g = 0.99 * TOL.margin
+    assert all(ex.judge_plan(_fence_pushes(d), d.period, d.final_orientation, s).ok
+               for s in (0.0, g, -g))
+
+
+def test_basin_boundaries_of_a_part_far_from_the_origin_use_the_exact_com() -> None:
+    """A part 3e7 of its size from the origin: its float centre of mass is
+    rounded by 2e-9 of the size, which moved the basin boundaries by 5e-9
+    rad, so a fence design reporting a margin of 1.02e-7 failed with its
+    fences moved by 0.99e-7 (fuzz ``offset-2052``)."""
+    from fractions import Fraction
+
+    from partfeeder.mechanics.push import vertex_max_directions
+
+    data = fuzz_part("offset", 2052)
+    part = part_from_json(data)
+    cx, cy = part.exact_center_of_mass
+    want = [math.atan2(float(cy - Fraction(float(y))), float(cx - Fraction(float(x))))
+            % TWO_PI for x, y in np.asarray(part.hull)]
+    got = vertex_max_directions(part)
+    assert np.max(np.abs(got - np.array(want))) < 1e-14
+    d = design_fences(part)
+    assert d.plan.min_margin >= TOL.margin
+    ex = ExactPart.of(data["vertices"])
+    g = 0.99 * TOL.margin
+    assert all(ex.judge_plan(_fence_pushes(d), d.period, d.final_orientation, s).ok
+               for s in (0.0, g, -g))
+    pp = plan_push(part)
+    assert exact_ok(data, pp)

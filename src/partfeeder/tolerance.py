@@ -19,6 +19,14 @@ Meaning of the fields
     *exactly* (:func:`partfeeder.mechanics.push.edge_classes`, shared by the
     planner and the simulator; a centre of mass projecting exactly onto an
     end point is meta-stable, spec 2.2.3, and rolls on).
+``length`` and the meta-stable test
+    Cleaning moves no input vertex farther than ``length * scale`` from the
+    part's boundary, so it can turn an edge and move the foot of the centre
+    of mass along it by up to :meth:`Tolerance.cleaning_band`.  A resting
+    edge decided by less than that (the foot within the band of an end
+    point) is decided on the *input* polygon instead, exactly
+    (:mod:`partfeeder.mechanics.source`): the planner and every simulator
+    share that decision, and it is the one the part in the file makes.
 ``margin``
     The smallest margin (radians) a chosen action of a design keeps to the
     boundary of its admissible interval.  Planners never return an action
@@ -75,6 +83,12 @@ Named constants
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, TypeVar
+
+if TYPE_CHECKING:
+    import numpy as np
+
+FloatOrArray = TypeVar("FloatOrArray", float, "np.ndarray")
 
 __all__ = ["Tolerance", "DEFAULT_TOLERANCE", "ROUNDING", "ORIENTATION", "SINGLE_PRECISION"]
 
@@ -109,6 +123,31 @@ class Tolerance:
         from dataclasses import replace
 
         return replace(self, symmetry=self.near_symmetry)
+
+    def cleaning_band(self, scale: float, reach: FloatOrArray,
+                      length: FloatOrArray) -> FloatOrArray:
+        """How far (length units) the foot of the centre of mass on an edge
+        of ``length`` can move when cleaning moves the boundary by up to
+        ``self.length * scale``: the edge shifts by that and turns by up to
+        about twice that over its length, which moves the foot of a centre of
+        mass at distance ``reach`` from the edge's end point by ``reach``
+        times the turn; a factor 2 on top covers the rounding of the float
+        test.  An edge whose foot lies within this of an end point is a close
+        call of Mason's rule, decided on the input polygon (module
+        docstring).  Elementwise for arrays ``reach`` and ``length``.
+
+        Examples
+        --------
+        >>> DEFAULT_TOLERANCE.cleaning_band(2.0, 1.0, 1.0)
+        1.6e-08
+        """
+        import numpy as np
+
+        e = self.length * scale
+        band = 4.0 * e * (1.0 + np.asarray(reach) / np.maximum(length, e))
+        if isinstance(reach, np.ndarray) or isinstance(length, np.ndarray):
+            return band  # type: ignore[return-value]
+        return float(band)  # type: ignore[return-value]
 
     def same_angle(self, a: float, b: float) -> bool:
         """Whether two angles (radians, any range) are equal modulo 2*pi."""

@@ -305,6 +305,10 @@ class Part:
     #: the exact default centre of mass (the input polygon's centroid)
     exact_com: tuple[Fraction, Fraction] | None = field(default=None, repr=False,
                                                         compare=False)
+    #: the input polygon (before cleaning), where close calls of Mason's rule
+    #: are decided (:attr:`exact_source`); ``None`` for a derived part
+    source_vertices: NDArray[np.float64] | None = field(default=None, repr=False,
+                                                        compare=False)
 
     def __post_init__(self) -> None:
         if self.hull is None:
@@ -429,6 +433,7 @@ class Part:
             units=units,
             com_given=given,
             exact_com=exact,
+            source_vertices=_readonly(v_in),
         )
 
     # ------------------------------------------------------------- properties
@@ -455,6 +460,52 @@ class Part:
             cx += (xa + xb) * cr
             cy += (ya + yb) * cr
         return x0 + cx / (3 * a), y0 + cy / (3 * a)
+
+    @functools.cached_property
+    def hull_to_com(self) -> NDArray[np.float64]:
+        """``center_of_mass - hull`` per hull vertex, accurate to about one
+        ulp of the *difference*: the float centre of mass is rounded to the
+        grid of the coordinates (``1e-8`` of the size for a part ``1e8`` sizes
+        from the origin), so its residual from :attr:`exact_center_of_mass`
+        is added after the subtraction.  The directions from hull vertices to
+        the centre of mass (the maxima of the radius function, spec 2.2.1:
+        every basin boundary) are computed from this, wherever the part is."""
+        c = np.asarray(self.center_of_mass)
+        rel = c - np.asarray(self.hull)
+        if self.exact_com is not None:
+            ex = self.exact_com
+            res = np.array([float(ex[0] - Fraction(float(c[0]))),
+                            float(ex[1] - Fraction(float(c[1])))])
+            rel = rel + res
+        return _readonly(rel)
+
+    @functools.cached_property
+    def exact_source(self) -> tuple[list[tuple[int, int]], tuple[int, int], int] | None:
+        """The input polygon's strict convex hull (counter-clockwise) and the
+        exact centre of mass in one integer frame: ``(hull, com, m)``, every
+        coordinate ``x`` as the integer ``x * m`` (a float of the input or of
+        the hull is exact there); ``None`` for a part not read by
+        :meth:`from_vertices`.  No tolerance: this is the part in the file,
+        where :func:`partfeeder.mechanics.push.edge_feet` decides what
+        cleaning could have decided otherwise."""
+        if self.source_vertices is None:
+            return None
+        cx, cy = self.exact_center_of_mass
+        ratios = [float(x).as_integer_ratio()
+                  for x in np.asarray(self.source_vertices).ravel().tolist()]
+        K = max(q.bit_length() - 1 for _, q in ratios)
+        # 2**K times a multiple of both denominators of the centre of mass
+        Q = math.lcm(cx.denominator, cy.denominator)
+        m = (Q // math.gcd(Q, 1 << K)) << K
+        flat = [p * (m // q) for p, q in ratios]
+        pts = sorted(set(zip(flat[0::2], flat[1::2], strict=True)))
+
+        def left(o: tuple[int, int], a: tuple[int, int], b: tuple[int, int]) -> bool:
+            return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]) > 0
+
+        hull = monotone_chain(pts, left) if len(pts) >= 3 else pts
+        com = (int(cx * m), int(cy * m))
+        return hull, com, m
 
     @property
     def n(self) -> int:

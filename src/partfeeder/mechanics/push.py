@@ -34,7 +34,7 @@ def vertex_max_directions(part: Part, offset: float = 0.0) -> np.ndarray:
     """Direction from each hull vertex to the centre of mass, rotated back by
     ``offset``, in ``[0, 2*pi)``: where the radius function of the vertex
     peaks (spec 2.2.1), in contact directions of the jaw."""
-    rel = np.asarray(part.center_of_mass) - np.asarray(part.hull)
+    rel = part.hull_to_com  # accurate wherever the part is (not c - h in floats)
     return np.mod(np.arctan2(rel[:, 1], rel[:, 0]) - offset, 2 * math.pi)
 
 
@@ -135,7 +135,11 @@ def edge_classes(part: Part, tol: Tolerance = DEFAULT_TOLERANCE, *,
     (:func:`edge_feet`): an edge is stable iff the centre of mass projects
     *strictly* inside it; a projection exactly onto an end point is a
     meta-stable equilibrium (spec 2.2.3) and rolls on.  There is no tolerance
-    band in which floating point and the exact model could disagree; an edge
+    band in which floating point and the exact model could disagree.  Where
+    cleaning could have decided it (the foot within
+    :meth:`~partfeeder.tolerance.Tolerance.cleaning_band` of an end point),
+    the rule is decided on the input polygon, exactly
+    (:mod:`partfeeder.mechanics.source`).  An edge
     that is stable by a hair has a tiny basin, which no plan relies on (every
     action keeps ``tol.margin`` from the basin boundaries).
 
@@ -145,7 +149,14 @@ def edge_classes(part: Part, tol: Tolerance = DEFAULT_TOLERANCE, *,
     >>> edge_classes(Part.from_vertices([[0, 0], [4, 0], [5, 1]])).tolist()
     [0, -1, 0]
     """
-    _, side = edge_feet(part, offset)
+    t, side = edge_feet(part, offset)
+    if offset == 0.0 and part.source_vertices is not None:
+        # close calls that cleaning could have decided: on the input polygon
+        from partfeeder.mechanics.source import close_calls, decide_on_source
+
+        close = close_calls(part, t, tol)
+        if len(close):
+            side = decide_on_source(part, side, close, edge_contact_directions(part))
     return side
 
 

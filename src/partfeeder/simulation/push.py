@@ -60,7 +60,6 @@ def simulate_push(part: Part, phi: float, tol: Tolerance = DEFAULT_TOLERANCE,
     effective push direction is rotated by ``offset``, as for fences with
     friction)."""
     h = np.asarray(part.hull)
-    c = np.asarray(part.center_of_mass)
     n = len(h)
     theta = edge_contact_directions(part)
     phi = phi % TWO_PI
@@ -72,7 +71,8 @@ def simulate_push(part: Part, phi: float, tol: Tolerance = DEFAULT_TOLERANCE,
     else:
         # vertex k in contact: theta[k-1] < phi < theta[k]
         k = next(k for k in range(n) if _in_ccw(phi, float(theta[k - 1]), float(theta[k])))
-        beta = math.atan2(c[1] - h[k][1], c[0] - h[k][0]) - offset
+        rk = part.hull_to_com[k]  # accurate wherever the part is
+        beta = math.atan2(float(rk[1]), float(rk[0])) - offset
         # radius ~ cos(phi - beta): decreases away from beta
         e = k if math.remainder(phi - beta, TWO_PI) > 0 else (k - 1) % n
     # the edge lies flush; Mason's rule with the shared meta-stable predicate
@@ -116,10 +116,9 @@ class PushSimulator:
 
     def __init__(self, part: Part, tol: Tolerance = DEFAULT_TOLERANCE, offset: float = 0.0) -> None:
         h = np.asarray(part.hull, dtype=np.float64)
-        c = np.asarray(part.center_of_mass, dtype=np.float64)
         n = len(h)
         theta = edge_contact_directions(part)
-        rel = c - h
+        rel = part.hull_to_com  # c - h, accurate wherever the part is
         idx = np.arange(n)
         # the one stability predicate (Mason's rule decided exactly), shared
         # with the push function and simulate_push: a band of tol.angle here
