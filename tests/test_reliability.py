@@ -662,3 +662,29 @@ def test_basin_boundaries_of_a_part_far_from_the_origin_use_the_exact_com() -> N
                for s in (0.0, g, -g))
     pp = plan_push(part)
     assert exact_ok(data, pp)
+
+
+@pytest.mark.parametrize("args,what", [
+    (["push", "{tri}", "--face", "-1"], "--face"),
+    (["squeeze", "{tri}", "--face", "99999999999999999999"], "--face"),
+    (["push", "{tri}", "--plane", "qq"], "--plane"),
+    (["fences", "{tri}", "--spacing", "1e308"], "--spacing"),
+    (["fences", "{tri}", "--speed", "inf"], "--speed"),
+    (["fences", "{tri}", "--physics-trials", "10000000000"], "--physics-trials"),
+    (["trap", "{tri}", "--kind", "gap", "--jam-check", "100000000"], "--jam-check"),
+    (["plates", "{tri}", "--drops", "100000000"], "--drops"),
+    (["serve", "--workers", "100000"], "--workers"),
+    (["batch", "{tri}", "--out", "{tmp}/b", "--retries", "-1"], "--retries"),
+    (["batch", "{tri}", "--out", "{tmp}/b", "--physics", "100000000"], "--physics"),
+    (["batch", "{tri}", "--out", "{tmp}/b", "--set", "fences.seed=-1"], "--seed"),
+    (["batch", "{tri}", "--out", "{tmp}/b", "--set", "pull.trials=100000000000"], "--trials"),
+    (["push", "{tri}", "--out", "/proc/nonexistent/x"], "/proc/nonexistent"),
+])
+def test_out_of_range_options_are_refused_in_one_line(
+        files: dict[str, Path], tmp_path: Path, args: list[str], what: str) -> None:
+    """Options beyond their stated limit (docs/reliability.md), device
+    options given to ``batch --set``, and an output folder that cannot be
+    made: one line and exit 2 before any work (they were accepted, ran for
+    hours, or ended in an internal error)."""
+    args = [a.format(tri=files["tri.json"], tmp=tmp_path) for a in args]
+    assert what in one_line_error(args)

@@ -63,6 +63,8 @@ class Limits:
     min_chord: float = 1e-9
     #: nesting depth of JSON files
     json_depth: int = 64
+    #: worker processes (``serve --workers``, ``batch --jobs``, ``--dask-local``)
+    workers: int = 1024
 
     # ----------------------------------------------------------------- checks
     @staticmethod
@@ -141,6 +143,16 @@ def check_options(options: dict[str, object]) -> None:
         "max_same_side": (1, L.plan_length),
         "vertices": (3, 1000),
         "max_nodes": (1, 10**8),
+        # physics runs (seconds each) and STEP face indices
+        "physics_trials": (0, L.physics_trials),
+        "drops": (1, L.physics_trials),
+        "jam_check": (0, L.physics_trials),
+        "face": (0, L.mesh_faces),
+        # worker processes (serve, batch)
+        "workers": (1, L.workers),
+        "jobs": (1, L.workers),
+        "dask_local": (1, L.workers),
+        "retries": (0, 100),
     }
     for name, (lo, hi) in ints.items():
         v = options.get(name)
@@ -149,7 +161,10 @@ def check_options(options: dict[str, object]) -> None:
         if name == "trials" and isinstance(v, int) and v < 1:
             continue  # each command states its own smallest count
         L.check_int(opt(name), v, lo, hi)
-    positive = ("chord_tolerance", "belt_width", "track_width")
+    runs = options.get("physics")
+    if isinstance(runs, int) and not isinstance(runs, bool):  # batch: physics runs per design
+        L.check_int("--physics", runs, 0, L.physics_trials)
+    positive = ("chord_tolerance", "belt_width", "track_width", "speed", "spacing")
     for name in positive:
         if options.get(name) is not None:
             L.check_float(opt(name), options[name], 0.0, L.coordinate, open_lo=True)
@@ -159,6 +174,9 @@ def check_options(options: dict[str, object]) -> None:
     for name, (lo, hi) in finite.items():  # type: ignore[assignment]
         if options.get(name) is not None:
             L.check_float(opt(name), options[name], lo, hi)
+    plane = options.get("plane")
+    if isinstance(plane, str) and plane not in ("xy", "yz", "zx"):
+        raise InvalidInput(f"--plane {plane[:40]!r} is not a plane; use xy, yz or zx")
     for name in ("tolerance", "angles", "exit_angle", "units", "grasp", "kind", "algorithm"):
         v = options.get(name)
         if isinstance(v, str) and len(v) > 10_000:

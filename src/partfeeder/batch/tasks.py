@@ -152,6 +152,10 @@ def check_options(spec: DeviceSpec, options: Mapping[str, Any]) -> None:
     """
     try:
         devices.get_device(spec.name).parse_options(dict(options))
+        # the ranges every command checks by option name (--seed, --trials, ...)
+        from partfeeder.limits import check_options as check_ranges
+
+        check_ranges(dict(options))
     except InvalidInput as exc:
         msg = str(exc)
         raise InvalidInput(msg if spec.name in msg else f"{spec.label} options: {msg}") from None

@@ -72,6 +72,9 @@ def guarded(func: F) -> F:
             fail("input is nested too deeply", 2)
         except MemoryError:
             fail("input is too large for memory", 2)
+        except OSError as exc:  # a file or folder the command cannot read or write
+            where = f" {exc.filename}" if exc.filename else ""
+            fail(f"cannot use{where}: {exc.strerror or exc}", 2)
         except Exception as exc:  # noqa: BLE001 - last line of defence: no tracebacks
             fail(f"internal error: {type(exc).__name__}: {exc}", 1)
 
