@@ -176,7 +176,7 @@ def check_options(options: dict[str, object]) -> None:
             L.check_float(opt(name), options[name], lo, hi)
     plane = options.get("plane")
     if isinstance(plane, str) and plane not in ("xy", "yz", "zx"):
-        raise InvalidInput(f"--plane {plane[:40]!r} is not a plane; use xy, yz or zx")
+        raise InvalidInput(f"--plane: unknown plane {plane[:40]!r}: use one of xy, yz, zx")
     for name in ("tolerance", "angles", "exit_angle", "units", "grasp", "kind", "algorithm"):
         v = options.get(name)
         if isinstance(v, str) and len(v) > 10_000:
