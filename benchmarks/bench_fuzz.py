@@ -23,12 +23,14 @@ file:
 A push plan, squeeze plan and frictionless fence design exist for every part
 (spec 2.2, 3.1), so any "no design" is false.
 
-Run::
+Run (sharded and resumable: one JSON per shard in ``--out``)::
 
-    nice -n 10 python3 benchmarks/bench_fuzz.py --parts 20000 [--start 0] [--jobs 1]
+    nice -n 15 python3 benchmarks/bench_fuzz.py --seeds 0:20250 --shard 450 --out /tmp/fuzz
+    python3 benchmarks/bench_fuzz.py --out /tmp/fuzz --summary
 
 Prints a table of counts per family and the totals (the numbers of
-``docs/reliability.md``).
+``docs/reliability.md``); exit status 1 when any column but ``refused`` is
+not zero.
 """
 
 from __future__ import annotations
