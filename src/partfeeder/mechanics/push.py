@@ -12,14 +12,24 @@ import math
 
 import numpy as np
 
+from partfeeder.arrays import readonly
+from partfeeder.errors import InvalidInput
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.steps import StepFunction
 from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING, Tolerance
 
 __all__ = [
     "push_function", "edge_contact_directions", "vertex_max_directions", "half_steps",
-    "edge_feet", "edge_classes",
+    "edge_feet", "edge_classes", "SCALAR_MAX_VERTICES",
 ]
+
+#: hulls of at most this many vertices are classified and turned into a step
+#: function on Python floats (:func:`edge_classes`, :func:`push_function`):
+#: numpy's cost per call exceeds the arithmetic there; the results are the
+#: same (the tests compare both paths)
+SCALAR_MAX_VERTICES = 64
+
+_EPS = float(np.finfo(np.float64).eps)
 
 
 def edge_contact_directions(part: Part) -> np.ndarray:
@@ -145,8 +155,99 @@ def edge_classes(part: Part, tol: Tolerance = DEFAULT_TOLERANCE, *,
     >>> edge_classes(Part.from_vertices([[0, 0], [4, 0], [5, 1]])).tolist()
     [0, -1, 0]
     """
-    _, side = edge_feet(part, offset)
+    key = (id(part), float(offset))
+    hit = _CLASSES.get(key)
+    if hit is not None and hit[0] is part:
+        return hit[1]
+    side = None
+    if len(part.hull) <= SCALAR_MAX_VERTICES:
+        side = _scalar_sides(part, offset)
+    if side is None:
+        side = edge_feet(part, offset)[1]
+    side.setflags(write=False)
+    if len(_CLASSES) >= _CLASSES_SIZE:
+        _CLASSES.pop(next(iter(_CLASSES)))
+    _CLASSES[key] = (part, side)
     return side
+
+
+#: the last few parts' edge classes per offset (read-only): the design's push
+#: functions and the verification's simulators ask for the same ones; the part
+#: is kept in the entry, so its ``id`` stays valid
+_CLASSES: dict[tuple[int, float], tuple[Part, np.ndarray]] = {}
+_CLASSES_SIZE = 16
+
+
+def _scalar_sides(part: Part, offset: float) -> np.ndarray | None:
+    """``edge_feet(part, offset)[1]`` on Python floats (small hulls).
+
+    Only the side enters the result, and it is decided outside a rounding-error
+    band around ``t = 0`` and ``t = 1`` (where an error far below the band
+    cannot change it) and exactly inside it, so the few ulps by which these
+    operations may differ from the array ones cannot change a side.  ``None``
+    when a division by zero needs the array path's IEEE semantics."""
+    h = part.hull.tolist()
+    cx, cy = part.center_of_mass.tolist()
+    n = len(h)
+    absc = max(abs(cx), abs(cy))
+    theta = edge_contact_directions(part).tolist() if offset != 0.0 else None
+    side: list[int] = []
+    close: list[int] = []
+    try:
+        for k in range(n):
+            ax, ay = h[k]
+            bx, by = h[(k + 1) % n]
+            dx, dy = bx - ax, by - ay
+            rx, ry = cx - ax, cy - ay
+            if theta is None:
+                L = math.hypot(dx, dy)
+                t = (rx * dx + ry * dy) / (L * L)
+            else:
+                ux, uy = math.cos(theta[k] + offset), math.sin(theta[k] + offset)
+                cr = dx * uy - dy * ux
+                t = (rx * uy - ry * ux) / cr
+                L = abs(cr)
+            mag = max(abs(ax), abs(ay)) + max(abs(bx), abs(by)) + absc
+            band = 1e3 * _EPS * (mag / L) * (1.0 + abs(t)) + ROUNDING
+            side.append(-1 if t <= 0 else 1 if t >= 1 else 0)
+            if abs(t) <= band or abs(t - 1) <= band:
+                close.append(k)
+    except ZeroDivisionError:
+        return None
+    if close:
+        ce = part.exact_center_of_mass
+        u = None
+        if theta is not None:  # the exact test takes the push direction's floats: numpy's
+            th = edge_contact_directions(part)
+            u = np.stack([np.cos(th + offset), np.sin(th + offset)], axis=1)
+        for k in close:
+            a, b = h[k], h[(k + 1) % n]
+            uk = None if u is None else u[k]
+            if _exact_side(ce, a, b, uk, 0) <= 0:  # type: ignore[arg-type]
+                side[k] = -1
+            elif _exact_side(ce, a, b, uk, 1) >= 0:  # type: ignore[arg-type]
+                side[k] = 1
+            else:
+                side[k] = 0
+    return np.array(side, dtype=np.int64)
+
+
+def _step_function(stable: list[float], lower: list[float]) -> StepFunction:
+    """``StepFunction.from_steps(stable, lower, merge=False)`` on Python
+    floats (the same operations: ``%`` is numpy's ``mod`` on floats, a stable
+    sort is ``argsort(kind="stable")``), for the few steps of a small part."""
+    C = float(2 * math.pi)
+    if not stable or len(stable) != len(lower):
+        raise InvalidInput("a step function needs as many lower boundaries as stable values")
+    s = [x % C for x in stable]
+    lo = [x - (x - y) % C for x, y in zip(s, lower, strict=True)]
+    order = sorted(range(len(s)), key=s.__getitem__)
+    s = [s[i] for i in order]
+    lo = [lo[i] for i in order]
+    up = lo[1:] + [lo[0] + C]
+    if not all(a < x < b for a, x, b in zip(lo, s, up, strict=True)):
+        raise InvalidInput("step boundaries do not interleave with the stable orientations")
+    return StepFunction(readonly(s), readonly(lo), readonly(up), C)
 
 
 def push_function(
@@ -184,33 +285,32 @@ def push_function(
     >>> round(f.period(), 6)
     1.570796
     """
-    h = np.asarray(part.hull)
-    n = len(h)
-    theta = edge_contact_directions(part)
-    beta = vertex_max_directions(part, offset)
-    cls = edge_classes(part, tol, offset=offset)
-    # vertex k (between edge k-1 and edge k) is an unstable equilibrium iff
-    # edge k-1 does not roll over it and edge k does not roll back over it
-    is_max = (np.roll(cls, 1) <= 0) & (cls >= 0)
+    # Python floats and ints (``tolist``: the same values), one pass
+    theta: list[float] = edge_contact_directions(part).tolist()
+    beta: list[float] = vertex_max_directions(part, offset).tolist()
+    cls: list[int] = edge_classes(part, tol, offset=offset).tolist()
+    n = len(theta)
+    two_pi = 2 * math.pi
     events: list[tuple[float, int]] = []  # (angle, +1 stable / -1 max)
-    theta_prev = np.concatenate([theta[-1:], theta[:-1]])
     for k in range(n):
         if cls[k] == 0:
-            events.append((float(theta[k]), 1))
-        if is_max[k]:
+            events.append((theta[k], 1))
+        # vertex k (between edge k-1 and edge k) is an unstable equilibrium iff
+        # edge k-1 does not roll over it and edge k does not roll back over it
+        if cls[k - 1] <= 0 and cls[k] >= 0:
             # beta lies in the vertex's normal cone (theta_prev, theta); lift it there
             # (strictly: a hair, far below every planning margin, keeps the
             # maximum apart from the stable directions of the two edges)
-            a0 = float(theta_prev[k])
-            span = (float(theta[k]) - a0) % (2 * math.pi)
+            a0 = theta[k - 1]
+            span = (theta[k] - a0) % two_pi
             hair = min(span / 3.0, 1e-14)
-            b = a0 + min(max((float(beta[k]) - a0) % (2 * math.pi), hair), span - hair)
-            events.append((b % (2 * math.pi), -1))
+            b = a0 + min(max((beta[k] - a0) % two_pi, hair), span - hair)
+            events.append((b % two_pi, -1))
     events.sort()
     kinds = [e[1] for e in events]
     # rotate so that the list starts with a maximum
     first_max = kinds.index(-1)
-    events = events[first_max:] + [(a + 2 * math.pi, k) for a, k in events[:first_max]]
+    events = events[first_max:] + [(a + two_pi, k) for a, k in events[:first_max]]
     stable, lower = [], []
     last_max = None
     for a, kind in events:
@@ -222,4 +322,6 @@ def push_function(
             lower.append(last_max)
     # the meta-stable edges are already gone (edge_classes): merging again on
     # the rounded differences could disagree with the simulator
+    if len(stable) <= SCALAR_MAX_VERTICES:
+        return _step_function(stable, lower)
     return StepFunction.from_steps(stable, lower, tol=tol, merge=False)

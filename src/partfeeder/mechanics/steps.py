@@ -196,7 +196,7 @@ class StepFunction:
         while len(s) > 1:
             n = len(s)
             widths = [u - a for a, u in zip(lo, up, strict=True)]
-            j = int(np.argmin(widths))
+            j = min(range(n), key=widths.__getitem__)  # the first minimum, as argmin
             if widths[j] < width:
                 widest = max(widest, widths[j])
                 k, m = (j - 1) % n, (j + 1) % n
@@ -207,7 +207,7 @@ class StepFunction:
             # two stable orientations closer than ``width`` (an edge split
             # into two nearly collinear ones): one step, the wider one's
             gaps = [(s[(i + 1) % n] + (C if i == n - 1 else 0.0)) - s[i] for i in range(n)]
-            i = int(np.argmin(gaps))
+            i = min(range(n), key=gaps.__getitem__)
             if gaps[i] >= width:
                 break
             widest = max(widest, gaps[i])
@@ -236,6 +236,12 @@ class StepFunction:
         m = N // q
         d = C / q
         dev = 0.0
+        if N <= 64:  # on Python floats: the same operations, no numpy cost per call
+            for arr in (self.stable, self.lower):
+                a = arr.tolist()
+                shifted = a[m:] + [x + C for x in a[:m]]
+                dev = max(dev, max(abs(y - x - d) for x, y in zip(a, shifted, strict=True)))
+            return dev
         for arr in (self.stable, self.lower):
             a = np.asarray(arr)
             shifted = np.roll(a, -m)

@@ -41,16 +41,14 @@ values need not lie in their steps.  The pulling finger on a symmetric part
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 
 import numpy as np
 
+from partfeeder.planning import small
 from partfeeder.planning.intervals import _INF, level_search, window_width
 from partfeeder.planning.plan import Plan
 from partfeeder.planning.system import (
-    ScalarShift,
-    ShiftResponse,
     TransferSystem,
     Transition,
     step_table,
@@ -59,10 +57,11 @@ from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = ["output_sensitive_plan", "SparseMin", "PairMin", "SCALAR_MAX_STATES"]
 
-#: up to this many states a level step of a :class:`~partfeeder.planning.ShiftResponse`
-#: runs on Python scalars (:meth:`_ContinuousLevel.scalar_call`: the same
-#: candidates, ties and arithmetic as the array version, which numpy's cost per
-#: call makes slower on a few elements); ``0`` turns it off
+#: up to this many states a system of :class:`~partfeeder.planning.ShiftResponse`
+#: responses is planned on Python scalars from start to end
+#: (:func:`partfeeder.planning.small.small_plan`: the same level set-up,
+#: candidates, ties, arithmetic and plan construction as the array version,
+#: which numpy's cost per call makes slower on a few elements); ``0`` turns it off
 SCALAR_MAX_STATES = 16
 
 
@@ -218,73 +217,10 @@ class _ContinuousLevel:
         else:
             self.q_rows = rows
             self.aligned = np.ones(len(rows), dtype=bool)
-        self.scalar: ScalarShift | None = None
-        if isinstance(self.R, ShiftResponse) and m <= SCALAR_MAX_STATES:
-            self.scalar = ScalarShift(self.R)
-            self.s_X = [float(x) for x in X]
-            self.s_X2 = [float(x) for x in X2]
-            self.s_plo = [float(x) for x in self.p_lo]
-            self.s_tgt = [int(x) for x in self.tgt]
-            self.s_rows = [int(x) for x in self.q_rows]
-            self.s_aligned = [bool(x) for x in self.aligned]
-            if not self.all_aligned and len(self.q_rows):
-                self.s_tab = [int(x) for x in self.q_tab]
-                self.s_lo = [int(x) for x in self.q_lo]
-                self.s_hi = [int(x) for x in self.q_hi]
-
-    def scalar_call(self, Lsrc: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """:meth:`__call__` on Python scalars (small systems): each range
-        minimum is the leftmost minimum of its range, as the sparse tables
-        give it; candidates are taken in the same order, ties to the first."""
-        S = self.scalar
-        assert S is not None
-        m, C, eps, tr, X = self.m, float(self.C), float(self.eps), self.tr, self.s_X
-        lo_tr, hi_tr = float(tr.lo), float(tr.hi)
-        L = [int(x) for x in Lsrc]
-        inf = math.inf
-        D = []
-        for j in range(m):
-            if L[j] < _INF:
-                r = j + L[j]
-                D.append(X[r % m] + C * (r // m) - X[j])
-            else:
-                D.append(inf)
-        best_len = [int(_INF)] * m
-        best_alpha = [0.0] * m
-        best_src = [-1] * m
-        if self.s_rows:
-            if self.all_aligned:
-                j0 = min(range(m), key=D.__getitem__)
-                js = [j0] * len(self.s_rows)
-            else:
-                D2 = D + D
-                vals = (D2, [x + d for x, d in zip(self.s_X2, D2, strict=True)])
-                js = [min(range(lo, hi), key=vals[t].__getitem__) % m
-                      for t, lo, hi in zip(self.s_tab, self.s_lo, self.s_hi, strict=True)]
-            for r, j, al in zip(self.s_rows, js, self.s_aligned, strict=True):
-                alpha = (lo_tr + (self.s_plo[r] - X[j] - lo_tr) % C + eps) if al else \
-                    lo_tr + eps
-                if not (D[j] < inf and lo_tr < alpha < hi_tr):
-                    continue
-                gl = S.lifted(j, alpha)
-                ln = min(S.lifted(j + L[j], alpha) - gl, m - 1)
-                i = self.s_tgt[r]
-                if gl % m != i:
-                    continue
-                a1, b1 = S.preimage(j, gl, gl + ln)
-                a2, b2 = S.preimage(j + L[j], gl, gl + ln)
-                if not min(b1, b2, hi_tr) - max(a1, a2, lo_tr) > 2 * eps:
-                    continue
-                if ln < best_len[i]:
-                    best_len[i], best_alpha[i], best_src[i] = ln, alpha, j
-        return (np.array(best_len, dtype=np.int64), np.array(best_alpha, dtype=np.float64),
-                np.array(best_src, dtype=np.int64))
 
     def __call__(
         self, Lsrc: np.ndarray, tables: Callable[[], tuple[np.ndarray, PairMin]]
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        if self.scalar is not None:
-            return self.scalar_call(Lsrc)
         m, C, eps, tr, X = self.m, self.C, self.eps, self.tr, self.X
         best_len = np.full(m, _INF, dtype=np.int64)
         best_alpha = np.zeros(m)
@@ -392,6 +328,8 @@ def output_sensitive_plan(
             raise ValueError(f"output_sensitive_plan needs shift responses (step maps of "
                              f"winding 1); mode {t!r} has {type(R).__name__}")
 
+    if small.applies(system, SCALAR_MAX_STATES):
+        return small.small_plan(system, tol, max_levels)
     m = system.m
     C = system.circumference
     X = np.asarray(system.positions, dtype=np.float64)

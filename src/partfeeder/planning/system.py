@@ -119,6 +119,8 @@ def nearest_on_circle(values: ArrayLike, positions: ArrayLike, C: float) -> NDAr
     v = np.asarray(values, dtype=np.float64)
     pos = np.asarray(positions, dtype=np.float64)
     m = len(pos)
+    if m <= _SCALAR_NEAREST and len(v) <= _SCALAR_NEAREST:
+        return np.array(_nearest_scalar(v.tolist(), pos.tolist(), float(C)), dtype=np.int64)
     order = np.argsort(np.mod(pos, C), kind="stable")
     srt = np.mod(pos, C)[order]
     r = np.mod(v, C)
@@ -132,6 +134,33 @@ def nearest_on_circle(values: ArrayLike, positions: ArrayLike, C: float) -> NDAr
         best = np.where(better, idx, best)
         best_d = np.where(better, d, best_d)
     return best
+
+
+#: up to this many values and positions :func:`nearest_on_circle` runs on
+#: Python floats (the same operations, :func:`_nearest_scalar`)
+_SCALAR_NEAREST = 64
+
+
+def _nearest_scalar(v: list[float], pos: list[float], C: float) -> list[int]:
+    """:func:`nearest_on_circle` on Python floats: the same candidates, the
+    same arithmetic (``%`` is numpy's ``mod`` on floats) and the same ties."""
+    m = len(pos)
+    red = [p % C for p in pos]
+    order = sorted(range(m), key=red.__getitem__)
+    srt = [red[i] for i in order]
+    half = C / 2
+    out = []
+    for x in v:
+        r = x % C
+        k = bisect.bisect_left(srt, r)
+        best, best_d = -1, math.inf
+        for cand in ((k - 1) % m, k % m, (k + 1) % m):
+            idx = order[cand]
+            d = abs((r - pos[idx] + half) % C - half)
+            if d < best_d or (d == best_d and idx < best):
+                best, best_d = idx, d
+        out.append(best)
+    return out
 
 
 def step_table(response: object) -> tuple[NDArray[np.float64], NDArray[np.float64],
@@ -172,7 +201,11 @@ class ShiftResponse:
         (O(m log m): :func:`nearest_on_circle`)."""
         pos = np.asarray(positions, dtype=np.float64)
         sos = nearest_on_circle(function.stable, pos, function.circumference)
-        if np.any(np.diff(sos) <= 0):
+        if len(sos) <= _SCALAR_NEAREST:
+            ls = sos.tolist()
+            if any(b <= a for a, b in zip(ls, ls[1:], strict=False)):
+                raise InvalidInput("push-function stable values do not match the states in order")
+        elif np.any(np.diff(sos) <= 0):
             raise InvalidInput("push-function stable values do not match the states in order")
         return cls(function, pos, sos)
 
@@ -246,13 +279,24 @@ class ScalarShift:
 
     def __init__(self, R: ShiftResponse) -> None:
         f = R.function
-        self.pos = [float(x) for x in R.positions]
-        self.sos = [int(x) for x in R.state_of_step]
-        self.lower = [float(x) for x in f.lower]
-        self.upper = [float(x) for x in f.upper]
+        # ``tolist`` gives the same Python floats and ints as ``float(x)`` per element
+        self.pos: list[float] = np.asarray(R.positions, dtype=np.float64).tolist()
+        self.sos: list[int] = np.asarray(R.state_of_step, dtype=np.int64).tolist()
+        self.lower: list[float] = np.asarray(f.lower, dtype=np.float64).tolist()
+        self.upper: list[float] = np.asarray(f.upper, dtype=np.float64).tolist()
         self.C = float(f.circumference)
         self.N = len(self.lower)
         self.m = len(self.pos)
+
+    @staticmethod
+    def of(R: ShiftResponse) -> ScalarShift:
+        """The :class:`ScalarShift` of ``R``, built once per response (kept
+        on the frozen response, which never changes)."""
+        hit = R.__dict__.get("_scalar")
+        if hit is None:
+            hit = ScalarShift(R)
+            object.__setattr__(R, "_scalar", hit)
+        return hit  # type: ignore[no-any-return]
 
     def x(self, s: int) -> float:
         """Position of the lifted state ``s``."""

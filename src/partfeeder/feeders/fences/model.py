@@ -337,10 +337,16 @@ def fence_functions(
     hit = _FUNCTIONS.get(key)
     if hit is not None and hit[0] is part:
         return dict(hit[1])
-    out = {}
+    out: dict[str, StepFunction] = {}
     for side in SIDES:
+        off = side_offset(side, friction)
+        if out and off == 0.0:
+            # no friction: both sides push along the normal (offsets 0 and -0,
+            # the same function to the bit), one function for both
+            out[side] = out["left"]
+            continue
         try:
-            out[side] = push_function(part, tol, offset=side_offset(side, friction))
+            out[side] = push_function(part, tol, offset=off)
         except (ValueError, AssertionError) as exc:  # no maximum / no stable edge left
             raise NoDesignExists(
                 f"with friction mu={friction:g} part {part.name!r} has no stable edge on a {side} "
@@ -362,12 +368,13 @@ def merge_angles(
     >>> merge_angles([[0.5, 2.0], [0.5 + 1e-12, 3.0]], 2 * math.pi).tolist()
     [0.5, 2.0, 3.0]
     """
-    allpos = np.sort(np.mod(np.concatenate([np.asarray(g, dtype=float) for g in groups]),
-                            circumference))
-    keep = [float(allpos[0])]
+    C = float(circumference)
+    # Python floats (``%`` is numpy's ``mod`` on floats): the same sorted values
+    allpos = sorted(x % C for g in groups for x in np.asarray(g, dtype=float).tolist())
+    keep = [allpos[0]]
     for x in allpos[1:]:
         if x - keep[-1] > tol.angle:
-            keep.append(float(x))
+            keep.append(x)
     if len(keep) > 1 and keep[0] + circumference - keep[-1] <= tol.angle:
         keep.pop()
     return np.array(keep)
