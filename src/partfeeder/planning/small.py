@@ -125,6 +125,12 @@ class _Continuous:
             tab = [0] * len(rows)
         self.rows, self.tab, self.qlo, self.qhi = rows, tab, qlo, qhi
         self.X2 = X2
+        # one tuple per query, in candidate order: (table, range, p_lo, target)
+        if self.all_aligned or not tgt:
+            self.queries = [(0, 0, 0, p_lo[r], tgt[r]) for r in rows]
+        else:
+            self.queries = [(t, lo, hi, p_lo[r], tgt[r])
+                            for r, t, lo, hi in zip(rows, tab, qlo, qhi, strict=True)]
 
     def __call__(self, L: list[int], D: list[float], D2: list[float], R2: list[float],
                  best: _Best, src_mode: int) -> None:
@@ -142,24 +148,22 @@ class _Continuous:
         S, m, C, eps, X = self.S, self.m, self.C, self.eps, self.X
         lo_tr, hi_tr = self.lo_tr, self.hi_tr
         bl, ba, bm, bs = best
-        if self.all_aligned:
-            j0 = min(range(m), key=D.__getitem__)
-            js = [j0] * len(self.rows)
-        else:
-            vals = (D2, R2)
-            js = [min(range(lo, hi), key=vals[t].__getitem__) % m
-                  for t, lo, hi in zip(self.tab, self.qlo, self.qhi, strict=True)]
+        aligned_all = self.all_aligned
+        j = D.index(min(D)) if aligned_all else 0  # the leftmost minimum, as np.argmin
         two = 2 * eps
         inf = math.inf
-        p_lo, tgt = self.p_lo, self.tgt
         pos, sos, lower, upper = S.pos, S.sos, S.lower, S.upper
         SC, N, lower0 = S.C, S.N, S.lower[0]
         floor, bisect_right, bisect_left = math.floor, bisect.bisect_right, bisect.bisect_left
-        for r, j, t in zip(self.rows, js, self.tab, strict=True):
+        for t, lo, hi, plo, i in self.queries:
+            if not aligned_all:
+                # the range minimum: its leftmost minimum, as the sparse tables give it
+                seg = (D2 if t == 0 else R2)[lo:hi]
+                j = (lo + seg.index(min(seg))) % m
             if not D[j] < inf:
                 continue
             # aligned: the first lift of p_lo - x_j at or above lo; else the smallest
-            alpha = (lo_tr + (p_lo[r] - X[j] - lo_tr) % C + eps) if t == 0 else lo_tr + eps
+            alpha = (lo_tr + (plo - X[j] - lo_tr) % C + eps) if t == 0 else lo_tr + eps
             if not lo_tr < alpha < hi_tr:
                 continue
             # gl = S.lifted(j, alpha)
@@ -168,7 +172,6 @@ class _Continuous:
             w = floor((phi - lower0) / SC)
             k = bisect_right(lower, phi - w * SC) - 1 + N * w
             gl = sos[k % N] + m * (k // N)
-            i = tgt[r]
             if gl % m != i:
                 continue
             jr = j + L[j]
@@ -281,10 +284,14 @@ def small_plan(
                     _modular(scal[tr.target], mod_angles[k], cur, m, best, src_mode)
             newL[t2] = best[0]
             par[t2] = best[1:]
-        if not any(a < b for t in modes for a, b in zip(newL[t], best_ever[t], strict=True)):
+            if 0 in best[0]:
+                # the goal is this mode's first interval of length 0 (no earlier
+                # mode has one), whatever the later modes reach: they are not needed
+                break
+        if not any(a < b for t in newL for a, b in zip(newL[t], best_ever[t], strict=True)):
             raise NoDesignExists(f"no {system.name} plan exists: no action sequence brings all "
                                  "states together")
-        for t in modes:
+        for t in newL:
             best_ever[t] = [min(a, b) for a, b in zip(best_ever[t], newL[t], strict=True)]
         parents.append(par)
         levels.append(newL)
@@ -307,6 +314,8 @@ def small_plan(
 
 
 def _oriented(modes: tuple[str, ...], L: dict[str, list[int]]) -> tuple[str, int] | None:
+    """The first (mode, start) whose interval has length 0, if any (``L``
+    may lack the modes after such a one)."""
     for t in modes:
         cur = L[t]
         if 0 in cur:

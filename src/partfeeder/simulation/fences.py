@@ -109,13 +109,36 @@ def simulate_fence_design(
         if side not in ("left", "right"):
             raise InvalidDesign(f"fence side must be 'left' or 'right', not {side!r}")
     init = initial_orientations(unstable, n_random, seed)
-    sims = {side: PushSimulator(part, tol, offset=side_offset(side, friction))
-            for side in {s for s, _ in fences}}
-    o = init
-    prev = None
-    for side, angle in fences:
-        if prev is not None:
-            o = o + reorientation(prev, float(angle), exit_angle)
-        o = sims[side](o)
-        prev = side
+    # one simulator per distinct friction offset (without friction both sides
+    # push along the normal: offsets 0 and -0, the same simulator)
+    by_offset: dict[float, PushSimulator] = {}
+    sims = {}
+    for side in sorted({s for s, _ in fences}):
+        off = side_offset(side, friction)
+        if off not in by_offset:
+            by_offset[off] = PushSimulator(part, tol, offset=off)
+        sims[side] = by_offset[off]
+    o = sims[fences[0][0]](init)
+    rest = [(sims[side], reorientation(prev, float(angle), exit_angle))
+            for (prev, _), (side, angle) in zip(fences[:-1], fences[1:], strict=True)]
+    if rest:
+        # after the first fence every part rests on a stable edge: a few distinct
+        # orientations, each pushed once through the rest (on Python floats,
+        # :meth:`PushSimulator.one`, the same operations as the array call)
+        vals = o.tolist()
+        distinct = list(dict.fromkeys(vals))
+        if len(distinct) <= _SCALAR_DISTINCT:
+            ends = distinct
+            for sim, alpha in rest:
+                ends = [sim.one(x + alpha) for x in ends]
+            where = dict(zip(distinct, ends, strict=True))
+            o = np.array([where[x] for x in vals], dtype=np.float64)
+        else:
+            for sim, alpha in rest:
+                o = sim(o + alpha)
     return PushSimulation(init, np.asarray(o, dtype=np.float64), float(period), float(expected))
+
+
+#: up to this many distinct orientations after the first fence, the rest of a
+#: design is simulated per orientation on Python floats
+_SCALAR_DISTINCT = 64

@@ -25,6 +25,7 @@ repeat runs already made, so design commands use 32, whatever the part's size.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -120,21 +121,28 @@ class PushSimulator:
         n = len(h)
         theta = edge_contact_directions(part)
         rel = c - h
-        idx = np.arange(n)
         # the one stability predicate (Mason's rule decided exactly), shared
         # with the push function and simulate_push: a band of tol.angle here
         # once sent a plan of a part with its centre of mass near a vertex's
         # normal to another edge than the planner and the exact model
-        from partfeeder.mechanics.push import edge_classes
+        from partfeeder.mechanics.push import SCALAR_MAX_VERTICES, edge_classes
 
         side = edge_classes(part, tol, offset=offset)
-        stable = side == 0
-        nxt = np.where(stable, idx, np.where(side > 0, (idx + 1) % n, (idx - 1) % n))
-        for _ in range(max(1, int(n).bit_length() + 1)):
-            nxt = nxt[nxt]
-        # an edge whose chain does not end on a stable edge (a degenerate cycle)
-        # only matters if a push reaches it, as in simulate_push
-        self.settles = stable[nxt]
+        nxt = _settle_small(side.tolist()) if n <= SCALAR_MAX_VERTICES else None
+        if nxt is None:
+            # pointer doubling: every edge's chain of roll-overs, resolved
+            idx = np.arange(n)
+            stable = side == 0
+            nxt = np.where(stable, idx, np.where(side > 0, (idx + 1) % n, (idx - 1) % n))
+            for _ in range(max(1, int(n).bit_length() + 1)):
+                nxt = nxt[nxt]
+            # an edge whose chain does not end on a stable edge (a degenerate cycle)
+            # only matters if a push reaches it, as in simulate_push
+            self.settles = stable[nxt]
+            self.all_settle = bool(np.all(self.settles))
+        else:
+            self.settles = np.ones(n, dtype=bool)
+            self.all_settle = True
         self.tol = tol
         self.theta = theta
         self.final = theta[nxt]
@@ -144,20 +152,65 @@ class PushSimulator:
         self.order = np.argsort(theta, kind="stable")
         self.sorted = theta[self.order]
         self.n = n
+        # per insertion point ``pos`` of a push (0..n): the vertex ``hi`` whose
+        # cone ends at the first normal at or ccw of it, the edge ``lo`` before,
+        # and what a push needs of them, gathered once (one index per push)
+        order = self.order
+        self._hi = np.concatenate([order, order[:1]])  # order[pos % n]
+        self._lo = np.concatenate([order[-1:], order])  # order[(pos - 1) % n]
+        self._th_hi = theta[self._hi]
+        self._th_lo = theta[self._lo]
+        self._beta_hi = self.beta[self._hi]
+        self._fin_turn = self.final[self._hi]  # the vertex rolls onto edge hi
+        self._fin_back = self.final[(self._hi - 1) % n]  # ... or onto edge hi - 1
+        self._lists: tuple[list, ...] | None = None  # type: ignore[type-arg]
+
+    def one(self, phi: float) -> float:
+        """:meth:`__call__` of one contact direction, on Python floats (the
+        same operations: ``%`` is numpy's ``mod``, ``bisect_left`` its
+        ``searchsorted``), for the few distinct orientations a design leaves
+        after its first fence."""
+        if self._lists is None:
+            self._lists = (self.sorted.tolist(), self._th_hi.tolist(), self._th_lo.tolist(),
+                           self._beta_hi.tolist(), self._hi.tolist(), self._lo.tolist(),
+                           self.final.tolist(), self.settles.tolist())
+        srt, th_hi, th_lo, beta_hi, his, los, final, settles = self._lists
+        p = phi % TWO_PI
+        pos = bisect.bisect_left(srt, p)
+        d_hi = abs((p - th_hi[pos] + math.pi) % TWO_PI - math.pi)
+        d_lo = abs((p - th_lo[pos] + math.pi) % TWO_PI - math.pi)
+        flush_lo = d_lo <= self.tol.angle
+        flush_hi = d_hi <= self.tol.angle
+        x = p - beta_hi[pos]
+        turn = (x - TWO_PI if x > math.pi else x + TWO_PI if x < -math.pi else x) > 0
+        hi, lo = his[pos], los[pos]
+        if flush_lo and flush_hi:
+            e = min(lo, hi)
+        elif flush_lo:
+            e = lo
+        elif flush_hi:
+            e = hi
+        else:
+            e = hi if turn else (hi - 1) % self.n
+        if not settles[e]:
+            raise RuntimeError("push simulation did not settle")  # pragma: no cover
+        return final[e]  # type: ignore[no-any-return]
 
     def __call__(self, phi: ArrayLike) -> NDArray[np.float64]:
         """Final contact directions after pushing from contact directions ``phi``."""
         p = np.mod(np.asarray(phi, dtype=np.float64), TWO_PI)
-        n, srt, order = self.n, self.sorted, self.order
-        pos = np.searchsorted(srt, p, side="left")
-        hi = order[pos % n]  # first normal at or ccw of phi: vertex hi's cone ends there
-        lo = order[(pos - 1) % n]
-        d_hi = np.abs(np.remainder(p - self.theta[hi] + math.pi, TWO_PI) - math.pi)
-        d_lo = np.abs(np.remainder(p - self.theta[lo] + math.pi, TWO_PI) - math.pi)
+        pos = self.sorted.searchsorted(p, side="left")
+        d_hi = np.abs(np.remainder(p - self._th_hi[pos] + math.pi, TWO_PI) - math.pi)
+        d_lo = np.abs(np.remainder(p - self._th_lo[pos] + math.pi, TWO_PI) - math.pi)
         flush_lo = d_lo <= self.tol.angle
         flush_hi = d_hi <= self.tol.angle
         # vertex hi in contact: it rolls onto edge hi or edge hi - 1
-        turn = _wrap(p - self.beta[hi]) > 0
+        turn = _wrap(p - self._beta_hi[pos]) > 0
+        if self.all_settle and not (flush_lo.any() or flush_hi.any()):
+            # no edge flush and every chain settles: one gather
+            return np.where(turn, self._fin_turn[pos], self._fin_back[pos])
+        n = self.n
+        hi, lo = self._hi[pos], self._lo[pos]
         e = np.where(turn, hi, (hi - 1) % n)
         # an edge (nearly) flush is the first edge (the lower index of two, as
         # simulate_push scans edges in order)
@@ -170,16 +223,51 @@ class PushSimulator:
         return np.asarray(self.final[e])
 
 
+#: the random starts of :func:`initial_orientations` per ``(n_random, seed)``
+#: (read-only; the same numbers every time, drawn once)
+_RANDOM_STARTS: dict[tuple[int, int], NDArray[np.float64]] = {}
+
+
+def _random_starts(n_random: int, seed: int) -> NDArray[np.float64]:
+    if type(seed) is not int or type(n_random) is not int:
+        return np.random.default_rng(seed).uniform(0, TWO_PI, n_random)
+    key = (n_random, seed)
+    hit = _RANDOM_STARTS.get(key)
+    if hit is None:
+        hit = np.random.default_rng(seed).uniform(0, TWO_PI, n_random)
+        hit.setflags(write=False)
+        if len(_RANDOM_STARTS) < 16:
+            _RANDOM_STARTS[key] = hit
+    return hit
+
+
+def _settle_small(side: list[int]) -> list[int] | None:
+    """The stable edge each edge's chain of roll-overs ends on (what the
+    pointer doubling of :class:`PushSimulator` gives), followed edge by edge;
+    ``None`` if a chain does not settle (then the doubling decides)."""
+    n = len(side)
+    out = []
+    for e in range(n):
+        x = e
+        for _ in range(n + 1):
+            if side[x] == 0:
+                break
+            x = (x + side[x]) % n
+        else:
+            return None
+        out.append(x)
+    return out
+
+
 def initial_orientations(unstable: ArrayLike, n_random: int = VERIFY_RANDOM_STARTS, seed: int = 0,
                          eps: float = 1e-6) -> NDArray[np.float64]:
     """Initial contact directions for verification: the middle and both ends
     of every step (basin) between the given boundaries, plus random ones."""
     b = np.sort(np.mod(np.asarray(unstable, dtype=np.float64), TWO_PI))
-    nxt = np.roll(b, -1)
+    nxt = np.concatenate([b[1:], b[:1]])  # np.roll(b, -1), without its cost per call
     nxt[-1] += TWO_PI
     mids = 0.5 * (b + nxt)
-    rng = np.random.default_rng(seed)
-    return np.concatenate([mids, b + eps, nxt - eps, rng.uniform(0, TWO_PI, n_random)]) % TWO_PI
+    return np.concatenate([mids, b + eps, nxt - eps, _random_starts(n_random, seed)]) % TWO_PI
 
 
 class SuccessRate:

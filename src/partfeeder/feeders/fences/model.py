@@ -407,11 +407,16 @@ def fence_system(
     fs = fence_functions(part, model.friction, tol)
     if narrow > 0:  # near-symmetric parts: features narrower than this removed
         fs = {side: f.without_narrow_steps(narrow)[0] for side, f in fs.items()}
-    q = math.gcd(*(f.symmetry_order(tol) for f in fs.values()))
-    fq = {side: _reduce(f, q, tol) for side, f in fs.items()}
+    # without friction both sides have the same function (one object): its
+    # symmetry, quotient and response are computed once and shared
+    distinct = {id(f): f for f in fs.values()}
+    q = math.gcd(*(f.symmetry_order(tol) for f in distinct.values()))
+    reduced = {k: _reduce(f, q, tol) for k, f in distinct.items()}
+    fq = {side: reduced[id(f)] for side, f in fs.items()}
     C = fq["left"].circumference
-    pos = merge_angles([f.stable for f in fq.values()], C, tol)
-    responses = {side: ShiftResponse.of(f, pos) for side, f in fq.items()}
+    pos = merge_angles([f.stable for f in reduced.values()], C, tol)
+    shared = {k: ShiftResponse.of(f, pos) for k, f in reduced.items()}
+    responses = {side: shared[id(f)] for side, f in fs.items()}
     initial_sets: dict[str, tuple[int, ...]] = {}
     for side in SIDES:
         if model.modular_angles(side) == ():
