@@ -34,10 +34,18 @@ _EPS = float(np.finfo(np.float64).eps)
 
 def edge_contact_directions(part: Part) -> np.ndarray:
     """Contact direction (inward normal angle, in ``[0, 2*pi)``) of each hull
-    edge ``(hull[k], hull[k+1])``."""
+    edge ``(hull[k], hull[k+1])`` (read-only; the last few parts' are
+    remembered: the push functions and the simulators ask for the same)."""
+    key = (id(part), "theta")
+    hit = _CLASSES.get(key)
+    if hit is not None and hit[0] is part:
+        return hit[1]
     h = np.asarray(part.hull)
     d = np.concatenate([h[1:], h[:1]]) - h  # (np.roll costs more than the arithmetic)
-    return np.mod(np.arctan2(d[:, 0], -d[:, 1]), 2 * math.pi)
+    out = np.mod(np.arctan2(d[:, 0], -d[:, 1]), 2 * math.pi)
+    out.setflags(write=False)
+    _remember(key, part, out)
+    return out
 
 
 def vertex_max_directions(part: Part, offset: float = 0.0) -> np.ndarray:
@@ -165,17 +173,21 @@ def edge_classes(part: Part, tol: Tolerance = DEFAULT_TOLERANCE, *,
     if side is None:
         side = edge_feet(part, offset)[1]
     side.setflags(write=False)
-    if len(_CLASSES) >= _CLASSES_SIZE:
-        _CLASSES.pop(next(iter(_CLASSES)))
-    _CLASSES[key] = (part, side)
+    _remember(key, part, side)
     return side
 
 
-#: the last few parts' edge classes per offset (read-only): the design's push
-#: functions and the verification's simulators ask for the same ones; the part
-#: is kept in the entry, so its ``id`` stays valid
-_CLASSES: dict[tuple[int, float], tuple[Part, np.ndarray]] = {}
-_CLASSES_SIZE = 16
+#: the last few parts' edge contact directions and edge classes per offset
+#: (read-only): the design's push functions and the verification's simulators
+#: ask for the same ones; the part is kept in the entry, so its ``id`` stays valid
+_CLASSES: dict[tuple[int, object], tuple[Part, np.ndarray]] = {}
+_CLASSES_SIZE = 24
+
+
+def _remember(key: tuple[int, object], part: Part, value: np.ndarray) -> None:
+    if len(_CLASSES) >= _CLASSES_SIZE:
+        _CLASSES.pop(next(iter(_CLASSES)))
+    _CLASSES[key] = (part, value)
 
 
 def _scalar_sides(part: Part, offset: float) -> np.ndarray | None:

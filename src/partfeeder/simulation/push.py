@@ -86,6 +86,11 @@ def simulate_push(part: Part, phi: float, tol: Tolerance = DEFAULT_TOLERANCE,
     raise RuntimeError("push simulation did not settle")  # pragma: no cover
 
 
+#: a contact direction this far (radians) from every edge normal touches no edge
+#: flush: the flush test is ``tol.angle`` wide, far below this
+_FAR = 1e-6
+
+
 def _wrap(x: NDArray[np.float64]) -> NDArray[np.float64]:
     """``math.remainder(x, 2*pi)`` for ``|x| < 4*pi``, elementwise and as exact
     (one subtraction of 2*pi is exact there, Sterbenz), so that signs at a
@@ -154,16 +159,55 @@ class PushSimulator:
         self.n = n
         # per insertion point ``pos`` of a push (0..n): the vertex ``hi`` whose
         # cone ends at the first normal at or ccw of it, the edge ``lo`` before,
-        # and what a push needs of them, gathered once (one index per push)
+        # and what a push needs of them, in the rows of one table (one gather
+        # per push)
         order = self.order
         self._hi = np.concatenate([order, order[:1]])  # order[pos % n]
         self._lo = np.concatenate([order[-1:], order])  # order[(pos - 1) % n]
-        self._th_hi = theta[self._hi]
-        self._th_lo = theta[self._lo]
-        self._beta_hi = self.beta[self._hi]
-        self._fin_turn = self.final[self._hi]  # the vertex rolls onto edge hi
-        self._fin_back = self.final[(self._hi - 1) % n]  # ... or onto edge hi - 1
+        srt = self.sorted
+        # rows: theta[hi], theta[lo], beta[hi], final[hi] (the vertex rolls onto
+        # edge hi), final[hi - 1] (... or onto edge hi - 1), and the sorted
+        # normals either side, unwrapped; one gather from their concatenation
+        base = np.concatenate([theta, self.beta, self.final, srt[-1:] - TWO_PI, srt,
+                               srt[:1] + TWO_PI])
+        hi = self._hi
+        ext = np.arange(n + 1)
+        self._tab = base[np.array([hi, self._lo, hi + n, hi + 2 * n, (hi - 1) % n + 2 * n,
+                                   ext + 3 * n, ext + 3 * n + 1])]
+        self._th_hi, self._th_lo, self._beta_hi = self._tab[0], self._tab[1], self._tab[2]
         self._lists: tuple[list, ...] | None = None  # type: ignore[type-arg]
+        self._far = max(_FAR, 1e3 * tol.angle)
+
+    def __call__(self, phi: ArrayLike) -> NDArray[np.float64]:
+        """Final contact directions after pushing from contact directions ``phi``."""
+        p = np.mod(np.asarray(phi, dtype=np.float64), TWO_PI)
+        pos = self.sorted.searchsorted(p, side="left")
+        th_hi, th_lo, beta_hi, fin_turn, fin_back, below, above = self._tab[:, pos]
+        # vertex hi in contact: it rolls onto edge hi or edge hi - 1
+        turn = _wrap(p - beta_hi) > 0
+        if self.all_settle and p.size and min(float((p - below).min()),
+                                              float((above - p).min())) > self._far:
+            # every start is farther than _FAR from every edge normal, so no
+            # edge is flush (the test below is within tol.angle): one choice
+            return np.where(turn, fin_turn, fin_back)
+        d_hi = np.abs(np.remainder(p - th_hi + math.pi, TWO_PI) - math.pi)
+        d_lo = np.abs(np.remainder(p - th_lo + math.pi, TWO_PI) - math.pi)
+        flush_lo = d_lo <= self.tol.angle
+        flush_hi = d_hi <= self.tol.angle
+        if self.all_settle and not (flush_lo.any() or flush_hi.any()):
+            return np.where(turn, fin_turn, fin_back)
+        n = self.n
+        hi, lo = self._hi[pos], self._lo[pos]
+        e = np.where(turn, hi, (hi - 1) % n)
+        # an edge (nearly) flush is the first edge (the lower index of two, as
+        # simulate_push scans edges in order)
+        both = flush_lo & flush_hi
+        e = np.where(flush_hi, hi, e)
+        e = np.where(flush_lo, lo, e)
+        e = np.where(both, np.minimum(lo, hi), e)
+        if not np.all(self.settles[e]):
+            raise RuntimeError("push simulation did not settle")  # pragma: no cover
+        return np.asarray(self.final[e])
 
     def one(self, phi: float) -> float:
         """:meth:`__call__` of one contact direction, on Python floats (the
@@ -195,33 +239,6 @@ class PushSimulator:
         if not settles[e]:
             raise RuntimeError("push simulation did not settle")  # pragma: no cover
         return final[e]  # type: ignore[no-any-return]
-
-    def __call__(self, phi: ArrayLike) -> NDArray[np.float64]:
-        """Final contact directions after pushing from contact directions ``phi``."""
-        p = np.mod(np.asarray(phi, dtype=np.float64), TWO_PI)
-        pos = self.sorted.searchsorted(p, side="left")
-        d_hi = np.abs(np.remainder(p - self._th_hi[pos] + math.pi, TWO_PI) - math.pi)
-        d_lo = np.abs(np.remainder(p - self._th_lo[pos] + math.pi, TWO_PI) - math.pi)
-        flush_lo = d_lo <= self.tol.angle
-        flush_hi = d_hi <= self.tol.angle
-        # vertex hi in contact: it rolls onto edge hi or edge hi - 1
-        turn = _wrap(p - self._beta_hi[pos]) > 0
-        if self.all_settle and not (flush_lo.any() or flush_hi.any()):
-            # no edge flush and every chain settles: one gather
-            return np.where(turn, self._fin_turn[pos], self._fin_back[pos])
-        n = self.n
-        hi, lo = self._hi[pos], self._lo[pos]
-        e = np.where(turn, hi, (hi - 1) % n)
-        # an edge (nearly) flush is the first edge (the lower index of two, as
-        # simulate_push scans edges in order)
-        both = flush_lo & flush_hi
-        e = np.where(flush_hi, hi, e)
-        e = np.where(flush_lo, lo, e)
-        e = np.where(both, np.minimum(lo, hi), e)
-        if not np.all(self.settles[e]):
-            raise RuntimeError("push simulation did not settle")  # pragma: no cover
-        return np.asarray(self.final[e])
-
 
 #: the random starts of :func:`initial_orientations` per ``(n_random, seed)``
 #: (read-only; the same numbers every time, drawn once)

@@ -253,7 +253,7 @@ def design_fences(
     >>> r.length, r.algorithm, r.plan.min_margin >= d.plan.min_margin
     (4, 'most-robust', True)
     """
-    model = model or FenceModel()
+    model = model or FenceModel.default()
     if algorithm not in ALGORITHMS:
         raise InvalidInput(f"unknown algorithm {algorithm!r}; use one of {', '.join(ALGORITHMS)}")
     if isinstance(robust_extra, bool) or not isinstance(robust_extra, int) or robust_extra < 0:

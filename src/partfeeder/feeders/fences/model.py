@@ -265,8 +265,25 @@ class FenceModel:
             return None
         return tuple(sorted(a for a in set(self.angles) if self.admissible(side, a)))
 
+    @classmethod
+    def default(cls) -> FenceModel:
+        """The frictionless ideal of spec 3.1 (``FenceModel()``), one shared
+        instance (the model is immutable; what it computes is kept on it)."""
+        global _DEFAULT_MODEL
+        if _DEFAULT_MODEL is None:
+            _DEFAULT_MODEL = cls()
+        return _DEFAULT_MODEL
+
     def transitions(self) -> tuple[Transition, ...]:
-        """The four transitions of spec Fig. 3.2(b) under this model."""
+        """The four transitions of spec Fig. 3.2(b) under this model (computed
+        once per model: it is immutable)."""
+        hit = self.__dict__.get("_transitions")
+        if hit is None:
+            hit = self._transitions()
+            object.__setattr__(self, "_transitions", hit)
+        return hit  # type: ignore[no-any-return]
+
+    def _transitions(self) -> tuple[Transition, ...]:
         out = []
         for src in SIDES:
             for dst in SIDES:
@@ -300,6 +317,9 @@ class FenceModel:
         if not mod:
             raise NoDesignExists(f"no modular fence angle is admissible on the {side} side")
         return min(mod, key=lambda a: abs(a - mid))
+
+
+_DEFAULT_MODEL: FenceModel | None = None
 
 
 def _reduce(f: StepFunction, q: int, tol: Tolerance) -> StepFunction:
@@ -402,7 +422,7 @@ def fence_system(
     >>> s.modes, s.m, s.symmetry, [round(t.lo, 4) for t in s.transitions]
     (('left', 'right'), 2, 2, [0.0, 1.5708, -3.1416, -1.5708])
     """
-    model = model or FenceModel()
+    model = model or FenceModel.default()
     model.magnitude_range()  # raises NoDesignExists when no angle is admissible
     fs = fence_functions(part, model.friction, tol)
     if narrow > 0:  # near-symmetric parts: features narrower than this removed
