@@ -118,14 +118,21 @@ def simulate_fence_design(
         if off not in by_offset:
             by_offset[off] = PushSimulator(part, tol, offset=off)
         sims[side] = by_offset[off]
-    o = sims[fences[0][0]](init)
+    first = sims[fences[0][0]]
     rest = [(sims[side], reorientation(prev, float(angle), exit_angle))
             for (prev, _), (side, angle) in zip(fences[:-1], fences[1:], strict=True)]
+    if first.n <= _SCALAR_DISTINCT and len(init) <= 4 * _SCALAR_DISTINCT:
+        # a small part: every start on Python floats (:meth:`PushSimulator.one`,
+        # the same operations as the array call, without its cost per call)
+        vals = [first.one(x) for x in init.tolist()]
+        o = np.array(vals, dtype=np.float64)
+    else:
+        o = first(init)
+        vals = o.tolist() if rest else []
     if rest:
         # after the first fence every part rests on a stable edge: a few distinct
         # orientations, each pushed once through the rest (on Python floats,
         # :meth:`PushSimulator.one`, the same operations as the array call)
-        vals = o.tolist()
         distinct = list(dict.fromkeys(vals))
         if len(distinct) <= _SCALAR_DISTINCT:
             ends = distinct

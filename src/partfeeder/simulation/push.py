@@ -157,32 +157,36 @@ class PushSimulator:
         self.order = np.argsort(theta, kind="stable")
         self.sorted = theta[self.order]
         self.n = n
-        # per insertion point ``pos`` of a push (0..n): the vertex ``hi`` whose
-        # cone ends at the first normal at or ccw of it, the edge ``lo`` before,
-        # and what a push needs of them, in the rows of one table (one gather
-        # per push)
-        order = self.order
-        self._hi = np.concatenate([order, order[:1]])  # order[pos % n]
-        self._lo = np.concatenate([order[-1:], order])  # order[(pos - 1) % n]
-        srt = self.sorted
-        # rows: theta[hi], theta[lo], beta[hi], final[hi] (the vertex rolls onto
-        # edge hi), final[hi - 1] (... or onto edge hi - 1), and the sorted
-        # normals either side, unwrapped; one gather from their concatenation
-        base = np.concatenate([theta, self.beta, self.final, srt[-1:] - TWO_PI, srt,
-                               srt[:1] + TWO_PI])
-        hi = self._hi
-        ext = np.arange(n + 1)
-        self._tab = base[np.array([hi, self._lo, hi + n, hi + 2 * n, (hi - 1) % n + 2 * n,
-                                   ext + 3 * n, ext + 3 * n + 1])]
-        self._th_hi, self._th_lo, self._beta_hi = self._tab[0], self._tab[1], self._tab[2]
-        self._lists: tuple[list, ...] | None = None  # type: ignore[type-arg]
         self._far = max(_FAR, 1e3 * tol.angle)
+        # the lookup tables of __call__ (arrays) and of one (lists), built on
+        # first use
+        self._tab: NDArray[np.float64] | None = None
+        self._lists: tuple[list, ...] | None = None  # type: ignore[type-arg]
+
+    def _tables(self) -> NDArray[np.float64]:
+        """Per insertion point ``pos`` of a push (0..n) into the sorted
+        normals: the vertex ``hi`` whose cone ends at the first normal at or
+        ccw of it, the edge ``lo`` before, and what a push needs of them, in
+        the rows of one table (one gather per push): theta[hi], theta[lo],
+        beta[hi], final[hi] (the vertex rolls onto edge hi), final[hi - 1]
+        (... or onto edge hi - 1), and the sorted normals either side, unwrapped."""
+        if self._tab is None:
+            n, order, srt = self.n, self.order, self.sorted
+            self._hi = np.concatenate([order, order[:1]])  # order[pos % n]
+            self._lo = np.concatenate([order[-1:], order])  # order[(pos - 1) % n]
+            base = np.concatenate([self.theta, self.beta, self.final, srt[-1:] - TWO_PI, srt,
+                                   srt[:1] + TWO_PI])
+            hi = self._hi
+            ext = np.arange(n + 1)
+            self._tab = base[np.array([hi, self._lo, hi + n, hi + 2 * n,
+                                       (hi - 1) % n + 2 * n, ext + 3 * n, ext + 3 * n + 1])]
+        return self._tab
 
     def __call__(self, phi: ArrayLike) -> NDArray[np.float64]:
         """Final contact directions after pushing from contact directions ``phi``."""
         p = np.mod(np.asarray(phi, dtype=np.float64), TWO_PI)
         pos = self.sorted.searchsorted(p, side="left")
-        th_hi, th_lo, beta_hi, fin_turn, fin_back, below, above = self._tab[:, pos]
+        th_hi, th_lo, beta_hi, fin_turn, fin_back, below, above = self._tables()[:, pos]
         # vertex hi in contact: it rolls onto edge hi or edge hi - 1
         turn = _wrap(p - beta_hi) > 0
         if self.all_settle and p.size and min(float((p - below).min()),
@@ -215,8 +219,14 @@ class PushSimulator:
         ``searchsorted``), for the few distinct orientations a design leaves
         after its first fence."""
         if self._lists is None:
-            self._lists = (self.sorted.tolist(), self._th_hi.tolist(), self._th_lo.tolist(),
-                           self._beta_hi.tolist(), self._hi.tolist(), self._lo.tolist(),
+            # the same tables as _tables, as lists (Python floats and ints)
+            order: list[int] = self.order.tolist()
+            theta: list[float] = self.theta.tolist()
+            beta: list[float] = self.beta.tolist()
+            his = order + order[:1]
+            los = order[-1:] + order
+            self._lists = (self.sorted.tolist(), [theta[k] for k in his],
+                           [theta[k] for k in los], [beta[k] for k in his], his, los,
                            self.final.tolist(), self.settles.tolist())
         srt, th_hi, th_lo, beta_hi, his, los, final, settles = self._lists
         p = phi % TWO_PI
