@@ -185,8 +185,8 @@ def test_push_simulator_one_is_its_array_call(offset: float) -> None:
         # a chain of roll-overs that never settles (an offset too large for
         # the part): both refuse the same starts
         for p in probes:
-            assert _outcome(lambda p=p: sim.one(p)) == _outcome(
-                lambda p=p: float(sim(np.array([p]))[0]))
+            assert _outcome(lambda p=p, sim=sim: sim.one(p)) == _outcome(
+                lambda p=p, sim=sim: float(sim(np.array([p]))[0]))
 
 
 @settings(max_examples=25, deadline=None)

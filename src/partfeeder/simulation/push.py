@@ -133,8 +133,9 @@ class PushSimulator:
         from partfeeder.mechanics.push import SCALAR_MAX_VERTICES, edge_classes
 
         side = edge_classes(part, tol, offset=offset)
-        nxt = _settle_small(side.tolist()) if n <= SCALAR_MAX_VERTICES else None
-        if nxt is None:
+        chains = _settle_small(side.tolist()) if n <= SCALAR_MAX_VERTICES else None
+        nxt: NDArray[np.int64] | list[int]
+        if chains is None:
             # pointer doubling: every edge's chain of roll-overs, resolved
             idx = np.arange(n)
             stable = side == 0
@@ -146,6 +147,7 @@ class PushSimulator:
             self.settles = stable[nxt]
             self.all_settle = bool(np.all(self.settles))
         else:
+            nxt = chains
             self.settles = np.ones(n, dtype=bool)
             self.all_settle = True
         self.tol = tol
