@@ -69,6 +69,24 @@ def initial_cuts(system: TransferSystem, mode: str) -> tuple[list[int], list[int
     return st, [(st[k - 1] - st[k]) % m for k in range(len(st))]
 
 
+def _wide_steps(S: ScalarShift, m: int, two: float) -> tuple[list[int], list[float],
+                                                             list[float]]:
+    """The target states and the ends of the steps of ``S`` wider than
+    ``two``, in order (computed once per response: the transitions into one
+    mode share them)."""
+    key = ("wide", m, two)
+    hit = S.memo.get(key)
+    if hit is None:
+        tgt, p_lo, p_hi = [], [], []
+        for a, b, t in zip(S.lower, S.upper, S.sos, strict=True):
+            if (b - a) > two:
+                tgt.append(t % m)
+                p_lo.append(a)
+                p_hi.append(b)
+        hit = S.memo[key] = (tgt, p_lo, p_hi)
+    return hit  # type: ignore[no-any-return]
+
+
 class _Continuous:
     """Everything about one continuous transition that does not change
     between levels (``output_sensitive._ContinuousLevel`` on scalars)."""
@@ -80,13 +98,7 @@ class _Continuous:
         self.lo_tr, self.hi_tr = float(tr.lo), float(tr.hi)
         lo_tr = self.lo_tr
         two = 2 * eps
-        # the wide steps of the target response, in order
-        tgt, p_lo, p_hi = [], [], []
-        for a, b, t in zip(S.lower, S.upper, S.sos, strict=True):
-            if (b - a) > two:
-                tgt.append(t % m)
-                p_lo.append(a)
-                p_hi.append(b)
+        tgt, p_lo, p_hi = _wide_steps(S, m, two)
         self.tgt, self.p_lo = tgt, p_lo
         w = tr.hi - tr.lo
         self.all_aligned = w - two >= C

@@ -287,6 +287,8 @@ class ScalarShift:
         self.C = float(f.circumference)
         self.N = len(self.lower)
         self.m = len(self.pos)
+        #: what the planners derive from the response once (keyed by them)
+        self.memo: dict[object, object] = {}
 
     @staticmethod
     def of(R: ShiftResponse) -> ScalarShift:

@@ -292,7 +292,15 @@ def initial_orientations(unstable: ArrayLike, n_random: int = VERIFY_RANDOM_STAR
                          eps: float = 1e-6) -> NDArray[np.float64]:
     """Initial contact directions for verification: the middle and both ends
     of every step (basin) between the given boundaries, plus random ones."""
-    b = np.sort(np.mod(np.asarray(unstable, dtype=np.float64), TWO_PI))
+    u = np.asarray(unstable, dtype=np.float64)
+    if 0 < len(u) <= 64:  # on Python floats: the same operations, no cost per call
+        bl = sorted(x % TWO_PI for x in u.tolist())
+        nl = bl[1:] + [bl[0] + TWO_PI]
+        rand: list[float] = _random_starts(n_random, seed).tolist()
+        return np.array([x % TWO_PI for x in
+                         [0.5 * (x + y) for x, y in zip(bl, nl, strict=True)]
+                         + [x + eps for x in bl] + [y - eps for y in nl] + rand])
+    b = np.sort(np.mod(u, TWO_PI))
     nxt = np.concatenate([b[1:], b[:1]])  # np.roll(b, -1), without its cost per call
     nxt[-1] += TWO_PI
     mids = 0.5 * (b + nxt)

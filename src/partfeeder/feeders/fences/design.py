@@ -24,6 +24,7 @@ from partfeeder.feeders.fences.model import (
     SIDES,
     ExitAngle,
     FenceModel,
+    basin_boundaries,
     exit_angle_json,
     exit_angle_of,
     exit_angles_of,
@@ -350,8 +351,7 @@ def verify_design(design: FenceDesign, n_random: int = VERIFY_RANDOM_STARTS, see
     two_margins = 2 * DEFAULT_TOLERANCE.margin
     # without friction both sides share their boundaries: once each (a
     # repeated boundary made a zero-width "basin" whose middle is the boundary)
-    unstable = np.unique(np.concatenate([f.without_narrow_steps(two_margins)[0].unstable
-                                         for f in {id(f): f for f in fs.values()}.values()]))
+    unstable = basin_boundaries(list(fs.values()), two_margins)
     return simulate_fence_design(
         design.part, design.sides, design.period, design.final_orientation,
         friction=design.model.friction, exit_angle=design.model.exit_angle,

@@ -90,6 +90,7 @@ __all__ = [
     "side_offset",
     "fence_functions",
     "fence_system",
+    "basin_boundaries",
 ]
 
 #: the exit angles pymunk measures for the layout's tractrix tips (radians,
@@ -375,6 +376,26 @@ def fence_functions(
         _FUNCTIONS.pop(next(iter(_FUNCTIONS)))
     _FUNCTIONS[key] = (part, out)
     return dict(out)
+
+
+def basin_boundaries(functions: Sequence[StepFunction], narrow: float) -> np.ndarray:
+    """The sorted distinct step boundaries (unstable equilibria) of the given
+    push functions, each with its steps narrower than ``narrow`` removed
+    (:meth:`~partfeeder.mechanics.steps.StepFunction.without_narrow_steps`):
+    where a verification starts its basins.  A function given twice (one
+    object for both frictionless sides) is read once.
+
+    Examples
+    --------
+    >>> f = StepFunction.from_steps([1.0, 4.0], [-1.0, 2.5])
+    >>> basin_boundaries([f, f], 1e-7).tolist() == sorted(f.unstable.tolist())
+    True
+    """
+    distinct = list({id(f): f for f in functions}.values())
+    bounds = [f.without_narrow_steps(narrow)[0].unstable for f in distinct]
+    if sum(len(b) for b in bounds) <= 64:  # Python floats: the same sorted set
+        return np.array(sorted({x for b in bounds for x in b.tolist()}), dtype=np.float64)
+    return np.unique(np.concatenate(bounds))
 
 
 def merge_angles(
