@@ -27,7 +27,9 @@ transitions).
 from __future__ import annotations
 
 import bisect
+import functools
 import math
+from collections.abc import Callable
 
 from partfeeder.errors import NoDesignExists
 from partfeeder.planning.plan import Plan, PlanStep
@@ -102,47 +104,33 @@ class _Continuous:
         self.tgt, self.p_lo = tgt, p_lo
         w = tr.hi - tr.lo
         self.all_aligned = w - two >= C
-        rows: list[int] = []
-        tab: list[int] = []
-        qlo: list[int] = []
-        qhi: list[int] = []
+        # one tuple per query, in candidate order: (table 0 aligned / 1
+        # penalised, range of source starts on the doubled circle, p_lo, target)
+        queries: list[tuple[int, int, int, float, int]] = []
         if not self.all_aligned and tgt:
             x0 = X[0]
             base = [x0 + (pl - lo_tr - x0) % C for pl in p_lo]
             span = w - two
+            right, left = bisect.bisect_right, bisect.bisect_left
             # (a) sources that align their left end with p_lo
             for r, b in enumerate(base):
                 a = b - span
                 if a < x0:
                     a, b = a + C, b + C
-                lo_i = bisect.bisect_right(X2, a)
-                hi_i = bisect.bisect_right(X2, b)
+                lo_i = right(X2, a)
+                hi_i = right(X2, b)
                 if hi_i > lo_i:
-                    rows.append(r)
-                    tab.append(0)
-                    qlo.append(lo_i)
-                    qhi.append(hi_i)
+                    queries.append((0, lo_i, hi_i, p_lo[r], tgt[r]))
             # (b) sources that enter the step only by the smallest reorientation
             for r, a2 in enumerate(base):
-                b2 = a2 + (p_hi[r] - p_lo[r] - two)
-                lo_i = bisect.bisect_right(X2, a2)
-                hi_i = bisect.bisect_left(X2, b2)
+                lo_i = right(X2, a2)
+                hi_i = left(X2, a2 + (p_hi[r] - p_lo[r] - two))
                 if hi_i > lo_i:
-                    rows.append(r)
-                    tab.append(1)
-                    qlo.append(lo_i)
-                    qhi.append(hi_i)
+                    queries.append((1, lo_i, hi_i, p_lo[r], tgt[r]))
         else:
-            rows = list(range(len(tgt)))
-            tab = [0] * len(rows)
-        self.rows, self.tab, self.qlo, self.qhi = rows, tab, qlo, qhi
-        self.X2 = X2
-        # one tuple per query, in candidate order: (table, range, p_lo, target)
-        if self.all_aligned or not tgt:
-            self.queries = [(0, 0, 0, p_lo[r], tgt[r]) for r in rows]
-        else:
-            self.queries = [(t, lo, hi, p_lo[r], tgt[r])
-                            for r, t, lo, hi in zip(rows, tab, qlo, qhi, strict=True)]
+            queries = [(0, 0, 0, pl, t) for pl, t in zip(p_lo, tgt, strict=True)]
+        self.queries = queries
+        self.rows = len(queries)
 
     def __call__(self, L: list[int], D: list[float], D2: list[float], R2: list[float],
                  best: _Best, src_mode: int) -> None:
@@ -205,6 +193,12 @@ class _Continuous:
             bl[i], ba[i], bm[i], bs[i] = ln, alpha, src_mode, j
 
 
+def _modular_step(S: ScalarShift, angles: list[float], m: int, L: list[int], D: object,
+                  D2: object, R2: object, best: _Best, src_mode: int) -> None:
+    """:func:`_modular` with the arguments of :meth:`_Continuous.__call__`."""
+    _modular(S, angles, L, m, best, src_mode)
+
+
 def _modular(S: ScalarShift, angles: list[float], L: list[int], m: int, best: _Best,
              src_mode: int) -> None:
     """``output_sensitive._level_modular`` on scalars, improving ``best`` in
@@ -241,17 +235,17 @@ def small_plan(
     X: list[float] = system.positions.tolist()
     X2 = X + [x + C for x in X]
     scal = {t: ScalarShift.of(R) for t, R in system.responses.items()}  # type: ignore[arg-type]
-    cont: dict[int, _Continuous] = {}
-    mod_angles: dict[int, list[float]] = {}
-    into: dict[str, list[tuple[Transition, int, int]]] = {t: [] for t in modes}
-    for k, tr in enumerate(system.transitions):
+    # per target mode, its transitions in order: (level step, source mode, its index)
+    into: dict[str, list[tuple[Callable[..., None], str, int]]] = {t: [] for t in modes}
+    for tr in system.transitions:
         if tr.target not in into:
             continue
-        into[tr.target].append((tr, k, modes.index(tr.source)))
+        S = scal[tr.target]
         if tr.angles is None:
-            cont[k] = _Continuous(system, tr, scal[tr.target], X, X2, C, eps)
+            step: Callable[..., None] = _Continuous(system, tr, S, X, X2, C, eps)
         else:
-            mod_angles[k] = [float(a) for a in tr.angles]
+            step = functools.partial(_modular_step, S, [float(a) for a in tr.angles], m)
+        into[tr.target].append((step, tr.source, modes.index(tr.source)))
 
     L: dict[str, list[int]] = {}
     for t in modes:
@@ -285,15 +279,10 @@ def small_plan(
         par: dict[str, tuple[list[float], list[int], list[int]]] = {}
         for t2 in modes:
             best: _Best = ([_INF] * m, [0.0] * m, [-1] * m, [-1] * m)
-            for tr, k, src_mode in into[t2]:
-                sp = spans[tr.source]
-                if sp is None:
-                    continue
-                cur = L[tr.source]
-                if k in cont:
-                    cont[k](cur, *sp, best, src_mode)
-                else:
-                    _modular(scal[tr.target], mod_angles[k], cur, m, best, src_mode)
+            for step, src, src_mode in into[t2]:
+                sp = spans[src]
+                if sp is not None:
+                    step(L[src], sp[0], sp[1], sp[2], best, src_mode)
             newL[t2] = best[0]
             par[t2] = best[1:]
             if 0 in best[0]:
@@ -346,23 +335,35 @@ def small_build_plan(
     m = len(system.positions)
     mode0 = actions[0][0]
     possible = initial_states(system, mode0)
-    steps = [PlanStep(mode0, None, None, float("inf"), tuple(possible))]
+    steps = [PlanStep(mode0, None, None, math.inf, tuple(possible))]
     prev_mode = mode0
+    first: dict[tuple[str, str], Transition] = {}
+    for t in system.transitions:  # the first transition of each pair, as build_plan takes it
+        first.setdefault((t.source, t.target), t)
+    bisect_left = bisect.bisect_left
     for k in range(1, len(actions)):
         mode, alpha = actions[k]
         assert alpha is not None
-        tr = next(t for t in system.transitions if t.source == prev_mode and t.target == mode)
+        tr = first[prev_mode, mode]
         S = scal[mode]
+        pos, sos, lower, upper, SC, N = S.pos, S.sos, S.lower, S.upper, S.C, S.N
+        lifted = S.lifted
         i, L = intervals[k - 1]
-        gl = S.lifted(i, alpha)
-        a1, b1 = S.preimage(i, gl, gl + intervals[k][1])
-        a2, b2 = S.preimage(i + L, gl, gl + intervals[k][1])
-        lo = max(a1, a2, tr.lo)
-        hi = min(b1, b2, tr.hi)
+        gl = lifted(i, alpha)
+        # S.preimage(i, gl, gl + length) and S.preimage(i + L, ...): shared step ends
+        ht = gl + intervals[k][1] + 1
+        jl = bisect_left(sos, gl % m) + N * (gl // m)
+        jh = bisect_left(sos, ht % m) + N * (ht // m) - 1
+        pl = lower[jl % N] + SC * (jl // N)
+        ph = upper[jh % N] + SC * (jh // N)
+        xi = pos[i % m] + SC * (i // m)
+        xr = pos[(i + L) % m] + SC * ((i + L) // m)
+        lo = max(pl - xi, pl - xr, tr.lo)
+        hi = min(ph - xi, ph - xr, tr.hi)
         if lo < hi and tr.angles is None:
             alpha = 0.5 * (lo + hi)
         margin = 0.5 * (hi - lo) if tr.angles is None else min(alpha - lo, hi - alpha)
-        new = sorted({S.lifted(s, alpha) % m for s in possible})
+        new = sorted({lifted(s, alpha) % m for s in possible})
         steps.append(PlanStep(mode, float(alpha), (float(lo), float(hi)), float(margin),
                               tuple(new)))
         possible = new
