@@ -124,7 +124,8 @@ def simulate_fence_design(
     if first.n <= _SCALAR_DISTINCT and len(init) <= 4 * _SCALAR_DISTINCT:
         # a small part: every start on Python floats (:meth:`PushSimulator.one`,
         # the same operations as the array call, without its cost per call)
-        vals = [first.one(x) for x in init.tolist()]
+        push = first.pusher()
+        vals = [push(x) for x in init.tolist()]
         o = np.array(vals, dtype=np.float64)
     else:
         o = first(init)
@@ -137,7 +138,8 @@ def simulate_fence_design(
         if len(distinct) <= _SCALAR_DISTINCT:
             ends = distinct
             for sim, alpha in rest:
-                ends = [sim.one(x + alpha) for x in ends]
+                push = sim.pusher()
+                ends = [push(x + alpha) for x in ends]
             where = dict(zip(distinct, ends, strict=True))
             o = np.array([where[x] for x in vals], dtype=np.float64)
         else:

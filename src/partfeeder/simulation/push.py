@@ -163,7 +163,7 @@ class PushSimulator:
         # the lookup tables of __call__ (arrays) and of one (lists), built on
         # first use
         self._tab: NDArray[np.float64] | None = None
-        self._lists: tuple[list, ...] | None = None  # type: ignore[type-arg]
+        self._push: Callable[[float], float] | None = None
 
     def _tables(self) -> NDArray[np.float64]:
         """Per insertion point ``pos`` of a push (0..n) into the sorted
@@ -218,39 +218,61 @@ class PushSimulator:
     def one(self, phi: float) -> float:
         """:meth:`__call__` of one contact direction, on Python floats (the
         same operations: ``%`` is numpy's ``mod``, ``bisect_left`` its
-        ``searchsorted``), for the few distinct orientations a design leaves
-        after its first fence."""
-        if self._lists is None:
-            # the same tables as _tables, as lists (Python floats and ints)
-            order: list[int] = self.order.tolist()
-            theta: list[float] = self.theta.tolist()
-            beta: list[float] = self.beta.tolist()
-            his = order + order[:1]
-            los = order[-1:] + order
-            self._lists = (self.sorted.tolist(), [theta[k] for k in his],
-                           [theta[k] for k in los], [beta[k] for k in his], his, los,
-                           self.final.tolist(), self.settles.tolist())
-        srt, th_hi, th_lo, beta_hi, his, los, final, settles = self._lists
-        p = phi % TWO_PI
-        pos = bisect.bisect_left(srt, p)
-        d_hi = abs((p - th_hi[pos] + math.pi) % TWO_PI - math.pi)
-        d_lo = abs((p - th_lo[pos] + math.pi) % TWO_PI - math.pi)
-        flush_lo = d_lo <= self.tol.angle
-        flush_hi = d_hi <= self.tol.angle
-        x = p - beta_hi[pos]
-        turn = (x - TWO_PI if x > math.pi else x + TWO_PI if x < -math.pi else x) > 0
-        hi, lo = his[pos], los[pos]
-        if flush_lo and flush_hi:
-            e = min(lo, hi)
-        elif flush_lo:
-            e = lo
-        elif flush_hi:
-            e = hi
-        else:
-            e = hi if turn else (hi - 1) % self.n
-        if not settles[e]:
-            raise RuntimeError("push simulation did not settle")  # pragma: no cover
-        return final[e]  # type: ignore[no-any-return]
+        ``searchsorted``), for small parts and the few distinct orientations
+        a design leaves after its first fence (:meth:`pusher`)."""
+        return self.pusher()(phi)
+
+    def pusher(self) -> Callable[[float], float]:
+        """:meth:`one` as a function of the contact direction alone, its
+        tables (those of :meth:`_tables`, as lists) bound once."""
+        if self._push is not None:
+            return self._push
+        n = self.n
+        order: list[int] = self.order.tolist()
+        theta: list[float] = self.theta.tolist()
+        beta: list[float] = self.beta.tolist()
+        final: list[float] = self.final.tolist()
+        settles: list[bool] = self.settles.tolist()
+        srt: list[float] = self.sorted.tolist()
+        his = order + order[:1]
+        los = order[-1:] + order
+        th_hi = [theta[k] for k in his]
+        th_lo = [theta[k] for k in los]
+        beta_hi = [beta[k] for k in his]
+        fin_turn = [final[k] for k in his]
+        fin_back = [final[(k - 1) % n] for k in his]
+        below = [srt[-1] - TWO_PI, *srt]
+        above = [*srt, srt[0] + TWO_PI]
+        all_settle, far, angle = self.all_settle, self._far, self.tol.angle
+        pi, two_pi, bisect_left = math.pi, TWO_PI, bisect.bisect_left
+
+        def push(phi: float) -> float:
+            p = phi % two_pi
+            pos = bisect_left(srt, p)
+            x = p - beta_hi[pos]
+            turn = (x - two_pi if x > pi else x + two_pi if x < -pi else x) > 0
+            if all_settle and p - below[pos] > far and above[pos] - p > far:
+                # farther than ``far`` from both neighbouring normals: no edge
+                # is flush (as in __call__)
+                return fin_turn[pos] if turn else fin_back[pos]
+            flush_lo = abs((p - th_lo[pos] + pi) % two_pi - pi) <= angle
+            flush_hi = abs((p - th_hi[pos] + pi) % two_pi - pi) <= angle
+            hi, lo = his[pos], los[pos]
+            if flush_lo and flush_hi:
+                e = min(lo, hi)
+            elif flush_lo:
+                e = lo
+            elif flush_hi:
+                e = hi
+            else:
+                e = hi if turn else (hi - 1) % n
+            if not settles[e]:
+                raise RuntimeError("push simulation did not settle")  # pragma: no cover
+            return final[e]
+
+        self._push = push
+        return push
+
 
 #: the random starts of :func:`initial_orientations` per ``(n_random, seed)``
 #: (read-only; the same numbers every time, drawn once)
