@@ -323,13 +323,14 @@ def output_sensitive_plan(
     """
     if not system.is_monotone:
         raise ValueError("output_sensitive_plan needs a monotonic transfer system")
+    if small.applies(system, SCALAR_MAX_STATES):
+        # every response a ShiftResponse: step maps of winding 1
+        return small.small_plan(system, tol, max_levels)
     for t, R in system.responses.items():
         if step_table(R) is None:
             raise ValueError(f"output_sensitive_plan needs shift responses (step maps of "
                              f"winding 1); mode {t!r} has {type(R).__name__}")
 
-    if small.applies(system, SCALAR_MAX_STATES):
-        return small.small_plan(system, tol, max_levels)
     m = system.m
     C = system.circumference
     X = np.asarray(system.positions, dtype=np.float64)

@@ -268,7 +268,7 @@ def small_plan(
         spans: dict[str, tuple[list[float], list[float], list[float]] | None] = {}
         for t in modes:
             cur = L[t]
-            if all(x >= _INF for x in cur):
+            if min(cur) >= _INF:
                 spans[t] = None
                 continue
             D = [(X[(j + cur[j]) % m] + C * ((j + cur[j]) // m) - X[j]) if cur[j] < _INF
@@ -289,11 +289,16 @@ def small_plan(
                 # the goal is this mode's first interval of length 0 (no earlier
                 # mode has one), whatever the later modes reach: they are not needed
                 break
-        if not any(a < b for t in newL for a, b in zip(newL[t], best_ever[t], strict=True)):
+        # a level that improves no interval ends the search (spec 3.6.2): the
+        # best lengths change exactly when some new one is shorter
+        improved = False
+        for t in newL:
+            be = [min(a, b) for a, b in zip(best_ever[t], newL[t], strict=True)]
+            improved = improved or be != best_ever[t]
+            best_ever[t] = be
+        if not improved:
             raise NoDesignExists(f"no {system.name} plan exists: no action sequence brings all "
                                  "states together")
-        for t in newL:
-            best_ever[t] = [min(a, b) for a, b in zip(best_ever[t], newL[t], strict=True)]
         parents.append(par)
         levels.append(newL)
         L = newL

@@ -176,11 +176,11 @@ def fences_from_plan(plan: Plan, model: FenceModel) -> tuple[Fence, ...]:
     >>> [f.side for f in fs], fs[0].reorientation is None
     (['left', 'left'], True)
     """
-    pos = np.asarray(plan.system.positions)
+    pos: list[float] = np.asarray(plan.system.positions, dtype=np.float64).tolist()
     out: list[Fence] = []
     prev: str | None = None
     for st in plan.steps:
-        possible = tuple(float(pos[i]) for i in st.possible)
+        possible = tuple(pos[i] for i in st.possible)
         if prev is None:
             out.append(Fence(st.mode, model.first_angle(st.mode), None, None, None, possible))
         else:

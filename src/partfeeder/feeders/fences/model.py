@@ -251,9 +251,17 @@ class FenceModel:
 
     def angle_range(self, side: str) -> tuple[float, float]:
         """Open interval of admissible (signed) fence angles on ``side``."""
+        memo = self.__dict__.get("_ranges")
+        if memo is not None and side in memo:
+            return memo[side]  # type: ignore[no-any-return]
         _check_side(side)
         lo, hi = self.magnitude_range()
-        return (-hi, -lo) if side == "left" else (lo, hi)
+        out = (-hi, -lo) if side == "left" else (lo, hi)
+        if memo is None:  # the model is immutable: keep what it computed
+            memo = {}
+            object.__setattr__(self, "_ranges", memo)
+        memo[side] = out
+        return out
 
     def admissible(self, side: str, angle: float) -> bool:
         """Whether a fence of ``angle`` may be mounted on ``side``."""
