@@ -29,7 +29,8 @@ Prints, in one run:
 
 Every command's output must say ``verified``; the run fails otherwise.  Seeded.
 
-Run: ``python benchmarks/bench_cli.py [--quick] [--peer PATH]``.
+Run: ``python benchmarks/bench_cli.py [--quick] [--peer PATH] [--sections small,...]``
+(``--sections small``: only the CPU time of the verified 20-gon fence designs).
 """
 
 from __future__ import annotations
@@ -184,18 +185,20 @@ def small_fence_cpu() -> None:
         # (its fence functions) is reused between repetitions
         copies = [type(part).from_vertices(part.vertices, name=part.name) for _ in range(reps)]
         t_design = t_verify = 0.0
+        verdicts = []
         for p in copies:  # design, then its verification, as the fences command does
             t = time.process_time()
             d = design_fences(p)
             t1 = time.process_time()
             s = verify_design(d)
+            verdicts.append(s.verified)  # the verdict is part of the verification
             t2 = time.process_time()
             t_design += t1 - t
             t_verify += t2 - t1
-        assert s.verified
-        print(f"  {name:<20} m = {d.system.m:>3}, {d.length:>2} fences: design "
-              f"{t_design / reps * 1e3:.2f} ms + verification {t_verify / reps * 1e3:.2f} ms "
-              f"({len(s.initial)} starts)")
+        assert all(verdicts)
+        td, tv = t_design / reps * 1e3, t_verify / reps * 1e3
+        print(f"  {name:<20} m = {d.system.m:>3}, {d.length:>2} fences: design {td:.3f} ms "
+              f"+ verification {tv:.3f} ms = {td + tv:.3f} ms ({len(s.initial)} starts)")
     print("fences device, default design to build (trade-off, belt layouts, exact "
           "verification; pymunk check off), CPU per design: the first 10 random 20-gons "
           "(seeds from SEED) with a design under the default practical angles")
@@ -230,13 +233,28 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="skip the 5000-vertex fence design")
     ap.add_argument("--peer", default=None, help="checkout of BerkeleyAutomation/part-feeder")
+    ap.add_argument("--sections", default=",".join(SECTIONS),
+                    help=f"comma-separated subset of {', '.join(SECTIONS)} (default: all)")
     a = ap.parse_args()
-    with tempfile.TemporaryDirectory() as d:
-        commands(Path(d), a.quick)
-    startup()
-    ratio()
-    small_fence_cpu()
-    peer(a.peer)
+    chosen = [x.strip() for x in a.sections.split(",") if x.strip()]
+    unknown = sorted(set(chosen) - set(SECTIONS))
+    if unknown:
+        ap.error(f"unknown section(s) {', '.join(unknown)}; use {', '.join(SECTIONS)}")
+    if "commands" in chosen:
+        with tempfile.TemporaryDirectory() as d:
+            commands(Path(d), a.quick)
+    if "startup" in chosen:
+        startup()
+    if "ratio" in chosen:
+        ratio()
+    if "small" in chosen:
+        small_fence_cpu()
+    if "peer" in chosen:
+        peer(a.peer)
+
+
+#: what ``--sections`` selects from (in this order)
+SECTIONS = ("commands", "startup", "ratio", "small", "peer")
 
 
 if __name__ == "__main__":

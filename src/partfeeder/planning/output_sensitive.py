@@ -62,7 +62,7 @@ __all__ = ["output_sensitive_plan", "SparseMin", "PairMin", "SCALAR_MAX_STATES"]
 #: (:func:`partfeeder.planning.small.small_plan`: the same level set-up,
 #: candidates, ties, arithmetic and plan construction as the array version,
 #: which numpy's cost per call makes slower on a few elements); ``0`` turns it off
-SCALAR_MAX_STATES = 16
+SCALAR_MAX_STATES = 48
 
 
 class SparseMin:

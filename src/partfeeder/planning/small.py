@@ -122,10 +122,11 @@ class _Continuous:
                 if hi_i > lo_i:
                     queries.append((0, lo_i, hi_i, p_lo[r], tgt[r]))
             # (b) sources that enter the step only by the smallest reorientation
+            # (whose candidates all fail unless lo < lo + eps < hi)
             for r, a2 in enumerate(base):
                 lo_i = right(X2, a2)
                 hi_i = left(X2, a2 + (p_hi[r] - p_lo[r] - two))
-                if hi_i > lo_i:
+                if hi_i > lo_i and lo_tr < lo_tr + eps < self.hi_tr:
                     queries.append((1, lo_i, hi_i, p_lo[r], tgt[r]))
         else:
             queries = [(0, 0, 0, pl, t) for pl, t in zip(p_lo, tgt, strict=True)]
@@ -156,10 +157,15 @@ class _Continuous:
         SC, N, lower0 = S.C, S.N, S.lower[0]
         floor, bisect_right, bisect_left = math.floor, bisect.bisect_right, bisect.bisect_left
         for t, lo, hi, plo, i in self.queries:
+            if bl[i] == 0:  # nothing is shorter
+                continue
             if not aligned_all:
                 # the range minimum: its leftmost minimum, as the sparse tables give it
-                seg = (D2 if t == 0 else R2)[lo:hi]
-                j = (lo + seg.index(min(seg))) % m
+                if hi - lo == 1:
+                    j = lo % m
+                else:
+                    seg = (D2 if t == 0 else R2)[lo:hi]
+                    j = (lo + seg.index(min(seg))) % m
             if not D[j] < inf:
                 continue
             # aligned: the first lift of p_lo - x_j at or above lo; else the smallest
