@@ -132,6 +132,9 @@ class _Continuous:
             queries = [(0, 0, 0, pl, t) for pl, t in zip(p_lo, tgt, strict=True)]
         self.queries = queries
         self.rows = len(queries)
+        # ScalarShift.x of the lifted states 0 .. 2m - 1 (sources and their
+        # right ends: lengths are below m), the same values, computed once
+        self.xs = [S.pos[k % m] + S.C * (k // m) for k in range(2 * m)]
 
     def __call__(self, L: list[int], D: list[float], D2: list[float], R2: list[float],
                  best: _Best, src_mode: int) -> None:
@@ -153,7 +156,7 @@ class _Continuous:
         j = D.index(min(D)) if aligned_all else 0  # the leftmost minimum, as np.argmin
         two = 2 * eps
         inf = math.inf
-        pos, sos, lower, upper = S.pos, S.sos, S.lower, S.upper
+        xs, sos, lower, upper = self.xs, S.sos, S.lower, S.upper
         SC, N, lower0 = S.C, S.N, S.lower[0]
         floor, bisect_right, bisect_left = math.floor, bisect.bisect_right, bisect.bisect_left
         for t, lo, hi, plo, i in self.queries:
@@ -173,7 +176,7 @@ class _Continuous:
             if not lo_tr < alpha < hi_tr:
                 continue
             # gl = S.lifted(j, alpha)
-            xj = pos[j % m] + SC * (j // m)
+            xj = xs[j]
             phi = xj + alpha
             w = floor((phi - lower0) / SC)
             k = bisect_right(lower, phi - w * SC) - 1 + N * w
@@ -181,7 +184,7 @@ class _Continuous:
             if gl % m != i:
                 continue
             jr = j + L[j]
-            xr = pos[jr % m] + SC * (jr // m)
+            xr = xs[jr]
             phi = xr + alpha
             w = floor((phi - lower0) / SC)
             k = bisect_right(lower, phi - w * SC) - 1 + N * w
