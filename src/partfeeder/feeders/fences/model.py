@@ -399,11 +399,12 @@ def basin_boundaries(functions: Sequence[StepFunction], narrow: float) -> np.nda
     >>> basin_boundaries([f, f], 1e-7).tolist() == sorted(f.unstable.tolist())
     True
     """
-    distinct = list({id(f): f for f in functions}.values())
-    bounds = [f.without_narrow_steps(narrow)[0].unstable for f in distinct]
-    if sum(len(b) for b in bounds) <= 64:  # Python floats: the same sorted set
-        return np.array(sorted({x for b in bounds for x in b.tolist()}), dtype=np.float64)
-    return np.unique(np.concatenate(bounds))
+    reduced = [f.without_narrow_steps(narrow)[0] for f in {id(f): f for f in functions}.values()]
+    if sum(g.n_stable for g in reduced) <= 64:
+        # Python floats (``%`` is numpy's ``mod``): the same sorted set as below
+        return np.array(sorted({x % g.circumference for g in reduced for x in g.lower.tolist()}),
+                        dtype=np.float64)
+    return np.unique(np.concatenate([g.unstable for g in reduced]))
 
 
 def merge_angles(
