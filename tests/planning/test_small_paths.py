@@ -209,8 +209,43 @@ def test_fence_verification_on_floats_is_the_array_one(seed: int, n: int, kind: 
         sfences._SCALAR_DISTINCT = old
     assert got.initial.tobytes() == want.initial.tobytes()
     assert got.final.tobytes() == want.final.tobytes()
-    assert got.verified == want.verified
+    assert got.verified == want.verified == bool(np.all(got.ok))
     assert got.verified  # and the design verifies
+
+
+def test_verdict_on_floats_is_the_array_one() -> None:
+    """``PushSimulation.verified`` of a few hundred runs (Python floats)
+    against ``all(ok)`` (arrays), on finals at and just beyond the tolerance."""
+    from partfeeder.simulation.push import PushSimulation
+    from partfeeder.tolerance import ORIENTATION
+
+    rng = np.random.default_rng(3)
+    for _ in range(300):
+        period = float(rng.choice([2 * math.pi, math.pi, 2 * math.pi / 3]))
+        expected = float(rng.uniform(0, period))
+        k = int(rng.integers(1, 40))
+        off = rng.choice([0.0, ORIENTATION, np.nextafter(ORIENTATION, 1), -ORIENTATION,
+                          period, -period, 1e-3], size=k)
+        sim = PushSimulation(np.zeros(k), expected + off, period, expected)
+        assert sim.verified == bool(np.all(sim.ok))
+
+
+def test_settling_chains_are_the_pointer_doubling_ones() -> None:
+    from partfeeder.simulation.push import _settle_small
+
+    rng = np.random.default_rng(5)
+    for _ in range(3000):
+        n = int(rng.integers(1, 12))
+        side = rng.choice([-1, 0, 0, 1], size=n)
+        idx = np.arange(n)
+        nxt = np.where(side == 0, idx, np.where(side > 0, (idx + 1) % n, (idx - 1) % n))
+        for _ in range(max(1, n.bit_length() + 1)):
+            nxt = nxt[nxt]
+        got = _settle_small(side.tolist())
+        if bool(np.all(side[nxt] == 0)):
+            assert got == nxt.tolist()
+        else:
+            assert got is None
 
 
 def test_random_starts_are_drawn_as_before() -> None:

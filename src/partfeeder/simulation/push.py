@@ -297,16 +297,22 @@ def _settle_small(side: list[int]) -> list[int] | None:
     pointer doubling of :class:`PushSimulator` gives), followed edge by edge;
     ``None`` if a chain does not settle (then the doubling decides)."""
     n = len(side)
-    out = []
+    out = [-1] * n
     for e in range(n):
+        if out[e] >= 0:
+            continue
+        path = [e]
         x = e
-        for _ in range(n + 1):
-            if side[x] == 0:
-                break
+        while side[x]:
             x = (x + side[x]) % n
-        else:
-            return None
-        out.append(x)
+            if out[x] >= 0:
+                x = out[x]
+                break
+            if len(path) > n:
+                return None
+            path.append(x)
+        for y in path:
+            out[y] = x
     return out
 
 
@@ -359,6 +365,16 @@ class PushSimulation(SuccessRate):
     def ok(self) -> NDArray[np.bool_]:  # type: ignore[override]
         d = np.mod(self.final - self.expected + self.period / 2, self.period) - self.period / 2
         return np.abs(d) <= ORIENTATION
+
+    @property
+    def verified(self) -> bool:
+        """Whether every run ended in ``expected`` (:attr:`ok` everywhere; a
+        few hundred runs on Python floats, the same operations)."""
+        if len(self.final) > 256:
+            return super().verified
+        P, e = self.period, self.expected
+        h = P / 2
+        return all(abs((f - e + h) % P - h) <= ORIENTATION for f in self.final.tolist())
 
 
 def simulate_action_plan(
