@@ -134,36 +134,71 @@ class PushSimulator:
 
         side = edge_classes(part, tol, offset=offset)
         chains = _settle_small(side.tolist()) if n <= SCALAR_MAX_VERTICES else None
-        nxt: NDArray[np.int64] | list[int]
-        if chains is None:
-            # pointer doubling: every edge's chain of roll-overs, resolved
-            idx = np.arange(n)
-            stable = side == 0
-            nxt = np.where(stable, idx, np.where(side > 0, (idx + 1) % n, (idx - 1) % n))
-            for _ in range(max(1, int(n).bit_length() + 1)):
-                nxt = nxt[nxt]
-            # an edge whose chain does not end on a stable edge (a degenerate cycle)
-            # only matters if a push reaches it, as in simulate_push
-            self.settles = stable[nxt]
-            self.all_settle = bool(np.all(self.settles))
-        else:
-            nxt = chains
-            self.settles = np.ones(n, dtype=bool)
-            self.all_settle = True
         self.tol = tol
         self.theta = theta
-        self.final = theta[nxt]
+        self.n = n
         # the vertex k (between edges k-1 and k) turns the part towards edge k
         # when the contact direction is ccw of its direction to c (minus offset)
         self.beta = np.arctan2(rel[:, 1], rel[:, 0]) - offset
-        self.order = np.argsort(theta, kind="stable")
-        self.sorted = theta[self.order]
-        self.n = n
         self._far = max(_FAR, 1e3 * tol.angle)
-        # the lookup tables of __call__ (arrays) and of one (lists), built on
-        # first use
+        # the lookup tables of __call__ (arrays) and of pusher (lists), built
+        # on first use
         self._tab: NDArray[np.float64] | None = None
         self._push: Callable[[float], float] | None = None
+        self._fields: tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.int64],
+                            NDArray[np.float64]] | None = None
+        self._lists: tuple[list[float], list[float], list[int], list[float]] | None = None
+        if chains is not None:
+            # a small part whose every chain settles: the same quantities as
+            # below on Python floats (a stable sort is argsort(kind="stable"));
+            # the arrays are made only if asked for
+            th: list[float] = theta.tolist()
+            order = sorted(range(n), key=th.__getitem__)
+            self._lists = ([th[k] for k in chains], self.beta.tolist(), order,
+                           [th[k] for k in order])
+            self.all_settle = True
+            return
+        # pointer doubling: every edge's chain of roll-overs, resolved
+        idx = np.arange(n)
+        stable = side == 0
+        nxt = np.where(stable, idx, np.where(side > 0, (idx + 1) % n, (idx - 1) % n))
+        for _ in range(max(1, int(n).bit_length() + 1)):
+            nxt = nxt[nxt]
+        # an edge whose chain does not end on a stable edge (a degenerate cycle)
+        # only matters if a push reaches it, as in simulate_push
+        settles = stable[nxt]
+        self.all_settle = bool(np.all(settles))
+        order_a = np.argsort(theta, kind="stable")
+        self._fields = (theta[nxt], settles, order_a, theta[order_a])
+
+    def _arrays(self) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.int64],
+                               NDArray[np.float64]]:
+        if self._fields is None:
+            assert self._lists is not None
+            final, _, order, srt = self._lists
+            self._fields = (np.array(final), np.ones(self.n, dtype=bool),
+                            np.array(order, dtype=np.int64), np.array(srt))
+        return self._fields
+
+    @property
+    def final(self) -> NDArray[np.float64]:
+        """Per edge, the stable edge's contact direction its chain ends on."""
+        return self._arrays()[0]
+
+    @property
+    def settles(self) -> NDArray[np.bool_]:
+        """Per edge, whether its chain of roll-overs ends on a stable edge."""
+        return self._arrays()[1]
+
+    @property
+    def order(self) -> NDArray[np.int64]:
+        """The edges by contact direction (a stable sort)."""
+        return self._arrays()[2]
+
+    @property
+    def sorted(self) -> NDArray[np.float64]:
+        """The sorted edge contact directions."""
+        return self._arrays()[3]
 
     def _tables(self) -> NDArray[np.float64]:
         """Per insertion point ``pos`` of a push (0..n) into the sorted
@@ -228,12 +263,16 @@ class PushSimulator:
         if self._push is not None:
             return self._push
         n = self.n
-        order: list[int] = self.order.tolist()
         theta: list[float] = self.theta.tolist()
-        beta: list[float] = self.beta.tolist()
-        final: list[float] = self.final.tolist()
-        settles: list[bool] = self.settles.tolist()
-        srt: list[float] = self.sorted.tolist()
+        if self._lists is not None:
+            final, beta, order, srt = self._lists
+            settles = [True] * n
+        else:
+            order = self.order.tolist()
+            beta = self.beta.tolist()
+            final = self.final.tolist()
+            settles = self.settles.tolist()
+            srt = self.sorted.tolist()
         his = order + order[:1]
         los = order[-1:] + order
         th_hi = [theta[k] for k in his]
