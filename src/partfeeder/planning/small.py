@@ -86,7 +86,7 @@ def _wide_steps(S: ScalarShift, m: int, two: float) -> tuple[list[int], list[flo
                 p_lo.append(a)
                 p_hi.append(b)
         hit = S.memo[key] = (tgt, p_lo, p_hi)
-    return hit  # type: ignore[no-any-return]
+    return hit  # type: ignore[return-value]
 
 
 class _Continuous:

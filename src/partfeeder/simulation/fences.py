@@ -126,7 +126,7 @@ def simulate_fence_design(
         # the same operations as the array call, without its cost per call)
         push = first.pusher()
         vals = [push(x) for x in init.tolist()]
-        o = np.array(vals, dtype=np.float64)
+        o = None if rest else np.array(vals, dtype=np.float64)
     else:
         o = first(init)
         vals = o.tolist() if rest else []
@@ -143,8 +143,10 @@ def simulate_fence_design(
             where = dict(zip(distinct, ends, strict=True))
             o = np.array([where[x] for x in vals], dtype=np.float64)
         else:
+            arr = np.array(vals, dtype=np.float64) if o is None else o
             for sim, alpha in rest:
-                o = sim(o + alpha)
+                arr = sim(arr + alpha)
+            o = arr
     return PushSimulation(init, np.asarray(o, dtype=np.float64), float(period), float(expected))
 
 
