@@ -24,6 +24,10 @@ is a fixed number of array operations (about 30 plus 5 per table level), so
 the per-level cost is one vectorised pass.  When a transition is at least as
 wide as the (quotient) circle every source can be aligned.  Modular
 transitions (spec 3.7.2, Theorem 3.15) try every angle: O(a m) per level.
+Systems of at most :data:`SCALAR_MAX_STATES` states of
+:class:`~partfeeder.planning.ShiftResponse` responses run the same algorithm
+on Python scalars (:mod:`partfeeder.planning.small`: the same plans to the
+bit, several times faster there, where numpy's cost per call was the time).
 The level loop, its stop criterion (a level that improves no interval: no plan,
 spec 3.6.2) and the backtracking are :func:`~partfeeder.planning.intervals.level_search`,
 shared with the O(k m^2) variant.
