@@ -169,15 +169,22 @@ def _probes(part: Part, rng: np.random.Generator) -> list[float]:
                            beta, np.nextafter(beta, 10), np.nextafter(beta, -10)]).tolist()
 
 
-@pytest.mark.parametrize("offset", [0.0, 0.3, -0.25])
-def test_push_simulator_one_is_its_array_call(offset: float) -> None:
+@pytest.mark.parametrize(("offset", "angle"), [(0.0, None), (0.3, None), (-0.25, None),
+                                               (0.0, 0.0), (0.1, 1e-4)])
+def test_push_simulator_one_is_its_array_call(offset: float, angle: float | None) -> None:
     """``PushSimulator.one`` against the array call, at random directions and
     on and beside every edge normal, basin boundary and vertex direction
-    (where flush and turn are decided)."""
+    (where flush and turn are decided), also with no and with a wide flush
+    tolerance."""
+    from dataclasses import replace
+
+    from partfeeder.tolerance import DEFAULT_TOLERANCE
+
+    tol = DEFAULT_TOLERANCE if angle is None else replace(DEFAULT_TOLERANCE, angle=angle)
     rng = np.random.default_rng(7)
     for seed in range(25):
         part = _part(seed, 3 + seed % 23, seed % 3)
-        sim = PushSimulator(part, offset=offset)
+        sim = PushSimulator(part, tol, offset=offset)
         probes = _probes(part, rng)
         if sim.all_settle:
             assert [sim.one(p) for p in probes] == sim(np.array(probes)).tolist()

@@ -36,7 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 from partfeeder.angles import TWO_PI
 from partfeeder.geometry.part import Part
 from partfeeder.mechanics.push import edge_classes, edge_contact_directions
-from partfeeder.tolerance import DEFAULT_TOLERANCE, ORIENTATION, Tolerance
+from partfeeder.tolerance import DEFAULT_TOLERANCE, ORIENTATION, ROUNDING, Tolerance
 
 __all__ = [
     "simulate_push", "PushSimulator", "SuccessRate", "PushSimulation", "simulate_action_plan",
@@ -84,11 +84,6 @@ def simulate_push(part: Part, phi: float, tol: Tolerance = DEFAULT_TOLERANCE,
             return float(theta[e])
         e = (e + int(cls[e])) % n
     raise RuntimeError("push simulation did not settle")  # pragma: no cover
-
-
-#: a contact direction this far (radians) from every edge normal touches no edge
-#: flush: the flush test is ``tol.angle`` wide, far below this
-_FAR = 1e-6
 
 
 def _wrap(x: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -140,7 +135,10 @@ class PushSimulator:
         # the vertex k (between edges k-1 and k) turns the part towards edge k
         # when the contact direction is ccw of its direction to c (minus offset)
         self.beta = np.arctan2(rel[:, 1], rel[:, 0]) - offset
-        self._far = max(_FAR, 1e3 * tol.angle)
+        # a contact direction this far (radians) from both neighbouring edge
+        # normals touches no edge flush: the flush test is tol.angle wide, and
+        # its rounding error (a few ulps of 4 pi) is far below ROUNDING
+        self._far = 1e3 * tol.angle + ROUNDING
         # the lookup tables of __call__ (arrays) and of pusher (lists), built
         # on first use
         self._tab: NDArray[np.float64] | None = None
@@ -228,8 +226,8 @@ class PushSimulator:
         turn = _wrap(p - beta_hi) > 0
         if self.all_settle and p.size and min(float((p - below).min()),
                                               float((above - p).min())) > self._far:
-            # every start is farther than _FAR from every edge normal, so no
-            # edge is flush (the test below is within tol.angle): one choice
+            # every start is farther than _far from both neighbouring normals,
+            # so no edge is flush (the test below is within tol.angle): one choice
             return np.where(turn, fin_turn, fin_back)
         d_hi = np.abs(np.remainder(p - th_hi + math.pi, TWO_PI) - math.pi)
         d_lo = np.abs(np.remainder(p - th_lo + math.pi, TWO_PI) - math.pi)
