@@ -24,6 +24,7 @@ from partfeeder.feeders.fences.model import (
     SIDES,
     ExitAngle,
     FenceModel,
+    basin_boundaries,
     exit_angle_json,
     exit_angle_of,
     exit_angles_of,
@@ -175,11 +176,11 @@ def fences_from_plan(plan: Plan, model: FenceModel) -> tuple[Fence, ...]:
     >>> [f.side for f in fs], fs[0].reorientation is None
     (['left', 'left'], True)
     """
-    pos = np.asarray(plan.system.positions)
+    pos: list[float] = np.asarray(plan.system.positions, dtype=np.float64).tolist()
     out: list[Fence] = []
     prev: str | None = None
     for st in plan.steps:
-        possible = tuple(float(pos[i]) for i in st.possible)
+        possible = tuple(pos[i] for i in st.possible)
         if prev is None:
             out.append(Fence(st.mode, model.first_angle(st.mode), None, None, None, possible))
         else:
@@ -253,7 +254,7 @@ def design_fences(
     >>> r.length, r.algorithm, r.plan.min_margin >= d.plan.min_margin
     (4, 'most-robust', True)
     """
-    model = model or FenceModel()
+    model = model or FenceModel.default()
     if algorithm not in ALGORITHMS:
         raise InvalidInput(f"unknown algorithm {algorithm!r}; use one of {', '.join(ALGORITHMS)}")
     if isinstance(robust_extra, bool) or not isinstance(robust_extra, int) or robust_extra < 0:
@@ -350,8 +351,7 @@ def verify_design(design: FenceDesign, n_random: int = VERIFY_RANDOM_STARTS, see
     two_margins = 2 * DEFAULT_TOLERANCE.margin
     # without friction both sides share their boundaries: once each (a
     # repeated boundary made a zero-width "basin" whose middle is the boundary)
-    unstable = np.unique(np.concatenate([f.without_narrow_steps(two_margins)[0].unstable
-                                         for f in fs.values()]))
+    unstable = basin_boundaries(list(fs.values()), two_margins)
     return simulate_fence_design(
         design.part, design.sides, design.period, design.final_orientation,
         friction=design.model.friction, exit_angle=design.model.exit_angle,

@@ -90,6 +90,7 @@ __all__ = [
     "side_offset",
     "fence_functions",
     "fence_system",
+    "basin_boundaries",
 ]
 
 #: the exit angles pymunk measures for the layout's tractrix tips (radians,
@@ -250,9 +251,17 @@ class FenceModel:
 
     def angle_range(self, side: str) -> tuple[float, float]:
         """Open interval of admissible (signed) fence angles on ``side``."""
+        memo = self.__dict__.get("_ranges")
+        if memo is not None and side in memo:
+            return memo[side]  # type: ignore[no-any-return]
         _check_side(side)
         lo, hi = self.magnitude_range()
-        return (-hi, -lo) if side == "left" else (lo, hi)
+        out = (-hi, -lo) if side == "left" else (lo, hi)
+        if memo is None:  # the model is immutable: keep what it computed
+            memo = {}
+            object.__setattr__(self, "_ranges", memo)
+        memo[side] = out
+        return out
 
     def admissible(self, side: str, angle: float) -> bool:
         """Whether a fence of ``angle`` may be mounted on ``side``."""
@@ -265,8 +274,25 @@ class FenceModel:
             return None
         return tuple(sorted(a for a in set(self.angles) if self.admissible(side, a)))
 
+    @classmethod
+    def default(cls) -> FenceModel:
+        """The frictionless ideal of spec 3.1 (``FenceModel()``), one shared
+        instance (the model is immutable; what it computes is kept on it)."""
+        global _DEFAULT_MODEL
+        if _DEFAULT_MODEL is None:
+            _DEFAULT_MODEL = cls()
+        return _DEFAULT_MODEL
+
     def transitions(self) -> tuple[Transition, ...]:
-        """The four transitions of spec Fig. 3.2(b) under this model."""
+        """The four transitions of spec Fig. 3.2(b) under this model (computed
+        once per model: it is immutable)."""
+        hit = self.__dict__.get("_transitions")
+        if hit is None:
+            hit = self._transitions()
+            object.__setattr__(self, "_transitions", hit)
+        return hit  # type: ignore[no-any-return]
+
+    def _transitions(self) -> tuple[Transition, ...]:
         out = []
         for src in SIDES:
             for dst in SIDES:
@@ -300,6 +326,9 @@ class FenceModel:
         if not mod:
             raise NoDesignExists(f"no modular fence angle is admissible on the {side} side")
         return min(mod, key=lambda a: abs(a - mid))
+
+
+_DEFAULT_MODEL: FenceModel | None = None
 
 
 def _reduce(f: StepFunction, q: int, tol: Tolerance) -> StepFunction:
@@ -337,10 +366,16 @@ def fence_functions(
     hit = _FUNCTIONS.get(key)
     if hit is not None and hit[0] is part:
         return dict(hit[1])
-    out = {}
+    out: dict[str, StepFunction] = {}
     for side in SIDES:
+        off = side_offset(side, friction)
+        if out and off == 0.0:
+            # no friction: both sides push along the normal (offsets 0 and -0,
+            # the same function to the bit), one function for both
+            out[side] = out["left"]
+            continue
         try:
-            out[side] = push_function(part, tol, offset=side_offset(side, friction))
+            out[side] = push_function(part, tol, offset=off)
         except (ValueError, AssertionError) as exc:  # no maximum / no stable edge left
             raise NoDesignExists(
                 f"with friction mu={friction:g} part {part.name!r} has no stable edge on a {side} "
@@ -349,6 +384,27 @@ def fence_functions(
         _FUNCTIONS.pop(next(iter(_FUNCTIONS)))
     _FUNCTIONS[key] = (part, out)
     return dict(out)
+
+
+def basin_boundaries(functions: Sequence[StepFunction], narrow: float) -> np.ndarray:
+    """The sorted distinct step boundaries (unstable equilibria) of the given
+    push functions, each with its steps narrower than ``narrow`` removed
+    (:meth:`~partfeeder.mechanics.steps.StepFunction.without_narrow_steps`):
+    where a verification starts its basins.  A function given twice (one
+    object for both frictionless sides) is read once.
+
+    Examples
+    --------
+    >>> f = StepFunction.from_steps([1.0, 4.0], [-1.0, 2.5])
+    >>> basin_boundaries([f, f], 1e-7).tolist() == sorted(f.unstable.tolist())
+    True
+    """
+    reduced = [f.without_narrow_steps(narrow)[0] for f in {id(f): f for f in functions}.values()]
+    if sum(g.n_stable for g in reduced) <= 64:
+        # Python floats (``%`` is numpy's ``mod``): the same sorted set as below
+        return np.array(sorted({x % g.circumference for g in reduced for x in g.lower.tolist()}),
+                        dtype=np.float64)
+    return np.unique(np.concatenate([g.unstable for g in reduced]))
 
 
 def merge_angles(
@@ -362,12 +418,13 @@ def merge_angles(
     >>> merge_angles([[0.5, 2.0], [0.5 + 1e-12, 3.0]], 2 * math.pi).tolist()
     [0.5, 2.0, 3.0]
     """
-    allpos = np.sort(np.mod(np.concatenate([np.asarray(g, dtype=float) for g in groups]),
-                            circumference))
-    keep = [float(allpos[0])]
+    C = float(circumference)
+    # Python floats (``%`` is numpy's ``mod`` on floats): the same sorted values
+    allpos = sorted(x % C for g in groups for x in np.asarray(g, dtype=float).tolist())
+    keep = [allpos[0]]
     for x in allpos[1:]:
         if x - keep[-1] > tol.angle:
-            keep.append(float(x))
+            keep.append(x)
     if len(keep) > 1 and keep[0] + circumference - keep[-1] <= tol.angle:
         keep.pop()
     return np.array(keep)
@@ -395,16 +452,21 @@ def fence_system(
     >>> s.modes, s.m, s.symmetry, [round(t.lo, 4) for t in s.transitions]
     (('left', 'right'), 2, 2, [0.0, 1.5708, -3.1416, -1.5708])
     """
-    model = model or FenceModel()
+    model = model or FenceModel.default()
     model.magnitude_range()  # raises NoDesignExists when no angle is admissible
     fs = fence_functions(part, model.friction, tol)
     if narrow > 0:  # near-symmetric parts: features narrower than this removed
         fs = {side: f.without_narrow_steps(narrow)[0] for side, f in fs.items()}
-    q = math.gcd(*(f.symmetry_order(tol) for f in fs.values()))
-    fq = {side: _reduce(f, q, tol) for side, f in fs.items()}
+    # without friction both sides have the same function (one object): its
+    # symmetry, quotient and response are computed once and shared
+    distinct = {id(f): f for f in fs.values()}
+    q = math.gcd(*(f.symmetry_order(tol) for f in distinct.values()))
+    reduced = {k: _reduce(f, q, tol) for k, f in distinct.items()}
+    fq = {side: reduced[id(f)] for side, f in fs.items()}
     C = fq["left"].circumference
-    pos = merge_angles([f.stable for f in fq.values()], C, tol)
-    responses = {side: ShiftResponse.of(f, pos) for side, f in fq.items()}
+    pos = merge_angles([f.stable for f in reduced.values()], C, tol)
+    shared = {k: ShiftResponse.of(f, pos) for k, f in reduced.items()}
+    responses = {side: shared[id(f)] for side, f in fs.items()}
     initial_sets: dict[str, tuple[int, ...]] = {}
     for side in SIDES:
         if model.modular_angles(side) == ():
