@@ -22,6 +22,14 @@ from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 __all__ = ["Part", "convex_hull", "clean_polygon", "exact_centroid"]
 
 
+def _residual(exact: Fraction, x: float) -> float:
+    """``float(exact - Fraction(x))``, correctly rounded, without the gcd of
+    :class:`~fractions.Fraction` arithmetic (integer true division rounds
+    correctly)."""
+    a, b = x.as_integer_ratio()
+    return (exact.numerator * b - a * exact.denominator) / (exact.denominator * b)
+
+
 def _readonly(a: NDArray[np.float64]) -> NDArray[np.float64]:
     a = np.ascontiguousarray(a, dtype=np.float64)
     a.setflags(write=False)
@@ -474,9 +482,9 @@ class Part:
         rel = c - np.asarray(self.hull)
         if self.exact_com is not None:
             ex = self.exact_com
-            res = np.array([float(ex[0] - Fraction(float(c[0]))),
-                            float(ex[1] - Fraction(float(c[1])))])
-            rel = rel + res
+            rx, ry = _residual(ex[0], float(c[0])), _residual(ex[1], float(c[1]))
+            if rx or ry:
+                rel = rel + np.array([rx, ry])
         return _readonly(rel)
 
     @functools.cached_property
