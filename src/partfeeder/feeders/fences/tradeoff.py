@@ -348,14 +348,13 @@ def candidate_designs(
             out.append(_candidate(capped, f"shortest, at most {max_run} per side", belt_width))
     if system.m > TRADEOFF_MAX_STATES:
         return out
-    cache: dict[Any, list[Any]] = {}
     stop_at: int | None = None
+    searches = _searches(system, floor, tol)
     for n in range(k, k + max_extra + 1):
         if stop_at is not None and n > stop_at:
             break
         for narrow, fl, label in ((False, 0.0, "most robust"), (True, floor, "narrowest")):
-            plan = layered_plan(system, n, floor=fl, narrow=narrow, max_run=max_run, tol=tol,
-                                _cache=cache)
+            plan = _layered(searches, system, n, fl, narrow, max_run, tol)
             if plan is None:
                 continue
             d = _design(part, model, system, plan, label.replace(" ", "-"))
@@ -369,6 +368,31 @@ def candidate_designs(
                     and c.width_diameters <= COMPACT_WIDTH):
                 stop_at = n + 1
     return out
+
+
+def _searches(system: TransferSystem, floor: float, tol: Tolerance) -> dict[bool, Any] | None:
+    """The two layered programmes of the trade-off (most robust: leximin, then
+    fewest successions; narrowest: fewest successions at the floor), kept
+    across the lengths (:class:`~partfeeder.planning.layered.RobustLayers`:
+    the plans :func:`layered_plan` gives, from one pass); ``None`` for a
+    system without interval nodes."""
+    if not system.is_monotone:
+        return None
+    from partfeeder.planning.layered import RobustLayers
+
+    return {False: RobustLayers(system, tol, same_mode="tie-break"),
+            True: RobustLayers(system, tol, min_margin=floor, same_mode="fewest")}
+
+
+def _layered(searches: dict[bool, Any] | None, system: TransferSystem, n: int, floor: float,
+             narrow: bool, max_run: int | None, tol: Tolerance) -> Plan | None:
+    """:func:`layered_plan` of ``n`` actions, from the kept layers."""
+    if searches is None:
+        return layered_plan(system, n, floor=floor, narrow=narrow, max_run=max_run, tol=tol)
+    try:
+        return searches[narrow].plan(n, max_same_mode=max_run)  # type: ignore[no-any-return]
+    except NoDesignExists:
+        return None
 
 
 def _signature(d: FenceDesign) -> tuple[tuple[str, float], ...]:

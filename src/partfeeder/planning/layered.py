@@ -1,0 +1,153 @@
+"""Robust plans of several lengths from one layered programme.
+
+:func:`partfeeder.planning.robust_plan` runs the layered dynamic programme of
+spec 3.2 (interval nodes, edges the admissible reorientation cells, labels
+``(same-mode successions, sorted margins)``) from the first layer up to the
+requested length.  Its layers do not depend on that length: the plan of
+``n`` actions is read off layer ``n``.  A caller that asks for the lengths
+``k, k + 1, ..., k + 4`` in turn (the fence trade-off,
+:func:`partfeeder.feeders.fences.tradeoff.candidate_designs`) therefore pays
+``k + (k + 1) + ... + (k + 4)`` layers instead of ``k + 4``.
+:class:`RobustLayers` keeps the layers and extends them on demand; every plan
+it returns is the one ``robust_plan`` returns for the same arguments (same
+ties, same reorientations, same margins: the same iteration order and
+comparisons; tested on the example parts and random parts).
+
+R.-P. Berretty, *Geometric design of part feeders*, PhD thesis, Utrecht
+University, 2000, §3.2 (the design graph and its edge intervals), §3.8
+(quality measures on the same graph).
+"""
+
+from __future__ import annotations
+
+from bisect import bisect_right
+from typing import Any
+
+from partfeeder.errors import NoDesignExists
+from partfeeder.planning.intervals import build_plan
+from partfeeder.planning.plan import Plan
+from partfeeder.planning.robust import (
+    SAME_MODE,
+    _edges_fn,
+    _interval_start_nodes,
+    longest_run,
+)
+from partfeeder.planning.system import TransferSystem
+from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
+
+__all__ = ["RobustLayers"]
+
+
+class RobustLayers:
+    """:func:`~partfeeder.planning.robust_plan` for every length, one pass.
+
+    Parameters
+    ----------
+    system : TransferSystem
+        A monotonic system (interval nodes, spec 3.2).
+    tol : Tolerance
+    min_margin : float
+        Every action after the first keeps at least this margin (radians).
+    same_mode : {"ignore", "tie-break", "fewest"}
+        As :func:`~partfeeder.planning.robust_plan`.
+
+    Examples
+    --------
+    >>> from partfeeder.feeders.jaw import jaw_system
+    >>> from partfeeder.geometry import Part
+    >>> from partfeeder.planning import robust_plan
+    >>> sysm = jaw_system(Part.from_vertices([[0, 0], [60, 0], [60, 12], [24, 12],
+    ...                                       [24, 40], [8, 40], [0, 28]]))
+    >>> layers = RobustLayers(sysm)
+    >>> [layers.plan(n).min_margin == robust_plan(sysm, n).min_margin for n in (3, 4)]
+    [True, True]
+    """
+
+    def __init__(self, system: TransferSystem, tol: Tolerance = DEFAULT_TOLERANCE, *,
+                 min_margin: float = 0.0, same_mode: str = "ignore") -> None:
+        if same_mode not in SAME_MODE:
+            raise ValueError(f"unknown same_mode {same_mode!r}; use one of {', '.join(SAME_MODE)}")
+        if not system.is_monotone:
+            raise ValueError("RobustLayers needs a monotonic system (interval nodes)")
+        self.system = system
+        self.tol = tol
+        self.min_margin = float(min_margin)
+        self.same_mode = same_mode
+        self._edges = _edges_fn(system, tol)
+        self._out: dict[Any, list[tuple[Any, float, int, str, float]]] = {}
+        # per node: (key, successions, sorted margins, parent, action); the key
+        # is robust_plan's key of the label, computed once
+        first = {n: (self._key(0, ()), 0, (), None, (n[1], None))
+                 for n in _interval_start_nodes(system)}
+        self._layers: list[dict[Any, tuple[Any, int, tuple[float, ...], Any, Any]]] = [first]
+
+    def _key(self, succ: int, margins: tuple[float, ...]) -> Any:
+        if self.same_mode == "ignore":
+            return margins
+        if self.same_mode == "tie-break":
+            return (margins, -succ)
+        return (-succ, margins)
+
+    def _node_edges(self, node: Any) -> list[tuple[Any, float, int, str, float]]:
+        """``(child, margin, same mode?, target mode, alpha)`` of the edges
+        out of ``node`` that keep the margin floor, in the planner's order."""
+        out = self._out.get(node)
+        if out is None:
+            mode = node[1]
+            out = [(child, mg, int(tr.target == mode), tr.target, alpha)
+                   for tr, alpha, mg, child in self._edges(node) if not mg < self.min_margin]
+            self._out[node] = out
+        return out
+
+    def _extend(self) -> None:
+        nxt: dict[Any, tuple[Any, int, tuple[float, ...], Any, Any]] = {}
+        mode_key = self.same_mode
+        for node, (_k, succ, margins, _p, _a) in self._layers[-1].items():
+            for child, mg, same, target, alpha in self._node_edges(node):
+                s = succ + same
+                cur = nxt.get(child)
+                if mode_key == "fewest" and cur is not None and s > cur[1]:
+                    continue  # more successions: worse whatever the margins
+                i = bisect_right(margins, mg)
+                nm = (*margins[:i], mg, *margins[i:])
+                kv = (nm if mode_key == "ignore" else (nm, -s) if mode_key == "tie-break"
+                      else (-s, nm))
+                if cur is None or kv > cur[0]:
+                    nxt[child] = (kv, s, nm, node, (target, alpha))
+        self._layers.append(nxt)
+
+    def plan(self, length: int, *, max_same_mode: int | None = None) -> Plan:
+        """The plan :func:`~partfeeder.planning.robust_plan` returns for
+        ``length`` (and ``max_same_mode``), from the kept layers.
+
+        Raises
+        ------
+        NoDesignExists
+            No plan of that length meets the constraints.
+        """
+        k = int(length)
+        if k < 1:
+            raise NoDesignExists("plan length must be at least 1")
+        while len(self._layers) < k:
+            self._extend()
+        last = self._layers[k - 1]
+        goals = [n for n in last if n[0][1] == 0]
+        if not goals:
+            raise NoDesignExists(f"no {self.system.name} plan of {k} actions brings all "
+                                 "states together")
+        node = max(goals, key=lambda n: last[n][0])
+        actions: list[tuple[str, float | None]] = []
+        path: list[Any] = []
+        for layer in reversed(self._layers[:k]):
+            _kv, _s, _m, parent, act = layer[node]
+            actions.append(act)
+            path.append(node[0])
+            node = parent
+        actions.reverse()
+        path.reverse()
+        plan = build_plan(self.system, actions, path, self.tol)
+        if max_same_mode is not None and longest_run([s.mode for s in plan.steps]) \
+                > max_same_mode:
+            raise NoDesignExists(f"the best {self.system.name} plan of {k} actions has more "
+                                 f"than {max_same_mode} consecutive actions of one mode")
+        return plan
