@@ -44,6 +44,7 @@ behind the defaults (residual misalignment about 0.004 rad).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -212,6 +213,15 @@ def tip_curve(
         pts.append(np.stack([u, w], axis=1))
     min_r = scale / math.tan(gamma0) if gamma0 < HALF_PI else scale
     return np.concatenate(pts), float(min(min_r, radius))
+
+
+@functools.lru_cache(maxsize=512)
+def _tip(gamma0: float, gamma_exit: float, scale: float, kind: str,
+         tip_end: float) -> tuple[NDArray[np.float64], float]:
+    """:func:`tip_curve`, remembered (read-only points): the candidates of a
+    trade-off share many fence angles."""
+    pts, r = tip_curve(gamma0, gamma_exit, scale, kind=kind, tip_end=tip_end)
+    return _ro(pts), r
 
 
 @dataclass(frozen=True)
@@ -599,16 +609,20 @@ def _outline(poly: NDArray[np.float64], side: str, thickness: float, width: floa
 
 
 def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[object],
-              thickness: float, gap: float, width: float) -> float:
+              thickness: float, gap: float, width: float) -> tuple[float, object | None]:
     """Lower a fence (mount ``pos``) until its plate keeps ``gap`` from every
-    earlier plate; bisection to a hundredth of the gap."""
+    earlier plate; bisection to a hundredth of the gap.  Returns the mount
+    and the plate's outline there (computed by the last check at that
+    mount; ``None`` when nothing was checked)."""
     import shapely
 
     arr = np.asarray(outlines, dtype=object)
     boxes = shapely.bounds(arr) if len(outlines) else np.zeros((0, 4))
+    seen: dict[float, object] = {}
 
     def ok(p: float) -> bool:
         o = _outline(local + np.array([0.0, p]), side, thickness, width)
+        seen[p] = o
         # plates whose bounding boxes are gap apart keep the gap: only the
         # others need the exact distance
         b = shapely.bounds(o)
@@ -617,8 +631,10 @@ def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[
         near = np.hypot(dx, dy) < gap
         return bool(np.all(shapely.distance(o, arr[near]) >= gap))
 
-    if not outlines or ok(pos):
-        return pos
+    if not outlines:
+        return pos, None
+    if ok(pos):
+        return pos, seen[pos]
     step = max(gap, thickness)
     bad = pos
     good = pos - step
@@ -631,7 +647,7 @@ def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[
             good = mid
         else:
             bad = mid
-    return good
+    return good, seen[good]
 
 
 def layout_fences(
@@ -776,7 +792,7 @@ def layout_fences(
             )
         if g_exit <= -HALF_PI:
             raise InvalidInput("exit_angle must lie within 90° of the downstream direction")
-        pts, rmin = tip_curve(g0, g_exit, K, kind=tip, tip_end=tip_end)
+        pts, rmin = _tip(g0, g_exit, K, tip, tip_end)
         tips.append((pts, rmin))
         ca, sa = math.cos(a), abs(math.sin(a))
         # catch + settle on the face, a diameter of face left, then the tip
@@ -808,6 +824,7 @@ def layout_fences(
         start = np.array([rail + sgn * L * ca, -L * sa])
         tip_w = np.stack([start[0] + sgn * pts[:, 0], start[1] - pts[:, 1]], axis=1)
         local = np.concatenate([[[rail, 0.0]], tip_w])
+        outline = None
         if k == 0:
             pos = 0.0
         else:
@@ -823,9 +840,10 @@ def layout_fences(
             drop = max((_below(polys[i], cand) for i in near), default=0.0)  # type: ignore[attr-defined]
             if drop > 0:
                 pos -= drop + c
-            pos = _separate(local, pos, s, outlines, th, c, W)
+            pos, outline = _separate(local, pos, s, outlines, th, c, W)
         poly = local + np.array([0.0, pos])
-        outlines.append(_outline(poly, s, th, W))
+        # the outline the last check built at this mount is the plate's
+        outlines.append(_outline(poly, s, th, W) if outline is None else outline)
         polys.append(poly)
         boxes.append((*poly.min(axis=0), *poly.max(axis=0)))
         placed.append([s, a, pos, L, rmin, poly])
