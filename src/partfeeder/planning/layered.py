@@ -50,6 +50,13 @@ class RobustLayers:
         Every action after the first keeps at least this margin (radians).
     same_mode : {"ignore", "tie-break", "fewest"}
         As :func:`~partfeeder.planning.robust_plan`.
+    max_length : int, optional
+        The longest plan that will be asked for.  With it, a node is left out
+        of layer ``i`` when no path of the interval graph leads from it to a
+        single state in ``max_length - 1 - i`` actions (distances by one
+        backward breadth-first search over the nodes reachable from the
+        start).  Exact: every parent of a node that is kept is kept, so the
+        layers' labels and iteration order on the kept nodes are unchanged.
 
     Examples
     --------
@@ -64,7 +71,8 @@ class RobustLayers:
     """
 
     def __init__(self, system: TransferSystem, tol: Tolerance = DEFAULT_TOLERANCE, *,
-                 min_margin: float = 0.0, same_mode: str = "ignore") -> None:
+                 min_margin: float = 0.0, same_mode: str = "ignore",
+                 max_length: int | None = None) -> None:
         if same_mode not in SAME_MODE:
             raise ValueError(f"unknown same_mode {same_mode!r}; use one of {', '.join(SAME_MODE)}")
         if not system.is_monotone:
@@ -77,8 +85,14 @@ class RobustLayers:
         self._out: dict[Any, list[tuple[Any, float, int, str, float]]] = {}
         # per node: (key, successions, sorted margins, parent, action); the key
         # is robust_plan's key of the label, computed once
-        first = {n: (self._key(0, ()), 0, (), None, (n[1], None))
-                 for n in _interval_start_nodes(system)}
+        starts = _interval_start_nodes(system)
+        self.max_length = None if max_length is None else int(max_length)
+        self._dist: dict[Any, int] | None = None
+        if self.max_length is not None:
+            self._dist = self._distances(starts)
+            far = self.max_length  # more actions than any plan asked for
+            starts = [n for n in starts if self._dist.get(n, far) <= self.max_length - 1]
+        first = {n: (self._key(0, ()), 0, (), None, (n[1], None)) for n in starts}
         self._layers: list[dict[Any, tuple[Any, int, tuple[float, ...], Any, Any]]] = [first]
 
     def _key(self, succ: int, margins: tuple[float, ...]) -> Any:
@@ -99,15 +113,58 @@ class RobustLayers:
             self._out[node] = out
         return out
 
+    def _distances(self, starts: list[Any]) -> dict[Any, int]:
+        """Fewest actions from each node reachable from ``starts`` to a
+        single state (a goal), over the edges that keep the margin floor."""
+        seen = set(starts)
+        todo = list(starts)
+        rev: dict[Any, list[Any]] = {}
+        while todo:
+            node = todo.pop()
+            for e in self._node_edges(node):
+                child = e[0]
+                rev.setdefault(child, []).append(node)
+                if child not in seen:
+                    seen.add(child)
+                    todo.append(child)
+        dist = {n: 0 for n in seen if n[0][1] == 0}
+        front = list(dist)
+        while front:
+            nxt = []
+            for node in front:
+                d = dist[node] + 1
+                for par in rev.get(node, ()):
+                    if par not in dist:
+                        dist[par] = d
+                        nxt.append(par)
+            front = nxt
+        return dist
+
     def _extend(self) -> None:
         nxt: dict[Any, tuple[Any, int, tuple[float, ...], Any, Any]] = {}
         mode_key = self.same_mode
+        dist = self._dist
+        # nodes of the new layer need a goal within this many actions
+        left = 0 if self.max_length is None else self.max_length - 1 - len(self._layers)
+        far = left + 1
         for node, (_k, succ, margins, _p, _a) in self._layers[-1].items():
             for child, mg, same, target, alpha in self._node_edges(node):
+                if dist is not None and dist.get(child, far) > left:
+                    continue
                 s = succ + same
                 cur = nxt.get(child)
-                if mode_key == "fewest" and cur is not None and s > cur[1]:
-                    continue  # more successions: worse whatever the margins
+                if cur is not None:
+                    if mode_key == "fewest":
+                        if s > cur[1]:
+                            continue  # more successions: worse whatever the margins
+                        if s == cur[1] and margins:
+                            lo = mg if mg < margins[0] else margins[0]
+                            if lo < cur[2][0]:
+                                continue  # a smaller smallest margin
+                    elif margins:
+                        lo = mg if mg < margins[0] else margins[0]
+                        if lo < cur[2][0]:
+                            continue
                 i = bisect_right(margins, mg)
                 nm = (*margins[:i], mg, *margins[i:])
                 kv = (nm if mode_key == "ignore" else (nm, -s) if mode_key == "tie-break"
@@ -128,6 +185,8 @@ class RobustLayers:
         k = int(length)
         if k < 1:
             raise NoDesignExists("plan length must be at least 1")
+        if self.max_length is not None and k > self.max_length:
+            raise ValueError(f"plans of at most {self.max_length} actions were prepared for")
         while len(self._layers) < k:
             self._extend()
         last = self._layers[k - 1]

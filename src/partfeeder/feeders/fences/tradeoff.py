@@ -349,7 +349,7 @@ def candidate_designs(
     if system.m > TRADEOFF_MAX_STATES:
         return out
     stop_at: int | None = None
-    searches = _searches(system, floor, tol)
+    searches = _searches(system, floor, k + max_extra, tol)
     for n in range(k, k + max_extra + 1):
         if stop_at is not None and n > stop_at:
             break
@@ -370,7 +370,8 @@ def candidate_designs(
     return out
 
 
-def _searches(system: TransferSystem, floor: float, tol: Tolerance) -> dict[bool, Any] | None:
+def _searches(system: TransferSystem, floor: float, longest: int,
+              tol: Tolerance) -> dict[bool, Any] | None:
     """The two layered programmes of the trade-off (most robust: leximin, then
     fewest successions; narrowest: fewest successions at the floor), kept
     across the lengths (:class:`~partfeeder.planning.layered.RobustLayers`:
@@ -380,8 +381,9 @@ def _searches(system: TransferSystem, floor: float, tol: Tolerance) -> dict[bool
         return None
     from partfeeder.planning.layered import RobustLayers
 
-    return {False: RobustLayers(system, tol, same_mode="tie-break"),
-            True: RobustLayers(system, tol, min_margin=floor, same_mode="fewest")}
+    return {False: RobustLayers(system, tol, same_mode="tie-break", max_length=longest),
+            True: RobustLayers(system, tol, min_margin=floor, same_mode="fewest",
+                               max_length=longest)}
 
 
 def _layered(searches: dict[bool, Any] | None, system: TransferSystem, n: int, floor: float,
