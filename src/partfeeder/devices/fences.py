@@ -125,6 +125,9 @@ class FenceOptions(FeedRateOptions):
                          "(largest smallest margin).")
     robust_extra: int = Field(0, description="Most robust design with this many more fences "
                               "than the shortest (implies robust); a count, >= 0.")
+    tradeoff_table: bool = Field(True, description="Lay out every candidate design for the "
+                                 "trade-off table of the JSON; false: only those the choice "
+                                 "needs (the same design, faster; the table lists those).")
 
     @model_validator(mode="after")
     def _check(self) -> FenceOptions:
@@ -192,7 +195,8 @@ def _build(part: Any, opts: Any, source: str | None) -> Design:
         shortest=opts.is_shortest, algorithm=opts.algorithm or "output-sensitive",
         belt_width=opts.belt_width, alternate=opts.alternate,
         max_same_side=opts.max_same_side, robust=opts.robust,
-        robust_extra=opts.robust_extra, physics_trials=trials, seed=opts.seed)
+        robust_extra=opts.robust_extra, physics_trials=trials, seed=opts.seed,
+        tradeoff_table=opts.tradeoff_table)
     data = jsonable(data)
     data["feed_rate"] = orienting_feed_rate(data, opts.speed, opts.spacing).to_dict()
     layout = getattr(rec.chosen, "layout", None) or belt_layout(design, opts.belt_width)

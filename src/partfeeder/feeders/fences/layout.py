@@ -60,6 +60,8 @@ __all__ = [
     "PlacedFence",
     "BeltLayout",
     "layout_fences",
+    "layout_widths",
+    "LayoutWidths",
     "belt_length_bound",
     "tip_curve",
     "part_widths",
@@ -416,6 +418,37 @@ class BeltLayout:
         }
 
 
+@dataclass(frozen=True, eq=False)
+class LayoutWidths:
+    """What :func:`layout_widths` computes: the smallest belt width
+    (``min_belt_width``), the belt width used (``belt_width``), the tip ends
+    across the belt (``X``) and what the placement needs;
+    :meth:`place` finishes the layout."""
+
+    sides: list[str]
+    angles: list[float]
+    exits: dict[str, float]
+    tips: list[tuple[NDArray[np.float64], float]]
+    widths: list[float]
+    X: NDArray[np.float64]
+    min_belt_width: float
+    belt_width: float
+    rho: float
+    w_hi: float
+    diam: float
+    c: float
+    entry: float
+    th: float
+    K: float
+    P: float
+    face_reserve: float
+    tip: str
+
+    def place(self) -> BeltLayout:
+        """The :class:`BeltLayout` (:func:`layout_fences`)."""
+        return _place(self)
+
+
 #: a hull vertex within this many part diameters of the first contact (along
 #: the fence normal) may touch first: an edge within about 3° of the fence
 CONTACT_SLACK = 0.05
@@ -737,6 +770,46 @@ def layout_fences(
     ...
     partfeeder.errors.InvalidInput: belt width 10 is too small: this fence design needs at least ...
     """
+    return layout_widths(
+        part, fences, belt_width=belt_width, exit_angle=exit_angle, tip=tip,
+        tip_scale=tip_scale, tip_end=tip_end, settle_push=settle_push, clearance=clearance,
+        entry_width=entry_width, thickness=thickness, possible=possible, period=period,
+        face_reserve=face_reserve, tol=tol).place()
+
+
+def layout_widths(
+    part: Part,
+    fences: Sequence[tuple[str, float]],
+    *,
+    belt_width: float | None = None,
+    exit_angle: float | tuple[float, float] = 0.0,
+    tip: str = "tractrix",
+    tip_scale: float = TIP_SCALE,
+    tip_end: float = TIP_END,
+    settle_push: float = SETTLE_PUSH,
+    clearance: float | None = None,
+    entry_width: float | None = None,
+    thickness: float | None = None,
+    possible: Sequence[Sequence[float]] | None = None,
+    period: float = 2 * math.pi,
+    face_reserve: float = FACE_RESERVE,
+    tol: Tolerance = DEFAULT_TOLERANCE,
+) -> LayoutWidths:
+    """The first stage of :func:`layout_fences` (same parameters, same
+    checks and errors): the fences' tips, the tip ends across the belt and
+    the smallest belt width, without placing the fences along the belt.
+    ``layout_widths(...).place()`` is ``layout_fences(...)``; the fence
+    trade-off ranks designs by their width and places only those it needs.
+
+    Examples
+    --------
+    >>> from partfeeder.geometry import Part
+    >>> part = Part.from_vertices([[0, 0], [40, 0], [40, 20], [0, 20]])
+    >>> fences = [("left", -0.25 * math.pi), ("right", 0.2 * math.pi)]
+    >>> w = layout_widths(part, fences)
+    >>> w.min_belt_width == layout_fences(part, fences).min_belt_width
+    True
+    """
     if len(fences) == 0:
         raise InvalidInput("a fence layout needs at least one fence")
     if isinstance(exit_angle, tuple | list):
@@ -806,6 +879,18 @@ def layout_fences(
         widths, contact = contact_ranges(part, sides, angles, possible, period, exits)
     X, w_min = _solve_exits(sides, delta, widths, c, entry, belt_width, contact)
     W = w_min if belt_width is None else float(belt_width)
+    return LayoutWidths(sides, angles, exits, tips, widths, X, float(w_min), float(W), float(rho),
+                        float(w_hi), float(diam), float(c), float(entry), float(th), float(K),
+                        float(P), float(face_reserve), tip)
+
+
+def _place(lw: LayoutWidths) -> BeltLayout:
+    """The second stage of :func:`layout_fences`: the fences placed along the belt."""
+    sides, angles, exits, tips, widths, X = (lw.sides, lw.angles, lw.exits, lw.tips,
+                                             lw.widths, lw.X)
+    w_min, W, rho, w_hi, diam = lw.min_belt_width, lw.belt_width, lw.rho, lw.w_hi, lw.diam
+    c, entry, th, K, P, face_reserve, tip = (lw.c, lw.entry, lw.th, lw.K, lw.P,
+                                             lw.face_reserve, lw.tip)
 
     placed: list[list[object]] = []
     polys: list[NDArray[np.float64]] = []
@@ -881,6 +966,7 @@ def layout_fences(
         thickness=float(th),
         face_reserve=float(face_reserve),
     )
+
 
 
 def belt_length_bound(layout: BeltLayout, diameter: float, *, tip_end: float = TIP_END) -> float:

@@ -214,15 +214,16 @@ def _successions(sides: Sequence[str]) -> int:
     return sum(a == b for a, b in zip(sides[:-1], sides[1:], strict=False))
 
 
-@dataclass(frozen=True, eq=False)
+_UNSET: Any = object()
+
+
+@dataclass(eq=False)
 class Candidate:
-    """One design on the trade-off, laid out.
+    """One design on the trade-off, laid out on demand.
 
     Attributes
     ----------
     design : FenceDesign
-    layout : BeltLayout or None
-        ``None`` if the design does not fit a requested belt width.
     label : str
         How it was found: ``"shortest"``, ``"most robust"``, ``"narrowest"``
         (fewest same-side successions with every margin at the floor), or an
@@ -234,15 +235,43 @@ class Candidate:
         friction).
     diameter : float
         The part's diameter (belt sizes are also reported in diameters).
+    note : str or None
+        Why the design does not fit the requested belt (then ``fits`` is
+        false).
+    widths : LayoutWidths or None
+        The first stage of its layout
+        (:func:`~partfeeder.feeders.fences.layout.layout_widths`: the belt
+        width, exactly that of the layout), ``None`` if it does not fit.
+    layout : BeltLayout or None
+        The belt layout (placed when first asked for: the ranking needs only
+        the widths, and the belt length only to break ties of width);
+        ``None`` if the design does not fit a requested belt width.
     """
 
     design: FenceDesign
-    layout: Any
     label: str
     min_margin: float
     friction_clearance: float | None
     diameter: float
     note: str | None = None
+    widths: Any = None
+    _layout: Any = field(default=_UNSET, repr=False)
+
+    @property
+    def fits(self) -> bool:
+        """Whether the design fits the belt (has a layout)."""
+        return self.widths is not None
+
+    @property
+    def laid_out(self) -> bool:
+        """Whether the layout has been placed (or the design does not fit)."""
+        return self._layout is not _UNSET or self.widths is None
+
+    @property
+    def layout(self) -> Any:
+        if self._layout is _UNSET:
+            self._layout = None if self.widths is None else self.widths.place()
+        return self._layout
 
     @property
     def n_fences(self) -> int:
@@ -250,15 +279,15 @@ class Candidate:
 
     @property
     def belt_width(self) -> float:
-        return math.inf if self.layout is None else float(self.layout.belt_width)
+        return math.inf if self.widths is None else float(self.widths.belt_width)
 
     @property
     def min_belt_width(self) -> float:
-        return math.inf if self.layout is None else float(self.layout.min_belt_width)
+        return math.inf if self.widths is None else float(self.widths.min_belt_width)
 
     @property
     def belt_length(self) -> float:
-        return math.inf if self.layout is None else float(self.layout.belt_length)
+        return math.inf if self.widths is None else float(self.layout.belt_length)
 
     @property
     def width_diameters(self) -> float:
@@ -267,6 +296,7 @@ class Candidate:
     def row(self) -> dict[str, Any]:
         """The trade-off table row (JSON; lengths in part units, angles in radians)."""
         d = self.design
+        fits = self.fits
         return {
             "label": self.label,
             "n_fences": d.length,
@@ -275,30 +305,46 @@ class Candidate:
             "min_margin": None if math.isinf(self.min_margin) else self.min_margin,
             "friction_clearance": self.friction_clearance,
             "same_side_successions": _successions([f.side for f in d.fences]),
-            "belt_width": None if self.layout is None else self.belt_width,
-            "min_belt_width": None if self.layout is None else self.min_belt_width,
-            "belt_length": None if self.layout is None else self.belt_length,
-            "belt_width_diameters": None if self.layout is None else self.width_diameters,
-            "belt_length_diameters": (None if self.layout is None
-                                      else self.belt_length / self.diameter),
+            "belt_width": self.belt_width if fits else None,
+            "min_belt_width": self.min_belt_width if fits else None,
+            "belt_length": self.belt_length if fits else None,
+            "belt_width_diameters": self.width_diameters if fits else None,
+            "belt_length_diameters": self.belt_length / self.diameter if fits else None,
             "note": self.note,
         }
 
 
+def _widths(design: FenceDesign, belt_width: float | None) -> Any:
+    """The first stage of the design's belt layout: the checks and arguments
+    of :func:`~partfeeder.feeders.fences.design.belt_layout`, without placing
+    the fences along the belt."""
+    from partfeeder.feeders.fences.layout import COMPACT_FACE_RESERVE, layout_widths
+
+    if belt_width is not None:
+        from partfeeder.limits import LIMITS
+
+        diam = 2.0 * design.part.scale
+        LIMITS.check_float("--belt-width", belt_width, 0.0, LIMITS.belt_width * diam,
+                           open_lo=True)
+    return layout_widths(design.part, design.sides, belt_width=belt_width,
+                         exit_angle=design.model.tip_exit,
+                         possible=[f.possible for f in design.fences], period=design.period,
+                         face_reserve=COMPACT_FACE_RESERVE)
+
+
 def _candidate(design: FenceDesign, label: str, belt_width: float | None) -> Candidate:
-    from partfeeder.feeders.fences.design import belt_layout
     from partfeeder.feeders.fences.layout import part_widths
 
     diam = part_widths(design.part)[2]
     note = None
     try:
-        layout = belt_layout(design, belt_width)
+        widths = _widths(design, belt_width)
     except InvalidInput as exc:
-        layout, note = None, str(exc)
+        widths, note = None, str(exc)
     mm = design.plan.min_margin if design.length > 1 else math.inf
     fr = design.model.friction_angle
     clear = (min(abs(f.angle) for f in design.fences) - fr) if design.model.friction > 0 else None
-    return Candidate(design, layout, label, float(mm), clear, float(diam), note)
+    return Candidate(design, label, float(mm), clear, float(diam), note, widths)
 
 
 def _design(part: Part, model: FenceModel, system: TransferSystem, plan: Plan,
@@ -364,7 +410,7 @@ def candidate_designs(
             seen.add(sig)
             c = _candidate(d, label, belt_width)
             out.append(c)
-            if (stop_at is None and c.min_margin >= floor - tol.angle and c.layout is not None
+            if (stop_at is None and c.min_margin >= floor - tol.angle and c.fits
                     and c.width_diameters <= COMPACT_WIDTH):
                 stop_at = n + 1
     return out
@@ -404,7 +450,7 @@ def _signature(d: FenceDesign) -> tuple[tuple[str, float], ...]:
 def pareto(cands: Sequence[Candidate]) -> list[Candidate]:
     """The candidates not dominated in (fewer fences, larger smallest margin,
     narrower belt, shorter belt), sorted by number of fences then width."""
-    ok = [c for c in cands if c.layout is not None]
+    ok = [c for c in cands if c.fits]
 
     def dominated(a: Candidate) -> bool:
         for b in ok:
@@ -435,7 +481,7 @@ def order(cands: Sequence[Candidate], floor: float, *, alternate: bool = False,
     Designs that do not fit the belt are left out.  Ranking fences before
     width inside a tier keeps the belt short: every fence adds about 8-12
     diameters of belt length (docs/layout.md)."""
-    fit = [c for c in cands if c.layout is not None]
+    fit = [c for c in cands if c.fits]
     ok = [c for c in fit if c.min_margin >= floor - tol.angle] or fit
     wide = [c.width_diameters for c in ok if c.width_diameters > COMPACT_WIDTH + tol.length]
     slack = min(MAX_WIDTH, min(wide) + WIDTH_SLACK) if wide else math.inf
@@ -445,10 +491,21 @@ def order(cands: Sequence[Candidate], floor: float, *, alternate: bool = False,
         w = c.width_diameters
         tier = 0 if w <= COMPACT_WIDTH + tol.length else 1 if w <= slack + tol.length else 2
         return (c.min_margin < floor - tol.angle, tier, round(w, 9) if tier == 2 else 0,
-                succ if alternate else 0, c.n_fences, round(c.min_belt_width, 9),
-                round(c.belt_length, 9), -c.min_margin)
+                succ if alternate else 0, c.n_fences, round(c.min_belt_width, 9))
 
-    return sorted(fit, key=key)
+    # the belt length (which needs the placed layout) only breaks ties of
+    # the key above: sorting each run of equal keys by it is sorting by the
+    # whole key, and places only the layouts of tied designs
+    out = sorted(fit, key=key)
+    i = 0
+    while i < len(out):
+        j = i + 1
+        while j < len(out) and key(out[j]) == key(out[i]):
+            j += 1
+        if j - i > 1:
+            out[i:j] = sorted(out[i:j], key=lambda c: (round(c.belt_length, 9), -c.min_margin))
+        i = j
+    return out
 
 
 @dataclass(frozen=True)
@@ -533,11 +590,16 @@ class Recommendation:
     notes: list[str] = field(default_factory=list)
     recommended: bool = True
     mode: str = "trade-off"
+    #: the table covers every candidate (each laid out); else only those
+    #: whose layout the ranking and the physics check placed
+    full_table: bool = True
 
     def tradeoff_rows(self) -> list[dict[str, Any]]:
         """The Pareto rows (plus the chosen design if it is not on the front)."""
-        front = pareto(self.candidates)
-        if self.chosen not in front and self.chosen.layout is not None:
+        pool = (self.candidates if self.full_table
+                else [c for c in self.candidates if c.fits and c.laid_out])
+        front = pareto(pool)
+        if self.chosen not in front and self.chosen.fits:
             front.append(self.chosen)
         rows = []
         tried = {id(c): p for c, p in self.tried}
@@ -581,6 +643,7 @@ def recommend(
     max_extra: int = MAX_EXTRA,
     progress: Callable[[str], None] | None = None,
     tol: Tolerance = DEFAULT_TOLERANCE,
+    tradeoff_table: bool = True,
 ) -> Recommendation:
     """The fence design to build for ``part`` under ``model``.
 
@@ -609,6 +672,12 @@ def recommend(
         failed design's smallest margin.
     seed : int
         Seed of the physics runs.
+    tradeoff_table : bool
+        Lay out every candidate for the trade-off table (default); if false,
+        only the designs the ranking and the physics check need are placed on
+        the belt (the chosen design is the same: the ranking uses the exact
+        belt widths, and belt lengths only to break ties of width) and the
+        table lists those.
 
     Raises
     ------
@@ -631,7 +700,7 @@ def recommend(
                      "is the candidate")
     if explicit is not None:
         ex = _candidate(explicit, explicit_label, belt_width)
-        if ex.layout is None:
+        if not ex.fits:
             raise NoDesignExists(f"the {explicit_label} design does not fit: {ex.note}")
         cands = [ex, *[c for c in cands if _signature(c.design) != _signature(explicit)]]
         queue = [ex]
@@ -714,10 +783,11 @@ def recommend(
             notes.append(f"physics check not run ({exc}): install pymunk (a core dependency) "
                          "to check designs before building them")
     if chosen.width_diameters > COMPACT_WIDTH:
-        narrow = min(c.width_diameters for c in cands if c.layout is not None)
+        narrow = min(c.width_diameters for c in cands if c.fits)
         notes.append(f"this request forces a wide belt: {chosen.width_diameters:.1f} part "
                      f"diameters (the narrowest design considered needs {narrow:.1f})")
-    return Recommendation(chosen, phys, cands, floor, tried, notes, recommended, mode)
+    return Recommendation(chosen, phys, cands, floor, tried, notes, recommended, mode,
+                          full_table=tradeoff_table)
 
 
 def design_to_build(
@@ -736,6 +806,7 @@ def design_to_build(
     seed: int = 0,
     n_random: int = 1000,
     progress: Callable[[str], None] | None = None,
+    tradeoff_table: bool = True,
 ) -> tuple[FenceDesign, Any, dict[str, Any], Recommendation]:
     """Design, verify in the exact model, lay out and check in physics: what
     ``partfeeder fences`` prints.  Returns (design, exact simulation, JSON
@@ -745,8 +816,9 @@ def design_to_build(
     ``shortest`` (today's shortest design, spec 3.3) and ``robust`` /
     ``robust_extra`` (the most robust of the shortest length plus K) choose
     one design explicitly, which is still laid out, checked in physics and
-    reported with the trade-off.  A design that does not verify in its exact
-    model is an internal error (never printed).
+    reported with the trade-off.  ``tradeoff_table=False`` places only the
+    layouts the choice needs (:func:`recommend`).  A design that does not
+    verify in its exact model is an internal error (never printed).
     """
     from partfeeder.errors import PartfeederError
     from partfeeder.feeders.fences.design import fence_design_json, verify_design
@@ -766,7 +838,8 @@ def design_to_build(
                  "most robust" + (f" (+{robust_extra})" if robust_extra else ""))
     rec = recommend(part, model, floor=floor, belt_width=belt_width, alternate=alternate,
                     max_same_side=max_same_side, explicit=explicit, explicit_label=label,
-                    physics_trials=physics_trials, seed=seed, progress=progress)
+                    physics_trials=physics_trials, seed=seed, progress=progress,
+                    tradeoff_table=tradeoff_table)
     design = rec.chosen.design
     sim = verify_design(design, n_random=n_random, seed=seed)
     if not sim.verified:
