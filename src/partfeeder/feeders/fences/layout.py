@@ -122,13 +122,24 @@ def part_widths(part: Part) -> tuple[float, float, float]:
     (1.0, 3.0, 3.1622776601683795)
     """
     h = np.asarray(part.hull)
+    key = h.tobytes()
+    hit = _WIDTHS.get(key)
+    if hit is not None:
+        return hit
+    if len(_WIDTHS) > 256:
+        _WIDTHS.clear()
     d = np.roll(h, -1, axis=0) - h
     n = np.stack([-d[:, 1], d[:, 0]], axis=1) / np.hypot(d[:, 0], d[:, 1])[:, None]
     proj = h @ n.T  # (vertices, edges)
     w = proj.max(axis=0) - proj.min(axis=0)
     diff = h[:, None, :] - h[None, :, :]
     diam = float(np.sqrt(np.max(np.einsum("ijk,ijk->ij", diff, diff))))
-    return float(w.min()), float(w.max()), diam
+    out = _WIDTHS[key] = (float(w.min()), float(w.max()), diam)
+    return out
+
+
+#: part_widths by hull (the layout stages and the trade-off ask for it often)
+_WIDTHS: dict[bytes, tuple[float, float, float]] = {}
 
 
 def tip_curve(
@@ -486,6 +497,9 @@ def contact_ranges(
     """
     h = np.asarray(part.hull, dtype=np.float64) - np.asarray(part.center_of_mass)
     diam = part_widths(part)[2]
+    hkey = h.tobytes()
+    if len(_ROTATED) > 4096:
+        _ROTATED.clear()
     q = max(1, int(round(2 * math.pi / period)))
     widths: list[float] = []
     contact: list[tuple[float, float] | None] = [None]
@@ -500,19 +514,28 @@ def contact_ranges(
         for s0 in possible[i]:
             for j in range(q):
                 psi = N - (float(s0) + j * period)
-                c, sn = math.cos(psi), math.sin(psi)
-                P = h @ np.array([[c, sn], [-sn, c]])
-                x = P[:, 0]
-                w = max(w, float(x.max() - x.min()))
+                rot = _ROTATED.get((hkey, psi))
+                if rot is None:
+                    c, sn = math.cos(psi), math.sin(psi)
+                    P = h @ np.array([[c, sn], [-sn, c]])
+                    x = P[:, 0]
+                    rot = _ROTATED[(hkey, psi)] = (P, x, float(x.min()), float(x.max()))
+                P, x, x_lo, x_hi = rot
+                w = max(w, x_hi - x_lo)
                 if nxt:
                     d = P @ n
                     near = x[d <= d.min() + CONTACT_SLACK * diam]
-                    t = near - x.min() if side == "left" else x.max() - near
+                    t = near - x_lo if side == "left" else x_hi - near
                     lo, hi = min(lo, float(t.min())), max(hi, float(t.max()))
         widths.append(w if possible[i] else part_widths(part)[1])
         if nxt:
             contact.append((lo, hi) if lo <= hi else None)
     return widths, contact
+
+
+#: the part's hull rotated to an exit orientation (contact_ranges), by hull and angle
+_ROTATED: dict[tuple[bytes, float], tuple[NDArray[np.float64], NDArray[np.float64], float,
+                                          float]] = {}
 
 
 def _solve_exits(
