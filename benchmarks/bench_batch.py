@@ -11,7 +11,10 @@ verified in its exact model), run in one invocation through:
   (``--dask-local 2``).
 
 Columns: rows, executor start-up seconds, wall seconds of the batch, designs
-per second (wall), speed-up over serial (wall), the mean CPU time of a design
+per second (wall, without the start-up), speed-up over serial (wall, without
+and with the start-up), the CPU the calling process spent per row (for the
+parallel executors: its own serial work, collecting and writing rows, and for
+Dask the scheduler's threads; ``time.process_time``), the mean CPU time of a design
 on its worker (``time.thread_time``; per device on the next line), the rate
 idle cores would give (workers x 1000 / CPU ms), and how much of its cores
 the executor got (worker CPU / (wall x workers): on a machine shared with
@@ -28,7 +31,8 @@ design is still verified in its exact model.
 
 Run:  nice -n 10 python benchmarks/bench_batch.py [--parts 100] [--modes serial,jobs2,dask2]
       (or one mode at a time with ``--root DIR --modes jobs2``: the rows of every
-      mode run into DIR are compared)
+      mode run into DIR are compared; ``--results FILE`` appends one JSON line
+      per mode, so that interrupted runs keep what finished)
 """
 
 from __future__ import annotations
@@ -83,6 +87,8 @@ def main() -> None:
     ap.add_argument("--root", type=Path, default=None,
                     help="keep the catalogue and results here (run the modes one at a time; "
                     "the rows of every mode found there are compared)")
+    ap.add_argument("--results", type=Path, default=None,
+                    help="append one JSON line per executor to this file")
     args = ap.parse_args()
 
     from partfeeder.batch import run_batch
@@ -102,10 +108,10 @@ def main() -> None:
               f"every design verified in its exact model (seed {SEED}); options {options}; "
               f"load average {os.getloadavg()[0]:.1f} at the start")
         print(f"{'executor':<10} {'rows':>6} {'start s':>8} {'batch s':>8} {'designs/s':>10} "
-              f"{'speed-up':>9} {'cpu ms/design':>14} {'idle rate':>10} {'cores got':>10} "
-              f"{'feasible':>9} {'errors':>7}")
+              f"{'speed-up':>9} {'incl start':>10} {'parent ms/row':>13} {'cpu ms/design':>14} "
+              f"{'idle rate':>10} {'cores got':>10} {'feasible':>9} {'errors':>7}")
         rows0 = None
-        base = None
+        base = base_all = None
         same = True
         for mode in args.modes.split(","):
             t0 = time.perf_counter()
@@ -116,27 +122,44 @@ def main() -> None:
             try:
                 if prof is not None:
                     prof.enable()
+                c0 = time.process_time()
                 res = run_batch(cat, args.devices, tmp / f"out-{mode}", executor=ex,
                                 report=False, options=options)
+                parent = time.process_time() - c0
                 if prof is not None:
                     prof.disable()
             finally:
                 ex.close()
             rate = res.computed / res.seconds
+            rate_all = res.computed / (res.seconds + start)
             base = base or (rate if mode == "serial" else None)
+            base_all = base_all or (rate_all if mode == "serial" else None)
             up = f"{rate / base:.2f}x" if base else "—"
+            up_all = f"{rate_all / base_all:.2f}x" if base_all else "—"
             total_cpu = sum(r["cpu_seconds"] or 0.0 for r in res.rows)
             cpu = 1000 * total_cpu / max(1, len(res.rows))
             workers = ex.workers
             feas = sum(r["status"] == "feasible" for r in res.rows)
             errs = sum(r["status"] == "error" for r in res.rows)
             got = total_cpu / (res.seconds * workers)
+            par = 1000 * parent / max(1, res.computed)
             print(f"{mode:<10} {len(res.rows):>6} {start:>8.2f} {res.seconds:>8.1f} "
-                  f"{rate:>10.1f} {up:>9} {cpu:>14.2f} {workers * 1000 / cpu:>10.0f} "
-                  f"{got:>10.0%} {feas:>9} {errs:>7}", flush=True)
+                  f"{rate:>10.1f} {up:>9} {up_all:>10} {par:>13.2f} {cpu:>14.2f} "
+                  f"{workers * 1000 / cpu:>10.0f} {got:>10.0%} {feas:>9} {errs:>7}", flush=True)
             per = {}
             for r in res.rows:
                 per.setdefault(r["device"], []).append(r["cpu_seconds"] or 0.0)
+            if args.results is not None:
+                with args.results.open("a") as fh:
+                    fh.write(json.dumps({
+                        "mode": mode, "parts": args.parts, "devices": args.devices,
+                        "options": options, "rows": len(res.rows), "computed": res.computed,
+                        "startup_s": start, "batch_s": res.seconds, "rate": rate,
+                        "rate_with_startup": rate_all, "parent_cpu_ms_per_row": par,
+                        "cpu_ms_per_design": cpu, "workers": workers, "cores_got": got,
+                        "cpu_ms_by_device": {d: 1000 * sum(v) / len(v) for d, v in per.items()},
+                        "load_average": os.getloadavg()[0], "feasible": feas,
+                        "errors": errs}) + "\n")
             print(" " * 11 + "CPU ms per design: " + ", ".join(
                 f"{d} {1000 * sum(v) / len(v):.2f}" for d, v in per.items()), flush=True)
             rows = comparable(res.rows)

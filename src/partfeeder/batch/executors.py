@@ -198,6 +198,12 @@ class ProcessExecutor(Executor):
         self.close()
 
 
+#: Dask settings of the clusters and clients the batch starts (a running
+#: scheduler keeps its own): the event loops' health check once a second
+#: instead of every 20 ms
+DASK_CONFIG = {"distributed.admin.tick.interval": "1s"}
+
+
 class DaskExecutor(Executor):
     """Dask distributed: a running scheduler, or a LocalCluster started here.
 
@@ -234,22 +240,28 @@ class DaskExecutor(Executor):
         self.retries = retries
         self.resources = dict(resources) if resources else None
         self._cluster: Any = None
-        if local is not None:
-            if local < 1:
-                raise InvalidInput(f"--dask-local must be at least 1, not {local}")
-            self._cluster = LocalCluster(
-                n_workers=local, threads_per_worker=1, processes=processes,
-                dashboard_address=None, silence_logs=logging.ERROR,
-                resources=self.resources)  # its workers have what the chunks need
-            self.client = Client(self._cluster)
-            self.address = "LocalCluster"
-        else:
-            try:
-                self.client = Client(scheduler, timeout="20s")
-            except (OSError, TimeoutError) as exc:
-                raise InvalidInput(f"cannot reach the Dask scheduler {scheduler!r}: "
-                                   f"{exc}") from exc
-            self.address = str(scheduler)
+        import dask
+
+        # the event-loop health check ticks every 20 ms by default in the
+        # scheduler, the client and every worker: 2-4% of a core each while
+        # the batch's tasks keep every core busy (measured on 2 cores)
+        with dask.config.set(DASK_CONFIG):
+            if local is not None:
+                if local < 1:
+                    raise InvalidInput(f"--dask-local must be at least 1, not {local}")
+                self._cluster = LocalCluster(
+                    n_workers=local, threads_per_worker=1, processes=processes,
+                    dashboard_address=None, silence_logs=logging.ERROR,
+                    resources=self.resources)  # its workers have what the chunks need
+                self.client = Client(self._cluster)
+                self.address = "LocalCluster"
+            else:
+                try:
+                    self.client = Client(scheduler, timeout="20s")
+                except (OSError, TimeoutError) as exc:
+                    raise InvalidInput(f"cannot reach the Dask scheduler {scheduler!r}: "
+                                       f"{exc}") from exc
+                self.address = str(scheduler)
         self.workers = max(1, sum(int(w.get("nthreads", 1)) for w in
                                   self.client.scheduler_info()["workers"].values()))
         self.client.run(warm_up)
