@@ -1,0 +1,277 @@
+"""The fast trade-off (one layered programme for every length, layouts ranked
+by their exact widths and placed on demand) chooses exactly the design of the
+former full path, kept here verbatim as the reference: every candidate laid
+out, one ``find_plan`` per length and kind, sorted by the whole key."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from tests.parts import bracket, pocket, random_convex, random_star
+
+from partfeeder.errors import InvalidInput, NoDesignExists
+from partfeeder.feeders.fences import tradeoff as T
+from partfeeder.feeders.fences.design import belt_layout, design_fences
+from partfeeder.feeders.fences.layout import part_widths
+from partfeeder.feeders.fences.model import FenceModel, fence_system
+from partfeeder.geometry import Part
+from partfeeder.geometry.random import random_convex_part
+from partfeeder.io.parts import example_part
+from partfeeder.planning import find_plan
+from partfeeder.planning.layered import RobustLayers
+from partfeeder.tolerance import DEFAULT_TOLERANCE
+
+
+@dataclass(frozen=True, eq=False)
+class OldCandidate:
+    design: Any
+    layout: Any
+    label: str
+    min_margin: float
+    diameter: float
+
+    @property
+    def n_fences(self) -> int:
+        return int(self.design.length)
+
+    @property
+    def min_belt_width(self) -> float:
+        return math.inf if self.layout is None else float(self.layout.min_belt_width)
+
+    @property
+    def belt_length(self) -> float:
+        return math.inf if self.layout is None else float(self.layout.belt_length)
+
+    @property
+    def width_diameters(self) -> float:
+        return self.min_belt_width / self.diameter
+
+
+def _old_candidate(design: Any, label: str, belt_width: float | None) -> OldCandidate:
+    try:
+        layout = belt_layout(design, belt_width)
+    except InvalidInput:
+        layout = None
+    mm = design.plan.min_margin if design.length > 1 else math.inf
+    return OldCandidate(design, layout, label, float(mm), float(part_widths(design.part)[2]))
+
+
+def old_candidate_designs(part: Part, model: FenceModel, *, floor: float = T.DEFAULT_MIN_MARGIN,
+                          max_extra: int = T.MAX_EXTRA, max_run: int | None = None,
+                          belt_width: float | None = None) -> list[OldCandidate]:
+    """``tradeoff.candidate_designs`` before the fast path."""
+    tol = DEFAULT_TOLERANCE
+    system = fence_system(part, model, tol)
+    shortest = design_fences(part, model, tol=tol)
+    k = shortest.length
+    out = [_old_candidate(shortest, "shortest", belt_width)]
+    seen = {T._signature(shortest)}
+    if max_run is not None:
+        try:
+            capped = design_fences(part, model, max_same_side=max_run, tol=tol)
+        except NoDesignExists:
+            capped = None
+        if capped is not None and T._signature(capped) not in seen:
+            seen.add(T._signature(capped))
+            out.append(_old_candidate(capped, f"shortest, at most {max_run} per side",
+                                      belt_width))
+    if system.m > T.TRADEOFF_MAX_STATES:
+        return out
+    stop_at: int | None = None
+    for n in range(k, k + max_extra + 1):
+        if stop_at is not None and n > stop_at:
+            break
+        for narrow, fl, label in ((False, 0.0, "most robust"), (True, floor, "narrowest")):
+            plan = T.layered_plan(system, n, floor=fl, narrow=narrow, max_run=max_run, tol=tol)
+            if plan is None:
+                continue
+            d = T._design(part, model, system, plan, label.replace(" ", "-"))
+            sig = T._signature(d)
+            if sig in seen:
+                continue
+            seen.add(sig)
+            c = _old_candidate(d, label, belt_width)
+            out.append(c)
+            if (stop_at is None and c.min_margin >= floor - tol.angle and c.layout is not None
+                    and c.width_diameters <= T.COMPACT_WIDTH):
+                stop_at = n + 1
+    return out
+
+
+def old_order(cands: list[Any], floor: float, *, alternate: bool = False) -> list[Any]:
+    """``tradeoff.order`` before the fast path (the whole key at once)."""
+    tol = DEFAULT_TOLERANCE
+    fit = [c for c in cands if c.layout is not None]
+    ok = [c for c in fit if c.min_margin >= floor - tol.angle] or fit
+    wide = [c.width_diameters for c in ok if c.width_diameters > T.COMPACT_WIDTH + tol.length]
+    slack = min(T.MAX_WIDTH, min(wide) + T.WIDTH_SLACK) if wide else math.inf
+
+    def key(c: Any) -> tuple[Any, ...]:
+        succ = T._successions([f.side for f in c.design.fences])
+        w = c.width_diameters
+        tier = 0 if w <= T.COMPACT_WIDTH + tol.length else 1 if w <= slack + tol.length else 2
+        return (c.min_margin < floor - tol.angle, tier, round(w, 9) if tier == 2 else 0,
+                succ if alternate else 0, c.n_fences, round(c.min_belt_width, 9),
+                round(c.belt_length, 9), -c.min_margin)
+
+    return sorted(fit, key=key)
+
+
+def _layout_fields(lay: Any) -> Any:
+    if lay is None:
+        return None
+    return (lay.belt_width, lay.min_belt_width, lay.belt_length, lay.entry_y,
+            [(f.side, f.angle, f.position, f.length, f.tip_radius, f.points.tobytes())
+             for f in lay.fences])
+
+
+def _design_fields(d: Any) -> Any:
+    return ([(f.side, f.angle) for f in d.fences],
+            [(s.mode, s.reorientation, s.margin) for s in d.plan.steps])
+
+
+def _compare(part: Part, model: FenceModel, *, alternate: bool = False,
+             max_run: int | None = None, belt_width: float | None = None) -> int:
+    """Fast and old paths agree on every candidate, its layout, the order
+    and the chosen design; returns the number of candidates."""
+    try:
+        old = old_candidate_designs(part, model, max_run=max_run, belt_width=belt_width)
+    except NoDesignExists:
+        with pytest.raises(NoDesignExists):
+            T.candidate_designs(part, model, max_run=max_run, belt_width=belt_width)
+        return 0
+    new = T.candidate_designs(part, model, max_run=max_run, belt_width=belt_width)
+    assert [c.label for c in new] == [c.label for c in old]
+    for a, b in zip(old, new, strict=True):
+        assert _design_fields(a.design) == _design_fields(b.design)
+        assert (b.layout is None) == (a.layout is None)
+        assert b.min_belt_width == a.min_belt_width and b.min_margin == a.min_margin
+    # the fast order places layouts only for ties of width: the same order
+    # (compare before any other layout is placed)
+    floor = T.DEFAULT_MIN_MARGIN
+    fast = T.order(new, floor, alternate=alternate)
+    ref = old_order(old, floor, alternate=alternate)
+    assert [new.index(c) for c in fast] == [old.index(c) for c in ref]
+    if fast:
+        # the chosen design, and its layout placed on demand, are the old ones
+        assert _layout_fields(fast[0].layout) == _layout_fields(ref[0].layout)
+    for a, b in zip(old, new, strict=True):  # and so is every other layout
+        assert _layout_fields(b.layout) == _layout_fields(a.layout)
+    if fast:
+        rec = T.recommend(part, model, alternate=alternate, max_same_side=max_run,
+                          belt_width=belt_width, physics_trials=0, tradeoff_table=False)
+        assert _design_fields(rec.chosen.design) == _design_fields(ref[0].design)
+        assert _layout_fields(rec.chosen.layout) == _layout_fields(ref[0].layout)
+        placed = sum(c.laid_out and c.fits for c in rec.candidates)
+        assert 1 <= placed <= len(rec.candidates)
+    return len(new)
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.3])
+def test_the_same_choice_on_the_example_parts(mu: float) -> None:
+    model = T.practical_model(mu)
+    n = 0
+    for part in (example_part(), bracket(), pocket()):
+        n += _compare(part, model)
+        n += _compare(part, model, alternate=True)
+    assert n >= 12
+
+
+def test_the_same_choice_with_side_caps_and_a_belt_width() -> None:
+    model = T.practical_model()
+    assert _compare(bracket(), model, max_run=2) > 0
+    lay = belt_layout(design_fences(bracket(), model))
+    # a belt the shortest design fits but some candidates do not
+    assert _compare(bracket(), model, belt_width=1.05 * lay.min_belt_width) > 0
+
+
+def test_the_same_choice_on_random_20_gons() -> None:
+    model = T.practical_model()
+    n = 0
+    for seed in range(20261217, 20261217 + 6):
+        n += _compare(random_convex_part(20, seed), model)
+    assert n >= 10
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 10_000), convex=st.booleans(), mu=st.sampled_from([0.0, 0.2]))
+def test_the_same_choice_on_random_parts(seed: int, convex: bool, mu: float) -> None:
+    rng = np.random.default_rng(seed)
+    part = (random_convex if convex else random_star)(rng, int(rng.integers(4, 9)))
+    _compare(part, T.practical_model(mu))
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 10_000), convex=st.booleans())
+def test_robust_layers_are_robust_plan_at_every_length(seed: int, convex: bool) -> None:
+    """RobustLayers (one pass, pruned by distances) against find_plan's
+    robust plan (one programme per length)."""
+    rng = np.random.default_rng(seed)
+    part = (random_convex if convex else random_star)(rng, int(rng.integers(4, 9)))
+    sysm = fence_system(part, T.practical_model())
+    try:
+        k = find_plan(sysm).length
+    except NoDesignExists:
+        return
+    for same_mode, floor in (("tie-break", 0.0), ("fewest", T.DEFAULT_MIN_MARGIN),
+                             ("ignore", 0.0)):
+        for max_length in (None, k + 3):
+            layers = RobustLayers(sysm, min_margin=floor, same_mode=same_mode,
+                                  max_length=max_length)
+            for n in range(k, k + 4):
+                for cap in (None, 2):
+                    try:
+                        ref = find_plan(sysm, length=n, min_margin=floor, same_mode=same_mode,
+                                        max_same_mode=cap)
+                    except NoDesignExists:
+                        ref = None
+                    try:
+                        got = layers.plan(n, max_same_mode=cap)
+                    except NoDesignExists:
+                        got = None
+                    assert (ref is None) == (got is None), (n, same_mode, cap)
+                    if ref is not None and got is not None:
+                        assert ([(s.mode, s.reorientation, s.margin) for s in got.steps]
+                                == [(s.mode, s.reorientation, s.margin) for s in ref.steps])
+    with pytest.raises(ValueError):
+        RobustLayers(sysm, max_length=k).plan(k + 1)
+
+
+@settings(max_examples=30, deadline=None)
+@given(data=st.data())
+def test_the_lazy_order_is_the_whole_key_order_on_ties(data: st.DataObject) -> None:
+    """Candidates of equal widths (forced ties) and random lengths and
+    margins: sorting runs of equal keys by length is sorting by the whole
+    key, and only tied candidates are placed."""
+    from types import SimpleNamespace
+
+    designs = [c.design for c in T.candidate_designs(bracket(), T.practical_model(), max_extra=2)]
+    n = data.draw(st.integers(1, 8))
+    new, old = [], []
+    placed: list[int] = []
+    for i in range(n):
+        d = designs[data.draw(st.integers(0, len(designs) - 1))]
+        w = data.draw(st.sampled_from([3.0, 3.0, 4.5, 6.0, 9.0]))
+        length = data.draw(st.sampled_from([40.0, 40.0, 55.0, 70.0]))
+        mm = data.draw(st.sampled_from([0.01, 0.05, 0.1]))
+        lay = SimpleNamespace(min_belt_width=w, belt_width=w, belt_length=length)
+
+        def place(i: int = i, lay: Any = lay) -> Any:
+            placed.append(i)
+            return lay
+
+        new.append(T.Candidate(d, f"c{i}", mm, None, 1.0, None,
+                               SimpleNamespace(min_belt_width=w, belt_width=w, place=place)))
+        old.append(OldCandidate(d, lay, f"c{i}", mm, 1.0))
+    fast = T.order(new, T.DEFAULT_MIN_MARGIN)
+    ref = old_order(old, T.DEFAULT_MIN_MARGIN)
+    assert [new.index(c) for c in fast] == [old.index(c) for c in ref]
+    keys = [(round(c.min_belt_width, 9), c.n_fences) for c in new]
+    for i in placed:  # placed only when another candidate shares its width and fences
+        assert keys.count(keys[i]) > 1
