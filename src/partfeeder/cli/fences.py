@@ -86,6 +86,10 @@ def register(app: typer.Typer) -> None:
         robust_extra: Annotated[int, typer.Option(
             "--robust-extra", help="Most robust design with K more fences than the shortest "
             "(implies --robust).")] = 0,
+        tradeoff_table: Annotated[bool, typer.Option(
+            "--tradeoff-table/--no-tradeoff-table", help="Lay out every candidate design "
+            "for the trade-off table (default); --no-tradeoff-table: only those the choice "
+            "needs (the same design, faster).")] = True,
         out: Annotated[Path | None, typer.Option(
             "--out", help="Also write the JSON, DXF and figures here (default: nothing "
             "written).")] = None,
@@ -116,7 +120,8 @@ def register(app: typer.Typer) -> None:
             max_angle=max_angle, min_margin=min_margin, shortest=shortest,
             physics_trials=physics_trials, seed=seed, max_same_side=max_same_side,
             belt_width=belt_width, algorithm=algorithm, exit_angle=exit_angle, robust=robust,
-            robust_extra=robust_extra, speed=speed, spacing=spacing)
+            robust_extra=robust_extra, speed=speed, spacing=spacing,
+            tradeoff_table=tradeoff_table)
         part = load_part(part_file, chord_tolerance=chord_tolerance, solid=solid,
                          face=face, plane=plane)
         d = dev.design(part, opts)
