@@ -112,6 +112,16 @@ def main() -> None:
               f"{'idle rate':>10} {'cores got':>10} {'feasible':>9} {'errors':>7}")
         rows0 = None
         base = base_all = None
+        if args.results is not None and args.results.is_file() and "serial" not in args.modes:
+            # modes run one at a time: the speed-up over the last serial run recorded
+            for line in args.results.read_text().splitlines():
+                try:
+                    r = json.loads(line)
+                except ValueError:
+                    continue
+                if (r.get("mode") == "serial" and r.get("parts") == args.parts
+                        and r.get("devices") == args.devices and r.get("options") == options):
+                    base, base_all = r["rate"], r["rate_with_startup"]
         same = True
         for mode in args.modes.split(","):
             t0 = time.perf_counter()
