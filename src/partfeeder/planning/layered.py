@@ -92,8 +92,9 @@ class RobustLayers:
             self._dist = self._distances(starts)
             far = self.max_length  # more actions than any plan asked for
             starts = [n for n in starts if self._dist.get(n, far) <= self.max_length - 1]
-        first = {n: (self._key(0, ()), 0, (), None, (n[1], None)) for n in starts}
-        self._layers: list[dict[Any, tuple[Any, int, tuple[float, ...], Any, Any]]] = [first]
+        first: dict[Any, tuple[Any, int, tuple[float, ...], Any, Any]] = {
+            n: (self._key(0, ()), 0, (), None, (n[1], None)) for n in starts}
+        self._layers = [first]
 
     def _key(self, succ: int, margins: tuple[float, ...]) -> Any:
         if self.same_mode == "ignore":
