@@ -275,3 +275,23 @@ def test_the_lazy_order_is_the_whole_key_order_on_ties(data: st.DataObject) -> N
     keys = [(round(c.min_belt_width, 9), c.n_fences) for c in new]
     for i in placed:  # placed only when another candidate shares its width and fences
         assert keys.count(keys[i]) > 1
+
+
+def test_moved_plate_copies_give_the_layout_of_plates_built_at_every_mount(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The separation checks on moved copies of a plate (``EXACT_BAND``)
+    place every fence where building the plate at every checked mount does
+    (an infinite band builds it at every mount: the former checks)."""
+    import partfeeder.feeders.fences.layout as L
+
+    designs = []
+    for part in (bracket(), example_part(), *(random_convex_part(20, s)
+                                             for s in range(20261217, 20261217 + 4))):
+        try:
+            designs += [c.design for c in T.candidate_designs(part, T.practical_model())]
+        except NoDesignExists:
+            continue
+    assert len(designs) >= 10 and max(d.length for d in designs) >= 8
+    fast = [_layout_fields(belt_layout(d)) for d in designs]
+    monkeypatch.setattr(L, "EXACT_BAND", math.inf)
+    assert [_layout_fields(belt_layout(d)) for d in designs] == fast

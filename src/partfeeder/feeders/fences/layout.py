@@ -656,6 +656,12 @@ def _below(upper: NDArray[np.float64], lower: NDArray[np.float64]) -> float:
     return need
 
 
+#: plate checks of :func:`_separate` on a moved copy whose distances come
+#: within this many gaps of the gap are repeated on the plate built at that
+#: mount (the rounding of a move is about 1e-15 of the belt's length)
+EXACT_BAND = 1e-7
+
+
 def _outline(poly: NDArray[np.float64], side: str, thickness: float, width: float) -> object:
     """Shapely polygon of a fence plate behind the face ``poly``."""
     f = PlacedFence(side, -0.5 if side == "left" else 0.5, 0.0, 0.0, 0.0, 0.0, "", 0.0, poly)
@@ -668,24 +674,50 @@ def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[
               thickness: float, gap: float, width: float) -> tuple[float, object | None]:
     """Lower a fence (mount ``pos``) until its plate keeps ``gap`` from every
     earlier plate; bisection to a hundredth of the gap.  Returns the mount
-    and the plate's outline there (computed by the last check at that
-    mount; ``None`` when nothing was checked)."""
+    and the plate's outline there (``None`` when it was not built at that
+    mount).
+
+    The plate at another mount is the plate at ``pos`` moved along the belt
+    (the offset and the clipping to the rails commute with that move), so the
+    checks after the first move a copy instead of building the plate again;
+    a check whose distances come within ``EXACT_BAND`` gaps of ``gap`` (where
+    the rounding of the move could decide it) builds the plate at that mount
+    as the first check does, so every decision, and the mount found, is the
+    one of building the plate at every mount."""
     import shapely
 
     arr = np.asarray(outlines, dtype=object)
     boxes = shapely.bounds(arr) if len(outlines) else np.zeros((0, 4))
     seen: dict[float, object] = {}
+    first: list[tuple[float, NDArray[np.float64]]] = []
+    band = EXACT_BAND * gap
 
-    def ok(p: float) -> bool:
+    def exact(p: float) -> object:
         o = _outline(local + np.array([0.0, p]), side, thickness, width)
         seen[p] = o
+        if not first:
+            first.append((p, shapely.get_coordinates(o)))
+        return o
+
+    def check(o: object, slack: float) -> tuple[bool, bool]:
+        """(keeps the gap, a distance within ``slack`` of it)"""
         # plates whose bounding boxes are gap apart keep the gap: only the
         # others need the exact distance
         b = shapely.bounds(o)
         dx = np.maximum(0.0, np.maximum(boxes[:, 0] - b[2], b[0] - boxes[:, 2]))
         dy = np.maximum(0.0, np.maximum(boxes[:, 1] - b[3], b[1] - boxes[:, 3]))
-        near = np.hypot(dx, dy) < gap
-        return bool(np.all(shapely.distance(o, arr[near]) >= gap))
+        box = np.hypot(dx, dy)
+        d = shapely.distance(o, arr[box < gap + slack])
+        close = bool(np.any(np.abs(box - gap) <= slack) or np.any(np.abs(d - gap) <= slack))
+        return bool(np.all(d >= gap)), close
+
+    def ok(p: float) -> bool:
+        if not first:
+            return check(exact(p), 0.0)[0]
+        p0, xy = first[0]
+        moved = shapely.polygons(xy + np.array([0.0, p - p0]))
+        good, close = check(moved, band)
+        return check(exact(p), 0.0)[0] if close else good
 
     if not outlines:
         return pos, None
@@ -703,7 +735,7 @@ def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[
             good = mid
         else:
             bad = mid
-    return good, seen[good]
+    return good, seen.get(good)
 
 
 def layout_fences(
