@@ -44,6 +44,7 @@ behind the defaults (residual misalignment about 0.004 rad).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -59,6 +60,8 @@ __all__ = [
     "PlacedFence",
     "BeltLayout",
     "layout_fences",
+    "layout_widths",
+    "LayoutWidths",
     "belt_length_bound",
     "tip_curve",
     "part_widths",
@@ -119,13 +122,24 @@ def part_widths(part: Part) -> tuple[float, float, float]:
     (1.0, 3.0, 3.1622776601683795)
     """
     h = np.asarray(part.hull)
+    key = h.tobytes()
+    hit = _WIDTHS.get(key)
+    if hit is not None:
+        return hit
+    if len(_WIDTHS) > 256:
+        _WIDTHS.clear()
     d = np.roll(h, -1, axis=0) - h
     n = np.stack([-d[:, 1], d[:, 0]], axis=1) / np.hypot(d[:, 0], d[:, 1])[:, None]
     proj = h @ n.T  # (vertices, edges)
     w = proj.max(axis=0) - proj.min(axis=0)
     diff = h[:, None, :] - h[None, :, :]
     diam = float(np.sqrt(np.max(np.einsum("ijk,ijk->ij", diff, diff))))
-    return float(w.min()), float(w.max()), diam
+    out = _WIDTHS[key] = (float(w.min()), float(w.max()), diam)
+    return out
+
+
+#: part_widths by hull (the layout stages and the trade-off ask for it often)
+_WIDTHS: dict[bytes, tuple[float, float, float]] = {}
 
 
 def tip_curve(
@@ -212,6 +226,15 @@ def tip_curve(
         pts.append(np.stack([u, w], axis=1))
     min_r = scale / math.tan(gamma0) if gamma0 < HALF_PI else scale
     return np.concatenate(pts), float(min(min_r, radius))
+
+
+@functools.lru_cache(maxsize=512)
+def _tip(gamma0: float, gamma_exit: float, scale: float, kind: str,
+         tip_end: float) -> tuple[NDArray[np.float64], float]:
+    """:func:`tip_curve`, remembered (read-only points): the candidates of a
+    trade-off share many fence angles."""
+    pts, r = tip_curve(gamma0, gamma_exit, scale, kind=kind, tip_end=tip_end)
+    return _ro(pts), r
 
 
 @dataclass(frozen=True)
@@ -406,6 +429,37 @@ class BeltLayout:
         }
 
 
+@dataclass(frozen=True, eq=False)
+class LayoutWidths:
+    """What :func:`layout_widths` computes: the smallest belt width
+    (``min_belt_width``), the belt width used (``belt_width``), the tip ends
+    across the belt (``X``) and what the placement needs;
+    :meth:`place` finishes the layout."""
+
+    sides: list[str]
+    angles: list[float]
+    exits: dict[str, float]
+    tips: list[tuple[NDArray[np.float64], float]]
+    widths: list[float]
+    X: NDArray[np.float64]
+    min_belt_width: float
+    belt_width: float
+    rho: float
+    w_hi: float
+    diam: float
+    c: float
+    entry: float
+    th: float
+    K: float
+    P: float
+    face_reserve: float
+    tip: str
+
+    def place(self) -> BeltLayout:
+        """The :class:`BeltLayout` (:func:`layout_fences`)."""
+        return _place(self)
+
+
 #: a hull vertex within this many part diameters of the first contact (along
 #: the fence normal) may touch first: an edge within about 3° of the fence
 CONTACT_SLACK = 0.05
@@ -443,6 +497,9 @@ def contact_ranges(
     """
     h = np.asarray(part.hull, dtype=np.float64) - np.asarray(part.center_of_mass)
     diam = part_widths(part)[2]
+    hkey = h.tobytes()
+    if len(_ROTATED) > 4096:
+        _ROTATED.clear()
     q = max(1, int(round(2 * math.pi / period)))
     widths: list[float] = []
     contact: list[tuple[float, float] | None] = [None]
@@ -457,19 +514,28 @@ def contact_ranges(
         for s0 in possible[i]:
             for j in range(q):
                 psi = N - (float(s0) + j * period)
-                c, sn = math.cos(psi), math.sin(psi)
-                P = h @ np.array([[c, sn], [-sn, c]])
-                x = P[:, 0]
-                w = max(w, float(x.max() - x.min()))
+                rot = _ROTATED.get((hkey, psi))
+                if rot is None:
+                    c, sn = math.cos(psi), math.sin(psi)
+                    P = h @ np.array([[c, sn], [-sn, c]])
+                    x = P[:, 0]
+                    rot = _ROTATED[(hkey, psi)] = (P, x, float(x.min()), float(x.max()))
+                P, x, x_lo, x_hi = rot
+                w = max(w, x_hi - x_lo)
                 if nxt:
                     d = P @ n
                     near = x[d <= d.min() + CONTACT_SLACK * diam]
-                    t = near - x.min() if side == "left" else x.max() - near
+                    t = near - x_lo if side == "left" else x_hi - near
                     lo, hi = min(lo, float(t.min())), max(hi, float(t.max()))
         widths.append(w if possible[i] else part_widths(part)[1])
         if nxt:
             contact.append((lo, hi) if lo <= hi else None)
     return widths, contact
+
+
+#: the part's hull rotated to an exit orientation (contact_ranges), by hull and angle
+_ROTATED: dict[tuple[bytes, float], tuple[NDArray[np.float64], NDArray[np.float64], float,
+                                          float]] = {}
 
 
 def _solve_exits(
@@ -590,6 +656,12 @@ def _below(upper: NDArray[np.float64], lower: NDArray[np.float64]) -> float:
     return need
 
 
+#: plate checks of :func:`_separate` on a moved copy whose distances come
+#: within this many gaps of the gap are repeated on the plate built at that
+#: mount (the rounding of a move is about 1e-15 of the belt's length)
+EXACT_BAND = 1e-7
+
+
 def _outline(poly: NDArray[np.float64], side: str, thickness: float, width: float) -> object:
     """Shapely polygon of a fence plate behind the face ``poly``."""
     f = PlacedFence(side, -0.5 if side == "left" else 0.5, 0.0, 0.0, 0.0, 0.0, "", 0.0, poly)
@@ -599,26 +671,58 @@ def _outline(poly: NDArray[np.float64], side: str, thickness: float, width: floa
 
 
 def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[object],
-              thickness: float, gap: float, width: float) -> float:
+              thickness: float, gap: float, width: float) -> tuple[float, object | None]:
     """Lower a fence (mount ``pos``) until its plate keeps ``gap`` from every
-    earlier plate; bisection to a hundredth of the gap."""
+    earlier plate; bisection to a hundredth of the gap.  Returns the mount
+    and the plate's outline there (``None`` when it was not built at that
+    mount).
+
+    The plate at another mount is the plate at ``pos`` moved along the belt
+    (the offset and the clipping to the rails commute with that move), so the
+    checks after the first move a copy instead of building the plate again;
+    a check whose distances come within ``EXACT_BAND`` gaps of ``gap`` (where
+    the rounding of the move could decide it) builds the plate at that mount
+    as the first check does, so every decision, and the mount found, is the
+    one of building the plate at every mount."""
     import shapely
 
     arr = np.asarray(outlines, dtype=object)
     boxes = shapely.bounds(arr) if len(outlines) else np.zeros((0, 4))
+    seen: dict[float, object] = {}
+    first: list[tuple[float, NDArray[np.float64]]] = []
+    band = EXACT_BAND * gap
 
-    def ok(p: float) -> bool:
+    def exact(p: float) -> object:
         o = _outline(local + np.array([0.0, p]), side, thickness, width)
+        seen[p] = o
+        if not first:
+            first.append((p, shapely.get_coordinates(o)))
+        return o
+
+    def check(o: object, slack: float) -> tuple[bool, bool]:
+        """(keeps the gap, a distance within ``slack`` of it)"""
         # plates whose bounding boxes are gap apart keep the gap: only the
         # others need the exact distance
         b = shapely.bounds(o)
         dx = np.maximum(0.0, np.maximum(boxes[:, 0] - b[2], b[0] - boxes[:, 2]))
         dy = np.maximum(0.0, np.maximum(boxes[:, 1] - b[3], b[1] - boxes[:, 3]))
-        near = np.hypot(dx, dy) < gap
-        return bool(np.all(shapely.distance(o, arr[near]) >= gap))
+        box = np.hypot(dx, dy)
+        d = shapely.distance(o, arr[box < gap + slack])
+        close = bool(np.any(np.abs(box - gap) <= slack) or np.any(np.abs(d - gap) <= slack))
+        return bool(np.all(d >= gap)), close
 
-    if not outlines or ok(pos):
-        return pos
+    def ok(p: float) -> bool:
+        if not first:
+            return check(exact(p), 0.0)[0]
+        p0, xy = first[0]
+        moved = shapely.polygons(xy + np.array([0.0, p - p0]))
+        good, close = check(moved, band)
+        return check(exact(p), 0.0)[0] if close else good
+
+    if not outlines:
+        return pos, None
+    if ok(pos):
+        return pos, seen[pos]
     step = max(gap, thickness)
     bad = pos
     good = pos - step
@@ -631,7 +735,7 @@ def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[
             good = mid
         else:
             bad = mid
-    return good
+    return good, seen.get(good)
 
 
 def layout_fences(
@@ -721,6 +825,46 @@ def layout_fences(
     ...
     partfeeder.errors.InvalidInput: belt width 10 is too small: this fence design needs at least ...
     """
+    return layout_widths(
+        part, fences, belt_width=belt_width, exit_angle=exit_angle, tip=tip,
+        tip_scale=tip_scale, tip_end=tip_end, settle_push=settle_push, clearance=clearance,
+        entry_width=entry_width, thickness=thickness, possible=possible, period=period,
+        face_reserve=face_reserve, tol=tol).place()
+
+
+def layout_widths(
+    part: Part,
+    fences: Sequence[tuple[str, float]],
+    *,
+    belt_width: float | None = None,
+    exit_angle: float | tuple[float, float] = 0.0,
+    tip: str = "tractrix",
+    tip_scale: float = TIP_SCALE,
+    tip_end: float = TIP_END,
+    settle_push: float = SETTLE_PUSH,
+    clearance: float | None = None,
+    entry_width: float | None = None,
+    thickness: float | None = None,
+    possible: Sequence[Sequence[float]] | None = None,
+    period: float = 2 * math.pi,
+    face_reserve: float = FACE_RESERVE,
+    tol: Tolerance = DEFAULT_TOLERANCE,
+) -> LayoutWidths:
+    """The first stage of :func:`layout_fences` (same parameters, same
+    checks and errors): the fences' tips, the tip ends across the belt and
+    the smallest belt width, without placing the fences along the belt.
+    ``layout_widths(...).place()`` is ``layout_fences(...)``; the fence
+    trade-off ranks designs by their width and places only those it needs.
+
+    Examples
+    --------
+    >>> from partfeeder.geometry import Part
+    >>> part = Part.from_vertices([[0, 0], [40, 0], [40, 20], [0, 20]])
+    >>> fences = [("left", -0.25 * math.pi), ("right", 0.2 * math.pi)]
+    >>> w = layout_widths(part, fences)
+    >>> w.min_belt_width == layout_fences(part, fences).min_belt_width
+    True
+    """
     if len(fences) == 0:
         raise InvalidInput("a fence layout needs at least one fence")
     if isinstance(exit_angle, tuple | list):
@@ -776,7 +920,7 @@ def layout_fences(
             )
         if g_exit <= -HALF_PI:
             raise InvalidInput("exit_angle must lie within 90° of the downstream direction")
-        pts, rmin = tip_curve(g0, g_exit, K, kind=tip, tip_end=tip_end)
+        pts, rmin = _tip(g0, g_exit, K, tip, tip_end)
         tips.append((pts, rmin))
         ca, sa = math.cos(a), abs(math.sin(a))
         # catch + settle on the face, a diameter of face left, then the tip
@@ -790,6 +934,18 @@ def layout_fences(
         widths, contact = contact_ranges(part, sides, angles, possible, period, exits)
     X, w_min = _solve_exits(sides, delta, widths, c, entry, belt_width, contact)
     W = w_min if belt_width is None else float(belt_width)
+    return LayoutWidths(sides, angles, exits, tips, widths, X, float(w_min), float(W), float(rho),
+                        float(w_hi), float(diam), float(c), float(entry), float(th), float(K),
+                        float(P), float(face_reserve), tip)
+
+
+def _place(lw: LayoutWidths) -> BeltLayout:
+    """The second stage of :func:`layout_fences`: the fences placed along the belt."""
+    sides, angles, exits, tips, widths, X = (lw.sides, lw.angles, lw.exits, lw.tips,
+                                             lw.widths, lw.X)
+    w_min, W, rho, w_hi, diam = lw.min_belt_width, lw.belt_width, lw.rho, lw.w_hi, lw.diam
+    c, entry, th, K, P, face_reserve, tip = (lw.c, lw.entry, lw.th, lw.K, lw.P,
+                                             lw.face_reserve, lw.tip)
 
     placed: list[list[object]] = []
     polys: list[NDArray[np.float64]] = []
@@ -808,6 +964,7 @@ def layout_fences(
         start = np.array([rail + sgn * L * ca, -L * sa])
         tip_w = np.stack([start[0] + sgn * pts[:, 0], start[1] - pts[:, 1]], axis=1)
         local = np.concatenate([[[rail, 0.0]], tip_w])
+        outline = None
         if k == 0:
             pos = 0.0
         else:
@@ -823,9 +980,10 @@ def layout_fences(
             drop = max((_below(polys[i], cand) for i in near), default=0.0)  # type: ignore[attr-defined]
             if drop > 0:
                 pos -= drop + c
-            pos = _separate(local, pos, s, outlines, th, c, W)
+            pos, outline = _separate(local, pos, s, outlines, th, c, W)
         poly = local + np.array([0.0, pos])
-        outlines.append(_outline(poly, s, th, W))
+        # the outline the last check built at this mount is the plate's
+        outlines.append(_outline(poly, s, th, W) if outline is None else outline)
         polys.append(poly)
         boxes.append((*poly.min(axis=0), *poly.max(axis=0)))
         placed.append([s, a, pos, L, rmin, poly])
@@ -863,6 +1021,7 @@ def layout_fences(
         thickness=float(th),
         face_reserve=float(face_reserve),
     )
+
 
 
 def belt_length_bound(layout: BeltLayout, diameter: float, *, tip_end: float = TIP_END) -> float:
