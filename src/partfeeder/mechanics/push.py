@@ -167,7 +167,7 @@ def edge_classes(part: Part, tol: Tolerance = DEFAULT_TOLERANCE, *,
     >>> edge_classes(Part.from_vertices([[0, 0], [4, 0], [5, 1]])).tolist()
     [0, -1, 0]
     """
-    key = (id(part), float(offset), id(tol))
+    key = (id(part), (float(offset), id(tol)))
     hit = _CLASSES.get(key)
     if hit is not None and hit[0] is part:
         return hit[1]
