@@ -753,6 +753,7 @@ def track_warnings(d: Any, settings: Any = None, speed: float | None = None
     scale = UNIT_TO_M.get(part.units, 1e-3)
     need = v * physical_limits(t, 0.0, s, scale)["fall_time"]
     lim = physical_margin_limit(part, s)
+    u = f" {part.units}" if getattr(part, "units", None) else ""
     rows, warns = [], []
     depths = rejection_depths(d.placements, d.verdicts, d.trap, samples=24)
     for vd, ln, (dep, tow) in zip(d.verdicts, unsafe_lengths(d.verdicts), depths, strict=True):
@@ -761,22 +762,22 @@ def track_warnings(d: Any, settings: Any = None, speed: float | None = None
             continue
         a = f"{math.degrees(vd.orientation):.2f}°"
         if tow and dep <= hold:
-            warns.append(f"{a} tips towards the railing with its centre of mass only {dep:.3g} "
-                         f"beyond the support: the railing holds it up to {hold:.3g} "
+            warns.append(f"{a} tips towards the railing with its centre of mass only {dep:.3g}{u} "
+                         f"beyond the support: the railing holds it up to {hold:.3g}{u} "
                          "(thickness x (friction + tan(tilt)/2)); it may be fed")
         elif ln < need:
-            warns.append(f"{a} is unsafe over only {ln:.3g} of track, less than it travels "
-                         f"in its fall time ({need:.3g} at {v:.3g}/s): it may cross")
+            warns.append(f"{a} is unsafe over only {ln:.3g}{u} of track, less than it travels "
+                         f"in its fall time ({need:.3g}{u} at {v:.3g}{u}/s): it may cross")
     phys = getattr(d, "physical", None) or {}
     if phys and d.verified:
         if not phys["satisfied"]:
             warns.append(f"the feasible interval is too short for the track: margins "
-                         f"{phys['fed_margin']:.3g} on the fed side (needs "
-                         f"{phys['fed_need']:.3g}) and {phys['reject_margin']:.3g} on the "
-                         f"reject side (needs {phys['reject_need']:.3g})")
+                         f"{phys['fed_margin']:.3g}{u} on the fed side (needs "
+                         f"{phys['fed_need']:.3g}{u}) and {phys['reject_margin']:.3g}{u} on the "
+                         f"reject side (needs {phys['reject_need']:.3g}{u})")
     elif math.isfinite(d.margin) and d.margin < lim and d.verified:
-        warns.append(f"margin {d.margin:.3g} is below {lim:.3g}, the margin a vibrating track "
-                     "tilted towards its railing needs")
+        warns.append(f"margin {d.margin:.3g}{u} is below {lim:.3g}{u}, the margin a vibrating "
+                     "track tilted towards its railing needs")
     return rows, warns
 
 def trap_margin_needs(part: Part, kind: str, settings: TrackSettings | None = None,
