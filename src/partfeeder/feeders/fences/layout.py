@@ -659,7 +659,7 @@ def _below(upper: NDArray[np.float64], lower: NDArray[np.float64]) -> float:
 #: plate checks of :func:`_separate` on a moved copy whose distances come
 #: within this many gaps of the gap are repeated on the plate built at that
 #: mount (the rounding of a move is about 1e-15 of the belt's length)
-EXACT_BAND = 1e-7
+EXACT_BAND = 1e5 * ROUNDING  # 1e-7: far above the rounding, far below any gap
 
 
 def _outline(poly: NDArray[np.float64], side: str, thickness: float, width: float) -> object:
