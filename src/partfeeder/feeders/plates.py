@@ -669,6 +669,24 @@ def _collide_with_plate(
     slope, heading, side, angle = hit.extra
     return slope, heading, side, angle, hit.image, hit.margin, hit.face
 
+def _bounded_image(images: Images, classes: NDArray[np.int64], states: tuple[int, ...],
+                   Q: NDArray[np.float64], bound: int) -> tuple[int, ...] | None:
+    """The image of ``states`` under the primary action ``Q`` if it holds
+    fewer than ``bound`` pose classes, else ``None`` (also when a state
+    stops at an unstable equilibrium); stops as soon as the bound is met."""
+    out: set[int] = set()
+    seen: set[int] = set()
+    for s in states:
+        t = images.apply(s, Q)
+        if t is None:
+            return None
+        out.add(t)
+        seen.add(int(classes[t]))
+        if len(seen) >= bound:
+            return None
+    return tuple(sorted(out))
+
+
 def _sampled_plate(
     model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64], fplans: dict[int, Any]
 ) -> Any:
@@ -683,23 +701,43 @@ def _sampled_plate(
     # a coarse grid first; a finer one (few states left) only if it finds nothing
     grids = [(7, 16, 2)] + ([(13, 48, 6)] if len(cur) <= 8 else [])
     cands: list[Any] = []
-    for ns, nh, nf in grids:
-        cands = []
-        for sl in np.linspace(lim.min_slope, lim.max_slope, ns)[1:-1]:
-            for h in np.linspace(-math.pi, math.pi, nh, endpoint=False):
-                for side, angle in _first_angles(b.fm)[:nf]:
-                    Q = b.new_plate_action(float(sl), float(h), side, angle)
-                    img = b.images.primary(cur, Q)
-                    if img is None:
-                        continue
-                    cands.append(
-                        (n_classes(classes, img), float(sl), float(h), side, angle, img, Q)
-                    )
-        cands.sort(key=lambda x: x[0])
-        if cands and cands[0][0] < n0:
-            n, sl, h, side, angle, img, Q = cands[0]
+    for gi, (ns, nh, nf) in enumerate(grids):
+        grid = [
+            (float(sl), float(h), side, angle)
+            for sl in np.linspace(lim.min_slope, lim.max_slope, ns)[1:-1]
+            for h in np.linspace(-math.pi, math.pi, nh, endpoint=False)
+            for side, angle in _first_angles(b.fm)[:nf]
+        ]
+        # first pass: the first plate (in grid order) leaving the fewest poses,
+        # if fewer than now.  A plate's image is abandoned as soon as it holds
+        # as many poses as the best so far, and the pass stops at one pose
+        # (none can do better): the same plate as evaluating every image
+        best: Any = None
+        best_n = n0
+        for sl, h, side, angle in grid:
+            Q = b.new_plate_action(sl, h, side, angle)
+            img = _bounded_image(b.images, classes, cur, Q, best_n)
+            if img is None:
+                continue
+            best_n = n_classes(classes, img)
+            best = (sl, h, side, angle, img, Q)
+            if best_n <= 1:
+                break
+        if best is not None:
+            sl, h, side, angle, img, Q = best
             f = model.states[img[0]].face
             return sl, h, side, angle, img, b.images.margin(cur, Q), f
+        if gi + 1 < len(grids):
+            continue
+        # nothing reduces: every plate's full image, for the plates below
+        cands = []
+        for sl, h, side, angle in grid:
+            Q = b.new_plate_action(sl, h, side, angle)
+            img = b.images.primary(cur, Q)
+            if img is None:
+                continue
+            cands.append((n_classes(classes, img), sl, h, side, angle, img, Q))
+        cands.sort(key=lambda x: x[0])
     if not cands:
         return None
     seen: set[tuple[int, ...]] = set()
