@@ -80,7 +80,8 @@ def measure(name: str, part: object, drops: int, seed: int) -> dict:
     D = data["part_diameter"]
     p0, pl = data["plates"][0], data["plates"][-1]
     top = p0["origin"][2] + p0["length"] * np.sin(p0["slope"])
-    bottom = pl["origin"][2] - pl["tip_radius"] * (1 - np.sin(pl["slope"]))
+    # the last tip ends tip_radius * cos(slope) below the plate's lower edge
+    bottom = pl["origin"][2] - pl["tip_radius"] * np.cos(pl["slope"])
     H = float((top - bottom) / D)
     return {
         "part": name, "method": design.method, "plates": len(design.plates),
@@ -91,6 +92,14 @@ def measure(name: str, part: object, drops: int, seed: int) -> dict:
         "successes": int(ph["successes"]), "drops": int(ph["drops"]),
         "interval": [float(x) for x in ph["interval"]],
         "recommended": bool(ph["recommended"]), "seed": seed,
+        # per plate: slope and heading (degrees), length, width, the fall onto
+        # it and its own rise (plate and tip), in part diameters
+        "plate_dims": [
+            {"slope": float(np.degrees(p["slope"])), "heading": float(np.degrees(p["heading"])),
+             "length_D": p["length"] / D, "width_D": p["width"] / D, "drop_D": p["drop"] / D,
+             "rise_D": p["rise"] / D, "fences": len(p["fences"])}
+            for p in data["plates"]],
+        "notes": list(ph.get("notes", [])),
     }
 
 
@@ -123,6 +132,11 @@ def main() -> None:
             if f is not None:
                 f.write_text(json.dumps(r))
         print(row_text(r), flush=True)
+        for k, p in enumerate(r.get("plate_dims", [])):
+            print(f"{'':>10}   plate {k + 1}: slope {p['slope']:4.1f}°, heading "
+                  f"{p['heading']:6.1f}°, {p['fences']} fences, length {p['length_D']:4.1f} D, "
+                  f"width {p['width_D']:4.1f} D, fall onto it {p['drop_D']:4.1f} D, rise "
+                  f"{p['rise_D']:4.1f} D", flush=True)
 
 
 if __name__ == "__main__":

@@ -40,8 +40,9 @@ def _z_range(p):
     F = np.asarray(p["frame_matrix"])
     o = np.asarray(p["origin"])
     pts = [o + x * F[:, 0] + y * F[:, 1] for x in (0, p["width"]) for y in (0, p["length"])]
-    # the curved tip ends tip_radius * (1 - sin(slope)) below the plate's lower edge
-    low = min(q[2] for q in pts) - p["tip_radius"] * (1 - math.sin(p["slope"]))
+    # the curved tip (turning the surface from the slope to vertical) ends
+    # tip_radius * cos(slope) below the plate's lower edge
+    low = min(q[2] for q in pts) - p["tip_radius"] * math.cos(p["slope"])
     return low, max(q[2] for q in pts)
 
 

@@ -258,6 +258,7 @@ def register(app: typer.Typer) -> None:
         t.add_column(f"length ({part.units})", justify="right")
         t.add_column(f"width ({part.units})", justify="right")
         t.add_column(f"drop ({part.units})", justify="right")
+        t.add_column(f"rise ({part.units})", justify="right")
         t.add_column("fences (side angle)")
         t.add_column("poses after", justify="right")
         for i, (p, lay) in enumerate(zip(design.plates, data["plates"], strict=True)):
@@ -268,6 +269,7 @@ def register(app: typer.Typer) -> None:
                 f"{lay['length']:.4g}",
                 f"{lay['width']:.4g}",
                 f"{lay['drop']:.4g}",
+                f"{lay['rise']:.4g}",
                 ", ".join(f"{fe.side[0].upper()} {deg(fe.angle)}" for fe in p.fences),
                 str(len(p.fences[-1].possible)),
             )

@@ -802,9 +802,11 @@ SETTLE_PUSH = 2.5
 APRON = 1.5
 #: radius of each plate's curved tip, in part diameters: a part sliding at
 #: speed ``v`` leaves the arc where ``cos(phi) = v**2 / (g R)``, before its
-#: facet is vertical; a large radius brings that closer to the model's
-#: vertical release (docs/plates.md, "Hand-over")
-TIP_RADIUS = 6.0
+#: facet is vertical (docs/plates.md, "Hand-over").  On the measured designs'
+#: plates of 20-40° the part slides at 0.05-0.2 m/s, so a 2.5 D tip releases
+#: it within a few degrees of vertical while adding only ``R cos(slope)`` of
+#: height (6 D tips made a third of the cascade's height)
+TIP_RADIUS = 2.5
 
 
 def _layout_part(model: JawModel, states: tuple[int, ...]) -> Any:
@@ -923,6 +925,8 @@ def _layout(design: PlateDesign) -> list[dict[str, Any]]:
                 "landing_margin": p.landing_margin,
                 # vertical fall of the centre of mass from the previous exit
                 "drop": 0.0 if i == 0 else geo.drop(p.slope),
+                # the plate's own height: its rise over its length and its tip
+                "rise": L * math.sin(p.slope) + R * math.cos(p.slope),
                 "fences": fences,
             }
         )
@@ -1104,7 +1108,12 @@ def resimulate_physics(data: dict[str, Any], n_random: int = 1000,
 # ------------------------------------------------- measured hand-over design
 #: plate slopes (degrees) and relative headings (degrees from the previous
 #: plate's heading) tried for each hand-over of a physics-measured design
-HANDOVER_SLOPES = (30.0, 40.0, 50.0)
+HANDOVER_SLOPES = (20.0, 25.0, 30.0, 40.0)
+#: slope (degrees) of a measured design's first plate
+FIRST_SLOPE = 25.0
+#: candidate plates confirmed under every perturbation per hand-over, in the
+#: order of the screening (fewest poses, then the lowest slope)
+MAX_CONFIRMED = 6
 HANDOVER_HEADINGS = (0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0)
 #: at most this many fences per plate (a plate with more gets long and wide:
 #: every same-side fence in a row reaches further across)
@@ -1165,7 +1174,8 @@ class HandoverModel:
         h = hashlib.sha256()
         h.update(np.round(np.asarray(p.hull_vertices, dtype=np.float64), 9).tobytes())
         h.update(np.round(np.asarray(p.center_of_mass, dtype=np.float64), 9).tobytes())
-        h.update(f"{p.units} {self.mu_plate:.6g} {self.terminal_speed:.6g} v2".encode())
+        h.update(f"{p.units} {self.mu_plate:.6g} {self.terminal_speed:.6g} "
+                 f"tip {TIP_RADIUS:.6g} apron {APRON:.6g} v3".encode())
         return h.hexdigest()[:20]
 
     def geometry(self) -> Any:
@@ -1322,6 +1332,9 @@ def _measure_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
     s_p = float(prev["slope"])
     v = max(0.02, 9.81 * (math.sin(s_p) - mu * math.cos(s_p)) * mass_per
             / damping_constant(mass_per, terminal_speed))
+    # the lateral perturbation moves the part away from the last fence only
+    # (it slides along that fence's tip: towards it the start would overlap it)
+    away = 1.0 if side_p == "left" else -1.0
     starts = []
     for s in reps:
         for droll, dx, fv in HANDOVER_PERTURBATIONS:
@@ -1329,7 +1342,8 @@ def _measure_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
                  @ model.rotation(s))
             Rw = Fp @ P
             h = float(-np.min((hv @ Rw.T) @ Fp[:, 2]))
-            pos = O + Fp @ np.array([xe + dx * D, 1.5 * D, h + 1e-4 * D])
+            pos = O + Fp @ np.array([xe + away * (abs(dx) + 0.02) * D, 1.5 * D,
+                                     h + 1e-4 * D])
             starts.append((Rw, pos, -Fp[:, 1] * v * fv))
     out: set[int] = set()
     for R in segment_exits(data, starts, mu_plate=mu, terminal_speed=terminal_speed):
@@ -1475,7 +1489,7 @@ def design_plates_measured(
     ho = HandoverModel(model, mu, terminal_speed, cache_file)
     firm = {f: a >= MIN_TIP_ANGLE for f, a in tip_angles(model).items()}
     b = _PlateBuilder(model, limits, tol)
-    b.plates[0]["slope"] = math.radians(HANDOVER_SLOPES[1])
+    b.plates[0]["slope"] = math.radians(FIRST_SLOPE)
     b.plates[0]["travel"] = 0.0
     _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
     from partfeeder.physics.plates import _random_rotation
@@ -1531,22 +1545,32 @@ def design_plates_measured(
                     trial.plates = [dict(b.plates[-1], fences=list(b.plates[-1]["fences"]))]
                     trial.new_plate(sl, 0.0, fside, fangle, timg, margin)
                     _greedy_fences(model, trial, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
-                    key = (n_classes(classes, trial.current), len(trial.plates[-1]["fences"]),
-                           -margin)
+                    # fewest poses, then the lowest plate (a smaller rise
+                    # per plate), then the fewest fences (a shorter plate)
+                    key = (n_classes(classes, trial.current), round(sl, 9),
+                           len(trial.plates[-1]["fences"]), -margin)
                     if found is None or key < found[0]:
                         found = (key, sl, dh, fside, fangle, timg, margin)
             return found
 
         # screen every candidate plate with one run per pose, then confirm
-        # the best few under all perturbations
+        # them in that order under all perturbations: the first that keeps
+        # its screened outcome is taken (else the best confirmed)
         screened = [evaluate(sl, math.radians(dh_deg), 1) for sl in slopes
                     for dh_deg in HANDOVER_HEADINGS]
         screened = sorted((x for x in screened if x is not None), key=lambda x: x[0])
         best: Any = None
-        for x in screened[:3]:
+        _log.debug("plate %d: %d poses; screened (poses, slope, fences) %s", len(b.plates) + 1,
+                   n0, [(x[0][0], round(math.degrees(x[1])), round(math.degrees(x[2])),
+                         x[0][2]) for x in screened[:8]])
+        for x in screened[:MAX_CONFIRMED]:
             y = evaluate(x[1], x[2], N_PERTURBATIONS)
+            _log.debug("  confirm slope %.0f turn %.0f: %s", math.degrees(x[1]),
+                       math.degrees(x[2]), None if y is None else y[0][:3])
             if y is not None and (best is None or y[0] < best[0]):
                 best = y
+            if best is not None and best[0][:3] <= x[0][:3]:
+                break
         ho.save()
         stalls += best is not None and best[0][0] >= n0
         if best is None or stalls > 2:

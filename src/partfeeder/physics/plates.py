@@ -38,6 +38,7 @@ a picture with ``MUJOCO_GL=egl`` when available and otherwise returns
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 from collections.abc import Callable
@@ -453,6 +454,30 @@ def critical_friction(data: dict[str, Any]) -> tuple[float, int, int]:
     return best
 
 
+def slow_factor(data: dict[str, Any], mu_plate: float) -> float:
+    """The slowest sliding speed on the plates of ``data`` (down a plate of
+    slope ``s``, or along a fence of angle ``theta`` on it) as a share of the
+    terminal speed on a frictionless :data:`DAMPING_SLOPE` plate: with viscous
+    damping the speed is proportional to the pull, ``sin(s) sin|theta| - mu
+    cos(s)`` along a fence.  At least 0.05 (a design that cannot slide is
+    reported by :func:`critical_friction`); time limits are divided by it.
+
+    Examples
+    --------
+    >>> d = {"plates": [{"slope": math.radians(60), "fences": []}]}
+    >>> round(slow_factor(d, 0.0), 6)
+    1.0
+    """
+    best = 1.0
+    for p in data["plates"]:
+        sl = float(p["slope"])
+        pulls = [math.sin(sl)] + [math.sin(sl) * abs(math.sin(float(f["angle"])))
+                                  for f in p["fences"]]
+        for pull in pulls:
+            best = min(best, (pull - mu_plate * math.cos(sl)) / math.sin(DAMPING_SLOPE))
+    return max(0.05, best)
+
+
 def _damping(m: Any, scene: PlateScene, terminal_speed: float) -> float:
     """Viscous damping (N s/m) of the part (:func:`damping_constant`)."""
     del scene
@@ -488,9 +513,9 @@ def run_drops(
         raise InvalidInput(f"--trials must be at least 1, not {trials}")
     scene = plate_scene_xml(data, mu_plate=mu_plate, apron=apron)
     model = mujoco.MjModel.from_xml_string(scene.xml)
-    if max_time is None:  # four times the path length at the terminal speed
+    if max_time is None:  # four times the path length at the slowest sliding speed
         path = sum(p["length"] + 2 * scene.diameter for p in scene.plates)
-        max_time = 4.0 * path / terminal_speed
+        max_time = 4.0 * path / (terminal_speed * slow_factor(data, mu_plate))
     rng = np.random.default_rng(seed)
     ok: list[bool] = []
     errs: list[float | None] = []
@@ -872,7 +897,7 @@ def plate_exits(data: dict[str, Any], starts: list[NDArray[np.float64]], *, mu_p
     F, O, D = P["F"], P["origin"], scene.diameter
     land = O + F @ np.array([P["landing"][0], P["landing"][1], 0.0])
     if max_time is None:
-        max_time = 4.0 * (P["length"] + 2 * D) / terminal_speed
+        max_time = 4.0 * (P["length"] + 2 * D) / (terminal_speed * slow_factor(data, mu_plate))
     n = int(max_time / m.opt.timestep)
     out: list[NDArray[np.float64] | None] = []
     for R0 in starts:
@@ -918,7 +943,8 @@ def segment_exits(data: dict[str, Any],
     last = scene.plates[-1]
     F, O, D = last["F"], last["origin"], scene.diameter
     if max_time is None:
-        max_time = 4.0 * sum(p["length"] + 8 * D for p in scene.plates) / terminal_speed
+        max_time = 4.0 * sum(p["length"] + 8 * D for p in scene.plates) / (
+            terminal_speed * slow_factor(data, mu_plate))
     n = int(max_time / m.opt.timestep)
     zmin = float(O[2]) - 3 * D - last["length"]
     out: list[NDArray[np.float64] | None] = []
@@ -938,5 +964,13 @@ def segment_exits(data: dict[str, Any],
             if loc[1] < 0.5 * D and -0.5 * D < loc[2] < 2 * D and 0 <= loc[0] <= last["width"]:
                 res = d.xmat[bid].reshape(3, 3).copy()
                 break
+        if res is None:
+            where = "; ".join(
+                f"plate {k + 1} ({p['width'] / D:.2f} x {p['length'] / D:.2f} D): "
+                f"{np.round(p['F'].T @ (d.xipos[bid] - p['origin']) / D, 2).tolist()} D"
+                for k, p in enumerate(scene.plates))
+            logging.getLogger(__name__).debug(
+                "segment run %d: no exit after %.2f s (max %.2f s), at %s", len(out), d.time,
+                max_time, where)
         out.append(res)
     return out
