@@ -132,3 +132,15 @@ def test_cli_friction(tmp_path):
     assert data["verified"] and data["limits"]["friction"] == 0.1
     r = CliRunner().invoke(app, ["plates", str(f), "--friction", "0.9"])
     assert r.exit_code == 2 and "raise --min-slope" in r.output
+
+
+def test_each_plate_reports_its_rise(wedge_json):
+    # the rise is the plate's own height: its top edge above the end of its
+    # curved tip, computed here from the frame, length and tip radius
+    for p in wedge_json["plates"]:
+        low, high = _z_range(p)
+        assert p["rise"] == pytest.approx(high - low, rel=1e-9)
+        assert p["rise"] == pytest.approx(
+            p["length"] * math.sin(p["slope"]) + p["tip_radius"] * math.cos(p["slope"]))
+        for k in ("slope", "heading", "length", "width", "drop"):
+            assert math.isfinite(p[k])
