@@ -132,6 +132,9 @@ def main() -> None:
             if f is not None:
                 f.write_text(json.dumps(r))
         print(row_text(r), flush=True)
+        for note in r.get("notes", []):
+            if note.startswith("no measured design"):
+                print(f"{'':>10}   {note}", flush=True)
         for k, p in enumerate(r.get("plate_dims", [])):
             print(f"{'':>10}   plate {k + 1}: slope {p['slope']:4.1f}°, heading "
                   f"{p['heading']:6.1f}°, {p['fences']} fences, length {p['length_D']:4.1f} D, "

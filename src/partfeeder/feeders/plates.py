@@ -1667,6 +1667,8 @@ def physical_design(
     data = plate_design_json(design, False, 0, mesh_file)
     phys = physics_check(data, drops, seed, mu_plate=mu_plate)
     data["physics"] = phys
+    if why:  # why no measured design was found (the spec 5.4 design was dropped)
+        phys["notes"] = [f"no measured design: {why[:-2]}"] + list(phys["notes"])
     data["model"] = model_text
     data["verified"] = bool(phys["recommended"])
     data["verified_initial_orientations"] = drops
