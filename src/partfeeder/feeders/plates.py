@@ -1522,7 +1522,8 @@ def design_plates_measured(
         prev_slope, side = float(b.plates[-1]["slope"]), b.last_side
         n0 = n_classes(classes, cur)
         def evaluate(sl: float, dh: float, n_pert: int, reps: list[int] = reps,
-                     prev_slope: float = prev_slope, side: str = side) -> Any:
+                     prev_slope: float = prev_slope, side: str = side,
+                     cur: tuple[int, ...] = cur, n0: int = n0) -> Any:
             land = ho.measure(reps, prev_slope, side, sl, dh, n_pert)
             if progress is not None:
                 progress(1)
@@ -1547,9 +1548,13 @@ def design_plates_measured(
                     trial.plates = [dict(b.plates[-1], fences=list(b.plates[-1]["fences"]))]
                     trial.new_plate(sl, 0.0, fside, fangle, timg, margin)
                     _greedy_fences(model, trial, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
-                    # fewest poses, then the lowest plate (a smaller rise
-                    # per plate), then the fewest fences (a shorter plate)
-                    key = (n_classes(classes, trial.current), round(sl, 9),
+                    # fewest poses, then (when none reduces them) a plate
+                    # that changes the states over one that leaves them as
+                    # they are (the same hand-over again would measure the
+                    # same), then the lowest plate (a smaller rise per
+                    # plate), then the fewest fences (a shorter plate)
+                    n = n_classes(classes, trial.current)
+                    key = (n, n >= n0 and set(trial.current) == set(cur), round(sl, 9),
                            len(trial.plates[-1]["fences"]), -margin)
                     if found is None or key < found[0]:
                         found = (key, sl, dh, fside, fangle, timg, margin)
@@ -1562,16 +1567,17 @@ def design_plates_measured(
                     for dh_deg in HANDOVER_HEADINGS]
         screened = sorted((x for x in screened if x is not None), key=lambda x: x[0])
         best: Any = None
-        _log.debug("plate %d: %d poses; screened (poses, slope, fences) %s", len(b.plates) + 1,
-                   n0, [(x[0][0], round(math.degrees(x[1])), round(math.degrees(x[2])),
-                         x[0][2]) for x in screened[:8]])
+        _log.debug("plate %d: %d poses; screened (poses, slope, turn, fences) %s",
+                   len(b.plates) + 1, n0,
+                   [(x[0][0], round(math.degrees(x[1])), round(math.degrees(x[2])), x[0][3])
+                    for x in screened[:8]])
         for x in screened[:MAX_CONFIRMED]:
             y = evaluate(x[1], x[2], N_PERTURBATIONS)
             _log.debug("  confirm slope %.0f turn %.0f: %s", math.degrees(x[1]),
-                       math.degrees(x[2]), None if y is None else y[0][:3])
+                       math.degrees(x[2]), None if y is None else y[0][:4])
             if y is not None and (best is None or y[0] < best[0]):
                 best = y
-            if best is not None and best[0][:3] <= x[0][:3]:
+            if best is not None and best[0][:4] <= x[0][:4]:
                 break
         ho.save()
         stalls += best is not None and best[0][0] >= n0
