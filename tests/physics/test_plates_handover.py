@@ -98,6 +98,8 @@ def test_a_design_that_fails_in_mujoco_is_refused_with_its_rate(monkeypatch) -> 
         fp.physical_design(b, fp.PlateLimits(), drops=20, cache=False)
     design, data = fp.physical_design(b, fp.PlateLimits(), drops=20, cache=False, require=False)
     assert data["verified"] is False and data["physics"]["successes"] == 3
+    # the check says why the spec 5.4 design was dropped instead
+    assert data["physics"]["notes"][0] == "no measured design: no measured design (test)"
     assert data["limits"]["friction"] == 0.1  # raised to the simulated plate friction
 
 

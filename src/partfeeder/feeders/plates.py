@@ -1676,7 +1676,7 @@ def physical_design(
     phys = physics_check(data, drops, seed, mu_plate=mu_plate)
     data["physics"] = phys
     if why:  # why no measured design was found (the spec 5.4 design was dropped)
-        phys["notes"] = [f"no measured design: {why[:-2]}"] + list(phys["notes"])
+        phys["notes"] = [f"no measured design: {why[:-2]}", *phys.get("notes", [])]
     data["model"] = model_text
     data["verified"] = bool(phys["recommended"])
     data["verified_initial_orientations"] = drops
