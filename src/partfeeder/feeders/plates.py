@@ -803,7 +803,7 @@ APRON = 1.5
 #: radius of each plate's curved tip, in part diameters: a part sliding at
 #: speed ``v`` leaves the arc where ``cos(phi) = v**2 / (g R)``, before its
 #: facet is vertical (docs/plates.md, "Hand-over").  On the measured designs'
-#: plates of 20-40° the part slides at 0.05-0.2 m/s, so a 2.5 D tip releases
+#: plates of 20-40° the part slides at 0.03-0.2 m/s, so a 2.5 D tip releases
 #: it within a few degrees of vertical while adding only ``R cos(slope)`` of
 #: height (6 D tips made a third of the cascade's height)
 TIP_RADIUS = 2.5
