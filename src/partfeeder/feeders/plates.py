@@ -669,6 +669,24 @@ def _collide_with_plate(
     slope, heading, side, angle = hit.extra
     return slope, heading, side, angle, hit.image, hit.margin, hit.face
 
+def _bounded_image(images: Images, classes: NDArray[np.int64], states: tuple[int, ...],
+                   Q: NDArray[np.float64], bound: int) -> tuple[int, ...] | None:
+    """The image of ``states`` under the primary action ``Q`` if it holds
+    fewer than ``bound`` pose classes, else ``None`` (also when a state
+    stops at an unstable equilibrium); stops as soon as the bound is met."""
+    out: set[int] = set()
+    seen: set[int] = set()
+    for s in states:
+        t = images.apply(s, Q)
+        if t is None:
+            return None
+        out.add(t)
+        seen.add(int(classes[t]))
+        if len(seen) >= bound:
+            return None
+    return tuple(sorted(out))
+
+
 def _sampled_plate(
     model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64], fplans: dict[int, Any]
 ) -> Any:
@@ -683,23 +701,43 @@ def _sampled_plate(
     # a coarse grid first; a finer one (few states left) only if it finds nothing
     grids = [(7, 16, 2)] + ([(13, 48, 6)] if len(cur) <= 8 else [])
     cands: list[Any] = []
-    for ns, nh, nf in grids:
-        cands = []
-        for sl in np.linspace(lim.min_slope, lim.max_slope, ns)[1:-1]:
-            for h in np.linspace(-math.pi, math.pi, nh, endpoint=False):
-                for side, angle in _first_angles(b.fm)[:nf]:
-                    Q = b.new_plate_action(float(sl), float(h), side, angle)
-                    img = b.images.primary(cur, Q)
-                    if img is None:
-                        continue
-                    cands.append(
-                        (n_classes(classes, img), float(sl), float(h), side, angle, img, Q)
-                    )
-        cands.sort(key=lambda x: x[0])
-        if cands and cands[0][0] < n0:
-            n, sl, h, side, angle, img, Q = cands[0]
+    for gi, (ns, nh, nf) in enumerate(grids):
+        grid = [
+            (float(sl), float(h), side, angle)
+            for sl in np.linspace(lim.min_slope, lim.max_slope, ns)[1:-1]
+            for h in np.linspace(-math.pi, math.pi, nh, endpoint=False)
+            for side, angle in _first_angles(b.fm)[:nf]
+        ]
+        # first pass: the first plate (in grid order) leaving the fewest poses,
+        # if fewer than now.  A plate's image is abandoned as soon as it holds
+        # as many poses as the best so far, and the pass stops at one pose
+        # (none can do better): the same plate as evaluating every image
+        best: Any = None
+        best_n = n0
+        for sl, h, side, angle in grid:
+            Q = b.new_plate_action(sl, h, side, angle)
+            img = _bounded_image(b.images, classes, cur, Q, best_n)
+            if img is None:
+                continue
+            best_n = n_classes(classes, img)
+            best = (sl, h, side, angle, img, Q)
+            if best_n <= 1:
+                break
+        if best is not None:
+            sl, h, side, angle, img, Q = best
             f = model.states[img[0]].face
             return sl, h, side, angle, img, b.images.margin(cur, Q), f
+        if gi + 1 < len(grids):
+            continue
+        # nothing reduces: every plate's full image, for the plates below
+        cands = []
+        for sl, h, side, angle in grid:
+            Q = b.new_plate_action(sl, h, side, angle)
+            img = b.images.primary(cur, Q)
+            if img is None:
+                continue
+            cands.append((n_classes(classes, img), sl, h, side, angle, img, Q))
+        cands.sort(key=lambda x: x[0])
     if not cands:
         return None
     seen: set[tuple[int, ...]] = set()
@@ -764,9 +802,11 @@ SETTLE_PUSH = 2.5
 APRON = 1.5
 #: radius of each plate's curved tip, in part diameters: a part sliding at
 #: speed ``v`` leaves the arc where ``cos(phi) = v**2 / (g R)``, before its
-#: facet is vertical; a large radius brings that closer to the model's
-#: vertical release (docs/plates.md, "Hand-over")
-TIP_RADIUS = 6.0
+#: facet is vertical (docs/plates.md, "Hand-over").  On the measured designs'
+#: plates of 20-40° the part slides at 0.03-0.2 m/s, so a 2.5 D tip releases
+#: it within a few degrees of vertical while adding only ``R cos(slope)`` of
+#: height (6 D tips made a third of the cascade's height)
+TIP_RADIUS = 2.5
 
 
 def _layout_part(model: JawModel, states: tuple[int, ...]) -> Any:
@@ -885,6 +925,8 @@ def _layout(design: PlateDesign) -> list[dict[str, Any]]:
                 "landing_margin": p.landing_margin,
                 # vertical fall of the centre of mass from the previous exit
                 "drop": 0.0 if i == 0 else geo.drop(p.slope),
+                # the plate's own height: its rise over its length and its tip
+                "rise": L * math.sin(p.slope) + R * math.cos(p.slope),
                 "fences": fences,
             }
         )
@@ -1066,7 +1108,12 @@ def resimulate_physics(data: dict[str, Any], n_random: int = 1000,
 # ------------------------------------------------- measured hand-over design
 #: plate slopes (degrees) and relative headings (degrees from the previous
 #: plate's heading) tried for each hand-over of a physics-measured design
-HANDOVER_SLOPES = (30.0, 40.0, 50.0)
+HANDOVER_SLOPES = (20.0, 25.0, 30.0, 40.0)
+#: slope (degrees) of a measured design's first plate
+FIRST_SLOPE = 25.0
+#: candidate plates confirmed under every perturbation per hand-over, in the
+#: order of the screening (fewest poses, then the lowest slope)
+MAX_CONFIRMED = 6
 HANDOVER_HEADINGS = (0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0)
 #: at most this many fences per plate (a plate with more gets long and wide:
 #: every same-side fence in a row reaches further across)
@@ -1127,7 +1174,8 @@ class HandoverModel:
         h = hashlib.sha256()
         h.update(np.round(np.asarray(p.hull_vertices, dtype=np.float64), 9).tobytes())
         h.update(np.round(np.asarray(p.center_of_mass, dtype=np.float64), 9).tobytes())
-        h.update(f"{p.units} {self.mu_plate:.6g} {self.terminal_speed:.6g} v2".encode())
+        h.update(f"{p.units} {self.mu_plate:.6g} {self.terminal_speed:.6g} "
+                 f"tip {TIP_RADIUS:.6g} apron {APRON:.6g} v3".encode())
         return h.hexdigest()[:20]
 
     def geometry(self) -> Any:
@@ -1186,13 +1234,15 @@ class HandoverModel:
         return max(v) if v else 0.0
 
 
-#: a landing counts only on a facet the part does not tip off when a fence
-#: pushes it: the centre of mass at least this angle (seen from the facet's
-#: nearest edge) inside the facet.  Measured: on facets of 4-5° (the demo
-#: wedge, the L-prism) and 18-20° the part tipped against the fence in
-#: MuJoCo; the fence's push over the plate's friction reaches about
-#: ``tan(slope) sin|fence angle|``
-MIN_TIP_ANGLE = math.radians(10.0)
+#: a landing counts only on a facet the part does not tip off at once: the
+#: centre of mass at least this angle (seen from the facet's nearest edge)
+#: inside the facet.  On facets of 4-5° (the demo wedge, the L-prism) and
+#: 18-20° the part sometimes tipped against the fence in MuJoCo, but with 10°
+#: no hand-over of the wedge qualified (every candidate plate landed one of
+#: its 16 poses on its 4° or 5° facet); what the fences then do is measured
+#: by the plate runs and the cascade drops, so only nearly flat tips (hulls'
+#: facets of 0.1-3°) are excluded here
+MIN_TIP_ANGLE = math.radians(3.0)
 
 
 def tip_angles(model: JawModel) -> dict[int, float]:
@@ -1284,6 +1334,9 @@ def _measure_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
     s_p = float(prev["slope"])
     v = max(0.02, 9.81 * (math.sin(s_p) - mu * math.cos(s_p)) * mass_per
             / damping_constant(mass_per, terminal_speed))
+    # the lateral perturbation moves the part away from the last fence only
+    # (it slides along that fence's tip: towards it the start would overlap it)
+    away = 1.0 if side_p == "left" else -1.0
     starts = []
     for s in reps:
         for droll, dx, fv in HANDOVER_PERTURBATIONS:
@@ -1291,7 +1344,8 @@ def _measure_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
                  @ model.rotation(s))
             Rw = Fp @ P
             h = float(-np.min((hv @ Rw.T) @ Fp[:, 2]))
-            pos = O + Fp @ np.array([xe + dx * D, 1.5 * D, h + 1e-4 * D])
+            pos = O + Fp @ np.array([xe + away * (abs(dx) + 0.02) * D, 1.5 * D,
+                                     h + 1e-4 * D])
             starts.append((Rw, pos, -Fp[:, 1] * v * fv))
     out: set[int] = set()
     for R in segment_exits(data, starts, mu_plate=mu, terminal_speed=terminal_speed):
@@ -1437,7 +1491,7 @@ def design_plates_measured(
     ho = HandoverModel(model, mu, terminal_speed, cache_file)
     firm = {f: a >= MIN_TIP_ANGLE for f, a in tip_angles(model).items()}
     b = _PlateBuilder(model, limits, tol)
-    b.plates[0]["slope"] = math.radians(HANDOVER_SLOPES[1])
+    b.plates[0]["slope"] = math.radians(FIRST_SLOPE)
     b.plates[0]["travel"] = 0.0
     _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
     from partfeeder.physics.plates import _random_rotation
@@ -1468,7 +1522,8 @@ def design_plates_measured(
         prev_slope, side = float(b.plates[-1]["slope"]), b.last_side
         n0 = n_classes(classes, cur)
         def evaluate(sl: float, dh: float, n_pert: int, reps: list[int] = reps,
-                     prev_slope: float = prev_slope, side: str = side) -> Any:
+                     prev_slope: float = prev_slope, side: str = side,
+                     cur: tuple[int, ...] = cur, n0: int = n0) -> Any:
             land = ho.measure(reps, prev_slope, side, sl, dh, n_pert)
             if progress is not None:
                 progress(1)
@@ -1493,22 +1548,37 @@ def design_plates_measured(
                     trial.plates = [dict(b.plates[-1], fences=list(b.plates[-1]["fences"]))]
                     trial.new_plate(sl, 0.0, fside, fangle, timg, margin)
                     _greedy_fences(model, trial, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
-                    key = (n_classes(classes, trial.current), len(trial.plates[-1]["fences"]),
-                           -margin)
+                    # fewest poses, then (when none reduces them) a plate
+                    # that changes the states over one that leaves them as
+                    # they are (the same hand-over again would measure the
+                    # same), then the lowest plate (a smaller rise per
+                    # plate), then the fewest fences (a shorter plate)
+                    n = n_classes(classes, trial.current)
+                    key = (n, n >= n0 and set(trial.current) == set(cur), round(sl, 9),
+                           len(trial.plates[-1]["fences"]), -margin)
                     if found is None or key < found[0]:
                         found = (key, sl, dh, fside, fangle, timg, margin)
             return found
 
         # screen every candidate plate with one run per pose, then confirm
-        # the best few under all perturbations
+        # them in that order under all perturbations: the first that keeps
+        # its screened outcome is taken (else the best confirmed)
         screened = [evaluate(sl, math.radians(dh_deg), 1) for sl in slopes
                     for dh_deg in HANDOVER_HEADINGS]
         screened = sorted((x for x in screened if x is not None), key=lambda x: x[0])
         best: Any = None
-        for x in screened[:3]:
+        _log.debug("plate %d: %d poses; screened (poses, slope, turn, fences) %s",
+                   len(b.plates) + 1, n0,
+                   [(x[0][0], round(math.degrees(x[1])), round(math.degrees(x[2])), x[0][3])
+                    for x in screened[:8]])
+        for x in screened[:MAX_CONFIRMED]:
             y = evaluate(x[1], x[2], N_PERTURBATIONS)
+            _log.debug("  confirm slope %.0f turn %.0f: %s", math.degrees(x[1]),
+                       math.degrees(x[2]), None if y is None else y[0][:4])
             if y is not None and (best is None or y[0] < best[0]):
                 best = y
+            if best is not None and best[0][:4] <= x[0][:4]:
+                break
         ho.save()
         stalls += best is not None and best[0][0] >= n0
         if best is None or stalls > 2:
@@ -1605,6 +1675,8 @@ def physical_design(
     data = plate_design_json(design, False, 0, mesh_file)
     phys = physics_check(data, drops, seed, mu_plate=mu_plate)
     data["physics"] = phys
+    if why:  # why no measured design was found (the spec 5.4 design was dropped)
+        phys["notes"] = [f"no measured design: {why[:-2]}", *phys.get("notes", [])]
     data["model"] = model_text
     data["verified"] = bool(phys["recommended"])
     data["verified_initial_orientations"] = drops
