@@ -200,8 +200,16 @@ class ProcessExecutor(Executor):
 
 #: Dask settings of the clusters and clients the batch starts (a running
 #: scheduler keeps its own): the event loops' health check once a second
-#: instead of every 20 ms
-DASK_CONFIG = {"distributed.admin.tick.interval": "1s"}
+#: instead of every 20 ms, no statistical profiler, chunks queued on the workers
+DASK_CONFIG = {
+    "distributed.admin.tick.interval": "1s",
+    # the workers' statistical profiler samples the running task's stack every
+    # 10 ms (for the dashboard, which a batch does not start)
+    "distributed.worker.profile.enabled": False,
+    # the chunks are independent: a worker may hold the next chunk while it
+    # runs one (no scheduler round trip between chunks)
+    "distributed.scheduler.worker-saturation": "inf",
+}
 
 
 class DaskExecutor(Executor):
