@@ -32,6 +32,7 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from fractions import Fraction
 
 import numpy as np
@@ -57,9 +58,13 @@ def close_calls(part: Part, t: np.ndarray, tol: Tolerance) -> np.ndarray:
     return np.flatnonzero((np.abs(t) * length <= band0) | (np.abs(t - 1) * length <= band1))
 
 
-def _rest(H: list[tuple[int, int]], C: tuple[int, int], u: tuple[int, int]) -> int | None:
-    """The input hull edge a push with contact direction ``u`` ends on
-    (exact; ``None`` on an exact equilibrium boundary)."""
+def first_contact_edge(H: Sequence[tuple[int, int]], C: tuple[int, int],
+                       u: tuple[int, int]) -> int | None:
+    """The hull edge a push with contact direction ``u`` (integers) turns the
+    part towards first: the flush edge, or the edge beside the touching
+    vertex on the centre of mass's side (spec 2.1.2), in exact integer
+    arithmetic; ``None`` when the centre of mass lies exactly above the
+    touching vertex (an equilibrium boundary, which never decides)."""
     n = len(H)
     ux, uy = u
     dots = [x * ux + y * uy for x, y in H]
@@ -67,13 +72,21 @@ def _rest(H: list[tuple[int, int]], C: tuple[int, int], u: tuple[int, int]) -> i
     ks = [k for k in range(n) if dots[k] == lo]
     if len(ks) == 2:  # an edge flush
         k0, k1 = ks
-        e = k0 if (k0 + 1) % n == k1 else k1
-    else:
-        k = ks[0]
-        cr = (C[0] - H[k][0]) * uy - (C[1] - H[k][1]) * ux
-        if cr == 0:
-            return None
-        e = k if cr > 0 else (k - 1) % n
+        return k0 if (k0 + 1) % n == k1 else k1
+    k = ks[0]
+    cr = (C[0] - H[k][0]) * uy - (C[1] - H[k][1]) * ux
+    if cr == 0:
+        return None
+    return k if cr > 0 else (k - 1) % n
+
+
+def _rest(H: list[tuple[int, int]], C: tuple[int, int], u: tuple[int, int]) -> int | None:
+    """The input hull edge a push with contact direction ``u`` ends on
+    (exact; ``None`` on an exact equilibrium boundary)."""
+    n = len(H)
+    e = first_contact_edge(H, C, u)
+    if e is None:
+        return None
     for _ in range(n + 1):
         (ax, ay), (bx, by) = H[e], H[(e + 1) % n]
         dx, dy = bx - ax, by - ay

@@ -189,19 +189,11 @@ class ExactPart:
         if isinstance(u[0], Fraction) or isinstance(u[1], Fraction):
             den = math.lcm(Fraction(u[0]).denominator, Fraction(u[1]).denominator)
             u = (int(u[0] * den), int(u[1] * den))
-        ux, uy = int(u[0]), int(u[1])
-        dots = [x * ux + y * uy for x, y in H]
-        lo = min(dots)
-        ks = [k for k in range(n) if dots[k] == lo]
-        if len(ks) == 2:  # an edge flush
-            k0, k1 = ks
-            e = k0 if (k0 + 1) % n == k1 else k1
-        else:
-            k = ks[0]
-            cr = (C[0] - H[k][0]) * uy - (C[1] - H[k][1]) * ux
-            if cr == 0:
-                return None
-            e = k if cr > 0 else (k - 1) % n
+        from partfeeder.mechanics.source import first_contact_edge
+
+        e = first_contact_edge(H, C, (int(u[0]), int(u[1])))
+        if e is None:
+            return None
         for _ in range(n + 1):
             if side[e] == 0:
                 return e
