@@ -44,7 +44,12 @@ def demo_section(out: Path):  # type: ignore[no-untyped-def]
         f"orientations: {sj.verified}",
         f"plate design: {len(design.plates)} plates, {design.n_fences} fences; slopes "
         + ", ".join(f"{math.degrees(p.slope):.1f}°" for p in design.plates)
-        + f"; verified from {sp.n} initial orientations: {sp.verified}",
+        + f"; verified from {sp.n} initial orientations in spec 5.4's frictionless "
+        f"plate model: {sp.verified}",
+        "this design is the idealised model's, not one to build: `partfeeder plates "
+        "src/partfeeder/data/example_wedge.json` (with MuJoCo) designs with hand-overs "
+        "measured in MuJoCo and drops the part through before printing (docs/plates.md: "
+        "48/50 drops for this wedge)",
     ]
     return Section(
         "Polyhedral parts: two-plane jaw and plates with fences (spec ch. 5)",
