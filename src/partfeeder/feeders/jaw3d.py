@@ -160,6 +160,22 @@ class FinalPose3D:
         return tuple(2 * math.pi * k / q for k in range(q))
 
 
+def planar_candidates(model: Any, tol: Tolerance) -> dict[int, list[float]]:
+    """The candidate angles of a secondary-plane push on each stable face,
+    per face of ``model``: the candidates of
+    :func:`partfeeder.planning.candidate_actions` for the planar jaw on the
+    face's projection (spec 5.1.2, 5.3); the moves of both the jaw's and the
+    plates' searches."""
+    from partfeeder.feeders.jaw import jaw_system
+    from partfeeder.planning import candidate_actions
+
+    out: dict[int, list[float]] = {}
+    for f in model.faces:
+        sysf = jaw_system(model.projections[f], tol)
+        out[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0], tol)]
+    return out
+
+
 @dataclass(frozen=True)
 class Plan3D(FinalPose3D):
     """A jaw plan that orients a polyhedral part.
@@ -273,13 +289,7 @@ class _JawSpace:
     # ------------------------------------------------- the search space
     def planar_moves(self) -> Iterator[tuple[tuple[int, ...], float, Any]]:
         if not self.cands:
-            from partfeeder.feeders.jaw import jaw_system
-            from partfeeder.planning import candidate_actions
-
-            for f in self.model.faces:
-                sysf = jaw_system(self.model.projections[f], self.tol)
-                self.cands[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0],
-                                                                 self.tol)]
+            self.cands = planar_candidates(self.model, self.tol)
         cur = self.current
         for f in sorted({self.model.states[s].face for s in cur}):
             for a in self.cands[f]:

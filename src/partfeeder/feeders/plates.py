@@ -61,7 +61,7 @@ from numpy.typing import NDArray
 
 from partfeeder.angles import HALF_PI
 from partfeeder.errors import InvalidDesign, InvalidInput, NoDesignExists
-from partfeeder.feeders.jaw3d import FinalPose3D, stable_faces_json
+from partfeeder.feeders.jaw3d import FinalPose3D, planar_candidates, stable_faces_json
 from partfeeder.geometry.polyhedron import (
     Polyhedron,
     matrix_from_quaternion,
@@ -529,13 +529,7 @@ class _PlateSpace(_PlateBuilder):
 
     def planar_moves(self) -> Iterator[tuple[tuple[int, ...], float, Any]]:
         if not self.cands:
-            from partfeeder.feeders.jaw import jaw_system
-            from partfeeder.planning import candidate_actions
-
-            for f in self.model.faces:
-                sysf = jaw_system(self.model.projections[f], self.tol)
-                self.cands[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0],
-                                                                 self.tol)]
+            self.cands = planar_candidates(self.model, self.tol)
         model, tol, cur = self.model, self.tol, self.current
         for f in sorted({model.states[s].face for s in cur}):
             T = 2 * math.pi / model.symmetry[f]
