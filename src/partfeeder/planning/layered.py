@@ -1,17 +1,17 @@
 """Robust plans of several lengths from one layered programme.
 
-:func:`partfeeder.planning.robust_plan` runs the layered dynamic programme of
-spec 3.2 (interval nodes, edges the admissible reorientation cells, labels
-``(same-mode successions, sorted margins)``) from the first layer up to the
-requested length.  Its layers do not depend on that length: the plan of
-``n`` actions is read off layer ``n``.  A caller that asks for the lengths
-``k, k + 1, ..., k + 4`` in turn (the fence trade-off,
-:func:`partfeeder.feeders.fences.tradeoff.candidate_designs`) therefore pays
-``k + (k + 1) + ... + (k + 4)`` layers instead of ``k + 4``.
-:class:`RobustLayers` keeps the layers and extends them on demand; every plan
-it returns is the one ``robust_plan`` returns for the same arguments (same
-ties, same reorientations, same margins: the same iteration order and
-comparisons; tested on the example parts and random parts).
+The layered dynamic programme of spec 3.2 (interval nodes, or sets of
+states for a system that is not monotonic; edges the admissible
+reorientation cells; labels ``(same-mode successions, sorted margins)``)
+runs from the first layer up to the requested length.  Its layers do not
+depend on that length: the plan of ``n`` actions is read off layer ``n``.
+:class:`RobustLayers` keeps the layers and extends them on demand, so a
+caller that asks for the lengths ``k, k + 1, ..., k + 4`` in turn (the
+fence trade-off, :func:`partfeeder.feeders.fences.tradeoff.candidate_designs`)
+pays ``k + 4`` layers, not ``k + (k + 1) + ... + (k + 4)``;
+:func:`partfeeder.planning.robust_plan` is the same programme asked for one
+length.  The tests compare it with the former one-length programme, kept
+there verbatim (same ties, same reorientations, same margins).
 
 R.-P. Berretty, *Geometric design of part feeders*, PhD thesis, Utrecht
 University, 2000, §3.2 (the design graph and its edge intervals), §3.8
@@ -30,6 +30,8 @@ from partfeeder.planning.robust import (
     SAME_MODE,
     _edges_fn,
     _interval_start_nodes,
+    _is_goal,
+    _start_nodes,
     longest_run,
 )
 from partfeeder.planning.system import TransferSystem
@@ -44,7 +46,8 @@ class RobustLayers:
     Parameters
     ----------
     system : TransferSystem
-        A monotonic system (interval nodes, spec 3.2).
+        Interval nodes for a monotonic system (spec 3.2), sets of states
+        otherwise.
     tol : Tolerance
     min_margin : float
         Every action after the first keeps at least this margin (radians).
@@ -57,6 +60,8 @@ class RobustLayers:
         backward breadth-first search over the nodes reachable from the
         start).  Exact: every parent of a node that is kept is kept, so the
         layers' labels and iteration order on the kept nodes are unchanged.
+    max_nodes : int
+        Bound on the nodes of one layer (:class:`NoDesignExists` beyond it).
 
     Examples
     --------
@@ -72,11 +77,11 @@ class RobustLayers:
 
     def __init__(self, system: TransferSystem, tol: Tolerance = DEFAULT_TOLERANCE, *,
                  min_margin: float = 0.0, same_mode: str = "ignore",
-                 max_length: int | None = None) -> None:
+                 max_length: int | None = None, max_nodes: int = 200_000) -> None:
         if same_mode not in SAME_MODE:
             raise ValueError(f"unknown same_mode {same_mode!r}; use one of {', '.join(SAME_MODE)}")
-        if not system.is_monotone:
-            raise ValueError("RobustLayers needs a monotonic system (interval nodes)")
+        self.monotone = system.is_monotone
+        self.max_nodes = int(max_nodes)
         self.system = system
         self.tol = tol
         self.min_margin = float(min_margin)
@@ -85,7 +90,8 @@ class RobustLayers:
         self._out: dict[Any, list[tuple[Any, float, int, str, float]]] = {}
         # per node: (key, successions, sorted margins, parent, action); the key
         # is robust_plan's key of the label, computed once
-        starts = _interval_start_nodes(system)
+        starts: list[Any] = (_interval_start_nodes(system) if self.monotone
+                             else _start_nodes(system))
         self.max_length = None if max_length is None else int(max_length)
         self._dist: dict[Any, int] | None = None
         if self.max_length is not None:
@@ -128,7 +134,7 @@ class RobustLayers:
                 if child not in seen:
                     seen.add(child)
                     todo.append(child)
-        dist = {n: 0 for n in seen if n[0][1] == 0}
+        dist = {n: 0 for n in seen if _is_goal(n, self.monotone)}
         front = list(dist)
         while front:
             nxt = []
@@ -172,6 +178,9 @@ class RobustLayers:
                       else (-s, nm))
                 if cur is None or kv > cur[0]:
                     nxt[child] = (kv, s, nm, node, (target, alpha))
+        if len(nxt) > self.max_nodes:
+            raise NoDesignExists(f"robust plan search exceeded {self.max_nodes} nodes in one "
+                                 "layer")
         self._layers.append(nxt)
 
     def plan(self, length: int, *, max_same_mode: int | None = None) -> Plan:
@@ -191,7 +200,7 @@ class RobustLayers:
         while len(self._layers) < k:
             self._extend()
         last = self._layers[k - 1]
-        goals = [n for n in last if n[0][1] == 0]
+        goals = [n for n in last if _is_goal(n, self.monotone)]
         if not goals:
             raise NoDesignExists(f"no {self.system.name} plan of {k} actions brings all "
                                  "states together")
@@ -205,7 +214,7 @@ class RobustLayers:
             node = parent
         actions.reverse()
         path.reverse()
-        plan = build_plan(self.system, actions, path, self.tol)
+        plan = build_plan(self.system, actions, path if self.monotone else None, self.tol)
         if max_same_mode is not None and longest_run([s.mode for s in plan.steps]) \
                 > max_same_mode:
             raise NoDesignExists(f"the best {self.system.name} plan of {k} actions has more "

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from partfeeder.errors import NoDesignExists
-from partfeeder.planning.intervals import build_plan, shortest_plan
+from partfeeder.planning.intervals import shortest_plan
 from partfeeder.planning.plan import Plan
 from partfeeder.planning.system import ScalarShift, ShiftResponse, TransferSystem, Transition
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
@@ -246,7 +246,8 @@ def robust_plan(
     (:func:`interval_edges`, :func:`set_cells`).  A path's label is its
     number of same-mode successions and its margins sorted ascending;
     appending the same edge to two paths keeps their order, so one label per
-    node is exact.
+    node is exact.  The programme is
+    :class:`~partfeeder.planning.layered.RobustLayers`, asked for one length.
 
     Parameters
     ----------
@@ -287,60 +288,10 @@ def robust_plan(
     >>> p.length, round(p.min_margin, 3)
     (3, 0.006)
     """
-    if same_mode not in SAME_MODE:
-        raise ValueError(f"unknown same_mode {same_mode!r}; use one of {', '.join(SAME_MODE)}")
-    k = int(length)
-    if k < 1:
-        raise NoDesignExists("plan length must be at least 1")
-    monotone = system.is_monotone
-    starts: list[Any] = _interval_start_nodes(system) if monotone else _start_nodes(system)
-    edges = _edges_fn(system, tol)
-    # label: (same-mode successions, margins sorted ascending); compared by
-    # key (leximin: the largest smallest margin, then the largest second
-    # smallest, ...)
-    Label = tuple[int, tuple[float, ...]]
+    from partfeeder.planning.layered import RobustLayers
 
-    def key(lab: Label) -> Any:
-        if same_mode == "ignore":
-            return lab[1]
-        if same_mode == "tie-break":
-            return (lab[1], -lab[0])
-        return (-lab[0], lab[1])
-
-    layers: list[dict[Any, tuple[Label, Any, tuple[str, float | None]]]] = [
-        {n: ((0, ()), None, (n[1], None)) for n in starts}
-    ]
-    for _ in range(1, k):
-        nxt: dict[Any, tuple[Label, Any, tuple[str, float | None]]] = {}
-        node: Any
-        for node, (lab, _p, _a) in layers[-1].items():
-            for tr, alpha, mg, child in edges(node):
-                if mg < min_margin:
-                    continue
-                new = (lab[0] + (tr.target == node[1]), tuple(sorted((*lab[1], mg))))
-                if child not in nxt or key(new) > key(nxt[child][0]):
-                    nxt[child] = (new, node, (tr.target, alpha))
-        if len(nxt) > max_nodes:
-            raise NoDesignExists(f"robust plan search exceeded {max_nodes} nodes in one layer")
-        layers.append(nxt)
-    goals = [n for n in layers[-1] if _is_goal(n, monotone)]
-    if not goals:
-        raise NoDesignExists(f"no {system.name} plan of {k} actions brings all states together")
-    node = max(goals, key=lambda n: key(layers[-1][n][0]))
-    actions: list[tuple[str, float | None]] = []
-    path: list[Any] = []
-    for layer in reversed(layers):
-        _v, parent, act = layer[node]
-        actions.append(act)
-        path.append(node[0])
-        node = parent
-    actions.reverse()
-    path.reverse()
-    plan = build_plan(system, actions, path if monotone else None, tol)
-    if max_same_mode is not None and longest_run([s.mode for s in plan.steps]) > max_same_mode:
-        raise NoDesignExists(f"the best {system.name} plan of {k} actions has more than "
-                             f"{max_same_mode} consecutive actions of one mode")
-    return plan
+    return RobustLayers(system, tol, min_margin=min_margin, same_mode=same_mode,
+                        max_nodes=max_nodes).plan(length, max_same_mode=max_same_mode)
 
 
 def longest_run(modes: Sequence[str]) -> int:

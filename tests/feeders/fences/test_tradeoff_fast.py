@@ -24,8 +24,79 @@ from partfeeder.geometry import Part
 from partfeeder.geometry.random import random_convex_part
 from partfeeder.io.parts import example_part
 from partfeeder.planning import find_plan
+from partfeeder.planning.intervals import build_plan
 from partfeeder.planning.layered import RobustLayers
+from partfeeder.planning.robust import (
+    SAME_MODE,
+    _edges_fn,
+    _interval_start_nodes,
+    _is_goal,
+    _start_nodes,
+    longest_run,
+)
 from partfeeder.tolerance import DEFAULT_TOLERANCE
+
+
+def _reference_robust_plan(system: Any, length: int, tol: Any = DEFAULT_TOLERANCE, *,
+                           min_margin: float = 0.0, same_mode: str = "ignore",
+                           max_same_mode: int | None = None,
+                           max_nodes: int = 200_000) -> Any:
+    """The former one-length programme of ``robust_plan``, verbatim: the
+    reference RobustLayers (and so robust_plan) is checked against."""
+    if same_mode not in SAME_MODE:
+        raise ValueError(f"unknown same_mode {same_mode!r}; use one of {', '.join(SAME_MODE)}")
+    k = int(length)
+    if k < 1:
+        raise NoDesignExists("plan length must be at least 1")
+    monotone = system.is_monotone
+    starts: list[Any] = _interval_start_nodes(system) if monotone else _start_nodes(system)
+    edges = _edges_fn(system, tol)
+    # label: (same-mode successions, margins sorted ascending); compared by
+    # key (leximin: the largest smallest margin, then the largest second
+    # smallest, ...)
+    Label = tuple[int, tuple[float, ...]]
+
+    def key(lab: Label) -> Any:
+        if same_mode == "ignore":
+            return lab[1]
+        if same_mode == "tie-break":
+            return (lab[1], -lab[0])
+        return (-lab[0], lab[1])
+
+    layers: list[dict[Any, tuple[Label, Any, tuple[str, float | None]]]] = [
+        {n: ((0, ()), None, (n[1], None)) for n in starts}
+    ]
+    for _ in range(1, k):
+        nxt: dict[Any, tuple[Label, Any, tuple[str, float | None]]] = {}
+        node: Any
+        for node, (lab, _p, _a) in layers[-1].items():
+            for tr, alpha, mg, child in edges(node):
+                if mg < min_margin:
+                    continue
+                new = (lab[0] + (tr.target == node[1]), tuple(sorted((*lab[1], mg))))
+                if child not in nxt or key(new) > key(nxt[child][0]):
+                    nxt[child] = (new, node, (tr.target, alpha))
+        if len(nxt) > max_nodes:
+            raise NoDesignExists(f"robust plan search exceeded {max_nodes} nodes in one layer")
+        layers.append(nxt)
+    goals = [n for n in layers[-1] if _is_goal(n, monotone)]
+    if not goals:
+        raise NoDesignExists(f"no {system.name} plan of {k} actions brings all states together")
+    node = max(goals, key=lambda n: key(layers[-1][n][0]))
+    actions: list[tuple[str, float | None]] = []
+    path: list[Any] = []
+    for layer in reversed(layers):
+        _v, parent, act = layer[node]
+        actions.append(act)
+        path.append(node[0])
+        node = parent
+    actions.reverse()
+    path.reverse()
+    plan = build_plan(system, actions, path if monotone else None, tol)
+    if max_same_mode is not None and longest_run([s.mode for s in plan.steps]) > max_same_mode:
+        raise NoDesignExists(f"the best {system.name} plan of {k} actions has more than "
+                             f"{max_same_mode} consecutive actions of one mode")
+    return plan
 
 
 @dataclass(frozen=True, eq=False)
@@ -210,8 +281,8 @@ def test_the_same_choice_on_random_parts(seed: int, convex: bool, mu: float) -> 
 @settings(max_examples=10, deadline=None)
 @given(seed=st.integers(0, 10_000), convex=st.booleans())
 def test_robust_layers_are_robust_plan_at_every_length(seed: int, convex: bool) -> None:
-    """RobustLayers (one pass, pruned by distances) against find_plan's
-    robust plan (one programme per length)."""
+    """RobustLayers (one pass, pruned by distances) and find_plan's robust
+    plan against the former programme of one length per call."""
     rng = np.random.default_rng(seed)
     part = (random_convex if convex else random_star)(rng, int(rng.integers(4, 9)))
     sysm = fence_system(part, T.practical_model())
@@ -227,10 +298,19 @@ def test_robust_layers_are_robust_plan_at_every_length(seed: int, convex: bool) 
             for n in range(k, k + 4):
                 for cap in (None, 2):
                     try:
-                        ref = find_plan(sysm, length=n, min_margin=floor, same_mode=same_mode,
-                                        max_same_mode=cap)
+                        ref = _reference_robust_plan(sysm, n, min_margin=floor,
+                                                     same_mode=same_mode, max_same_mode=cap)
                     except NoDesignExists:
                         ref = None
+                    try:
+                        fp = find_plan(sysm, length=n, min_margin=floor, same_mode=same_mode,
+                                       max_same_mode=cap)
+                    except NoDesignExists:
+                        fp = None
+                    assert (ref is None) == (fp is None), (n, same_mode, cap)
+                    if ref is not None and fp is not None:
+                        assert ([(s.mode, s.reorientation, s.margin) for s in fp.steps]
+                                == [(s.mode, s.reorientation, s.margin) for s in ref.steps])
                     try:
                         got = layers.plan(n, max_same_mode=cap)
                     except NoDesignExists:
@@ -295,3 +375,31 @@ def test_moved_plate_copies_give_the_layout_of_plates_built_at_every_mount(
     fast = [_layout_fields(belt_layout(d)) for d in designs]
     monkeypatch.setattr(L, "EXACT_BAND", math.inf)
     assert [_layout_fields(belt_layout(d)) for d in designs] == fast
+
+
+def test_robust_plan_on_set_nodes_is_the_former_programme() -> None:
+    """A system that is not monotonic (set nodes): robust_plan, now the
+    layered programme asked for one length, against the former programme."""
+    import dataclasses
+
+    from tests.planning.opaque import Opaque
+
+    from partfeeder.feeders.jaw import jaw_system
+    from partfeeder.planning.robust import robust_plan
+
+    base = jaw_system(bracket())
+    responses = {}
+    for mode, r in base.responses.items():
+        o = Opaque(r)
+        o.monotone = False
+        responses[mode] = o
+    sysm = dataclasses.replace(base, responses=responses)
+    assert not sysm.is_monotone
+    for n in (3, 4):
+        for same_mode in SAME_MODE:
+            got = robust_plan(sysm, n, same_mode=same_mode)
+            ref = _reference_robust_plan(sysm, n, same_mode=same_mode)
+            assert ([(s.mode, s.reorientation, s.margin) for s in got.steps]
+                    == [(s.mode, s.reorientation, s.margin) for s in ref.steps])
+    with pytest.raises(NoDesignExists, match="exceeded 1 nodes"):
+        robust_plan(sysm, 3, max_nodes=1)
