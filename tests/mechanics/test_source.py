@@ -12,8 +12,14 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from partfeeder.geometry import Part
-from partfeeder.mechanics.push import edge_classes, push_function
-from partfeeder.mechanics.source import close_calls
+from partfeeder.mechanics.push import (
+    _scalar_sides,
+    edge_classes,
+    edge_contact_directions,
+    edge_feet,
+    push_function,
+)
+from partfeeder.mechanics.source import close_calls, decide_on_source
 from partfeeder.simulation.exact import ExactPart
 from partfeeder.simulation.push import PushSimulator, simulate_push
 from partfeeder.tolerance import DEFAULT_TOLERANCE as TOL
@@ -60,6 +66,12 @@ def test_pushes_end_where_the_input_polygon_ends(n: int, k: int, seed: int, gap:
         part = Part.from_vertices(verts, center_of_mass=com)
     except ValueError:
         assume(False)
+    # the small-part scalar path decides the same close calls as the array path
+    t, side = edge_feet(part)
+    close = close_calls(part, t, TOL)
+    arr = decide_on_source(part, side, close, edge_contact_directions(part)) if len(close) \
+        else side
+    assert _scalar_sides(part, 0.0, TOL).tolist() == arr.tolist()
     f = push_function(part)
     phis = np.linspace(0.0, TWO_PI, 720, endpoint=False)
     dist = np.min(np.abs(np.remainder(phis[:, None] - f.unstable[None, :] + math.pi, TWO_PI)
