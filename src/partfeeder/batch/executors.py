@@ -42,6 +42,7 @@ from partfeeder.batch.tasks import (
     empty_row,
     run_chunk,
     warm_up,
+    watchdog_thread,
 )
 from partfeeder.errors import InvalidInput
 
@@ -123,6 +124,13 @@ class SerialExecutor(Executor):
             yield run_chunk(c)
 
 
+def _threads() -> int:
+    """Threads of this process that a fork could copy in the middle of
+    something: all but the watchdogs' timer thread (the child starts its own)."""
+    dog = watchdog_thread()
+    return threading.active_count() - (dog is not None and dog.is_alive())
+
+
 class ProcessExecutor(Executor):
     """Local worker processes (``concurrent.futures``)."""
 
@@ -143,7 +151,7 @@ class ProcessExecutor(Executor):
         methods = multiprocessing.get_all_start_methods()
         method = self._start
         if method is None:
-            method = ("fork" if "fork" in methods and threading.active_count() == 1 else
+            method = ("fork" if "fork" in methods and _threads() == 1 else
                       "forkserver" if "forkserver" in methods else "spawn")
         ctx = multiprocessing.get_context(method)
         if method == "fork":

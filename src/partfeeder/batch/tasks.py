@@ -39,7 +39,7 @@ __all__ = [
     "DeviceSpec", "Task", "TaskResult", "parse_devices", "resolve_options", "check_options",
     "make_tasks", "run_chunk", "run_task", "design_file_name", "FEASIBLE", "INFEASIBLE",
     "ERROR", "NOT_APPLICABLE", "warm_up", "PRELOAD", "DEFAULT_TIME_LIMIT", "TimeLimit",
-    "time_limit_message",
+    "time_limit_message", "watchdog_thread",
 ]
 
 #: row ``status`` values
@@ -289,6 +289,15 @@ def warm_up() -> None:
 
 
 _WORKER = f"{socket.gethostname()}:{os.getpid()}"
+
+
+def _worker_after_fork() -> None:
+    global _WORKER
+    _WORKER = f"{socket.gethostname()}:{os.getpid()}"  # a forked worker is its own process
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_worker_after_fork)
 _CACHE: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
 _CACHE_SIZE = 32
 
@@ -454,13 +463,79 @@ def time_limit_message(seconds: float) -> str:
     return f"time limit of {seconds:g} s exceeded"
 
 
+class _Alarm:
+    """The one timer thread of a process that every :class:`Watchdog` arms
+    (a thread started per task cost a fifth of a millisecond of a push row:
+    its start-up handshake and its exit).  It sleeps until the earliest
+    deadline armed (with deadlines minutes away and tasks of milliseconds:
+    about once per time limit) and fires the watchdogs whose deadline passed."""
+
+    def __init__(self) -> None:
+        self._cond = threading.Condition()
+        self._armed: dict[int, Watchdog] = {}
+        self._wake = math.inf  # when the thread wakes next (inf: when notified)
+        self.thread: threading.Thread | None = None
+
+    def arm(self, dog: Watchdog) -> None:
+        with self._cond:
+            self._armed[id(dog)] = dog
+            if self.thread is None:
+                self.thread = threading.Thread(target=self._loop, name="partfeeder-watchdog",
+                                               daemon=True)
+                self.thread.start()
+            elif dog.deadline < self._wake:
+                self._cond.notify()
+
+    def disarm(self, dog: Watchdog) -> None:
+        with self._cond:
+            self._armed.pop(id(dog), None)
+
+    def _loop(self) -> None:
+        while True:
+            with self._cond:
+                now = time.monotonic()
+                due = [d for d in self._armed.values() if d.deadline <= now]
+                for d in due:
+                    del self._armed[id(d)]
+                if not due:
+                    self._wake = min((d.deadline for d in self._armed.values()),
+                                     default=math.inf)
+                    self._cond.wait(None if self._wake == math.inf else self._wake - now)
+                    self._wake = -math.inf  # awake: arm() need not notify
+                    continue
+            for d in due:  # outside the alarm's lock (a watchdog's disarm holds its own)
+                d._fire()
+
+
+_ALARM = _Alarm()
+
+
+def _alarm_after_fork() -> None:
+    # the child has no timer thread (and the lock may have been held at the fork)
+    global _ALARM
+    _ALARM = _Alarm()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_alarm_after_fork)
+
+
+def watchdog_thread() -> threading.Thread | None:
+    """This process's timer thread of :class:`Watchdog` (``None`` before the
+    first one was armed); forking with it alive is safe (the child starts its
+    own), so executors that fork only when this process has no other thread
+    may leave it out."""
+    return _ALARM.thread
+
+
 class Watchdog:
     """Interrupts the calling thread after ``seconds`` of wall time: a timer
     thread raises :class:`TimeLimit` in it (``PyThreadState_SetAsyncExc``),
     which works in any thread (a Dask worker runs tasks in a thread pool, where
     signals cannot reach).  Python code is interrupted between two bytecodes;
     a long call into a C library (one numpy or shapely call, one MuJoCo step)
-    finishes first.
+    finishes first.  One timer thread per process serves every watchdog
+    (:class:`_Alarm`).
 
     Examples
     --------
@@ -477,8 +552,7 @@ class Watchdog:
         self._lock = threading.Lock()
         self._armed = False
         self.fired = False
-        self._timer = threading.Timer(self.seconds, self._fire)
-        self._timer.daemon = True
+        self.deadline = math.inf
 
     def _fire(self) -> None:
         with self._lock:
@@ -490,16 +564,17 @@ class Watchdog:
     def disarm(self) -> bool:
         """Stop the timer; whether it fired (a pending interruption that was
         not raised yet is withdrawn)."""
+        _ALARM.disarm(self)
         with self._lock:
             self._armed = False
-            self._timer.cancel()
             if self.fired:
                 ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(self._tid), None)
         return self.fired
 
     def __enter__(self) -> Watchdog:
         self._armed = True
-        self._timer.start()
+        self.deadline = time.monotonic() + self.seconds
+        _ALARM.arm(self)
         return self
 
     def __exit__(self, exc_type: object, *exc: object) -> None:
