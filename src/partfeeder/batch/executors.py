@@ -59,9 +59,10 @@ def default_jobs() -> int:
 
 
 def chunked(tasks: Sequence[Task], workers: int, size: int | None = None) -> list[list[Task]]:
-    """Consecutive chunks of ``tasks`` (a part's devices stay together where
-    they fit): ``size`` each, default about 8 chunks per worker, 1 to 16
-    tasks per chunk.
+    """Consecutive chunks of ``tasks``: ``size`` each, default about 8 chunks
+    per worker, 1 to 16 tasks per chunk; a part's devices stay together where
+    they fit (a chunk ends early rather than split a part's tasks, so that
+    the part's file is parsed by one worker, once).
 
     Examples
     --------
@@ -72,7 +73,30 @@ def chunked(tasks: Sequence[Task], workers: int, size: int | None = None) -> lis
         size = max(1, min(16, len(tasks) // max(1, 8 * workers)))
     if size < 1:
         raise InvalidInput(f"--chunk-size must be at least 1, not {size}")
-    return [list(tasks[i:i + size]) for i in range(0, len(tasks), size)]
+    out: list[list[Task]] = []
+    cur: list[Task] = []
+    i, n = 0, len(tasks)
+    while i < n:
+        part = getattr(getattr(tasks[i], "entry", None), "id", None)
+        j = i + 1
+        if part is not None:
+            while j < n and getattr(getattr(tasks[j], "entry", None), "id", None) == part:
+                j += 1
+        group = list(tasks[i:j])
+        if cur and len(cur) + len(group) > size:
+            out.append(cur)
+            cur = []
+        while len(group) > size:  # a part with more devices than a chunk holds
+            out.append(group[:size])
+            group = group[size:]
+        cur += group
+        if len(cur) == size:
+            out.append(cur)
+            cur = []
+        i = j
+    if cur:
+        out.append(cur)
+    return out
 
 
 def failed(tasks: Sequence[Task], message: str) -> list[TaskResult]:
@@ -208,16 +232,37 @@ class ProcessExecutor(Executor):
 
 #: Dask settings of the clusters and clients the batch starts (a running
 #: scheduler keeps its own): the event loops' health check once a second
-#: instead of every 20 ms, no statistical profiler, chunks queued on the workers
+#: instead of every 20 ms, no statistical profiler, the monitors of memory and
+#: of the system at a slower pace, chunks queued on the scheduler
 DASK_CONFIG = {
     "distributed.admin.tick.interval": "1s",
     # the workers' statistical profiler samples the running task's stack every
     # 10 ms (for the dashboard, which a batch does not start)
     "distributed.worker.profile.enabled": False,
-    # the chunks are independent: a worker may hold the next chunk while it
-    # runs one (no scheduler round trip between chunks)
-    "distributed.scheduler.worker-saturation": "inf",
+    # every nanny and worker polls its process's memory every 100 ms and every
+    # server its CPU, memory, network and disk every 500 ms (psutil): 27 ms of
+    # CPU per second in the calling process (scheduler, client, two nannies)
+    # and 10 ms per second in each worker, idle; 11 and 4 ms at these paces
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.admin.system-monitor.disk": False,
+    # each single-threaded worker holds the chunk it runs and the next one
+    # (ceil(2 x 1 thread)); the others wait on the scheduler for the first
+    # worker that is free, also for workers that join after the batch started
+    "distributed.scheduler.worker-saturation": 2.0,
 }
+
+#: the module a Dask worker preloads (``dask worker --preload
+#: partfeeder.batch.executors``; a ``--dask-local`` cluster's workers do):
+#: it imports the planners before the worker takes its first task
+#: (:func:`dask_setup`)
+DASK_PRELOAD = "partfeeder.batch.executors"
+
+
+def dask_setup(worker: Any = None) -> None:
+    """Dask's preload hook (:data:`DASK_PRELOAD`): import the planners as the
+    worker starts, in parallel with everything else that starts."""
+    warm_up()
 
 
 class DaskExecutor(Executor):
@@ -260,17 +305,29 @@ class DaskExecutor(Executor):
 
         # the event-loop health check ticks every 20 ms by default in the
         # scheduler, the client and every worker: 2-4% of a core each while
-        # the batch's tasks keep every core busy (measured on 2 cores)
-        with dask.config.set(DASK_CONFIG):
+        # the batch's tasks keep every core busy (measured on 2 cores).  Set
+        # for the executor's lifetime (until close()): the nannies that start
+        # the workers in the background read it as they start
+        self._config: Any = dask.config.set(DASK_CONFIG)
+        try:
             if local is not None:
                 if local < 1:
                     raise InvalidInput(f"--dask-local must be at least 1, not {local}")
+                # the scheduler now, the workers in the background (scale()
+                # does not wait): they start, import the planners (preload)
+                # and join while this process reads the catalogue and the
+                # results folder and submits the work, which waits on the
+                # scheduler for them
                 self._cluster = LocalCluster(
-                    n_workers=local, threads_per_worker=1, processes=processes,
+                    n_workers=0, threads_per_worker=1, processes=processes,
                     dashboard_address=None, silence_logs=logging.ERROR,
-                    resources=self.resources)  # its workers have what the chunks need
-                self.client = Client(self._cluster)
+                    resources=self.resources,  # its workers have what the chunks need
+                    preload=[DASK_PRELOAD])
+                self._cluster.scale(local)
+                # by address: Client(cluster) would wait for the workers
+                self.client = Client(self._cluster.scheduler_address)
                 self.address = "LocalCluster"
+                self.workers = local
             else:
                 try:
                     self.client = Client(scheduler, timeout="20s")
@@ -278,9 +335,12 @@ class DaskExecutor(Executor):
                     raise InvalidInput(f"cannot reach the Dask scheduler {scheduler!r}: "
                                        f"{exc}") from exc
                 self.address = str(scheduler)
-        self.workers = max(1, sum(int(w.get("nthreads", 1)) for w in
-                                  self.client.scheduler_info()["workers"].values()))
-        self.client.run(warm_up)
+                self.workers = max(1, sum(int(w.get("nthreads", 1)) for w in
+                                          self.client.scheduler_info()["workers"].values()))
+                self.client.run(warm_up)  # workers started without the preload
+        except BaseException:
+            self.close()
+            raise
 
     def describe(self) -> str:
         return f"dask {self.address} ({self.workers} worker threads)"
@@ -304,6 +364,12 @@ class DaskExecutor(Executor):
             fut.release()
 
     def close(self) -> None:
-        self.client.close()
+        client = getattr(self, "client", None)
+        if client is not None:
+            client.close()
         if self._cluster is not None:
             self._cluster.close()
+            self._cluster = None
+        if self._config is not None:
+            self._config.__exit__(None, None, None)
+            self._config = None

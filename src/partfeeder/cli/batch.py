@@ -149,17 +149,22 @@ def register(app: typer.Typer) -> None:
         from partfeeder.io.kinds import require_catalogue
 
         require_catalogue(catalogue)  # not a design, a trap file, binary data, empty
-        entries = read_catalogue(catalogue, exclude=[out])
-        if chord_tolerance is not None:
-            entries = [e if e.chord_tolerance is not None else
-                       dataclasses.replace(e, chord_tolerance=chord_tolerance) for e in entries]
         ex: Executor
         if scheduler is not None or dask_local is not None:
+            # a LocalCluster's workers start while the catalogue is read
             ex = DaskExecutor(scheduler, dask_local, retries=retries,
                               resources=_resources(dask_resources))
         else:
             n = default_jobs() if jobs is None else jobs
             ex = SerialExecutor() if n == 1 else ProcessExecutor(n)
+        try:
+            entries = read_catalogue(catalogue, exclude=[out])
+        except BaseException:
+            ex.close()
+            raise
+        if chord_tolerance is not None:
+            entries = [e if e.chord_tolerance is not None else
+                       dataclasses.replace(e, chord_tolerance=chord_tolerance) for e in entries]
         with ex, _progress_bar() as bar:
             task = bar.add_task("batch", total=None)
 
