@@ -21,7 +21,7 @@ from partfeeder.batch.executors import DaskExecutor, ProcessExecutor, SerialExec
 from partfeeder.batch.results import TIMING_COLUMNS, comparable, read_table
 from partfeeder.cli.main import app
 from partfeeder.devices import design
-from partfeeder.errors import InvalidInput
+from partfeeder.errors import InvalidInput, NoDesignExists
 from partfeeder.feeders.finger import plan_pull
 from partfeeder.feeders.jaw import plan_push
 from partfeeder.simulation.designs import resimulate
@@ -345,3 +345,46 @@ def test_the_watchdog_interrupts_any_thread_and_withdraws_a_late_interruption() 
     assert not dog.fired and x == 499500
     for _ in range(10**5):  # no interruption arrives afterwards
         pass
+
+
+def test_each_row_and_design_file_is_the_single_part_design_of_the_file_as_it_is_now(
+        tmp_path: Path) -> None:
+    """The worker's shortcuts (one parse of a part file for all its devices,
+    options validated once, one watchdog thread) give what the single-part
+    library call gives, byte for byte, for random 20-gons; a part file edited
+    between two runs in the same process is read again (its content, not its
+    path, keys the cache), and so are other options."""
+    from partfeeder.geometry.random import random_convex_part
+    from partfeeder.io.parts import load_part
+
+    cat = tmp_path / "cat"
+    cat.mkdir()
+    for i in range(4):
+        part_file(cat, random_convex_part(20, 20261217 + i), f"p{i}")
+    opts = {"fences": {"physics_trials": 0}}
+
+    def check(out: Path, options: dict) -> list[dict]:  # type: ignore[type-arg]
+        res = run_batch(cat, "push,fences", out, options=options, report=False)
+        for r in res.rows:
+            part = load_part(cat / r["part_id"])
+            if r["status"] == "infeasible":
+                with pytest.raises(NoDesignExists):
+                    design(r["device"], part, options.get(r["device"], {}))
+                continue
+            assert r["status"] == "feasible", r
+            ref = design(r["device"], part, options.get(r["device"], {}),
+                         source=str(cat / r["part_id"])).to_json()
+            text = (out / r["design_file"]).read_text(encoding="utf-8")
+            assert text == json.dumps(ref, allow_nan=False), (r["part_id"], r["device"])
+            assert r["plan_length"] == ref.get("pushes", ref.get("n_fences"))
+        return res.rows
+
+    first = check(tmp_path / "a", opts)
+    part_file(cat, hexagon(), "p0")  # same path, other content
+    second = check(tmp_path / "b", opts)
+    hexa = _by(second, "p0.json", "push")
+    assert hexa["symmetry"] == 6 and hexa["part_name"] == hexagon().name
+    assert _by(first, "p0.json", "push")["symmetry"] != 6
+    robust = check(tmp_path / "c", {**opts, "push": {"robust_extra": 1}})
+    assert all(_by(robust, f"p{i}.json", "push")["plan_length"]
+               == _by(second, f"p{i}.json", "push")["plan_length"] + 1 for i in range(1, 4))

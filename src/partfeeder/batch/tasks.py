@@ -141,9 +141,9 @@ def resolve_options(spec: DeviceSpec, *layers: Mapping[str, Mapping[str, Any]]) 
     return opts
 
 
-def check_options(spec: DeviceSpec, options: Mapping[str, Any]) -> None:
+def check_options(spec: DeviceSpec, options: Mapping[str, Any]) -> Any:
     """Validate ``options`` with the device's option model
-    (:meth:`partfeeder.devices.Device.parse_options`).
+    (:meth:`partfeeder.devices.Device.parse_options`); the validated model.
 
     Raises
     ------
@@ -151,11 +151,12 @@ def check_options(spec: DeviceSpec, options: Mapping[str, Any]) -> None:
         One line naming the device and the option.
     """
     try:
-        devices.get_device(spec.name).parse_options(dict(options))
+        model = devices.get_device(spec.name).parse_options(dict(options))
         # the ranges every command checks by option name (--seed, --trials, ...)
         from partfeeder.limits import check_options as check_ranges
 
         check_ranges(dict(options))
+        return model
     except InvalidInput as exc:
         msg = str(exc)
         raise InvalidInput(msg if spec.name in msg else f"{spec.label} options: {msg}") from None
@@ -178,6 +179,9 @@ class Task:
     design_file: str
     data: bytes | None = None
     time_limit: float | None = DEFAULT_TIME_LIMIT
+    #: SHA-256 of the part file's bytes (``None``: unreadable); what the
+    #: worker's cache of parsed parts is keyed by
+    digest: str | None = None
 
 
 @dataclass(frozen=True)
@@ -260,7 +264,7 @@ def make_tasks(
                  "problem": e.problem, "device": s.label, "options": opts, "physics": physics},
                 sort_keys=True, default=str).encode()).hexdigest()[:24]
             tasks.append(Task(e, s, opts, physics, key, design_file_name(e.id, s.label),
-                              data if ship_data else None, time_limit or None))
+                              data if ship_data else None, time_limit or None, digest))
     return tasks
 
 
@@ -367,22 +371,54 @@ def _load_path(entry: Entry, kind: str, path: Path) -> Any:
         else (q.center_of_mass if q.com_given else None))
 
 
-def _cached_part(entry: Entry, kind: str, data: bytes | None) -> Any:
-    digest = None if data is None else hashlib.sha256(data).hexdigest()
-    key = (str(entry.path), kind, json.dumps(entry.overrides(), sort_keys=True), digest)
-    if key in _CACHE:
+def _part_slot(task: Task) -> dict[str, Any]:
+    """This worker's cache slot of the task's part file (its kind, and the
+    part as each kind of device reads it, or the error reading it gave), so
+    that a part's devices parse its file once: keyed by the file's path,
+    content and manifest overrides."""
+    e = task.entry
+    digest = task.digest
+    if digest is None and task.data is not None:
+        digest = hashlib.sha256(task.data).hexdigest()
+    key = (str(e.path), digest, e.name, e.units, e.center_of_mass, e.chord_tolerance,
+           e.solid, e.face, e.plane)
+    slot = _CACHE.get(key)
+    if slot is not None:
         _CACHE.move_to_end(key)
-        hit = _CACHE[key]
-    else:
+        return slot
+    slot = {"kind": part_kind_of(e.path, task.data)}
+    _CACHE[key] = slot
+    if len(_CACHE) > _CACHE_SIZE:
+        _CACHE.popitem(last=False)
+    return slot
+
+
+def _cached_part(slot: dict[str, Any], task: Task, kind: str) -> Any:
+    hit = slot.get(kind)
+    if hit is None:
         try:
-            hit = _load(entry, kind, data)
+            hit = _load(task.entry, kind, task.data)
         except PartfeederError as exc:
             hit = exc
-        _CACHE[key] = hit
-        if len(_CACHE) > _CACHE_SIZE:
-            _CACHE.popitem(last=False)
+        slot[kind] = hit
     if isinstance(hit, Exception):
         raise hit
+    return hit
+
+
+#: options validated in this worker: (label, options) -> the device's option model
+_OPTIONS: dict[tuple[str, str], Any] = {}
+
+
+def _checked_options(task: Task) -> Any:
+    """:func:`check_options` of the task's options, once per worker and set
+    of options (a part's own options are checked where they are used)."""
+    key = (task.device.label, repr(sorted(task.options.items())))
+    hit = _OPTIONS.get(key)
+    if hit is None:
+        hit = check_options(task.device, task.options)
+        if len(_OPTIONS) < 256:
+            _OPTIONS[key] = hit
     return hit
 
 
@@ -621,18 +657,19 @@ def run_task(task: Task) -> TaskResult:
 def _run(task: Task, row: dict[str, Any]) -> dict[str, Any] | None:
     if task.entry.problem is not None:
         raise InvalidInput(task.entry.problem)
-    check_options(task.device, task.options)  # a part's own options may be bad
+    opts = _checked_options(task)  # a part's own options may be bad
     want = task.device.part_kind
-    kind = part_kind_of(task.entry.path, task.data)
+    slot = _part_slot(task)
+    kind = slot["kind"]
     row["part_kind"] = kind
     if kind is not None and kind != want:
         row.update(status=NOT_APPLICABLE, feasible=None,
                    reason=f"{task.device.name} designs {want} parts; this part is {kind}")
         return None
-    part = _cached_part(task.entry, want, task.data)
+    part = _cached_part(slot, task, want)
     row.update(part_kind=want, part_name=part.name, units=part.units,
                part_diameter=_diameter(part))
-    d = devices.design(task.device.name, part, task.options, source=str(task.entry.path))
+    d = devices.design(task.device.name, part, opts, source=str(task.entry.path))
     # the design's JSON object, read and serialised here but never changed: the
     # record's own (plain) data rather than to_json()'s deep copy of it
     data = d.data if isinstance(getattr(d, "data", None), dict) else d.to_json()
