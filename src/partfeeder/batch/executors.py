@@ -60,21 +60,26 @@ def default_jobs() -> int:
 
 def chunked(tasks: Sequence[Task], workers: int, size: int | None = None) -> list[list[Task]]:
     """Consecutive chunks of ``tasks``: ``size`` each, default about 8 chunks
-    per worker, 1 to 16 tasks per chunk; a part's devices stay together where
-    they fit (a chunk ends early rather than split a part's tasks, so that
-    the part's file is parsed by one worker, once).
+    per worker, 1 to 16 tasks per chunk, and then the last ``2 x workers``
+    chunks' worth in quarter chunks (so that the workers finish together: no
+    worker waits for another's last full chunk); a part's devices stay
+    together where they fit (a chunk ends early rather than split a part's
+    tasks, so that the part's file is parsed by one worker, once).
 
     Examples
     --------
     >>> [len(c) for c in chunked(list(range(10)), 1, 4)]
     [4, 4, 2]
+    >>> [len(c) for c in chunked(list(range(40)), 1)]
+    [5, 5, 5, 5, 5, 5, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
     """
+    tail = 0
     if size is None:
         size = max(1, min(16, len(tasks) // max(1, 8 * workers)))
+        tail = min(len(tasks) // 4, 2 * max(1, workers) * size)
     if size < 1:
         raise InvalidInput(f"--chunk-size must be at least 1, not {size}")
-    out: list[list[Task]] = []
-    cur: list[Task] = []
+    groups: list[list[Task]] = []
     i, n = 0, len(tasks)
     while i < n:
         part = getattr(getattr(tasks[i], "entry", None), "id", None)
@@ -82,18 +87,31 @@ def chunked(tasks: Sequence[Task], workers: int, size: int | None = None) -> lis
         if part is not None:
             while j < n and getattr(getattr(tasks[j], "entry", None), "id", None) == part:
                 j += 1
-        group = list(tasks[i:j])
-        if cur and len(cur) + len(group) > size:
+        groups.append(list(tasks[i:j]))
+        i = j
+    k, left = len(groups), 0
+    while k > 0 and left < tail:  # the tail starts at a part's boundary
+        k -= 1
+        left += len(groups[k])
+    return _pack(groups[:k], size) + _pack(groups[k:], max(1, size // 4))
+
+
+def _pack(groups: Sequence[list[Task]], size: int) -> list[list[Task]]:
+    """Groups of tasks packed into chunks of at most ``size`` (a group larger
+    than that is split)."""
+    out: list[list[Task]] = []
+    cur: list[Task] = []
+    for g in groups:
+        if cur and len(cur) + len(g) > size:
             out.append(cur)
             cur = []
-        while len(group) > size:  # a part with more devices than a chunk holds
-            out.append(group[:size])
-            group = group[size:]
-        cur += group
+        while len(g) > size:  # a part with more devices than a chunk holds
+            out.append(g[:size])
+            g = g[size:]
+        cur += g
         if len(cur) == size:
             out.append(cur)
             cur = []
-        i = j
     if cur:
         out.append(cur)
     return out

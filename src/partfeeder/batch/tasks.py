@@ -14,11 +14,13 @@ JSON of the single-part command.
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import hashlib
 import json
 import math
 import os
+import shutil
 import socket
 import tempfile
 import threading
@@ -332,13 +334,30 @@ def _load(entry: Entry, kind: str, data: bytes | None) -> Any:
     with the same file name (messages name the original path)."""
     if data is None:
         return _load_path(entry, kind, entry.path)
-    with tempfile.TemporaryDirectory(prefix="partfeeder-batch-") as tmp:
-        p = Path(tmp) / entry.path.name
-        p.write_bytes(data)
-        try:
-            return _load_path(entry, kind, p)
-        except PartfeederError as exc:
-            raise type(exc)(str(exc).replace(str(p), str(entry.path))) from None
+    p = _scratch() / entry.path.name
+    p.write_bytes(data)
+    try:
+        return _load_path(entry, kind, p)
+    except PartfeederError as exc:
+        raise type(exc)(str(exc).replace(str(p), str(entry.path))) from None
+    finally:
+        p.unlink(missing_ok=True)
+
+
+#: per (process, thread): the folder shipped part files are copied to
+_SCRATCH: dict[tuple[int, int], Path] = {}
+
+
+def _scratch() -> Path:
+    """This thread's folder for copies of shipped part files: made once
+    (removed when the process exits), not once per part."""
+    key = (os.getpid(), threading.get_ident())
+    d = _SCRATCH.get(key)
+    if d is None or not d.is_dir():
+        d = Path(tempfile.mkdtemp(prefix="partfeeder-batch-"))
+        _SCRATCH[key] = d
+        atexit.register(shutil.rmtree, d, True)
+    return d
 
 
 def _load_path(entry: Entry, kind: str, path: Path) -> Any:
