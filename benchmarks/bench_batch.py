@@ -10,7 +10,9 @@ verified in its exact model), run in one invocation through:
 * ``dask2``: a Dask LocalCluster with two single-threaded worker processes
   (``--dask-local 2``).
 
-Columns: rows, executor start-up seconds, wall seconds of the batch, designs
+Columns: rows, executor start-up seconds (until it takes work: a Dask
+LocalCluster's workers start in the background and join during the batch,
+so for Dask "batch s" includes waiting for them), wall seconds of the batch, designs
 per second (wall, without the start-up), speed-up over serial (wall, without
 and with the start-up), the CPU the calling process spent per row (for the
 parallel executors: its own serial work, collecting and writing rows, and for
@@ -32,7 +34,9 @@ design is still verified in its exact model.
 Run:  nice -n 10 python benchmarks/bench_batch.py [--parts 100] [--modes serial,jobs2,dask2]
       (or one mode at a time with ``--root DIR --modes jobs2``: the rows of every
       mode run into DIR are compared; ``--results FILE`` appends one JSON line
-      per mode, so that interrupted runs keep what finished)
+      per mode, so that interrupted runs keep what finished; ``--repeat N`` runs
+      each mode N times and keeps the run with the least CPU per design, the
+      least disturbed one on a machine shared with other work)
 """
 
 from __future__ import annotations
@@ -74,6 +78,33 @@ def executor(mode: str) -> Any:
     raise SystemExit(f"unknown mode {mode!r}: serial, jobsN or daskN")
 
 
+def _run_mode(mode: str, args: Any, cat: Path, tmp: Path,
+              options: dict[str, Any]) -> tuple[Any, float, Any, float, Any, float]:
+    """One run of ``mode``: executor, its start-up seconds (until it takes
+    work), the batch result, the calling process's CPU seconds, the profile
+    (or None) and the mean task CPU."""
+    from partfeeder.batch import run_batch
+
+    t0 = time.perf_counter()
+    ex = executor(mode)
+    start = time.perf_counter() - t0
+    prof = cProfile.Profile() if args.profile and mode == "serial" else None
+    shutil.rmtree(tmp / f"out-{mode}", ignore_errors=True)  # no resuming here
+    try:
+        if prof is not None:
+            prof.enable()
+        c0 = time.process_time()
+        res = run_batch(cat, args.devices, tmp / f"out-{mode}", executor=ex,
+                        report=False, options=options)
+        parent = time.process_time() - c0
+        if prof is not None:
+            prof.disable()
+    finally:
+        ex.close()
+    cpu = sum(r["cpu_seconds"] or 0.0 for r in res.rows) / max(1, len(res.rows))
+    return ex, start, res, parent, prof, cpu
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--parts", type=int, default=100)
@@ -89,9 +120,11 @@ def main() -> None:
                     "the rows of every mode found there are compared)")
     ap.add_argument("--results", type=Path, default=None,
                     help="append one JSON line per executor to this file")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="run each mode this many times and keep the run with the least CPU per "
+                    "design (a machine shared with other work: the least disturbed run)")
     args = ap.parse_args()
 
-    from partfeeder.batch import run_batch
     from partfeeder.batch.options import parse_set
     from partfeeder.batch.results import comparable, read_table
 
@@ -124,22 +157,13 @@ def main() -> None:
                     base, base_all = r["rate"], r["rate_with_startup"]
         same = True
         for mode in args.modes.split(","):
-            t0 = time.perf_counter()
-            ex = executor(mode)
-            start = time.perf_counter() - t0
-            prof = cProfile.Profile() if args.profile and mode == "serial" else None
-            shutil.rmtree(tmp / f"out-{mode}", ignore_errors=True)  # no resuming here
-            try:
-                if prof is not None:
-                    prof.enable()
-                c0 = time.process_time()
-                res = run_batch(cat, args.devices, tmp / f"out-{mode}", executor=ex,
-                                report=False, options=options)
-                parent = time.process_time() - c0
-                if prof is not None:
-                    prof.disable()
-            finally:
-                ex.close()
+            best = None
+            for _ in range(max(1, args.repeat)):
+                run = _run_mode(mode, args, cat, tmp, options)
+                if best is None or run[5] < best[5]:
+                    best = run
+            assert best is not None
+            ex, start, res, parent, prof, _ = best
             rate = res.computed / res.seconds
             rate_all = res.computed / (res.seconds + start)
             base = base or (rate if mode == "serial" else None)
