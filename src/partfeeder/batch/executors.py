@@ -346,6 +346,11 @@ class DaskExecutor(Executor):
                 self.client = Client(self._cluster.scheduler_address)
                 self.address = "LocalCluster"
                 self.workers = local
+                if self.resources:
+                    # chunks that need resources are not queued on the
+                    # scheduler but given to the workers there are: all of
+                    # them to the first one to join, unless all have joined
+                    self.client.wait_for_workers(local)
             else:
                 try:
                     self.client = Client(scheduler, timeout="20s")
