@@ -304,6 +304,8 @@ def _worker_after_fork() -> None:
 
 if hasattr(os, "register_at_fork"):
     os.register_at_fork(after_in_child=_worker_after_fork)
+
+#: this worker's parsed part files (:func:`_part_slot`), the most recent ones
 _CACHE: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
 _CACHE_SIZE = 32
 
