@@ -270,6 +270,9 @@ DASK_CONFIG = {
     "distributed.scheduler.worker-saturation": 2.0,
 }
 
+#: seconds a ``--dask-local`` batch waits for its first worker to start
+WORKER_START_TIMEOUT = 120.0
+
 #: the module a Dask worker preloads (``dask worker --preload
 #: partfeeder.batch.executors``; a ``--dask-local`` cluster's workers do):
 #: it imports the planners before the worker takes its first task
@@ -375,6 +378,15 @@ class DaskExecutor(Executor):
         for c in chunks:
             futures.append(self.client.submit(run_chunk, c, pure=False, retries=self.retries,
                                               resources=self.resources))
+        if self._cluster is not None and futures:
+            # the workers start in the background: workers that cannot start
+            # (a broken environment) must not leave the chunks waiting forever
+            try:
+                self.client.wait_for_workers(1, timeout=WORKER_START_TIMEOUT)
+            except TimeoutError:
+                self.client.cancel(futures)
+                raise InvalidInput(f"no worker of the Dask LocalCluster started within "
+                                   f"{WORKER_START_TIMEOUT:g} s") from None
         chunk_of = {f.key: c for f, c in zip(futures, chunks, strict=True)}
         for fut, res in as_completed(futures, with_results=True, raise_errors=False):
             c = chunk_of[fut.key]
