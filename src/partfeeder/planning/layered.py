@@ -25,6 +25,7 @@ from typing import Any
 
 from partfeeder.errors import NoDesignExists
 from partfeeder.planning.intervals import build_plan
+from partfeeder.planning.output_sensitive import SCALAR_MAX_STATES
 from partfeeder.planning.plan import Plan
 from partfeeder.planning.robust import (
     SAME_MODE,
@@ -34,7 +35,8 @@ from partfeeder.planning.robust import (
     _start_nodes,
     longest_run,
 )
-from partfeeder.planning.system import TransferSystem
+from partfeeder.planning.small import applies, small_build_plan
+from partfeeder.planning.system import ScalarShift, TransferSystem
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = ["RobustLayers"]
@@ -87,6 +89,10 @@ class RobustLayers:
         self.min_margin = float(min_margin)
         self.same_mode = same_mode
         self._edges = _edges_fn(system, tol)
+        # small systems of shift responses: plans built on Python scalars
+        # (:func:`~partfeeder.planning.small.small_build_plan`, the same plans)
+        self._scalar = ({t: ScalarShift.of(R) for t, R in system.responses.items()}
+                        if self.monotone and applies(system, SCALAR_MAX_STATES) else None)
         self._out: dict[Any, list[tuple[Any, float, int, str, float]]] = {}
         # per node: (key, successions, sorted margins, parent, action); the key
         # is robust_plan's key of the label, computed once
@@ -214,7 +220,10 @@ class RobustLayers:
             node = parent
         actions.reverse()
         path.reverse()
-        plan = build_plan(self.system, actions, path if self.monotone else None, self.tol)
+        if self._scalar is not None:  # the same plan, on Python scalars
+            plan = small_build_plan(self.system, actions, path, self._scalar)
+        else:
+            plan = build_plan(self.system, actions, path if self.monotone else None, self.tol)
         if max_same_mode is not None and longest_run([s.mode for s in plan.steps]) \
                 > max_same_mode:
             raise NoDesignExists(f"the best {self.system.name} plan of {k} actions has more "

@@ -25,6 +25,7 @@ for others.
 
 from __future__ import annotations
 
+import bisect
 import math
 import weakref
 from collections.abc import Callable, Sequence
@@ -166,43 +167,112 @@ def scalar_interval_edges(
     the same candidates (same cells, same arithmetic, same order), several
     times faster on the small systems of a part's trade-off, where numpy's
     cost per call exceeds the work (the tests compare the two on random parts).
-    ``cache`` keeps the responses' lists between calls."""
+
+    ``cache`` keeps, between calls, what depends on one end state only: its
+    breakpoints lifted into the transition (the cuts of an interval are the
+    union of its two end states' cuts, the same floats) and its image on
+    each of its own cells (constant there: the reorientations tried are
+    midpoints of the finer cells of both ends, at least ``tol.margin`` from
+    every cut), and the preimages of target ranges (a function of integers).
+    """
+    cache = {} if cache is None else cache
     key = ("scalar", tr.target)
-    R = None if cache is None else cache.get(key)
+    R = cache.get(key)
     if R is None:
-        R = ScalarShift(system.responses[tr.target])  # type: ignore[arg-type]
-        if cache is not None:
-            cache[key] = R
+        R = cache[key] = ScalarShift(system.responses[tr.target])  # type: ignore[arg-type]
     m = system.m
-    C = float(system.circumference)
     i, L = src
-    lo_tr, hi_tr = float(tr.lo), float(tr.hi)
-    if tr.angles is not None:
-        alphas = [float(a) for a in tr.angles]
-    else:
-        bps = sorted(set(R.breakpoints(i % m, C) + R.breakpoints((i + L) % m, C)))
-        cuts = {lo_tr, hi_tr}
-        if bps:
-            k0 = math.floor((lo_tr - bps[-1]) / C)
-            k1 = math.ceil((hi_tr - bps[0]) / C)
-            for k in range(k0, k1 + 1):
-                for b in bps:
-                    v = b + C * k
-                    if lo_tr < v < hi_tr:
-                        cuts.add(v)
-        cs = sorted(cuts)
-        two = 2 * tol.margin
-        alphas = [0.5 * (a + b) for a, b in zip(cs[:-1], cs[1:], strict=True) if b - a > two]
-    best: dict[tuple[int, int], tuple[float, float]] = {}
     j = i + L
-    for a in alphas:
+    if tr.angles is not None:
+        return _modular_interval_edges(R, m, tr, i, j, tol)
+    lo_tr, hi_tr = float(tr.lo), float(tr.hi)
+    ci, gi = _end_cuts(cache, R, tr, i, float(system.circumference), two=2 * tol.margin)
+    cj, gj = _end_cuts(cache, R, tr, j, float(system.circumference), two=2 * tol.margin)
+    cs = sorted({lo_tr, hi_tr, *ci, *cj})
+    two = 2 * tol.margin
+    pre = cache.get(("pre", tr.target))
+    if pre is None:
+        pre = cache[("pre", tr.target)] = {}
+    best: dict[tuple[int, int], tuple[float, float]] = {}
+    m1 = m - 1
+    eps = tol.margin
+    for a, b in zip(cs[:-1], cs[1:], strict=True):
+        if not b - a > two:
+            continue
+        a = 0.5 * (a + b)
+        gl = gi[bisect.bisect_right(ci, a)]
+        ln = gj[bisect.bisect_right(cj, a)] - gl
+        if ln > m1:
+            ln = m1
+        ht = gl + ln
+        k1 = (i, gl, ht)
+        p1 = pre.get(k1)
+        if p1 is None:
+            p1 = pre[k1] = R.preimage(i, gl, ht)
+        k2 = (j, gl, ht)
+        p2 = pre.get(k2)
+        if p2 is None:
+            p2 = pre[k2] = R.preimage(j, gl, ht)
+        lo = max(p1[0], p2[0], lo_tr)
+        hi = min(p1[1], p2[1], hi_tr)
+        mg = 0.5 * (hi - lo)
+        if not (lo < a < hi and mg > eps):
+            continue
+        d = (gl % m, ln)
+        if d not in best or mg > best[d][1]:
+            best[d] = (a, mg)
+    return [(a, mg_, d) for d, (a, mg_) in best.items()]
+
+
+def _end_cuts(cache: dict[Any, Any], R: ScalarShift, tr: Any, s: int, C: float,
+              two: float) -> tuple[list[float], list[int]]:
+    """The breakpoints of the lifted state ``s`` inside the transition
+    ``(lo, hi)`` (sorted, the floats ``b + C k`` of the former per-interval
+    loop: every ``k`` whose lift falls inside is taken), and ``s``'s image
+    on each cell between them (``images[bisect_right(cuts, alpha)]`` is
+    ``R.lifted(s, alpha)`` for every ``alpha`` at least ``two / 2`` from the
+    cuts, the midpoints the edges try)."""
+    key = ("cuts", tr.target, tr.lo, tr.hi, s)
+    hit = cache.get(key)
+    if hit is not None:
+        return hit  # type: ignore[no-any-return]
+    lo_tr, hi_tr = float(tr.lo), float(tr.hi)
+    bps = R.breakpoints(s % R.m, C)
+    cuts: set[float] = set()
+    if bps:
+        # a wider range of lifts than the union's of both ends: the lifts
+        # outside it lie a circumference outside the transition
+        k0 = math.floor((lo_tr - max(bps)) / C) - 1
+        k1 = math.ceil((hi_tr - min(bps)) / C) + 1
+        for k in range(k0, k1 + 1):
+            for b in bps:
+                v = b + C * k
+                if lo_tr < v < hi_tr:
+                    cuts.add(v)
+    cs = sorted(cuts)
+    ends = [lo_tr, *cs, hi_tr]
+    # the image on each cell, at a point of it: its midpoint, or for a cell
+    # too narrow to be tried, any value (never read)
+    images = [R.lifted(s, 0.5 * (x + y)) if y - x > two else 0
+              for x, y in zip(ends[:-1], ends[1:], strict=True)]
+    hit = cache[key] = (cs, images)
+    return hit
+
+
+def _modular_interval_edges(R: ScalarShift, m: int, tr: Any, i: int, j: int,
+                            tol: Tolerance) -> list[tuple[float, float, tuple[int, int]]]:
+    """:func:`scalar_interval_edges` of a modular transition (its angles)."""
+    lo_tr, hi_tr = float(tr.lo), float(tr.hi)
+    best: dict[tuple[int, int], tuple[float, float]] = {}
+    for a in tr.angles:
+        a = float(a)
         gl = R.lifted(i, a)
         ln = min(R.lifted(j, a) - gl, m - 1)
         a1, b1 = R.preimage(i, gl, gl + ln)
         a2, b2 = R.preimage(j, gl, gl + ln)
         lo = max(a1, a2, lo_tr)
         hi = min(b1, b2, hi_tr)
-        mg = 0.5 * (hi - lo) if tr.angles is None else min(a - lo, hi - a)
+        mg = min(a - lo, hi - a)
         if not (lo < a < hi and mg > tol.margin):
             continue
         d = (gl % m, ln)

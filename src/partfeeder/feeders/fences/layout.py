@@ -587,14 +587,18 @@ def _solve_exits(
             cons.append((i, 0, ws[i - 1] + clearance))
     cons.append((R, 0, max(ws) + 2 * clearance))
 
-    def longest(extra: list[tuple[int, int, float]]) -> NDArray[np.float64] | None:
-        dist = np.full(k + 2, -np.inf)
+    # Bellman-Ford on Python floats (the same IEEE operations as on numpy
+    # scalars, without numpy's cost per element on these few nodes)
+    ninf = -math.inf
+
+    def longest(extra: list[tuple[int, int, float]]) -> list[float] | None:
+        dist = [ninf] * (k + 2)
         dist[0] = 0.0
         allc = cons + extra
         for _ in range(k + 3):
             changed = False
             for a, b, c in allc:
-                if dist[b] > -np.inf and dist[b] + c > dist[a] + ROUNDING * (1 + abs(c)):
+                if dist[b] > ninf and dist[b] + c > dist[a] + ROUNDING * (1 + abs(c)):
                     dist[a] = dist[b] + c
                     changed = True
             if not changed:
@@ -615,19 +619,18 @@ def _solve_exits(
     assert lo is not None
     # greatest solution: longest paths on the reversed constraints from R
     # (X_b <= X_a - c), measured from the right rail
-    dist = np.full(k + 2, -np.inf)
+    dist = [ninf] * (k + 2)
     dist[R] = 0.0
     rev = [(b, a, c) for a, b, c in cons + fixed]
     for _ in range(k + 3):
         changed = False
         for a, b, c in rev:
-            if dist[b] > -np.inf and dist[b] + c > dist[a] + ROUNDING * (1 + abs(c)):
+            if dist[b] > ninf and dist[b] + c > dist[a] + ROUNDING * (1 + abs(c)):
                 dist[a] = dist[b] + c
                 changed = True
         if not changed:
             break
-    hi = W - dist
-    return 0.5 * (lo[1 : k + 1] + hi[1 : k + 1]), w_min
+    return np.array([0.5 * (lo[i] + (W - dist[i])) for i in range(1, k + 1)]), w_min
 
 
 def _below(upper: NDArray[np.float64], lower: NDArray[np.float64]) -> float:
