@@ -403,3 +403,63 @@ def test_robust_plan_on_set_nodes_is_the_former_programme() -> None:
                     == [(s.mode, s.reorientation, s.margin) for s in ref.steps])
     with pytest.raises(NoDesignExists, match="exceeded 1 nodes"):
         robust_plan(sysm, 3, max_nodes=1)
+
+
+def old_pareto(cands: list[Any]) -> list[Any]:
+    """``tradeoff.pareto`` before the belt-length floor, verbatim."""
+    ok = [c for c in cands if c.fits]
+
+    def dominated(a: Any) -> bool:
+        for b in ok:
+            if b is a:
+                continue
+            le = (b.n_fences <= a.n_fences and b.min_margin >= a.min_margin
+                  and b.min_belt_width <= a.min_belt_width and b.belt_length <= a.belt_length)
+            lt = (b.n_fences < a.n_fences or b.min_margin > a.min_margin
+                  or b.min_belt_width < a.min_belt_width or b.belt_length < a.belt_length)
+            if le and lt:
+                return True
+        return False
+
+    return sorted((c for c in ok if not dominated(c)),
+                  key=lambda c: (c.n_fences, c.min_belt_width, -c.min_margin))
+
+
+def _pareto_both_ways(part: Part, model: FenceModel) -> tuple[int, int]:
+    """The front found with the belt-length floors (placing only what it
+    needs) is the former front over every layout; every floor is at most its
+    placed belt length.  Returns (candidates, layouts the fast front placed)."""
+    try:
+        cands = T.candidate_designs(part, model)
+    except NoDesignExists:
+        return 0, 0
+    fast = T.pareto(cands)
+    placed = sum(c.laid_out for c in cands)
+    again = T.candidate_designs(part, model)  # unplaced copies for the reference
+    ref = old_pareto(again)
+    assert [cands.index(c) for c in fast] == [again.index(c) for c in ref]
+    for c, d in zip(cands, again, strict=True):
+        assert c.belt_length_floor <= d.belt_length, (c.label, c.n_fences)
+        assert c.belt_length == d.belt_length  # placing on demand: the same layout
+    return len(cands), placed
+
+
+def test_the_lazy_pareto_front_is_the_front_of_every_layout() -> None:
+    n = placed = 0
+    for seed in range(20261217, 20261217 + 8):
+        a, b = _pareto_both_ways(random_convex_part(20, seed), T.practical_model())
+        n, placed = n + a, placed + b
+    for part in (example_part(), bracket(), pocket()):
+        for mu in (0.0, 0.3):
+            a, b = _pareto_both_ways(part, T.practical_model(mu))
+            n, placed = n + a, placed + b
+    assert n >= 30
+    assert placed < n  # the floors rule some designs out unplaced
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 10_000), convex=st.booleans(), mu=st.sampled_from([0.0, 0.2]))
+def test_the_lazy_pareto_front_on_random_parts(seed: int, convex: bool, mu: float) -> None:
+    rng = np.random.default_rng(seed)
+    part = (random_convex if convex else random_star)(rng, int(rng.integers(5, 12)))
+    _pareto_both_ways(part, T.practical_model(mu))

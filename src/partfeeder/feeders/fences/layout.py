@@ -459,6 +459,44 @@ class LayoutWidths:
         """The :class:`BeltLayout` (:func:`layout_fences`)."""
         return _place(self)
 
+    def belt_length_floor(self) -> float:
+        """A lower bound on ``place().belt_length``, without placing the fences.
+
+        The placement (:func:`_place`) mounts each fence after the first a
+        part diameter plus the clearance below the previous tip's end (raised
+        by the band's reach onto its face), then only lowers it (below the
+        earlier tips' polylines, away from the earlier plates); the belt runs
+        from a diameter plus the clearance below the last tip's end to at
+        least the top of the entry zone.  This is that chain without the
+        lowering: the same operations in the same order, each rounded
+        monotonically, so every tip end it finds is at or above the placed
+        one and the bound holds in floating point too (the tests check it on
+        random designs).  The fence trade-off uses it to rule out designs
+        that another design dominates without placing them.
+        """
+        sides, angles, tips, widths, X = self.sides, self.angles, self.tips, self.widths, self.X
+        W, diam, c = self.belt_width, self.diam, self.c
+        y_exit_prev = 0.0
+        band_prev = (0.0, self.entry) if sides[0] == "left" else (W - self.entry, W)
+        for k, (s, a) in enumerate(zip(sides, angles, strict=True)):
+            pts = tips[k][0]
+            sgn = 1.0 if s == "left" else -1.0
+            rail = 0.0 if s == "left" else W
+            ca, sa = math.cos(a), abs(math.sin(a))
+            L = (abs(X[k] - rail) - float(pts[-1, 0])) / ca
+            if k == 0:
+                pos = 0.0
+            else:
+                lo_b, hi_b = band_prev
+                near = lo_b if s == "left" else W - hi_b
+                pos = y_exit_prev - diam - c + max(near, 0.0) * sa / ca
+            y_exit_prev = float(pos + (-L * sa - float(pts[-1, 1])))
+            xe = float(rail + sgn * L * ca + sgn * float(pts[-1, 0]))
+            band_prev = (xe, xe + widths[k]) if s == "left" else (xe - widths[k], xe)
+        top = 0.0 + c + diam
+        bottom = y_exit_prev - diam - c
+        return float(top + -bottom)
+
 
 #: a hull vertex within this many part diameters of the first contact (along
 #: the fence normal) may touch first: an edge within about 3° of the fence

@@ -256,6 +256,7 @@ class Candidate:
     note: str | None = None
     widths: Any = None
     _layout: Any = field(default=_UNSET, repr=False)
+    _floor: float | None = field(default=None, repr=False)
 
     @property
     def fits(self) -> bool:
@@ -288,6 +289,16 @@ class Candidate:
     @property
     def belt_length(self) -> float:
         return math.inf if self.widths is None else float(self.layout.belt_length)
+
+    @property
+    def belt_length_floor(self) -> float:
+        """A lower bound on :attr:`belt_length` that places no fence
+        (:meth:`~partfeeder.feeders.fences.layout.LayoutWidths.belt_length_floor`)."""
+        if self.widths is None:
+            return math.inf
+        if self._floor is None:
+            self._floor = float(self.widths.belt_length_floor())
+        return self._floor
 
     @property
     def width_diameters(self) -> float:
@@ -454,13 +465,16 @@ def pareto(cands: Sequence[Candidate]) -> list[Candidate]:
 
     def dominated(a: Candidate) -> bool:
         for b in ok:
-            if b is a:
-                continue
-            le = (b.n_fences <= a.n_fences and b.min_margin >= a.min_margin
-                  and b.min_belt_width <= a.min_belt_width and b.belt_length <= a.belt_length)
-            lt = (b.n_fences < a.n_fences or b.min_margin > a.min_margin
-                  or b.min_belt_width < a.min_belt_width or b.belt_length < a.belt_length)
-            if le and lt:
+            if b is a or not (b.n_fences <= a.n_fences and b.min_margin >= a.min_margin
+                              and b.min_belt_width <= a.min_belt_width):
+                continue  # b does not dominate a, whatever the belt lengths
+            # a belt shorter than the floor of a's (a bound that needs no
+            # placement) is shorter than a's: b dominates a, unplaced
+            if b.belt_length < a.belt_length_floor:
+                return True
+            if b.belt_length <= a.belt_length and (
+                    b.n_fences < a.n_fences or b.min_margin > a.min_margin
+                    or b.min_belt_width < a.min_belt_width or b.belt_length < a.belt_length):
                 return True
         return False
 
