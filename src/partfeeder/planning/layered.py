@@ -29,10 +29,10 @@ from partfeeder.planning.output_sensitive import SCALAR_MAX_STATES
 from partfeeder.planning.plan import Plan
 from partfeeder.planning.robust import (
     SAME_MODE,
-    _edges_fn,
     _interval_start_nodes,
     _is_goal,
     _start_nodes,
+    layer_edges_fn,
     longest_run,
 )
 from partfeeder.planning.small import applies, small_build_plan
@@ -88,7 +88,7 @@ class RobustLayers:
         self.tol = tol
         self.min_margin = float(min_margin)
         self.same_mode = same_mode
-        self._edges = _edges_fn(system, tol)
+        self._edges = layer_edges_fn(system, tol)
         # small systems of shift responses: plans built on Python scalars
         # (:func:`~partfeeder.planning.small.small_build_plan`, the same plans)
         self._scalar = ({t: ScalarShift.of(R) for t, R in system.responses.items()}
@@ -120,9 +120,12 @@ class RobustLayers:
         out of ``node`` that keep the margin floor, in the planner's order."""
         out = self._out.get(node)
         if out is None:
-            mode = node[1]
-            out = [(child, mg, int(tr.target == mode), tr.target, alpha)
-                   for tr, alpha, mg, child in self._edges(node) if not mg < self.min_margin]
+            out = self._edges(node)
+            # every edge keeps more than tol.margin: a floor at or below it
+            # keeps them all (the shared list itself)
+            if self.min_margin > self.tol.margin:
+                mm = self.min_margin
+                out = [e for e in out if not e[1] < mm]
             self._out[node] = out
         return out
 

@@ -167,96 +167,119 @@ def scalar_interval_edges(
     the same candidates (same cells, same arithmetic, same order), several
     times faster on the small systems of a part's trade-off, where numpy's
     cost per call exceeds the work (the tests compare the two on random parts).
-
-    ``cache`` keeps, between calls, what depends on one end state only: its
-    breakpoints lifted into the transition (the cuts of an interval are the
-    union of its two end states' cuts, the same floats) and its image on
-    each of its own cells (constant there: the reorientations tried are
-    midpoints of the finer cells of both ends, at least ``tol.margin`` from
-    every cut), and the preimages of target ranges (a function of integers).
-    """
-    cache = {} if cache is None else cache
-    key = ("scalar", tr.target)
-    R = cache.get(key)
-    if R is None:
-        R = cache[key] = ScalarShift(system.responses[tr.target])  # type: ignore[arg-type]
-    m = system.m
-    i, L = src
-    j = i + L
-    if tr.angles is not None:
-        return _modular_interval_edges(R, m, tr, i, j, tol)
-    lo_tr, hi_tr = float(tr.lo), float(tr.hi)
-    ci, gi = _end_cuts(cache, R, tr, i, float(system.circumference), two=2 * tol.margin)
-    cj, gj = _end_cuts(cache, R, tr, j, float(system.circumference), two=2 * tol.margin)
-    cs = sorted({lo_tr, hi_tr, *ci, *cj})
-    two = 2 * tol.margin
-    pre = cache.get(("pre", tr.target))
-    if pre is None:
-        pre = cache[("pre", tr.target)] = {}
-    best: dict[tuple[int, int], tuple[float, float]] = {}
-    m1 = m - 1
-    eps = tol.margin
-    for a, b in zip(cs[:-1], cs[1:], strict=True):
-        if not b - a > two:
-            continue
-        a = 0.5 * (a + b)
-        gl = gi[bisect.bisect_right(ci, a)]
-        ln = gj[bisect.bisect_right(cj, a)] - gl
-        if ln > m1:
-            ln = m1
-        ht = gl + ln
-        k1 = (i, gl, ht)
-        p1 = pre.get(k1)
-        if p1 is None:
-            p1 = pre[k1] = R.preimage(i, gl, ht)
-        k2 = (j, gl, ht)
-        p2 = pre.get(k2)
-        if p2 is None:
-            p2 = pre[k2] = R.preimage(j, gl, ht)
-        lo = max(p1[0], p2[0], lo_tr)
-        hi = min(p1[1], p2[1], hi_tr)
-        mg = 0.5 * (hi - lo)
-        if not (lo < a < hi and mg > eps):
-            continue
-        d = (gl % m, ln)
-        if d not in best or mg > best[d][1]:
-            best[d] = (a, mg)
-    return [(a, mg_, d) for d, (a, mg_) in best.items()]
+    ``cache`` keeps each transition's :class:`_ScalarEdges` between calls."""
+    return _scalar_edges(system, tr, tol, {} if cache is None else cache)(*src)
 
 
-def _end_cuts(cache: dict[Any, Any], R: ScalarShift, tr: Any, s: int, C: float,
-              two: float) -> tuple[list[float], list[int]]:
-    """The breakpoints of the lifted state ``s`` inside the transition
-    ``(lo, hi)`` (sorted, the floats ``b + C k`` of the former per-interval
-    loop: every ``k`` whose lift falls inside is taken), and ``s``'s image
-    on each cell between them (``images[bisect_right(cuts, alpha)]`` is
-    ``R.lifted(s, alpha)`` for every ``alpha`` at least ``two / 2`` from the
-    cuts, the midpoints the edges try)."""
-    key = ("cuts", tr.target, tr.lo, tr.hi, s)
+def _scalar_edges(system: TransferSystem, tr: Any, tol: Tolerance,
+                  cache: dict[Any, Any]) -> _ScalarEdges:
+    """The :class:`_ScalarEdges` of ``tr``, kept in ``cache`` (per system)."""
+    key = ("scalar-edges", id(tr))
     hit = cache.get(key)
-    if hit is not None:
-        return hit  # type: ignore[no-any-return]
-    lo_tr, hi_tr = float(tr.lo), float(tr.hi)
-    bps = R.breakpoints(s % R.m, C)
-    cuts: set[float] = set()
-    if bps:
-        # a wider range of lifts than the union's of both ends: the lifts
-        # outside it lie a circumference outside the transition
-        k0 = math.floor((lo_tr - max(bps)) / C) - 1
-        k1 = math.ceil((hi_tr - min(bps)) / C) + 1
-        for k in range(k0, k1 + 1):
-            for b in bps:
-                v = b + C * k
-                if lo_tr < v < hi_tr:
-                    cuts.add(v)
-    cs = sorted(cuts)
-    ends = [lo_tr, *cs, hi_tr]
-    # the image on each cell, at a point of it: its midpoint, or for a cell
-    # too narrow to be tried, any value (never read)
-    images = [R.lifted(s, 0.5 * (x + y)) if y - x > two else 0
-              for x, y in zip(ends[:-1], ends[1:], strict=True)]
-    hit = cache[key] = (cs, images)
-    return hit
+    if hit is None or hit.tr is not tr:
+        R = cache.get(("scalar", tr.target))
+        if R is None:
+            R = cache[("scalar", tr.target)] = ScalarShift(
+                system.responses[tr.target])  # type: ignore[arg-type]
+        hit = cache[key] = _ScalarEdges(R, tr, system.m, float(system.circumference), tol)
+    return hit  # type: ignore[no-any-return]
+
+
+class _ScalarEdges:
+    """:func:`scalar_interval_edges` of one transition, with what depends on
+    one end state only kept between calls: its breakpoints lifted into the
+    transition (the cuts of an interval are the union of its two end
+    states' cuts: the same floats as cutting at both ends' breakpoints at
+    once) and its image on each of its own cells (constant there: the
+    reorientations tried are midpoints of the finer cells of both ends, more
+    than ``tol.margin`` from every cut), and the preimages of target ranges
+    (functions of integers)."""
+
+    def __init__(self, R: ScalarShift, tr: Any, m: int, C: float, tol: Tolerance) -> None:
+        self.R, self.tr, self.m, self.C = R, tr, m, C
+        self.lo, self.hi = float(tr.lo), float(tr.hi)
+        self.eps = float(tol.margin)
+        self.two = 2 * tol.margin
+        self.tol = tol
+        self.cuts: dict[int, tuple[list[float], list[int]]] = {}
+        self.pre: dict[tuple[int, int, int], tuple[float, float]] = {}
+
+    def end_cuts(self, s: int) -> tuple[list[float], list[int]]:
+        """The breakpoints of the lifted state ``s`` inside the transition
+        (sorted; every lift ``b + C k`` that falls inside, the floats of the
+        former per-interval loop) and ``s``'s image on each cell between them
+        (``images[bisect_right(cuts, alpha)]`` is ``R.lifted(s, alpha)`` for
+        every ``alpha`` more than ``tol.margin`` from the cuts)."""
+        hit = self.cuts.get(s)
+        if hit is not None:
+            return hit
+        R, C, lo_tr, hi_tr = self.R, self.C, self.lo, self.hi
+        bps = R.breakpoints(s % R.m, C)
+        cuts: set[float] = set()
+        if bps:
+            # a wider range of lifts than the union's of both ends: the lifts
+            # outside it lie a circumference outside the transition
+            k0 = math.floor((lo_tr - max(bps)) / C) - 1
+            k1 = math.ceil((hi_tr - min(bps)) / C) + 1
+            for k in range(k0, k1 + 1):
+                for b in bps:
+                    v = b + C * k
+                    if lo_tr < v < hi_tr:
+                        cuts.add(v)
+        cs = sorted(cuts)
+        ends = [lo_tr, *cs, hi_tr]
+        two = self.two
+        # the image on each cell, at its midpoint (a cell too narrow to be
+        # tried gets a value never read)
+        images = [R.lifted(s, 0.5 * (x + y)) if y - x > two else 0
+                  for x, y in zip(ends[:-1], ends[1:], strict=True)]
+        hit = self.cuts[s] = (cs, images)
+        return hit
+
+    def __call__(self, i: int, L: int) -> list[tuple[float, float, tuple[int, int]]]:
+        tr, m = self.tr, self.m
+        j = i + L
+        if tr.angles is not None:
+            return _modular_interval_edges(self.R, m, tr, i, j, self.tol)
+        lo_tr, hi_tr, two, eps = self.lo, self.hi, self.two, self.eps
+        ci, gi = self.end_cuts(i)
+        cj, gj = self.end_cuts(j)
+        cs = sorted({lo_tr, hi_tr, *ci, *cj})
+        pre = self.pre
+        R = self.R
+        right = bisect.bisect_right
+        best: dict[tuple[int, int], tuple[float, float]] = {}
+        m1 = m - 1
+        last: Any = None  # (gl, gr) of the previous cell and what follows from them
+        for a, b in zip(cs[:-1], cs[1:], strict=True):
+            if not b - a > two:
+                continue
+            a = 0.5 * (a + b)
+            gl = gi[right(ci, a)]
+            gr = gj[right(cj, a)]
+            if last is not None and last[0] == gl and last[1] == gr:
+                _gl, _gr, lo, hi, mg, d = last  # the same ends: the same numbers
+            else:
+                ln = gr - gl
+                if ln > m1:
+                    ln = m1
+                ht = gl + ln
+                p1 = pre.get((i, gl, ht))
+                if p1 is None:
+                    p1 = pre[(i, gl, ht)] = R.preimage(i, gl, ht)
+                p2 = pre.get((j, gl, ht))
+                if p2 is None:
+                    p2 = pre[(j, gl, ht)] = R.preimage(j, gl, ht)
+                lo = max(p1[0], p2[0], lo_tr)
+                hi = min(p1[1], p2[1], hi_tr)
+                mg = 0.5 * (hi - lo)
+                d = (gl % m, ln)
+                last = (gl, gr, lo, hi, mg, d)
+            if not (lo < a < hi and mg > eps):
+                continue
+            if d not in best or mg > best[d][1]:
+                best[d] = (a, mg)
+        return [(a, mg_, d) for d, (a, mg_) in best.items()]
 
 
 def _modular_interval_edges(R: ScalarShift, m: int, tr: Any, i: int, j: int,
@@ -490,6 +513,47 @@ def _edges_fn(system: TransferSystem, tol: Tolerance) -> Callable[[Any], list[An
                 out += [(tr, a, mg, (img, tr.target)) for a, mg, img in  # type: ignore[misc]
                         set_cells(system, tr, states, tol)]
         cache[node] = out
+        return out
+
+    return edges
+
+
+def layer_edges_fn(system: TransferSystem,
+                   tol: Tolerance) -> Callable[[Any], list[tuple[Any, float, int, str, float]]]:
+    """``node -> [(child, margin, same mode?, target mode, alpha)]``: the
+    edges of :func:`_edges_fn` in the layered programme's form
+    (:class:`~partfeeder.planning.layered.RobustLayers`), in the same order,
+    cached per system, so that the programmes over one system (the fence
+    trade-off runs two) build each node's list once; a small system of shift
+    responses goes straight to :func:`scalar_interval_edges`."""
+    cache = _edge_cache(system, tol)
+    lay: dict[Any, list[tuple[Any, float, int, str, float]]] = cache.setdefault(
+        "layer-edges", {})
+    monotone = system.is_monotone
+    scalar = (monotone and system.m <= SCALAR_MAX_STATES
+              and all(isinstance(r, ShiftResponse) for r in system.responses.values()))
+    plain = _edges_fn(system, tol)
+    by_mode: dict[str, list[tuple[Any, str, int]]] = {}
+    for tr in system.transitions:
+        for mode in system.modes:
+            if tr.source == mode and scalar:
+                by_mode.setdefault(mode, []).append(
+                    (_scalar_edges(system, tr, tol, cache), tr.target, int(tr.target == mode)))
+
+    def edges(node: Any) -> list[tuple[Any, float, int, str, float]]:
+        out = lay.get(node)
+        if out is not None:
+            return out
+        if scalar:
+            states, mode = node
+            out = []
+            for fn, target, same in by_mode.get(mode, ()):
+                out += [((d, target), mg, same, target, a) for a, mg, d in fn(*states)]
+        else:
+            mode = node[1]
+            out = [(child, mg, int(tr.target == mode), tr.target, alpha)
+                   for tr, alpha, mg, child in plain(node)]
+        lay[node] = out
         return out
 
     return edges
