@@ -497,6 +497,100 @@ class LayoutWidths:
         bottom = y_exit_prev - diam - c
         return float(top + -bottom)
 
+    def unplaced_belt_length(self) -> float | None:
+        """``place().belt_length`` when it can be certified without placing
+        the plates, else ``None``.
+
+        :meth:`belt_length_floor`'s chain of mounts is the placement's
+        exactly when nothing lowers a fence: no earlier face reaches below
+        its polyline (:func:`_below`, computed as the placement does) and its
+        plate keeps the gap from every earlier plate at the first mount
+        tried, and when the entry zone, not a plate, ends the belt upstream.
+        (Two faces apart that both run monotonically across the belt lie
+        one above the other wherever they share abscissae, so one abscissa
+        tells whether :func:`_below` would lower the fence.)
+        The plates are never built here: a plate lies within its thickness
+        of its face, so faces (polylines: GEOS's distance of the lines, 0
+        where they cross) farther apart than the gap plus both thicknesses
+        (with a relative slack of ``1e-9``), or whose boxes are, keep the gap,
+        and a plate's top is at most its face's plus the thickness.  When all
+        of this holds the length is the one the placement computes, the same
+        floats in the same order (the tests compare them on random designs);
+        otherwise ``None`` and the caller places the layout.
+        """
+        sides, angles, tips, widths, X = self.sides, self.angles, self.tips, self.widths, self.X
+        W, diam, c, th = self.belt_width, self.diam, self.c, self.th
+        need = c * (1 + 1e-9) + 1e-12 * diam  # what the plates' distance must exceed
+        grow = th * (1 + 1e-6)
+        import shapely
+
+        polys: list[NDArray[np.float64]] = []
+        lines = np.empty(0, dtype=object)  # the faces as shapely lines
+        mono: list[bool] = []  # whether each face runs monotonically across the belt
+        boxes: list[tuple[float, float, float, float]] = []
+        y_exit_prev = 0.0
+        band_prev = (0.0, self.entry) if sides[0] == "left" else (W - self.entry, W)
+        top_plate = -math.inf
+        for k, (s, a) in enumerate(zip(sides, angles, strict=True)):
+            pts = tips[k][0]
+            sgn = 1.0 if s == "left" else -1.0
+            rail = 0.0 if s == "left" else W
+            ca, sa = math.cos(a), abs(math.sin(a))
+            reach = abs(X[k] - rail)
+            L = (reach - float(pts[-1, 0])) / ca
+            start = np.array([rail + sgn * L * ca, -L * sa])
+            tip_w = np.stack([start[0] + sgn * pts[:, 0], start[1] - pts[:, 1]], axis=1)
+            local = np.concatenate([[[rail, 0.0]], tip_w])
+            steps = sgn * np.diff(local[:, 0])
+            mono.append(bool(np.all(steps > 0)))
+            if k == 0:
+                pos = 0.0
+            else:
+                lo_b, hi_b = band_prev
+                near = lo_b if s == "left" else W - hi_b
+                pos = y_exit_prev - diam - c + max(near, 0.0) * sa / ca
+                cand = local + np.array([0.0, pos])
+                cb = (float(cand[:, 0].min()), float(cand[:, 1].min()),
+                      float(cand[:, 0].max()), float(cand[:, 1].max()))
+                close = []
+                for i, b in enumerate(boxes):
+                    dx = max(0.0, b[0] - cb[2], cb[0] - b[2])
+                    dy = max(0.0, b[1] - cb[3], cb[1] - b[3])
+                    if not math.hypot(dx, dy) - 2 * grow > need:
+                        close.append(i)  # else the faces' boxes are farther apart
+                if close:
+                    # the faces' distance (0 where they cross), GEOS's
+                    d = shapely.distance(shapely.linestrings(cand), lines[close])
+                    if not np.all(d - 2 * grow > need):
+                        return None  # the plates may come closer than the gap
+                # the faces are now apart (no crossing): an earlier face the
+                # placement checks (not above it, sharing abscissae) lowers
+                # it unless it lies above it at one shared abscissa (both
+                # faces run monotonically across the belt)
+                for i, b in enumerate(boxes):
+                    if b[1] < cb[3] and b[2] >= cb[0] and b[0] <= cb[2]:
+                        x0, x1 = max(b[0], cb[0]), min(b[2], cb[2])
+                        if not (mono[i] and mono[k] and x1 - x0 > 1e-9 * diam):
+                            return None
+                        xm = 0.5 * (x0 + x1)
+                        if not _y_at(cand, xm) < _y_at(polys[i], xm):
+                            return None  # the placement lowers this fence
+            poly = local + np.array([0.0, pos])
+            polys.append(poly)
+            lines = np.append(lines, shapely.linestrings(poly))
+            boxes.append((float(poly[:, 0].min()), float(poly[:, 1].min()),
+                          float(poly[:, 0].max()), float(poly[:, 1].max())))
+            top_plate = max(top_plate, boxes[-1][3] + grow)
+            y_exit_prev = float(poly[-1, 1])
+            xe = float(poly[-1, 0])
+            band_prev = (xe, xe + widths[k]) if s == "left" else (xe - widths[k], xe)
+        entry_y = 0.0 + c
+        if not top_plate + c < entry_y + diam - 1e-9 * diam:
+            return None  # a plate may end the belt upstream
+        top = entry_y + diam
+        bottom = y_exit_prev - diam - c
+        return float(top + -bottom)
+
 
 #: a hull vertex within this many part diameters of the first contact (along
 #: the fence normal) may touch first: an edge within about 3° of the fence
@@ -695,6 +789,14 @@ def _below(upper: NDArray[np.float64], lower: NDArray[np.float64]) -> float:
         gap = (a[:, 1][:, None] - y) if a is upper else (y - a[:, 1][:, None])
         need = max(need, float(-gap[m].min()))
     return need
+
+
+def _y_at(poly: NDArray[np.float64], x: float) -> float:
+    """``y`` of a polyline running monotonically across the belt at ``x``."""
+    xs, ys = poly[:, 0], poly[:, 1]
+    if xs[-1] < xs[0]:
+        xs, ys = xs[::-1], ys[::-1]
+    return float(np.interp(x, xs, ys))
 
 
 #: plate checks of :func:`_separate` on a moved copy whose distances come

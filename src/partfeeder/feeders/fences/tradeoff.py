@@ -257,6 +257,7 @@ class Candidate:
     widths: Any = None
     _layout: Any = field(default=_UNSET, repr=False)
     _floor: float | None = field(default=None, repr=False)
+    _length: float | None = field(default=None, repr=False)
 
     @property
     def fits(self) -> bool:
@@ -265,8 +266,9 @@ class Candidate:
 
     @property
     def laid_out(self) -> bool:
-        """Whether the layout has been placed (or the design does not fit)."""
-        return self._layout is not _UNSET or self.widths is None
+        """Whether the layout has been placed, or its belt length asked for
+        (or the design does not fit)."""
+        return self._layout is not _UNSET or self._length is not None or self.widths is None
 
     @property
     def layout(self) -> Any:
@@ -288,7 +290,16 @@ class Candidate:
 
     @property
     def belt_length(self) -> float:
-        return math.inf if self.widths is None else float(self.layout.belt_length)
+        """The belt length of the layout: certified without placing it when
+        that can be done exactly
+        (:meth:`~partfeeder.feeders.fences.layout.LayoutWidths.unplaced_belt_length`),
+        else from the placed layout."""
+        if self.widths is None:
+            return math.inf
+        if self._length is None:
+            got = None if self._layout is not _UNSET else self.widths.unplaced_belt_length()
+            self._length = float(self.layout.belt_length) if got is None else got
+        return self._length
 
     @property
     def belt_length_floor(self) -> float:
