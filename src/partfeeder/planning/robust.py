@@ -192,8 +192,9 @@ class _ScalarEdges:
     states' cuts: the same floats as cutting at both ends' breakpoints at
     once) and its image on each of its own cells (constant there: the
     reorientations tried are midpoints of the finer cells of both ends, more
-    than ``tol.margin`` from every cut), and the preimages of target ranges
-    (functions of integers)."""
+    than ``tol.margin`` from every cut), and the lifted ends of the steps
+    mapping into a target range (functions of integers, shared by both
+    ends: the preimages are those ends minus each state's position)."""
 
     def __init__(self, R: ScalarShift, tr: Any, m: int, C: float, tol: Tolerance) -> None:
         self.R, self.tr, self.m, self.C = R, tr, m, C
@@ -202,7 +203,7 @@ class _ScalarEdges:
         self.two = 2 * tol.margin
         self.tol = tol
         self.cuts: dict[int, tuple[list[float], list[int]]] = {}
-        self.pre: dict[tuple[int, int, int], tuple[float, float]] = {}
+        self.pre: dict[tuple[int, int], tuple[float, float]] = {}
 
     def end_cuts(self, s: int) -> tuple[list[float], list[int]]:
         """The breakpoints of the lifted state ``s`` inside the transition
@@ -236,6 +237,15 @@ class _ScalarEdges:
         hit = self.cuts[s] = (cs, images)
         return hit
 
+    def step_ends(self, lo_t: int, hi_t: int) -> tuple[float, float]:
+        """The lifted ends of the steps mapping into the targets ``lo_t ..
+        hi_t``: :meth:`ScalarShift.preimage` before it subtracts the state's
+        position (the same operations)."""
+        R = self.R
+        jl = R.step(lo_t)
+        jh = R.step(hi_t + 1) - 1
+        return (R.lower[jl % R.N] + R.C * (jl // R.N), R.upper[jh % R.N] + R.C * (jh // R.N))
+
     def __call__(self, i: int, L: int) -> list[tuple[float, float, tuple[int, int]]]:
         tr, m = self.tr, self.m
         j = i + L
@@ -251,6 +261,7 @@ class _ScalarEdges:
         best: dict[tuple[int, int], tuple[float, float]] = {}
         m1 = m - 1
         last: Any = None  # (gl, gr) of the previous cell and what follows from them
+        xi = xj = None
         for a, b in zip(cs[:-1], cs[1:], strict=True):
             if not b - a > two:
                 continue
@@ -264,14 +275,15 @@ class _ScalarEdges:
                 if ln > m1:
                     ln = m1
                 ht = gl + ln
-                p1 = pre.get((i, gl, ht))
-                if p1 is None:
-                    p1 = pre[(i, gl, ht)] = R.preimage(i, gl, ht)
-                p2 = pre.get((j, gl, ht))
-                if p2 is None:
-                    p2 = pre[(j, gl, ht)] = R.preimage(j, gl, ht)
-                lo = max(p1[0], p2[0], lo_tr)
-                hi = min(p1[1], p2[1], hi_tr)
+                # R.preimage(i, gl, ht) and R.preimage(j, gl, ht): the steps'
+                # lifted ends, shared, minus each state's position
+                p = pre.get((gl, ht))
+                if p is None:
+                    p = pre[(gl, ht)] = self.step_ends(gl, ht)
+                if xi is None:
+                    xi, xj = R.x(i), R.x(j)
+                lo = max(p[0] - xi, p[0] - xj, lo_tr)
+                hi = min(p[1] - xi, p[1] - xj, hi_tr)
                 mg = 0.5 * (hi - lo)
                 d = (gl % m, ln)
                 last = (gl, gr, lo, hi, mg, d)
