@@ -91,7 +91,8 @@ class RobustLayers:
         self._edges = layer_edges_fn(system, tol)
         # small systems of shift responses: plans built on Python scalars
         # (:func:`~partfeeder.planning.small.small_build_plan`, the same plans)
-        self._scalar = ({t: ScalarShift.of(R) for t, R in system.responses.items()}
+        self._scalar = ({t: ScalarShift.of(R)  # type: ignore[arg-type]
+                         for t, R in system.responses.items()}
                         if self.monotone and applies(system, SCALAR_MAX_STATES) else None)
         self._out: dict[Any, list[tuple[Any, float, int, str, float]]] = {}
         # per node: (key, successions, sorted margins, parent, action); the key

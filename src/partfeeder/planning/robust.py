@@ -261,7 +261,7 @@ class _ScalarEdges:
         best: dict[tuple[int, int], tuple[float, float]] = {}
         m1 = m - 1
         last: Any = None  # (gl, gr) of the previous cell and what follows from them
-        xi = xj = None
+        xi, xj = R.x(i), R.x(j)
         for a, b in zip(cs[:-1], cs[1:], strict=True):
             if not b - a > two:
                 continue
@@ -280,8 +280,6 @@ class _ScalarEdges:
                 p = pre.get((gl, ht))
                 if p is None:
                     p = pre[(gl, ht)] = self.step_ends(gl, ht)
-                if xi is None:
-                    xi, xj = R.x(i), R.x(j)
                 lo = max(p[0] - xi, p[0] - xj, lo_tr)
                 hi = min(p[1] - xi, p[1] - xj, hi_tr)
                 mg = 0.5 * (hi - lo)
@@ -540,7 +538,7 @@ def layer_edges_fn(system: TransferSystem,
     responses goes straight to :func:`scalar_interval_edges`."""
     cache = _edge_cache(system, tol)
     lay: dict[Any, list[tuple[Any, float, int, str, float]]] = cache.setdefault(
-        "layer-edges", {})
+        "layer-edges", {})  # type: ignore[assignment, arg-type]
     monotone = system.is_monotone
     scalar = (monotone and system.m <= SCALAR_MAX_STATES
               and all(isinstance(r, ShiftResponse) for r in system.responses.values()))
