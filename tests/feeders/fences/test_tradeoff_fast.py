@@ -467,11 +467,12 @@ def test_the_lazy_pareto_front_on_random_parts(seed: int, convex: bool, mu: floa
     _pareto_both_ways(part, T.practical_model(mu))
 
 
-def _unplaced_lengths_are_placed_ones(part: Part, model: FenceModel) -> tuple[int, int]:
+def _unplaced_lengths_are_placed_ones(part: Part, model: FenceModel,
+                                      belt_width: float | None = None) -> tuple[int, int]:
     """Every belt length certified without placing the plates is the placed
     layout's, to the bit.  Returns (candidates, certified)."""
     try:
-        cands = T.candidate_designs(part, model)
+        cands = T.candidate_designs(part, model, belt_width=belt_width)
     except NoDesignExists:
         return 0, 0
     n = ok = 0
@@ -499,6 +500,10 @@ def test_unplaced_belt_lengths_are_the_placed_ones() -> None:
             n, ok = n + a, ok + b
     for part in (example_part(), bracket(), pocket()):
         a, b = _unplaced_lengths_are_placed_ones(part, models[0])
+        n, ok = n + a, ok + b
+        # on a wider belt than the narrowest design needs (spare width shared out)
+        wide = 1.3 * belt_layout(design_fences(part, models[0])).min_belt_width
+        a, b = _unplaced_lengths_are_placed_ones(part, models[0], belt_width=wide)
         n, ok = n + a, ok + b
     assert n >= 40 and 0 < ok < n  # some certified, some placed
 
