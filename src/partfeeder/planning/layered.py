@@ -25,16 +25,18 @@ from typing import Any
 
 from partfeeder.errors import NoDesignExists
 from partfeeder.planning.intervals import build_plan
+from partfeeder.planning.output_sensitive import SCALAR_MAX_STATES
 from partfeeder.planning.plan import Plan
 from partfeeder.planning.robust import (
     SAME_MODE,
-    _edges_fn,
     _interval_start_nodes,
     _is_goal,
     _start_nodes,
+    layer_edges_fn,
     longest_run,
 )
-from partfeeder.planning.system import TransferSystem
+from partfeeder.planning.small import applies, small_build_plan
+from partfeeder.planning.system import ScalarShift, TransferSystem
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
 __all__ = ["RobustLayers"]
@@ -86,7 +88,12 @@ class RobustLayers:
         self.tol = tol
         self.min_margin = float(min_margin)
         self.same_mode = same_mode
-        self._edges = _edges_fn(system, tol)
+        self._edges = layer_edges_fn(system, tol)
+        # small systems of shift responses: plans built on Python scalars
+        # (:func:`~partfeeder.planning.small.small_build_plan`, the same plans)
+        self._scalar = ({t: ScalarShift.of(R)  # type: ignore[arg-type]
+                         for t, R in system.responses.items()}
+                        if self.monotone and applies(system, SCALAR_MAX_STATES) else None)
         self._out: dict[Any, list[tuple[Any, float, int, str, float]]] = {}
         # per node: (key, successions, sorted margins, parent, action); the key
         # is robust_plan's key of the label, computed once
@@ -114,9 +121,12 @@ class RobustLayers:
         out of ``node`` that keep the margin floor, in the planner's order."""
         out = self._out.get(node)
         if out is None:
-            mode = node[1]
-            out = [(child, mg, int(tr.target == mode), tr.target, alpha)
-                   for tr, alpha, mg, child in self._edges(node) if not mg < self.min_margin]
+            out = self._edges(node)
+            # every edge keeps more than tol.margin: a floor at or below it
+            # keeps them all (the shared list itself)
+            if self.min_margin > self.tol.margin:
+                mm = self.min_margin
+                out = [e for e in out if not e[1] < mm]
             self._out[node] = out
         return out
 
@@ -214,7 +224,10 @@ class RobustLayers:
             node = parent
         actions.reverse()
         path.reverse()
-        plan = build_plan(self.system, actions, path if self.monotone else None, self.tol)
+        if self._scalar is not None:  # the same plan, on Python scalars
+            plan = small_build_plan(self.system, actions, path, self._scalar)
+        else:
+            plan = build_plan(self.system, actions, path if self.monotone else None, self.tol)
         if max_same_mode is not None and longest_run([s.mode for s in plan.steps]) \
                 > max_same_mode:
             raise NoDesignExists(f"the best {self.system.name} plan of {k} actions has more "

@@ -25,6 +25,7 @@ for others.
 
 from __future__ import annotations
 
+import bisect
 import math
 import weakref
 from collections.abc import Callable, Sequence
@@ -166,43 +167,145 @@ def scalar_interval_edges(
     the same candidates (same cells, same arithmetic, same order), several
     times faster on the small systems of a part's trade-off, where numpy's
     cost per call exceeds the work (the tests compare the two on random parts).
-    ``cache`` keeps the responses' lists between calls."""
-    key = ("scalar", tr.target)
-    R = None if cache is None else cache.get(key)
-    if R is None:
-        R = ScalarShift(system.responses[tr.target])  # type: ignore[arg-type]
-        if cache is not None:
-            cache[key] = R
-    m = system.m
-    C = float(system.circumference)
-    i, L = src
-    lo_tr, hi_tr = float(tr.lo), float(tr.hi)
-    if tr.angles is not None:
-        alphas = [float(a) for a in tr.angles]
-    else:
-        bps = sorted(set(R.breakpoints(i % m, C) + R.breakpoints((i + L) % m, C)))
-        cuts = {lo_tr, hi_tr}
+    ``cache`` keeps each transition's :class:`_ScalarEdges` between calls."""
+    return _scalar_edges(system, tr, tol, {} if cache is None else cache)(*src)
+
+
+def _scalar_edges(system: TransferSystem, tr: Any, tol: Tolerance,
+                  cache: dict[Any, Any]) -> _ScalarEdges:
+    """The :class:`_ScalarEdges` of ``tr``, kept in ``cache`` (per system)."""
+    key = ("scalar-edges", id(tr))
+    hit = cache.get(key)
+    if hit is None or hit.tr is not tr:
+        R = cache.get(("scalar", tr.target))
+        if R is None:
+            R = cache[("scalar", tr.target)] = ScalarShift(
+                system.responses[tr.target])  # type: ignore[arg-type]
+        hit = cache[key] = _ScalarEdges(R, tr, system.m, float(system.circumference), tol)
+    return hit  # type: ignore[no-any-return]
+
+
+class _ScalarEdges:
+    """:func:`scalar_interval_edges` of one transition, with what depends on
+    one end state only kept between calls: its breakpoints lifted into the
+    transition (the cuts of an interval are the union of its two end
+    states' cuts: the same floats as cutting at both ends' breakpoints at
+    once) and its image on each of its own cells (constant there: the
+    reorientations tried are midpoints of the finer cells of both ends, more
+    than ``tol.margin`` from every cut), and the lifted ends of the steps
+    mapping into a target range (functions of integers, shared by both
+    ends: the preimages are those ends minus each state's position)."""
+
+    def __init__(self, R: ScalarShift, tr: Any, m: int, C: float, tol: Tolerance) -> None:
+        self.R, self.tr, self.m, self.C = R, tr, m, C
+        self.lo, self.hi = float(tr.lo), float(tr.hi)
+        self.eps = float(tol.margin)
+        self.two = 2 * tol.margin
+        self.tol = tol
+        self.cuts: dict[int, tuple[list[float], list[int]]] = {}
+        self.pre: dict[tuple[int, int], tuple[float, float]] = {}
+
+    def end_cuts(self, s: int) -> tuple[list[float], list[int]]:
+        """The breakpoints of the lifted state ``s`` inside the transition
+        (sorted; every lift ``b + C k`` that falls inside, the floats of the
+        former per-interval loop) and ``s``'s image on each cell between them
+        (``images[bisect_right(cuts, alpha)]`` is ``R.lifted(s, alpha)`` for
+        every ``alpha`` more than ``tol.margin`` from the cuts)."""
+        hit = self.cuts.get(s)
+        if hit is not None:
+            return hit
+        R, C, lo_tr, hi_tr = self.R, self.C, self.lo, self.hi
+        bps = R.breakpoints(s % R.m, C)
+        cuts: set[float] = set()
         if bps:
-            k0 = math.floor((lo_tr - bps[-1]) / C)
-            k1 = math.ceil((hi_tr - bps[0]) / C)
+            # a wider range of lifts than the union's of both ends: the lifts
+            # outside it lie a circumference outside the transition
+            k0 = math.floor((lo_tr - max(bps)) / C) - 1
+            k1 = math.ceil((hi_tr - min(bps)) / C) + 1
             for k in range(k0, k1 + 1):
                 for b in bps:
                     v = b + C * k
                     if lo_tr < v < hi_tr:
                         cuts.add(v)
         cs = sorted(cuts)
-        two = 2 * tol.margin
-        alphas = [0.5 * (a + b) for a, b in zip(cs[:-1], cs[1:], strict=True) if b - a > two]
+        ends = [lo_tr, *cs, hi_tr]
+        two = self.two
+        # the image on each cell, at its midpoint (a cell too narrow to be
+        # tried gets a value never read)
+        images = [R.lifted(s, 0.5 * (x + y)) if y - x > two else 0
+                  for x, y in zip(ends[:-1], ends[1:], strict=True)]
+        hit = self.cuts[s] = (cs, images)
+        return hit
+
+    def step_ends(self, lo_t: int, hi_t: int) -> tuple[float, float]:
+        """The lifted ends of the steps mapping into the targets ``lo_t ..
+        hi_t``: :meth:`ScalarShift.preimage` before it subtracts the state's
+        position (the same operations)."""
+        R = self.R
+        jl = R.step(lo_t)
+        jh = R.step(hi_t + 1) - 1
+        return (R.lower[jl % R.N] + R.C * (jl // R.N), R.upper[jh % R.N] + R.C * (jh // R.N))
+
+    def __call__(self, i: int, L: int) -> list[tuple[float, float, tuple[int, int]]]:
+        tr, m = self.tr, self.m
+        j = i + L
+        if tr.angles is not None:
+            return _modular_interval_edges(self.R, m, tr, i, j, self.tol)
+        lo_tr, hi_tr, two, eps = self.lo, self.hi, self.two, self.eps
+        ci, gi = self.end_cuts(i)
+        cj, gj = self.end_cuts(j)
+        cs = sorted({lo_tr, hi_tr, *ci, *cj})
+        pre = self.pre
+        R = self.R
+        right = bisect.bisect_right
+        best: dict[tuple[int, int], tuple[float, float]] = {}
+        m1 = m - 1
+        last: Any = None  # (gl, gr) of the previous cell and what follows from them
+        xi, xj = R.x(i), R.x(j)
+        for a, b in zip(cs[:-1], cs[1:], strict=True):
+            if not b - a > two:
+                continue
+            a = 0.5 * (a + b)
+            gl = gi[right(ci, a)]
+            gr = gj[right(cj, a)]
+            if last is not None and last[0] == gl and last[1] == gr:
+                _gl, _gr, lo, hi, mg, d = last  # the same ends: the same numbers
+            else:
+                ln = gr - gl
+                if ln > m1:
+                    ln = m1
+                ht = gl + ln
+                # R.preimage(i, gl, ht) and R.preimage(j, gl, ht): the steps'
+                # lifted ends, shared, minus each state's position
+                p = pre.get((gl, ht))
+                if p is None:
+                    p = pre[(gl, ht)] = self.step_ends(gl, ht)
+                lo = max(p[0] - xi, p[0] - xj, lo_tr)
+                hi = min(p[1] - xi, p[1] - xj, hi_tr)
+                mg = 0.5 * (hi - lo)
+                d = (gl % m, ln)
+                last = (gl, gr, lo, hi, mg, d)
+            if not (lo < a < hi and mg > eps):
+                continue
+            if d not in best or mg > best[d][1]:
+                best[d] = (a, mg)
+        return [(a, mg_, d) for d, (a, mg_) in best.items()]
+
+
+def _modular_interval_edges(R: ScalarShift, m: int, tr: Any, i: int, j: int,
+                            tol: Tolerance) -> list[tuple[float, float, tuple[int, int]]]:
+    """:func:`scalar_interval_edges` of a modular transition (its angles)."""
+    lo_tr, hi_tr = float(tr.lo), float(tr.hi)
     best: dict[tuple[int, int], tuple[float, float]] = {}
-    j = i + L
-    for a in alphas:
+    for a in tr.angles:
+        a = float(a)
         gl = R.lifted(i, a)
         ln = min(R.lifted(j, a) - gl, m - 1)
         a1, b1 = R.preimage(i, gl, gl + ln)
         a2, b2 = R.preimage(j, gl, gl + ln)
         lo = max(a1, a2, lo_tr)
         hi = min(b1, b2, hi_tr)
-        mg = 0.5 * (hi - lo) if tr.angles is None else min(a - lo, hi - a)
+        mg = min(a - lo, hi - a)
         if not (lo < a < hi and mg > tol.margin):
             continue
         d = (gl % m, ln)
@@ -420,6 +523,47 @@ def _edges_fn(system: TransferSystem, tol: Tolerance) -> Callable[[Any], list[An
                 out += [(tr, a, mg, (img, tr.target)) for a, mg, img in  # type: ignore[misc]
                         set_cells(system, tr, states, tol)]
         cache[node] = out
+        return out
+
+    return edges
+
+
+def layer_edges_fn(system: TransferSystem,
+                   tol: Tolerance) -> Callable[[Any], list[tuple[Any, float, int, str, float]]]:
+    """``node -> [(child, margin, same mode?, target mode, alpha)]``: the
+    edges of :func:`_edges_fn` in the layered programme's form
+    (:class:`~partfeeder.planning.layered.RobustLayers`), in the same order,
+    cached per system, so that the programmes over one system (the fence
+    trade-off runs two) build each node's list once; a small system of shift
+    responses goes straight to :func:`scalar_interval_edges`."""
+    cache = _edge_cache(system, tol)
+    lay: dict[Any, list[tuple[Any, float, int, str, float]]] = cache.setdefault(
+        "layer-edges", {})  # type: ignore[assignment, arg-type]
+    monotone = system.is_monotone
+    scalar = (monotone and system.m <= SCALAR_MAX_STATES
+              and all(isinstance(r, ShiftResponse) for r in system.responses.values()))
+    plain = _edges_fn(system, tol)
+    by_mode: dict[str, list[tuple[Any, str, int]]] = {}
+    for tr in system.transitions:
+        for mode in system.modes:
+            if tr.source == mode and scalar:
+                by_mode.setdefault(mode, []).append(
+                    (_scalar_edges(system, tr, tol, cache), tr.target, int(tr.target == mode)))
+
+    def edges(node: Any) -> list[tuple[Any, float, int, str, float]]:
+        out = lay.get(node)
+        if out is not None:
+            return out
+        if scalar:
+            states, mode = node
+            out = []
+            for fn, target, same in by_mode.get(mode, ()):
+                out += [((d, target), mg, same, target, a) for a, mg, d in fn(*states)]
+        else:
+            mode = node[1]
+            out = [(child, mg, int(tr.target == mode), tr.target, alpha)
+                   for tr, alpha, mg, child in plain(node)]
+        lay[node] = out
         return out
 
     return edges

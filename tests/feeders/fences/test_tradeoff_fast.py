@@ -346,8 +346,10 @@ def test_the_lazy_order_is_the_whole_key_order_on_ties(data: st.DataObject) -> N
             placed.append(i)
             return lay
 
+        # no certified length without placing: every length asked for is a placement
         new.append(T.Candidate(d, f"c{i}", mm, None, 1.0, None,
-                               SimpleNamespace(min_belt_width=w, belt_width=w, place=place)))
+                               SimpleNamespace(min_belt_width=w, belt_width=w, place=place,
+                                               unplaced_belt_length=lambda: None)))
         old.append(OldCandidate(d, lay, f"c{i}", mm, 1.0))
     fast = T.order(new, T.DEFAULT_MIN_MARGIN)
     ref = old_order(old, T.DEFAULT_MIN_MARGIN)
@@ -403,3 +405,112 @@ def test_robust_plan_on_set_nodes_is_the_former_programme() -> None:
                     == [(s.mode, s.reorientation, s.margin) for s in ref.steps])
     with pytest.raises(NoDesignExists, match="exceeded 1 nodes"):
         robust_plan(sysm, 3, max_nodes=1)
+
+
+def old_pareto(cands: list[Any]) -> list[Any]:
+    """``tradeoff.pareto`` before the belt-length floor, verbatim."""
+    ok = [c for c in cands if c.fits]
+
+    def dominated(a: Any) -> bool:
+        for b in ok:
+            if b is a:
+                continue
+            le = (b.n_fences <= a.n_fences and b.min_margin >= a.min_margin
+                  and b.min_belt_width <= a.min_belt_width and b.belt_length <= a.belt_length)
+            lt = (b.n_fences < a.n_fences or b.min_margin > a.min_margin
+                  or b.min_belt_width < a.min_belt_width or b.belt_length < a.belt_length)
+            if le and lt:
+                return True
+        return False
+
+    return sorted((c for c in ok if not dominated(c)),
+                  key=lambda c: (c.n_fences, c.min_belt_width, -c.min_margin))
+
+
+def _pareto_both_ways(part: Part, model: FenceModel) -> tuple[int, int]:
+    """The front found with the belt-length floors (placing only what it
+    needs) is the former front over every layout; every floor is at most its
+    placed belt length.  Returns (candidates, layouts the fast front placed)."""
+    try:
+        cands = T.candidate_designs(part, model)
+    except NoDesignExists:
+        return 0, 0
+    fast = T.pareto(cands)
+    placed = sum(c.laid_out for c in cands)
+    again = T.candidate_designs(part, model)  # unplaced copies for the reference
+    ref = old_pareto(again)
+    assert [cands.index(c) for c in fast] == [again.index(c) for c in ref]
+    for c, d in zip(cands, again, strict=True):
+        assert c.belt_length_floor <= d.belt_length, (c.label, c.n_fences)
+        assert c.belt_length == d.belt_length  # placing on demand: the same layout
+    return len(cands), placed
+
+
+def test_the_lazy_pareto_front_is_the_front_of_every_layout() -> None:
+    n = placed = 0
+    for seed in range(20261217, 20261217 + 8):
+        a, b = _pareto_both_ways(random_convex_part(20, seed), T.practical_model())
+        n, placed = n + a, placed + b
+    for part in (example_part(), bracket(), pocket()):
+        for mu in (0.0, 0.3):
+            a, b = _pareto_both_ways(part, T.practical_model(mu))
+            n, placed = n + a, placed + b
+    assert n >= 30
+    assert placed < n  # the floors rule some designs out unplaced
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 10_000), convex=st.booleans(), mu=st.sampled_from([0.0, 0.2]))
+def test_the_lazy_pareto_front_on_random_parts(seed: int, convex: bool, mu: float) -> None:
+    rng = np.random.default_rng(seed)
+    part = (random_convex if convex else random_star)(rng, int(rng.integers(5, 12)))
+    _pareto_both_ways(part, T.practical_model(mu))
+
+
+def _unplaced_lengths_are_placed_ones(part: Part, model: FenceModel,
+                                      belt_width: float | None = None) -> tuple[int, int]:
+    """Every belt length certified without placing the plates is the placed
+    layout's, to the bit.  Returns (candidates, certified)."""
+    try:
+        cands = T.candidate_designs(part, model, belt_width=belt_width)
+    except NoDesignExists:
+        return 0, 0
+    n = ok = 0
+    for c in cands:
+        if not c.fits:
+            continue
+        u = c.widths.unplaced_belt_length()
+        assert c.belt_length_floor <= c.widths.place().belt_length
+        if u is not None:
+            assert u == c.widths.place().belt_length, (c.label, c.n_fences)
+            ok += 1
+        n += 1
+    return n, ok
+
+
+def test_unplaced_belt_lengths_are_the_placed_ones() -> None:
+    from partfeeder.feeders.fences.model import MEASURED_EXIT_ANGLES
+
+    n = ok = 0
+    models = [T.practical_model(), T.practical_model(0.3),
+              T.practical_model(exit_angle=MEASURED_EXIT_ANGLES, tip_exit_angle=0.0)]
+    for seed in range(20261217, 20261217 + 6):
+        for model in models:
+            a, b = _unplaced_lengths_are_placed_ones(random_convex_part(20, seed), model)
+            n, ok = n + a, ok + b
+    for part in (example_part(), bracket(), pocket()):
+        a, b = _unplaced_lengths_are_placed_ones(part, models[0])
+        n, ok = n + a, ok + b
+        # on a wider belt than the narrowest design needs (spare width shared out)
+        wide = 1.3 * belt_layout(design_fences(part, models[0])).min_belt_width
+        a, b = _unplaced_lengths_are_placed_ones(part, models[0], belt_width=wide)
+        n, ok = n + a, ok + b
+    assert n >= 40 and 0 < ok < n  # some certified, some placed
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 10_000), convex=st.booleans(), mu=st.sampled_from([0.0, 0.2]))
+def test_unplaced_belt_lengths_on_random_parts(seed: int, convex: bool, mu: float) -> None:
+    rng = np.random.default_rng(seed)
+    part = (random_convex if convex else random_star)(rng, int(rng.integers(5, 12)))
+    _unplaced_lengths_are_placed_ones(part, T.practical_model(mu))
