@@ -78,6 +78,12 @@ Named constants
     precision or a printed decimal: a unit quaternion read from JSON, a
     symmetry order ``2*pi / period`` recomputed from a stored period (the
     same value as the default ``coplanar``).
+:data:`CERTIFICATE`
+    Relative margin (``1e-9``) by which a shortcut's certificate must clear
+    its bound before the exact computation it stands for is skipped (the
+    belt length of a fence layout taken without placing its plates): a
+    certificate within it falls back to the exact computation, so this
+    margin costs time, never an answer.
 """
 
 from __future__ import annotations
@@ -90,7 +96,8 @@ if TYPE_CHECKING:
 
 FloatOrArray = TypeVar("FloatOrArray", float, "np.ndarray")
 
-__all__ = ["Tolerance", "DEFAULT_TOLERANCE", "ROUNDING", "ORIENTATION", "SINGLE_PRECISION"]
+__all__ = ["Tolerance", "DEFAULT_TOLERANCE", "ROUNDING", "ORIENTATION", "SINGLE_PRECISION",
+           "CERTIFICATE"]
 
 
 @dataclass(frozen=True)
@@ -165,3 +172,5 @@ ROUNDING = 1e-12
 ORIENTATION = 1e-6
 #: relative tolerance of values that went through single precision (module docstring)
 SINGLE_PRECISION = 1e-6
+#: relative margin a shortcut's certificate must clear (module docstring)
+CERTIFICATE = 1e-9

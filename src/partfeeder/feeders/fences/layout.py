@@ -54,7 +54,7 @@ from numpy.typing import NDArray
 
 from partfeeder.errors import InvalidInput
 from partfeeder.geometry.part import Part
-from partfeeder.tolerance import DEFAULT_TOLERANCE, ROUNDING, Tolerance
+from partfeeder.tolerance import CERTIFICATE, DEFAULT_TOLERANCE, ROUNDING, Tolerance
 
 __all__ = [
     "PlacedFence",
@@ -512,16 +512,17 @@ class LayoutWidths:
         The plates are never built here: a plate lies within its thickness
         of its face, so faces (polylines: GEOS's distance of the lines, 0
         where they cross) farther apart than the gap plus both thicknesses
-        (with a relative slack of ``1e-9``), or whose boxes are, keep the gap,
-        and a plate's top is at most its face's plus the thickness.  When all
-        of this holds the length is the one the placement computes, the same
-        floats in the same order (the tests compare them on random designs);
-        otherwise ``None`` and the caller places the layout.
+        (with the relative margin ``partfeeder.tolerance.CERTIFICATE``), or
+        whose boxes are, keep the gap, and a plate's top is at most its
+        face's plus the thickness.  When all of this holds the length is the
+        one the placement computes, the same floats in the same order (the
+        tests compare them on random designs); otherwise ``None`` and the
+        caller places the layout.
         """
         sides, angles, tips, widths, X = self.sides, self.angles, self.tips, self.widths, self.X
         W, diam, c, th = self.belt_width, self.diam, self.c, self.th
-        need = c * (1 + 1e-9) + 1e-12 * diam  # what the plates' distance must exceed
-        grow = th * (1 + 1e-6)
+        need = c * (1 + CERTIFICATE) + ROUNDING * diam  # what the plates' distance must exceed
+        grow = th * (1 + 1000 * CERTIFICATE)  # the plates' buffers, with room to spare
         import shapely
 
         polys: list[NDArray[np.float64]] = []
@@ -570,7 +571,7 @@ class LayoutWidths:
                 for i, b in enumerate(boxes):
                     if b[1] < cb[3] and b[2] >= cb[0] and b[0] <= cb[2]:
                         x0, x1 = max(b[0], cb[0]), min(b[2], cb[2])
-                        if not (mono[i] and mono[k] and x1 - x0 > 1e-9 * diam):
+                        if not (mono[i] and mono[k] and x1 - x0 > CERTIFICATE * diam):
                             return None
                         xm = 0.5 * (x0 + x1)
                         if not _y_at(cand, xm) < _y_at(polys[i], xm):
@@ -585,7 +586,7 @@ class LayoutWidths:
             xe = float(poly[-1, 0])
             band_prev = (xe, xe + widths[k]) if s == "left" else (xe - widths[k], xe)
         entry_y = 0.0 + c
-        if not top_plate + c < entry_y + diam - 1e-9 * diam:
+        if not top_plate + c < entry_y + diam - CERTIFICATE * diam:
             return None  # a plate may end the belt upstream
         top = entry_y + diam
         bottom = y_exit_prev - diam - c
