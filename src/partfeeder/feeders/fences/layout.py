@@ -533,15 +533,8 @@ class LayoutWidths:
         band_prev = (0.0, self.entry) if sides[0] == "left" else (W - self.entry, W)
         top_plate = -math.inf
         for k, (s, a) in enumerate(zip(sides, angles, strict=True)):
-            pts = tips[k][0]
-            sgn = 1.0 if s == "left" else -1.0
-            rail = 0.0 if s == "left" else W
+            local, sgn, L = _face_polyline(s, a, tips[k][0], X[k], W)
             ca, sa = math.cos(a), abs(math.sin(a))
-            reach = abs(X[k] - rail)
-            L = (reach - float(pts[-1, 0])) / ca
-            start = np.array([rail + sgn * L * ca, -L * sa])
-            tip_w = np.stack([start[0] + sgn * pts[:, 0], start[1] - pts[:, 1]], axis=1)
-            local = np.concatenate([[[rail, 0.0]], tip_w])
             steps = sgn * np.diff(local[:, 0])
             mono.append(bool(np.all(steps > 0)))
             if k == 0:
@@ -1083,6 +1076,23 @@ def layout_widths(
                         float(P), float(face_reserve), tip)
 
 
+
+def _face_polyline(side: str, angle: float, tip: NDArray[np.float64], x: float,
+                   belt_width: float) -> tuple[NDArray[np.float64], float, float]:
+    """A fence's face as a polyline with its mount on the rail at ``y = 0``:
+    the mount, then the straight face's end and the tip (``tip`` in the
+    local coordinates of :func:`tip_curve`), reaching ``x`` across the belt.
+    Returns the polyline, the side's sign (``+1`` left, ``-1`` right) and the
+    straight face's length; the placement and the certified belt length
+    build the same floats from it."""
+    sgn = 1.0 if side == "left" else -1.0
+    rail = 0.0 if side == "left" else belt_width
+    ca, sa = math.cos(angle), abs(math.sin(angle))
+    L = (abs(x - rail) - float(tip[-1, 0])) / ca
+    start = np.array([rail + sgn * L * ca, -L * sa])
+    tip_w = np.stack([start[0] + sgn * tip[:, 0], start[1] - tip[:, 1]], axis=1)
+    return np.concatenate([[[rail, 0.0]], tip_w]), sgn, L
+
 def _place(lw: LayoutWidths) -> BeltLayout:
     """The second stage of :func:`layout_fences`: the fences placed along the belt."""
     sides, angles, exits, tips, widths, X = (lw.sides, lw.angles, lw.exits, lw.tips,
@@ -1098,16 +1108,10 @@ def _place(lw: LayoutWidths) -> BeltLayout:
     y_exit_prev = 0.0
     band_prev: tuple[float, float] = (0.0, entry) if sides[0] == "left" else (W - entry, W)
     for k, (s, a) in enumerate(zip(sides, angles, strict=True)):
-        pts, rmin = tips[k]
-        sgn = 1.0 if s == "left" else -1.0
-        rail = 0.0 if s == "left" else W
-        ca, sa = math.cos(a), abs(math.sin(a))
-        reach = abs(X[k] - rail)
-        L = (reach - float(pts[-1, 0])) / ca
+        rmin = tips[k][1]
         # polyline with mount at y = 0, then shifted to its position
-        start = np.array([rail + sgn * L * ca, -L * sa])
-        tip_w = np.stack([start[0] + sgn * pts[:, 0], start[1] - pts[:, 1]], axis=1)
-        local = np.concatenate([[[rail, 0.0]], tip_w])
+        local, sgn, L = _face_polyline(s, a, tips[k][0], X[k], W)
+        ca, sa = math.cos(a), abs(math.sin(a))
         outline = None
         if k == 0:
             pos = 0.0
