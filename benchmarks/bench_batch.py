@@ -29,7 +29,11 @@ Device options: ``--set DEVICE.OPTION=VALUE`` as for ``partfeeder batch``.
 By default the fences device's pymunk check of the chosen design is off
 (``--set fences.physics_trials=0``: it runs the belt 24 times per design,
 seconds each, and is what ``partfeeder batch --physics N`` is for); every
-design is still verified in its exact model.
+design is still verified in its exact model.  The batch's own default
+``fences.tradeoff_table=false`` (the same design, only the candidates its
+choice needs laid out) applies; ``--set fences.tradeoff_table=true`` (with
+``--set fences.physics_trials=0``) measures the single-part command's full
+trade-off table.
 
 Run:  nice -n 10 python benchmarks/bench_batch.py [--parts 100] [--modes serial,jobs2,dask2]
       (or one mode at a time with ``--root DIR --modes jobs2``: the rows of every

@@ -19,6 +19,7 @@ from partfeeder.batch import tasks as batch_tasks
 from partfeeder.batch.catalogue import read_catalogue
 from partfeeder.batch.executors import DaskExecutor, ProcessExecutor, SerialExecutor
 from partfeeder.batch.results import TIMING_COLUMNS, comparable, read_table
+from partfeeder.batch.tasks import BATCH_DEFAULTS
 from partfeeder.cli.main import app
 from partfeeder.devices import design
 from partfeeder.errors import InvalidInput, NoDesignExists
@@ -367,13 +368,14 @@ def test_each_row_and_design_file_is_the_single_part_design_of_the_file_as_it_is
         res = run_batch(cat, "push,fences", out, options=options, report=False)
         for r in res.rows:
             part = load_part(cat / r["part_id"])
+            # the library call with the batch's own defaults under the options
+            own = {**BATCH_DEFAULTS.get(r["device"], {}), **options.get(r["device"], {})}
             if r["status"] == "infeasible":
                 with pytest.raises(NoDesignExists):
-                    design(r["device"], part, options.get(r["device"], {}))
+                    design(r["device"], part, own)
                 continue
             assert r["status"] == "feasible", r
-            ref = design(r["device"], part, options.get(r["device"], {}),
-                         source=str(cat / r["part_id"])).to_json()
+            ref = design(r["device"], part, own, source=str(cat / r["part_id"])).to_json()
             text = (out / r["design_file"]).read_text(encoding="utf-8")
             assert text == json.dumps(ref, allow_nan=False), (r["part_id"], r["device"])
             assert r["plan_length"] == ref.get("pushes", ref.get("n_fences"))
@@ -388,3 +390,35 @@ def test_each_row_and_design_file_is_the_single_part_design_of_the_file_as_it_is
     robust = check(tmp_path / "c", {**opts, "push": {"robust_extra": 1}})
     assert all(_by(robust, f"p{i}.json", "push")["plan_length"]
                == _by(second, f"p{i}.json", "push")["plan_length"] + 1 for i in range(1, 4))
+
+
+def test_batch_default_fence_design_is_the_full_tradeoffs_design(tmp_path: Path) -> None:
+    """The batch lays out only the candidates the fence choice needs
+    (``BATCH_DEFAULTS``): every row, and every design file but its trade-off
+    table, equals the batch run with the single-part command's full table;
+    the table lists a subset of the full table's candidates."""
+    from partfeeder.geometry.random import random_convex_part
+
+    assert BATCH_DEFAULTS["fences"] == {"tradeoff_table": False}
+    cat = tmp_path / "cat"
+    cat.mkdir()
+    for i in range(6):
+        part_file(cat, random_convex_part(20, 20261300 + i), f"p{i}")
+    lean = run_batch(cat, "fences", tmp_path / "a", options={"fences": {"physics_trials": 0}},
+                     report=False)
+    full = run_batch(cat, "fences", tmp_path / "b", report=False,
+                     options={"fences": {"physics_trials": 0, "tradeoff_table": True}})
+    keep = [c for c in lean.rows[0] if c not in TIMING_COLUMNS and c != "task_key"]
+    assert [{c: r[c] for c in keep} for r in lean.rows] == \
+        [{c: r[c] for c in keep} for r in full.rows]
+    n_feasible = 0
+    for r in lean.rows:
+        if r["status"] != "feasible":
+            continue
+        n_feasible += 1
+        a = json.loads((tmp_path / "a" / r["design_file"]).read_text(encoding="utf-8"))
+        b = json.loads((tmp_path / "b" / r["design_file"]).read_text(encoding="utf-8"))
+        ta, tb = a.pop("tradeoff"), b.pop("tradeoff")
+        assert a == b
+        assert 0 < len(ta) <= len(tb) and all(row in tb for row in ta)
+    assert n_feasible >= 3

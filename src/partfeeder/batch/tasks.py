@@ -41,7 +41,7 @@ __all__ = [
     "DeviceSpec", "Task", "TaskResult", "parse_devices", "resolve_options", "check_options",
     "make_tasks", "run_chunk", "run_task", "design_file_name", "FEASIBLE", "INFEASIBLE",
     "ERROR", "NOT_APPLICABLE", "warm_up", "PRELOAD", "DEFAULT_TIME_LIMIT", "TimeLimit",
-    "time_limit_message", "watchdog_thread",
+    "time_limit_message", "watchdog_thread", "BATCH_DEFAULTS",
 ]
 
 #: row ``status`` values
@@ -52,6 +52,13 @@ DEFAULT_TIME_LIMIT = 300.0
 
 #: ``device:VARIANT`` sets this option of the device (``trap:gap`` is kind=gap)
 VARIANT_OPTION = {"trap": "kind", "squeeze": "grasp"}
+
+#: device options ``partfeeder batch`` sets before the options file's: the
+#: fences device lays out only the candidate designs its choice needs (the
+#: same design; the design JSON's trade-off table lists those candidates), as
+#: a catalogue's rows and files hold the design, not the whole trade-off
+#: (``--set fences.tradeoff_table=true`` for the table of the single-part command)
+BATCH_DEFAULTS: dict[str, dict[str, Any]] = {"fences": {"tradeoff_table": False}}
 
 _PLAN_LENGTH = {
     "partfeeder/push-plan@1": "pushes",
@@ -124,9 +131,9 @@ def parse_devices(text: str) -> list[DeviceSpec]:
 
 
 def resolve_options(spec: DeviceSpec, *layers: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
-    """The options of ``spec`` for one part: each layer (global options file,
-    then the part's own options) by device name, then by label; the variant
-    of the label last.
+    """The options of ``spec`` for one part: :data:`BATCH_DEFAULTS`, then each
+    layer (global options file, then the part's own options) by device name,
+    then by label; the variant of the label last.
 
     Examples
     --------
@@ -135,7 +142,7 @@ def resolve_options(spec: DeviceSpec, *layers: Mapping[str, Mapping[str, Any]]) 
     {'seed': 1, 'track_width': 9, 'kind': 'gap'}
     """
     opts: dict[str, Any] = {}
-    for layer in layers:
+    for layer in (BATCH_DEFAULTS, *layers):
         opts.update(layer.get(spec.name, {}))
         if spec.label != spec.name:
             opts.update(layer.get(spec.label, {}))
