@@ -24,11 +24,13 @@ from bisect import bisect_right
 from typing import Any
 
 from partfeeder.errors import NoDesignExists
+from partfeeder.planning.interval_arrays import FAR, interval_graph
 from partfeeder.planning.intervals import build_plan
 from partfeeder.planning.output_sensitive import SCALAR_MAX_STATES
 from partfeeder.planning.plan import Plan
 from partfeeder.planning.robust import (
     SAME_MODE,
+    _edge_cache,
     _interval_start_nodes,
     _is_goal,
     _start_nodes,
@@ -39,7 +41,12 @@ from partfeeder.planning.small import applies, small_build_plan
 from partfeeder.planning.system import ScalarShift, TransferSystem
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
-__all__ = ["RobustLayers"]
+__all__ = ["RobustLayers", "ARRAY_MIN_STATES"]
+
+#: small systems of at least this many states get every node's edges at once
+#: (:func:`~partfeeder.planning.interval_arrays.interval_graph`); below it
+#: numpy's cost per call exceeds the per-node scalar code
+ARRAY_MIN_STATES = 6
 
 
 class RobustLayers:
@@ -88,26 +95,57 @@ class RobustLayers:
         self.tol = tol
         self.min_margin = float(min_margin)
         self.same_mode = same_mode
-        self._edges = layer_edges_fn(system, tol)
+        small = self.monotone and applies(system, SCALAR_MAX_STATES)
         # small systems of shift responses: plans built on Python scalars
         # (:func:`~partfeeder.planning.small.small_build_plan`, the same plans)
         self._scalar = ({t: ScalarShift.of(R)  # type: ignore[arg-type]
-                         for t, R in system.responses.items()}
-                        if self.monotone and applies(system, SCALAR_MAX_STATES) else None)
-        self._out: dict[Any, list[tuple[Any, float, int, str, float]]] = {}
-        # per node: (key, successions, sorted margins, parent, action); the key
-        # is robust_plan's key of the label, computed once
-        starts: list[Any] = (_interval_start_nodes(system) if self.monotone
-                             else _start_nodes(system))
+                         for t, R in system.responses.items()} if small else None)
+        # nodes are numbered: the interval graph's numbers (every node's
+        # edges computed at once, :mod:`~partfeeder.planning.interval_arrays`)
+        # or in the order they are met (the per-node edges of
+        # :func:`~partfeeder.planning.robust.layer_edges_fn`)
+        self._graph = (interval_graph(system, tol, _edge_cache(system, tol))
+                       if small and system.m >= ARRAY_MIN_STATES else None)
+        self._edges = layer_edges_fn(system, tol) if self._graph is None else None
+        self._ids: dict[Any, int] = {}
+        self._nodes: list[Any] = []
+        self._acts: list[tuple[str, float]] = []
+        #: per node number: ``(child, margin, same mode?, action)`` of the edges
+        #: that keep the margin floor, in the planner's order
+        self._out: dict[int, list[tuple[int, float, int, int]]] = {}
+        starts: list[int] = [self._id(n) for n in (_interval_start_nodes(system) if self.monotone
+                                                   else _start_nodes(system))]
         self.max_length = None if max_length is None else int(max_length)
-        self._dist: dict[Any, int] | None = None
+        self._dist: list[int] | None = None
         if self.max_length is not None:
             self._dist = self._distances(starts)
-            far = self.max_length  # more actions than any plan asked for
-            starts = [n for n in starts if self._dist.get(n, far) <= self.max_length - 1]
-        first: dict[Any, tuple[Any, int, tuple[float, ...], Any, Any]] = {
-            n: (self._key(0, ()), 0, (), None, (n[1], None)) for n in starts}
+            starts = [n for n in starts if self._dist[n] <= self.max_length - 1]
+        # per node: (key, successions, sorted margins, parent, action); the key
+        # is robust_plan's key of the label, computed once
+        first: dict[int, tuple[Any, int, tuple[float, ...], int | None, int]] = {
+            n: (self._key(0, ()), 0, (), None, -1) for n in starts}
         self._layers = [first]
+
+    def _id(self, node: Any) -> int:
+        """The number of ``node``."""
+        if self._graph is not None:
+            return self._graph.node_id(node)
+        u = self._ids.get(node)
+        if u is None:
+            u = self._ids[node] = len(self._nodes)
+            self._nodes.append(node)
+        return u
+
+    def _node(self, u: int) -> Any:
+        """The node of number ``u``."""
+        return self._graph.node(u) if self._graph is not None else self._nodes[u]
+
+    def _action(self, u: int, a: int) -> tuple[str, float | None]:
+        """``(mode, reorientation)`` of the action ``a`` into node ``u``
+        (``a < 0``: a first action, no reorientation)."""
+        if a < 0:
+            return (self._node(u)[1], None)
+        return self._graph.action(a) if self._graph is not None else self._acts[a]
 
     def _key(self, succ: int, margins: tuple[float, ...]) -> Any:
         if self.same_mode == "ignore":
@@ -116,26 +154,42 @@ class RobustLayers:
             return (margins, -succ)
         return (-succ, margins)
 
-    def _node_edges(self, node: Any) -> list[tuple[Any, float, int, str, float]]:
-        """``(child, margin, same mode?, target mode, alpha)`` of the edges
-        out of ``node`` that keep the margin floor, in the planner's order."""
-        out = self._out.get(node)
+    def _node_edges(self, u: int) -> list[tuple[int, float, int, int]]:
+        """``(child, margin, same mode?, action)`` of the edges out of node
+        ``u`` that keep the margin floor, in the planner's order."""
+        out = self._out.get(u)
         if out is None:
-            out = self._edges(node)
+            if self._graph is not None:
+                out = self._graph.edges(u)
+            else:
+                out = []
+                acts = self._acts
+                for child, mg, same, target, alpha in self._edges(self._nodes[u]):  # type: ignore[misc]
+                    out.append((self._id(child), mg, same, len(acts)))
+                    acts.append((target, alpha))
             # every edge keeps more than tol.margin: a floor at or below it
             # keeps them all (the shared list itself)
             if self.min_margin > self.tol.margin:
                 mm = self.min_margin
                 out = [e for e in out if not e[1] < mm]
-            self._out[node] = out
+            self._out[u] = out
         return out
 
-    def _distances(self, starts: list[Any]) -> dict[Any, int]:
+    def _distances(self, starts: list[int]) -> list[int]:
         """Fewest actions from each node reachable from ``starts`` to a
-        single state (a goal), over the edges that keep the margin floor."""
+        single state (a goal), over the edges that keep the margin floor;
+        :data:`~partfeeder.planning.interval_arrays.FAR` for a node that
+        reaches none within ``max_length - 1`` actions (or is not reached)."""
+        limit = int(self.max_length or 0) - 1
+        if self._graph is not None:
+            # over the whole graph: the distances of the nodes reachable from
+            # the starts are those of the subgraph they span (it holds every
+            # path out of them)
+            floor = self.min_margin if self.min_margin > self.tol.margin else None
+            return self._graph.distances(floor, limit)
         seen = set(starts)
         todo = list(starts)
-        rev: dict[Any, list[Any]] = {}
+        rev: dict[int, list[int]] = {}
         while todo:
             node = todo.pop()
             for e in self._node_edges(node):
@@ -144,29 +198,30 @@ class RobustLayers:
                 if child not in seen:
                     seen.add(child)
                     todo.append(child)
-        dist = {n: 0 for n in seen if _is_goal(n, self.monotone)}
-        front = list(dist)
+        dist = [FAR] * len(self._nodes)
+        front = [n for n in seen if _is_goal(self._nodes[n], self.monotone)]
+        for n in front:
+            dist[n] = 0
         while front:
             nxt = []
             for node in front:
                 d = dist[node] + 1
                 for par in rev.get(node, ()):
-                    if par not in dist:
+                    if dist[par] == FAR:
                         dist[par] = d
                         nxt.append(par)
             front = nxt
         return dist
 
     def _extend(self) -> None:
-        nxt: dict[Any, tuple[Any, int, tuple[float, ...], Any, Any]] = {}
+        nxt: dict[int, tuple[Any, int, tuple[float, ...], int | None, int]] = {}
         mode_key = self.same_mode
         dist = self._dist
         # nodes of the new layer need a goal within this many actions
         left = 0 if self.max_length is None else self.max_length - 1 - len(self._layers)
-        far = left + 1
         for node, (_k, succ, margins, _p, _a) in self._layers[-1].items():
-            for child, mg, same, target, alpha in self._node_edges(node):
-                if dist is not None and dist.get(child, far) > left:
+            for child, mg, same, act in self._node_edges(node):
+                if dist is not None and dist[child] > left:
                     continue
                 s = succ + same
                 cur = nxt.get(child)
@@ -187,7 +242,7 @@ class RobustLayers:
                 kv = (nm if mode_key == "ignore" else (nm, -s) if mode_key == "tie-break"
                       else (-s, nm))
                 if cur is None or kv > cur[0]:
-                    nxt[child] = (kv, s, nm, node, (target, alpha))
+                    nxt[child] = (kv, s, nm, node, act)
         if len(nxt) > self.max_nodes:
             raise NoDesignExists(f"robust plan search exceeded {self.max_nodes} nodes in one "
                                  "layer")
@@ -210,7 +265,7 @@ class RobustLayers:
         while len(self._layers) < k:
             self._extend()
         last = self._layers[k - 1]
-        goals = [n for n in last if _is_goal(n, self.monotone)]
+        goals = [n for n in last if _is_goal(self._node(n), self.monotone)]
         if not goals:
             raise NoDesignExists(f"no {self.system.name} plan of {k} actions brings all "
                                  "states together")
@@ -219,9 +274,9 @@ class RobustLayers:
         path: list[Any] = []
         for layer in reversed(self._layers[:k]):
             _kv, _s, _m, parent, act = layer[node]
-            actions.append(act)
-            path.append(node[0])
-            node = parent
+            actions.append(self._action(node, act))
+            path.append(self._node(node)[0])
+            node = parent  # type: ignore[assignment]
         actions.reverse()
         path.reverse()
         if self._scalar is not None:  # the same plan, on Python scalars

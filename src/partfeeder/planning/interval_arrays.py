@@ -1,0 +1,242 @@
+"""The whole interval graph of a small system of shift responses, in arrays.
+
+The layered robust programme (:class:`~partfeeder.planning.layered.RobustLayers`,
+spec 3.2) needs the edges of nearly every interval node ``((i, L), mode)`` of
+a fence system: one per admissible reorientation cell of the transition, the
+best margin per target interval.  :class:`~partfeeder.planning.robust._ScalarEdges`
+computes them node by node on Python scalars; :func:`interval_graph` computes
+those of *all* ``m^2`` nodes of a transition at once, with numpy, by the same
+IEEE operations on the same floats:
+
+- a node's cuts are the transition's ends and both end states' breakpoints
+  inside it (``_ScalarEdges.end_cuts``); sorted per row, with duplicates
+  kept (they only add cells of width 0, which are never tried) and rows
+  padded with the transition's upper end (more such cells);
+- a cell wider than ``2 * tol.margin`` is tried at its midpoint
+  ``0.5 * (a + b)``; the images of its end states are read off their own
+  cells (``bisect_right`` as a count of the cuts at or below the midpoint);
+- the preimage of the target range, ``max``/``min`` with the transition's
+  ends, the margin ``0.5 * (hi - lo)``: exact IEEE operations, the same
+  values as the scalar code;
+- per target interval the first cell of the largest margin, the targets in
+  the order they first appear (the scalar code's dict).
+
+The edges of one node are those of the system's transitions out of its mode
+in the system's order, as :func:`~partfeeder.planning.robust.layer_edges_fn`
+lists them.  The tests compare both, edge for edge, on every node of random
+parts.  Modular transitions (``tr.angles``) and bigger or other systems keep
+the per-node path.
+
+R.-P. Berretty, *Geometric design of part feeders*, PhD thesis, Utrecht
+University, 2000, §3.2 (interval nodes and the intervals of their edges).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from partfeeder.planning.system import ScalarShift, ShiftResponse, TransferSystem
+from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
+
+__all__ = ["IntervalGraph", "interval_graph"]
+
+#: the distance of a node that reaches no single state (within the bound asked)
+FAR = 2**31
+
+
+class IntervalGraph:
+    """Every interval node's edges, in CSR arrays (:func:`interval_graph`).
+
+    Node ``u = mode_index * m * m + i * m + L`` is ``((i, L), modes[mode_index])``
+    for ``0 <= i, L < m``.  The edges out of ``u`` are ``ptr[u] .. ptr[u + 1]``:
+    child node ``dst``, margin ``mg``, reorientation ``alpha``, whether the
+    child's mode is ``u``'s (``same``) and the child's mode index ``target``.
+    """
+
+    def __init__(self, m: int, modes: tuple[str, ...], src: NDArray[np.int64],
+                 dst: NDArray[np.int64], mg: NDArray[np.float64], alpha: NDArray[np.float64],
+                 same: NDArray[np.int64], target: NDArray[np.int64]) -> None:
+        self.m = m
+        self.modes = modes
+        self.n_nodes = len(modes) * m * m
+        self.src, self.dst, self.mg = src, dst, mg
+        self.ptr: list[int] = np.searchsorted(src, np.arange(self.n_nodes + 1)).tolist()
+        self.dst_l: list[int] = dst.tolist()
+        self.mg_l: list[float] = mg.tolist()
+        self.same_l: list[int] = same.tolist()
+        self.alpha_l: list[float] = alpha.tolist()
+        self.target_l: list[int] = target.tolist()
+        #: ``(child, margin, same, edge)`` per node, built when first asked
+        self.lists: dict[int, list[tuple[int, float, int, int]]] = {}
+
+    def node_id(self, node: tuple[tuple[int, int], str]) -> int:
+        """The index of the interval node ``((i, L), mode)``."""
+        (i, L), mode = node
+        m = self.m
+        return (self.modes.index(mode) * m + int(i) % m) * m + int(L)
+
+    def node(self, u: int) -> tuple[tuple[int, int], str]:
+        """The interval node ``((i, L), mode)`` of index ``u``."""
+        m = self.m
+        t, r = divmod(u, m * m)
+        return (divmod(r, m), self.modes[t])
+
+    def edges(self, u: int) -> list[tuple[int, float, int, int]]:
+        """``(child, margin, same mode?, edge index)`` of the edges out of
+        node ``u``, in the planner's order."""
+        out = self.lists.get(u)
+        if out is None:
+            a, b = self.ptr[u], self.ptr[u + 1]
+            out = self.lists[u] = list(zip(self.dst_l[a:b], self.mg_l[a:b], self.same_l[a:b],
+                                           range(a, b), strict=True))
+        return out
+
+    def action(self, e: int) -> tuple[str, float]:
+        """``(mode, reorientation)`` of edge ``e``."""
+        return (self.modes[self.target_l[e]], self.alpha_l[e])
+
+    def distances(self, floor: float | None, limit: int) -> list[int]:
+        """Fewest actions from every node to a single state (a node ``(i,
+        0)``), over the edges whose margin is not below ``floor`` (all of them
+        for ``None``); :data:`FAR` beyond ``limit`` actions."""
+        nn, m = self.n_nodes, self.m
+        dist = np.full(nn, FAR, dtype=np.int64)
+        goal = np.zeros(nn, dtype=bool)
+        goal[::m] = True  # L == 0
+        dist[goal] = 0
+        src, dst = self.src, self.dst
+        if floor is not None:
+            keep = ~(self.mg < floor)
+            src, dst = src[keep], dst[keep]
+        front = goal
+        for d in range(1, limit + 1):
+            hit = src[front[dst]]
+            new = hit[dist[hit] == FAR]
+            if len(new) == 0:
+                break
+            dist[new] = d
+            front = np.zeros(nn, dtype=bool)
+            front[new] = True
+        return dist.tolist()  # type: ignore[no-any-return]
+
+
+def _transition_edges(R: ScalarShift, sedges: Any, m: int,
+                      ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64],
+                                 NDArray[np.float64]]:
+    """``(source i*m+L, target g*m+ln, margin, alpha)`` of every node's edges
+    of one continuous transition, grouped by source node in the planner's
+    order (:meth:`~partfeeder.planning.robust._ScalarEdges.__call__` of every
+    node at once)."""
+    lo_tr, hi_tr, two, eps = sedges.lo, sedges.hi, sedges.two, sedges.eps
+    ends = [sedges.end_cuts(s) for s in range(2 * m - 1)]
+    width = max(len(c) for c, _ in ends)
+    # the cuts of every lifted end state, padded with the upper end; its
+    # image on each of its cells
+    cut = np.full((2 * m - 1, width), hi_tr)
+    img = np.zeros((2 * m - 1, width + 1), dtype=np.int64)
+    for s, (c, g) in enumerate(ends):
+        cut[s, :len(c)] = c
+        img[s, :len(g)] = g
+    ii = np.repeat(np.arange(m), m)
+    jj = ii + np.tile(np.arange(m), m)
+    n = m * m
+    rows = np.concatenate([np.full((n, 1), lo_tr), np.full((n, 1), hi_tr), cut[ii], cut[jj]],
+                          axis=1)
+    rows.sort(axis=1)
+    a, b = rows[:, :-1], rows[:, 1:]
+    ok = b - a > two
+    node, _cell = np.nonzero(ok)
+    alpha = 0.5 * (a[ok] + b[ok])
+    si, sj = ii[node], jj[node]
+    col = alpha[:, None]
+    gl = img[si, (cut[si] <= col).sum(axis=1)]
+    gr = img[sj, (cut[sj] <= col).sum(axis=1)]
+    ln = np.minimum(gr - gl, m - 1)
+    ht = gl + ln
+    # R.step of both ends of the target range, the steps' lifted ends
+    sos = np.asarray(R.sos, dtype=np.int64)
+    lower = np.asarray(R.lower, dtype=np.float64)
+    upper = np.asarray(R.upper, dtype=np.float64)
+    N, C, M = R.N, R.C, R.m
+    jl = np.searchsorted(sos, gl % M, side="left") + N * (gl // M)
+    jh = np.searchsorted(sos, (ht + 1) % M, side="left") + N * ((ht + 1) // M) - 1
+    p0 = lower[jl % N] + C * (jl // N)
+    p1 = upper[jh % N] + C * (jh // N)
+    pos = np.asarray(R.pos, dtype=np.float64)
+    xi = pos[si % M] + C * (si // M)
+    xj = pos[sj % M] + C * (sj // M)
+    lo = np.maximum(np.maximum(p0 - xi, p0 - xj), lo_tr)
+    hi = np.minimum(np.minimum(p1 - xi, p1 - xj), hi_tr)
+    mg = 0.5 * (hi - lo)
+    keep = (lo < alpha) & (alpha < hi) & (mg > eps)
+    node, alpha, mg = node[keep], alpha[keep], mg[keep]
+    child = (gl[keep] % m) * m + ln[keep]
+    if len(node) == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty, np.zeros(0), np.zeros(0)
+    gl, ln = gl[keep], ln[keep]
+    # the margin is a function of (node, gl, ln); for a monotonic response
+    # the cells of one (node, gl, ln) are consecutive (gl, then ln within one
+    # gl, never decrease along a node's cells): their first cell is the one
+    # the scalar code keeps.  Only when gl wraps by m inside one node do two
+    # runs share a target interval (gl mod m)
+    same = node[1:] == node[:-1]
+    dgl = gl[1:] - gl[:-1]
+    dln = ln[1:] - ln[:-1]
+    if bool(np.all(~same | (dgl > 0) | ((dgl == 0) & (dln >= 0)))):
+        run = np.flatnonzero(np.r_[True, ~same | (dgl != 0) | (dln != 0)])
+        node, child, mg, alpha, gl = node[run], child[run], mg[run], alpha[run], gl[run]
+        first = np.r_[True, node[1:] != node[:-1]]
+        f_idx = np.flatnonzero(first)
+        l_idx = np.r_[f_idx[1:] - 1, len(node) - 1]
+        if bool(np.all(gl[l_idx] - gl[f_idx] < m)):
+            return node, child, mg, alpha
+    # the general case: per (node, child) the largest margin, first among
+    # equal ones (a stable sort by decreasing margin inside each group); the
+    # groups in the order of their first cell
+    group = node * n + child
+    order = np.lexsort((-mg, group))
+    g_sorted = group[order]
+    starts = np.flatnonzero(np.r_[True, g_sorted[1:] != g_sorted[:-1]])
+    best = order[starts]
+    first = np.minimum.reduceat(order, starts)
+    best = best[np.argsort(first, kind="stable")]
+    return node[best], child[best], mg[best], alpha[best]
+
+
+def interval_graph(system: TransferSystem, tol: Tolerance = DEFAULT_TOLERANCE,
+                   cache: dict[Any, Any] | None = None) -> IntervalGraph | None:
+    """The :class:`IntervalGraph` of a system of
+    :class:`~partfeeder.planning.ShiftResponse` responses without modular
+    transitions, kept in ``cache`` (the system's edge cache); ``None`` for
+    any other system (the per-node path)."""
+    from partfeeder.planning.robust import _scalar_edges
+
+    if cache is not None and "interval-graph" in cache:
+        return cache["interval-graph"]  # type: ignore[no-any-return]
+    m = system.m
+    graph: IntervalGraph | None = None
+    if (m > 0 and all(type(R) is ShiftResponse for R in system.responses.values())
+            and all(tr.angles is None for tr in system.transitions)):
+        sc: dict[Any, Any] = {} if cache is None else cache
+        modes = tuple(system.modes)
+        parts = []
+        for tr in system.transitions:
+            sedges = _scalar_edges(system, tr, tol, sc)
+            node, child, mg, alpha = _transition_edges(sedges.R, sedges, m)
+            s = modes.index(tr.source)
+            t = modes.index(tr.target)
+            k = len(node)
+            parts.append((node + s * m * m, child + t * m * m, mg, alpha,
+                          np.full(k, int(t == s), dtype=np.int64), np.full(k, t, dtype=np.int64)))
+        if parts:
+            cat = [np.concatenate([p[c] for p in parts]) for c in range(6)]
+            order = np.argsort(cat[0], kind="stable")  # per node, transitions in order
+            src, dst, mg, alpha, same, target = (c[order] for c in cat)
+            graph = IntervalGraph(m, modes, src, dst, mg, alpha, same, target)
+    if cache is not None:
+        cache["interval-graph"] = graph
+    return graph
