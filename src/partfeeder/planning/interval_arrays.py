@@ -33,6 +33,7 @@ University, 2000, §3.2 (interval nodes and the intervals of their edges).
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -62,7 +63,8 @@ class IntervalGraph:
         self.m = m
         self.modes = modes
         self.n_nodes = len(modes) * m * m
-        self.src, self.dst, self.mg = src, dst, mg
+        self.src, self.dst, self.mg, self.same = src, dst, mg, same
+        self._csr: dict[float | None, Any] = {}
         self.ptr: list[int] = np.searchsorted(src, np.arange(self.n_nodes + 1)).tolist()
         self.dst_l: list[int] = dst.tolist()
         self.mg_l: list[float] = mg.tolist()
@@ -98,7 +100,25 @@ class IntervalGraph:
         """``(mode, reorientation)`` of edge ``e``."""
         return (self.modes[self.target_l[e]], self.alpha_l[e])
 
-    def distances(self, floor: float | None, limit: int) -> list[int]:
+    def csr(self, floor: float | None) -> tuple[NDArray[np.int64], NDArray[np.int64],
+                                                NDArray[np.int64], NDArray[np.float64],
+                                                NDArray[np.int64]]:
+        """``(ptr, edge, dst, mg, same)`` of the edges whose margin is not
+        below ``floor`` (all for ``None``), grouped by source node in order;
+        ``edge`` the index of each among all edges."""
+        key = floor
+        hit = self._csr.get(key)
+        if hit is None:
+            if floor is None:
+                edge = np.arange(len(self.src), dtype=np.int64)
+            else:
+                edge = np.flatnonzero(~(self.mg < floor))
+            src = self.src[edge]
+            ptr = np.searchsorted(src, np.arange(self.n_nodes + 1)).astype(np.int64)
+            hit = self._csr[key] = (ptr, edge, self.dst[edge], self.mg[edge], self.same[edge])
+        return hit
+
+    def distances(self, floor: float | None, limit: int) -> NDArray[np.int64]:
         """Fewest actions from every node to a single state (a node ``(i,
         0)``), over the edges whose margin is not below ``floor`` (all of them
         for ``None``); :data:`FAR` beyond ``limit`` actions."""
@@ -120,7 +140,51 @@ class IntervalGraph:
             dist[new] = d
             front = np.zeros(nn, dtype=bool)
             front[new] = True
-        return dist.tolist()  # type: ignore[no-any-return]
+        return dist
+
+
+def _end_cuts(R: ScalarShift, sedges: Any, m: int) -> tuple[NDArray[np.float64],
+                                                          NDArray[np.int64]]:
+    """:meth:`~partfeeder.planning.robust._ScalarEdges.end_cuts` of the lifted
+    states ``0 .. 2m - 2`` at once: their breakpoints inside the transition,
+    sorted, as rows padded with the transition's upper end (equal cuts kept:
+    they only add cells of width 0), and the state's image on each cell
+    (row ``s``: ``img[s, c]`` is the image on the cell after ``c`` cuts; a
+    cell too narrow to be tried gets 0, never read).  The same floats: the
+    breakpoints ``(lower - x) % C_R % C`` of state ``s mod m``, lifted by
+    ``C k`` over a range of ``k`` that holds every lift inside the
+    transition (the others are rejected, as there), and ``R.lifted`` at the
+    cells' midpoints by its operations."""
+    lo_tr, hi_tr, C = sedges.lo, sedges.hi, sedges.C
+    pos = np.asarray(R.pos, dtype=np.float64)
+    lower = np.asarray(R.lower, dtype=np.float64)
+    RC, N = R.C, R.N
+    x = pos + RC * 0  # R.x(s) of s < m
+    bps = (lower[None, :] - x[:, None]) % RC % C
+    k0 = math.floor((lo_tr - float(bps.max())) / C) - 1
+    k1 = math.ceil((hi_tr - float(bps.min())) / C) + 1
+    lifts = bps[:, :, None] + C * np.arange(k0, k1 + 1)[None, None, :]
+    lifts = lifts.reshape(m, -1)
+    inside = (lo_tr < lifts) & (lifts < hi_tr)
+    lifts = np.where(inside, lifts, hi_tr)
+    lifts.sort(axis=1)
+    width = int(inside.sum(axis=1).max())
+    cut = np.concatenate([lifts[:, :width], lifts[:m - 1, :width]])  # rows of s mod m
+    ends = np.concatenate([np.full((2 * m - 1, 1), lo_tr), cut, np.full((2 * m - 1, 1), hi_tr)],
+                          axis=1)
+    a, b = ends[:, :-1], ends[:, 1:]
+    wide = b - a > sedges.two
+    mid = 0.5 * (a + b)
+    # R.lifted(s, mid): phi = x_s + mid, w = floor((phi - lower[0]) / C_R),
+    # j = bisect_right(lower, phi - w C_R) - 1 + N w
+    sl = np.arange(2 * m - 1)
+    xs = pos[sl % m] + RC * (sl // m)
+    phi = xs[:, None] + mid
+    w = np.floor((phi - lower[0]) / RC)
+    j = np.searchsorted(lower, phi - w * RC, side="right") - 1 + N * w.astype(np.int64)
+    sos = np.asarray(R.sos, dtype=np.int64)
+    img = np.where(wide, sos[j % N] + m * (j // N), 0)
+    return cut, img
 
 
 def _transition_edges(R: ScalarShift, sedges: Any, m: int,
@@ -131,15 +195,7 @@ def _transition_edges(R: ScalarShift, sedges: Any, m: int,
     order (:meth:`~partfeeder.planning.robust._ScalarEdges.__call__` of every
     node at once)."""
     lo_tr, hi_tr, two, eps = sedges.lo, sedges.hi, sedges.two, sedges.eps
-    ends = [sedges.end_cuts(s) for s in range(2 * m - 1)]
-    width = max(len(c) for c, _ in ends)
-    # the cuts of every lifted end state, padded with the upper end; its
-    # image on each of its cells
-    cut = np.full((2 * m - 1, width), hi_tr)
-    img = np.zeros((2 * m - 1, width + 1), dtype=np.int64)
-    for s, (c, g) in enumerate(ends):
-        cut[s, :len(c)] = c
-        img[s, :len(g)] = g
+    cut, img = _end_cuts(R, sedges, m)
     ii = np.repeat(np.arange(m), m)
     jj = ii + np.tile(np.arange(m), m)
     n = m * m

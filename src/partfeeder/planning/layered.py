@@ -20,8 +20,12 @@ University, 2000, §3.2 (the design graph and its edge intervals), §3.8
 
 from __future__ import annotations
 
+import math
 from bisect import bisect_right
 from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
 
 from partfeeder.errors import NoDesignExists
 from partfeeder.planning.interval_arrays import FAR, interval_graph
@@ -47,6 +51,54 @@ __all__ = ["RobustLayers", "ARRAY_MIN_STATES"]
 #: (:func:`~partfeeder.planning.interval_arrays.interval_graph`); below it
 #: numpy's cost per call exceeds the per-node scalar code
 ARRAY_MIN_STATES = 6
+
+#: a layer whose nodes have at least this many edges is screened in arrays
+#: (:meth:`RobustLayers._extend_arrays`), a smaller one edge by edge
+ARRAY_MIN_EDGES = 300
+
+#: :meth:`RobustLayers._extend_arrays` compares the labels of the last
+#: candidates tied for a child (at most this many more than the children)
+#: one by one
+ARRAY_TIES = 64
+
+#: a node's entry in a layer: (key, successions, sorted margins, parent, action)
+_Entry = tuple[Any, int, tuple[float, ...], "int | None", int]
+
+
+class _ArrayLayer:
+    """A layer made by :meth:`RobustLayers._extend_arrays`, in arrays (its
+    nodes in order, their successions, sorted margins as rows, parents and
+    actions), read like the loop's dict ``node -> (key, successions, sorted
+    margins, parent, action)``: an entry is built when asked for."""
+
+    def __init__(self, nodes: NDArray[np.int64], succ: NDArray[np.int64],
+                 marg: NDArray[np.float64], parent: NDArray[np.int64], act: NDArray[np.int64],
+                 key: Any) -> None:
+        self.nodes, self.succ, self.marg, self.parent, self.act = nodes, succ, marg, parent, act
+        self._key = key
+        self._index: dict[int, int] | None = None
+
+    def __len__(self) -> int:
+        return len(self.nodes)
+
+    def __iter__(self) -> Any:
+        return iter(self.nodes.tolist())
+
+    def __getitem__(self, u: int) -> _Entry:
+        if self._index is None:
+            self._index = dict(zip(self.nodes.tolist(), range(len(self.nodes)), strict=True))
+        j = self._index[u]
+        s = int(self.succ[j])
+        nm = tuple(self.marg[j].tolist())
+        return (self._key(s, nm), s, nm, int(self.parent[j]), int(self.act[j]))
+
+    def items(self) -> Any:
+        """``(node, entry)`` in order (every entry built)."""
+        key = self._key
+        for u, s, row, p, a in zip(self.nodes.tolist(), self.succ.tolist(), self.marg.tolist(),
+                                   self.parent.tolist(), self.act.tolist(), strict=True):
+            nm = tuple(row)
+            yield u, (key(s, nm), s, nm, p, a)
 
 
 class RobustLayers:
@@ -107,6 +159,12 @@ class RobustLayers:
         self._graph = (interval_graph(system, tol, _edge_cache(system, tol))
                        if small and system.m >= ARRAY_MIN_STATES else None)
         self._edges = layer_edges_fn(system, tol) if self._graph is None else None
+        # the floor the edges are filtered by (None: every edge keeps it)
+        self._floor = self.min_margin if self.min_margin > tol.margin else None
+        self._deg: list[int] | None = None
+        if self._graph is not None:
+            ptr = self._graph.csr(self._floor)[0]
+            self._deg = np.diff(ptr).tolist()
         self._ids: dict[Any, int] = {}
         self._nodes: list[Any] = []
         self._acts: list[tuple[str, float]] = []
@@ -117,14 +175,15 @@ class RobustLayers:
                                                    else _start_nodes(system))]
         self.max_length = None if max_length is None else int(max_length)
         self._dist: list[int] | None = None
+        self._dist_np: NDArray[np.int64] | None = None
         if self.max_length is not None:
             self._dist = self._distances(starts)
             starts = [n for n in starts if self._dist[n] <= self.max_length - 1]
         # per node: (key, successions, sorted margins, parent, action); the key
         # is robust_plan's key of the label, computed once
-        first: dict[int, tuple[Any, int, tuple[float, ...], int | None, int]] = {
+        first: dict[int, _Entry] = {
             n: (self._key(0, ()), 0, (), None, -1) for n in starts}
-        self._layers = [first]
+        self._layers: list[Any] = [first]
 
     def _id(self, node: Any) -> int:
         """The number of ``node``."""
@@ -185,8 +244,8 @@ class RobustLayers:
             # over the whole graph: the distances of the nodes reachable from
             # the starts are those of the subgraph they span (it holds every
             # path out of them)
-            floor = self.min_margin if self.min_margin > self.tol.margin else None
-            return self._graph.distances(floor, limit)
+            self._dist_np = self._graph.distances(self._floor, limit)
+            return self._dist_np.tolist()  # type: ignore[no-any-return]
         seen = set(starts)
         todo = list(starts)
         rev: dict[int, list[int]] = {}
@@ -214,12 +273,26 @@ class RobustLayers:
         return dist
 
     def _extend(self) -> None:
-        nxt: dict[int, tuple[Any, int, tuple[float, ...], int | None, int]] = {}
-        mode_key = self.same_mode
-        dist = self._dist
         # nodes of the new layer need a goal within this many actions
         left = 0 if self.max_length is None else self.max_length - 1 - len(self._layers)
-        for node, (_k, succ, margins, _p, _a) in self._layers[-1].items():
+        prev = self._layers[-1]
+        deg = self._deg
+        nxt: Any
+        if deg is not None and sum(map(deg.__getitem__, prev)) >= ARRAY_MIN_EDGES:
+            nxt = self._extend_arrays(prev, left)
+        else:
+            nxt = self._extend_loop(prev, left)
+        if len(nxt) > self.max_nodes:
+            raise NoDesignExists(f"robust plan search exceeded {self.max_nodes} nodes in one "
+                                 "layer")
+        self._layers.append(nxt)
+
+    def _extend_loop(self, prev: Any, left: int) -> dict[int, _Entry]:
+        """The next layer, edge by edge."""
+        nxt: dict[int, _Entry] = {}
+        mode_key = self.same_mode
+        dist = self._dist
+        for node, (_k, succ, margins, _p, _a) in prev.items():
             for child, mg, same, act in self._node_edges(node):
                 if dist is not None and dist[child] > left:
                     continue
@@ -243,10 +316,95 @@ class RobustLayers:
                       else (-s, nm))
                 if cur is None or kv > cur[0]:
                     nxt[child] = (kv, s, nm, node, act)
-        if len(nxt) > self.max_nodes:
-            raise NoDesignExists(f"robust plan search exceeded {self.max_nodes} nodes in one "
-                                 "layer")
-        self._layers.append(nxt)
+        return nxt
+
+    def _extend_arrays(self, prev: Any, left: int) -> _ArrayLayer:
+        """The next layer of :meth:`_extend_loop`, its labels compared in
+        arrays.  A candidate's sorted margins are its parent's ``A`` with its
+        edge's margin ``x`` inserted: entry ``t`` is ``min(max(x, A[t - 1]),
+        A[t])`` (``A[-1] = -inf``, ``A[k] = inf``), exact.  Per child the
+        candidates are screened entry by entry in the order of the label's
+        key (successions first for ``"fewest"``, the margins, successions
+        last for ``"tie-break"``), keeping those equal to the best, until one
+        per child is left, or the first of those left (the loop's first best
+        on ties).  The children keep the order of their first candidate."""
+        graph = self._graph
+        assert graph is not None
+        ptr, edge, dst, mgs, same = graph.csr(self._floor)
+        n = len(prev)
+        if isinstance(prev, _ArrayLayer):
+            par, succ, marg = prev.nodes, prev.succ, prev.marg
+        else:
+            ents = list(prev.values())
+            par = np.fromiter(prev, dtype=np.int64, count=n)
+            succ = np.fromiter((v[1] for v in ents), dtype=np.int64, count=n)
+            marg = np.array([v[2] for v in ents], dtype=np.float64).reshape(n, -1)
+        width = marg.shape[1]
+        ext = np.empty((n, width + 2))
+        ext[:, 0] = -math.inf
+        ext[:, -1] = math.inf
+        ext[:, 1:-1] = marg
+        a = ptr[par]
+        cnt = ptr[par + 1] - a
+        pos = np.repeat(np.arange(n), cnt)
+        k = np.arange(len(pos)) + np.repeat(a - (np.cumsum(cnt) - cnt), cnt)
+        d = dst[k]
+        if self._dist_np is not None:
+            ok = self._dist_np[d] <= left
+            pos, k, d = pos[ok], k[ok], d[ok]
+        nc = len(d)
+        if nc == 0:
+            empty = np.zeros(0, dtype=np.int64)
+            return _ArrayLayer(empty, empty, np.zeros((0, width + 1)), empty, empty, self._key)
+        x = mgs[k]
+        s = succ[pos] + same[k]
+        nn = graph.n_nodes
+        first = np.full(nn, nc, dtype=np.int64)
+        np.minimum.at(first, d, np.arange(nc))
+        kids = np.flatnonzero(first < nc)
+        kids = kids[np.argsort(first[kids], kind="stable")]
+        nk = len(kids)
+
+        def keep_max(alive: NDArray[np.int64], v: NDArray[Any]) -> NDArray[np.int64]:
+            g = np.full(nn, -math.inf)
+            da = d[alive]
+            np.maximum.at(g, da, v)
+            return alive[v == g[da]]
+
+        alive = np.arange(nc)
+        if self.same_mode == "fewest":
+            alive = keep_max(alive, -s)
+        for t in range(width + 1):
+            if len(alive) - nk <= ARRAY_TIES:
+                break
+            pa = pos[alive]
+            alive = keep_max(alive, np.minimum(np.maximum(x[alive], ext[pa, t]),
+                                               ext[pa, t + 1]))
+        if len(alive) > nk:
+            # the few children still tied: their candidates' whole labels
+            # compared in order, the loop's first best
+            da = d[alive]
+            multi = np.bincount(da, minlength=nn)[da] > 1
+            rest = alive[multi]
+            pa = pos[rest]
+            rows = np.minimum(np.maximum(x[rest][:, None], ext[pa, :-1]), ext[pa, 1:])
+            key = self._key
+            best: dict[int, tuple[Any, int]] = {}
+            for j, child, row, sv in zip(rest.tolist(), d[rest].tolist(), rows.tolist(),
+                                         s[rest].tolist(), strict=True):
+                kv = key(sv, tuple(row))
+                cur = best.get(child)
+                if cur is None or kv > cur[0]:
+                    best[child] = (kv, j)
+            alive = np.concatenate([alive[~multi],
+                                    np.fromiter((j for _kv, j in best.values()),
+                                                dtype=np.int64, count=len(best))])
+        win = np.empty(nn, dtype=np.int64)
+        win[d[alive]] = alive
+        w = win[kids]
+        pa = pos[w]
+        marg = np.minimum(np.maximum(x[w][:, None], ext[pa, :-1]), ext[pa, 1:])
+        return _ArrayLayer(kids, s[w], marg, par[pa], edge[k[w]], self._key)
 
     def plan(self, length: int, *, max_same_mode: int | None = None) -> Plan:
         """The plan :func:`~partfeeder.planning.robust_plan` returns for
