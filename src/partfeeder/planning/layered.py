@@ -278,7 +278,7 @@ class RobustLayers:
         prev = self._layers[-1]
         deg = self._deg
         nxt: Any
-        if deg is not None and sum(map(deg.__getitem__, prev)) >= ARRAY_MIN_EDGES:
+        if deg is not None and prev and sum(map(deg.__getitem__, prev)) >= ARRAY_MIN_EDGES:
             nxt = self._extend_arrays(prev, left)
         else:
             nxt = self._extend_loop(prev, left)
