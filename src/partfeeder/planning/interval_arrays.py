@@ -143,43 +143,46 @@ class IntervalGraph:
         return dist
 
 
-def _end_cuts(R: ScalarShift, sedges: Any, m: int) -> tuple[NDArray[np.float64],
-                                                          NDArray[np.int64]]:
+def _end_cuts(R: ScalarShift, los: NDArray[np.float64], his: NDArray[np.float64], C: float,
+               two: float, m: int) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """:meth:`~partfeeder.planning.robust._ScalarEdges.end_cuts` of the lifted
-    states ``0 .. 2m - 2`` at once: their breakpoints inside the transition,
-    sorted, as rows padded with the transition's upper end (equal cuts kept:
-    they only add cells of width 0), and the state's image on each cell
-    (row ``s``: ``img[s, c]`` is the image on the cell after ``c`` cuts; a
-    cell too narrow to be tried gets 0, never read).  The same floats: the
-    breakpoints ``(lower - x) % C_R % C`` of state ``s mod m``, lifted by
-    ``C k`` over a range of ``k`` that holds every lift inside the
-    transition (the others are rejected, as there), and ``R.lifted`` at the
+    states ``0 .. 2m - 2`` of transitions ``(los[t], his[t])`` into one
+    response ``R``, at once: each state's breakpoints inside the transition,
+    sorted, as rows ``cut[t, s]`` padded with the transition's upper end
+    (equal cuts kept: they only add cells of width 0), and the state's image
+    on each cell (``img[t, s, c]`` is the image on the cell after ``c``
+    cuts; a cell too narrow to be tried gets 0, never read).  The same
+    floats: the breakpoints ``(lower - x) % C_R % C`` of state ``s mod m``,
+    lifted by ``C k`` over a range of ``k`` that holds every lift inside the
+    transitions (the others are rejected, as there), and ``R.lifted`` at the
     cells' midpoints by its operations."""
-    lo_tr, hi_tr, C = sedges.lo, sedges.hi, sedges.C
+    nt = len(los)
+    lo = los[:, None, None]
+    hi = his[:, None, None]
     pos = np.asarray(R.pos, dtype=np.float64)
     lower = np.asarray(R.lower, dtype=np.float64)
     RC, N = R.C, R.N
     x = pos + RC * 0  # R.x(s) of s < m
     bps = (lower[None, :] - x[:, None]) % RC % C
-    k0 = math.floor((lo_tr - float(bps.max())) / C) - 1
-    k1 = math.ceil((hi_tr - float(bps.min())) / C) + 1
-    lifts = bps[:, :, None] + C * np.arange(k0, k1 + 1)[None, None, :]
-    lifts = lifts.reshape(m, -1)
-    inside = (lo_tr < lifts) & (lifts < hi_tr)
-    lifts = np.where(inside, lifts, hi_tr)
-    lifts.sort(axis=1)
-    width = int(inside.sum(axis=1).max())
-    cut = np.concatenate([lifts[:, :width], lifts[:m - 1, :width]])  # rows of s mod m
-    ends = np.concatenate([np.full((2 * m - 1, 1), lo_tr), cut, np.full((2 * m - 1, 1), hi_tr)],
-                          axis=1)
-    a, b = ends[:, :-1], ends[:, 1:]
-    wide = b - a > sedges.two
+    k0 = math.floor((float(los.min()) - float(bps.max())) / C) - 1
+    k1 = math.ceil((float(his.max()) - float(bps.min())) / C) + 1
+    lifts = (bps[:, :, None] + C * np.arange(k0, k1 + 1)[None, None, :]).reshape(1, m, -1)
+    inside = (lo < lifts) & (lifts < hi)
+    lifts = np.where(inside, lifts, hi)
+    lifts.sort(axis=2)
+    width = int(inside.sum(axis=2).max())
+    cut = np.concatenate([lifts[:, :, :width], lifts[:, :m - 1, :width]], axis=1)  # s mod m
+    rows = 2 * m - 1
+    ends = np.concatenate([np.broadcast_to(lo, (nt, rows, 1)), cut,
+                           np.broadcast_to(hi, (nt, rows, 1))], axis=2)
+    a, b = ends[:, :, :-1], ends[:, :, 1:]
+    wide = b - a > two
     mid = 0.5 * (a + b)
     # R.lifted(s, mid): phi = x_s + mid, w = floor((phi - lower[0]) / C_R),
     # j = bisect_right(lower, phi - w C_R) - 1 + N w
-    sl = np.arange(2 * m - 1)
+    sl = np.arange(rows)
     xs = pos[sl % m] + RC * (sl // m)
-    phi = xs[:, None] + mid
+    phi = xs[None, :, None] + mid
     w = np.floor((phi - lower[0]) / RC)
     j = np.searchsorted(lower, phi - w * RC, side="right") - 1 + N * w.astype(np.int64)
     sos = np.asarray(R.sos, dtype=np.int64)
@@ -187,80 +190,85 @@ def _end_cuts(R: ScalarShift, sedges: Any, m: int) -> tuple[NDArray[np.float64],
     return cut, img
 
 
-def _transition_edges(R: ScalarShift, sedges: Any, m: int,
-                      ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.float64],
-                                 NDArray[np.float64]]:
-    """``(source i*m+L, target g*m+ln, margin, alpha)`` of every node's edges
-    of one continuous transition, grouped by source node in the planner's
+def _transition_edges(R: ScalarShift, los: NDArray[np.float64], his: NDArray[np.float64],
+                      C: float, tol: Tolerance, m: int,
+                      ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64],
+                                 NDArray[np.float64], NDArray[np.float64]]:
+    """``(transition t, source i*m+L, target g*m+ln, margin, alpha)`` of
+    every node's edges of the continuous transitions ``(los[t], his[t])``
+    into ``R``, grouped by transition and source node, in the planner's
     order (:meth:`~partfeeder.planning.robust._ScalarEdges.__call__` of every
     node at once)."""
-    lo_tr, hi_tr, two, eps = sedges.lo, sedges.hi, sedges.two, sedges.eps
-    cut, img = _end_cuts(R, sedges, m)
+    two, eps = 2 * tol.margin, float(tol.margin)
+    cut, img = _end_cuts(R, los, his, C, two, m)
+    nt = len(los)
     ii = np.repeat(np.arange(m), m)
     jj = ii + np.tile(np.arange(m), m)
     n = m * m
-    rows = np.concatenate([np.full((n, 1), lo_tr), np.full((n, 1), hi_tr), cut[ii], cut[jj]],
-                          axis=1)
-    rows.sort(axis=1)
-    a, b = rows[:, :-1], rows[:, 1:]
+    rows = np.concatenate([np.broadcast_to(los[:, None, None], (nt, n, 1)),
+                           np.broadcast_to(his[:, None, None], (nt, n, 1)),
+                           cut[:, ii], cut[:, jj]], axis=2)
+    rows.sort(axis=2)
+    a, b = rows[:, :, :-1], rows[:, :, 1:]
     ok = b - a > two
-    node, _cell = np.nonzero(ok)
+    tt, node, _cell = np.nonzero(ok)
     alpha = 0.5 * (a[ok] + b[ok])
     si, sj = ii[node], jj[node]
     col = alpha[:, None]
-    gl = img[si, (cut[si] <= col).sum(axis=1)]
-    gr = img[sj, (cut[sj] <= col).sum(axis=1)]
+    gl = img[tt, si, (cut[tt, si] <= col).sum(axis=1)]
+    gr = img[tt, sj, (cut[tt, sj] <= col).sum(axis=1)]
     ln = np.minimum(gr - gl, m - 1)
     ht = gl + ln
     # R.step of both ends of the target range, the steps' lifted ends
     sos = np.asarray(R.sos, dtype=np.int64)
     lower = np.asarray(R.lower, dtype=np.float64)
     upper = np.asarray(R.upper, dtype=np.float64)
-    N, C, M = R.N, R.C, R.m
+    N, RC, M = R.N, R.C, R.m
     jl = np.searchsorted(sos, gl % M, side="left") + N * (gl // M)
     jh = np.searchsorted(sos, (ht + 1) % M, side="left") + N * ((ht + 1) // M) - 1
-    p0 = lower[jl % N] + C * (jl // N)
-    p1 = upper[jh % N] + C * (jh // N)
+    p0 = lower[jl % N] + RC * (jl // N)
+    p1 = upper[jh % N] + RC * (jh // N)
     pos = np.asarray(R.pos, dtype=np.float64)
-    xi = pos[si % M] + C * (si // M)
-    xj = pos[sj % M] + C * (sj // M)
-    lo = np.maximum(np.maximum(p0 - xi, p0 - xj), lo_tr)
-    hi = np.minimum(np.minimum(p1 - xi, p1 - xj), hi_tr)
+    xi = pos[si % M] + RC * (si // M)
+    xj = pos[sj % M] + RC * (sj // M)
+    lo = np.maximum(np.maximum(p0 - xi, p0 - xj), los[tt])
+    hi = np.minimum(np.minimum(p1 - xi, p1 - xj), his[tt])
     mg = 0.5 * (hi - lo)
     keep = (lo < alpha) & (alpha < hi) & (mg > eps)
-    node, alpha, mg = node[keep], alpha[keep], mg[keep]
-    child = (gl[keep] % m) * m + ln[keep]
-    if len(node) == 0:
+    if not bool(keep.any()):
         empty = np.zeros(0, dtype=np.int64)
-        return empty, empty, np.zeros(0), np.zeros(0)
+        return empty, empty, empty, np.zeros(0), np.zeros(0)
+    tt, node, alpha, mg = tt[keep], node[keep], alpha[keep], mg[keep]
     gl, ln = gl[keep], ln[keep]
-    # the margin is a function of (node, gl, ln); for a monotonic response
-    # the cells of one (node, gl, ln) are consecutive (gl, then ln within one
-    # gl, never decrease along a node's cells): their first cell is the one
-    # the scalar code keeps.  Only when gl wraps by m inside one node do two
-    # runs share a target interval (gl mod m)
-    same = node[1:] == node[:-1]
+    child = (gl % m) * m + ln
+    tn = tt * n + node
+    # the margin is a function of (transition, node, gl, ln); for a monotonic
+    # response the cells of one (node, gl, ln) are consecutive (gl, then ln
+    # within one gl, never decrease along a node's cells): their first cell
+    # is the one the scalar code keeps.  Only when gl wraps by m inside one
+    # node do two runs share a target interval (gl mod m)
+    same = tn[1:] == tn[:-1]
     dgl = gl[1:] - gl[:-1]
     dln = ln[1:] - ln[:-1]
     if bool(np.all(~same | (dgl > 0) | ((dgl == 0) & (dln >= 0)))):
         run = np.flatnonzero(np.r_[True, ~same | (dgl != 0) | (dln != 0)])
-        node, child, mg, alpha, gl = node[run], child[run], mg[run], alpha[run], gl[run]
-        first = np.r_[True, node[1:] != node[:-1]]
-        f_idx = np.flatnonzero(first)
-        l_idx = np.r_[f_idx[1:] - 1, len(node) - 1]
+        tt, node, tn, child, mg, alpha, gl = (v[run] for v in (tt, node, tn, child, mg, alpha,
+                                                                 gl))
+        f_idx = np.flatnonzero(np.r_[True, tn[1:] != tn[:-1]])
+        l_idx = np.r_[f_idx[1:] - 1, len(tn) - 1]
         if bool(np.all(gl[l_idx] - gl[f_idx] < m)):
-            return node, child, mg, alpha
-    # the general case: per (node, child) the largest margin, first among
-    # equal ones (a stable sort by decreasing margin inside each group); the
-    # groups in the order of their first cell
-    group = node * n + child
+            return tt, node, child, mg, alpha
+    # the general case: per (transition, node, child) the largest margin,
+    # first among equal ones (a stable sort by decreasing margin inside each
+    # group); the groups in the order of their first cell
+    group = tn * n + child
     order = np.lexsort((-mg, group))
     g_sorted = group[order]
     starts = np.flatnonzero(np.r_[True, g_sorted[1:] != g_sorted[:-1]])
     best = order[starts]
     first = np.minimum.reduceat(order, starts)
     best = best[np.argsort(first, kind="stable")]
-    return node[best], child[best], mg[best], alpha[best]
+    return tt[best], node[best], child[best], mg[best], alpha[best]
 
 
 def interval_graph(system: TransferSystem, tol: Tolerance = DEFAULT_TOLERANCE,
@@ -268,31 +276,39 @@ def interval_graph(system: TransferSystem, tol: Tolerance = DEFAULT_TOLERANCE,
     """The :class:`IntervalGraph` of a system of
     :class:`~partfeeder.planning.ShiftResponse` responses without modular
     transitions, kept in ``cache`` (the system's edge cache); ``None`` for
-    any other system (the per-node path)."""
-    from partfeeder.planning.robust import _scalar_edges
-
+    any other system (the per-node path).  The transitions into one response
+    are computed together."""
     if cache is not None and "interval-graph" in cache:
         return cache["interval-graph"]  # type: ignore[no-any-return]
     m = system.m
     graph: IntervalGraph | None = None
-    if (m > 0 and all(type(R) is ShiftResponse for R in system.responses.values())
-            and all(tr.angles is None for tr in system.transitions)):
-        sc: dict[Any, Any] = {} if cache is None else cache
+    trs = system.transitions
+    if (m > 0 and trs and all(type(R) is ShiftResponse for R in system.responses.values())
+            and all(tr.angles is None for tr in trs)):
         modes = tuple(system.modes)
-        parts = []
-        for tr in system.transitions:
-            sedges = _scalar_edges(system, tr, tol, sc)
-            node, child, mg, alpha = _transition_edges(sedges.R, sedges, m)
-            s = modes.index(tr.source)
-            t = modes.index(tr.target)
-            k = len(node)
-            parts.append((node + s * m * m, child + t * m * m, mg, alpha,
-                          np.full(k, int(t == s), dtype=np.int64), np.full(k, t, dtype=np.int64)))
-        if parts:
-            cat = [np.concatenate([p[c] for p in parts]) for c in range(6)]
-            order = np.argsort(cat[0], kind="stable")  # per node, transitions in order
-            src, dst, mg, alpha, same, target = (c[order] for c in cat)
-            graph = IntervalGraph(m, modes, src, dst, mg, alpha, same, target)
+        C = float(system.circumference)
+        n = m * m
+        by_response: dict[int, list[int]] = {}
+        for k, tr in enumerate(trs):
+            by_response.setdefault(id(system.responses[tr.target]), []).append(k)
+        parts: list[Any] = [None] * len(trs)
+        for ks in by_response.values():
+            R = ScalarShift.of(system.responses[trs[ks[0]].target])  # type: ignore[arg-type]
+            los = np.array([float(trs[k].lo) for k in ks])
+            his = np.array([float(trs[k].hi) for k in ks])
+            tt, node, child, mg, alpha = _transition_edges(R, los, his, C, tol, m)
+            for t, k in enumerate(ks):
+                sel = tt == t
+                src = modes.index(trs[k].source)
+                tgt = modes.index(trs[k].target)
+                cnt = int(sel.sum())
+                parts[k] = (node[sel] + src * n, child[sel] + tgt * n, mg[sel], alpha[sel],
+                            np.full(cnt, int(src == tgt), dtype=np.int64),
+                            np.full(cnt, tgt, dtype=np.int64))
+        cat = [np.concatenate([p[c] for p in parts]) for c in range(6)]
+        order = np.argsort(cat[0], kind="stable")  # per node, transitions in order
+        src_, dst, mg_, alpha_, same, target = (c[order] for c in cat)
+        graph = IntervalGraph(m, modes, src_, dst, mg_, alpha_, same, target)
     if cache is not None:
         cache["interval-graph"] = graph
     return graph
