@@ -56,10 +56,10 @@ ARRAY_MIN_STATES = 4
 #: (:meth:`RobustLayers._extend_arrays`), a smaller one edge by edge
 ARRAY_MIN_EDGES = 300
 
-#: :meth:`RobustLayers._extend_arrays` compares the labels of the last
-#: candidates tied for a child (at most this many more than the children)
-#: one by one
-ARRAY_TIES = 64
+#: :meth:`RobustLayers._extend_arrays` screens this many entries of the
+#: labels entry by entry, then sorts the candidates still tied by their
+#: whole keys
+ARRAY_TIES = 2
 
 #: a node's entry in a layer: (key, successions, sorted margins, parent, action)
 _Entry = tuple[Any, int, tuple[float, ...], "int | None", int]
@@ -375,30 +375,37 @@ class RobustLayers:
         if self.same_mode == "fewest":
             alive = keep_max(alive, -s)
         for t in range(width + 1):
-            if len(alive) - nk <= ARRAY_TIES:
+            if len(alive) == nk:
+                break
+            if t == ARRAY_TIES:
+                # the few candidates still tied: sorted by their whole keys
+                # (label, then successions for "tie-break", then the loop's
+                # order), the last of each child's is its best
+                da = d[alive]
+                multi = np.bincount(da, minlength=nn)[da] > 1
+                rest = alive[multi]
+                pa = pos[rest]
+                rows = np.minimum(np.maximum(x[rest][:, None], ext[pa, :-1]), ext[pa, 1:])
+                keys: list[NDArray[Any]] = [-rest]
+                if self.same_mode == "tie-break":
+                    keys.append(-s[rest])
+                keys += [rows[:, c] for c in range(width, -1, -1)]
+                keys.append(d[rest])
+                order = np.lexsort(keys)
+                dr = d[rest][order]
+                last = np.r_[dr[1:] != dr[:-1], True]
+                alive = np.concatenate([alive[~multi], rest[order[last]]])
                 break
             pa = pos[alive]
             alive = keep_max(alive, np.minimum(np.maximum(x[alive], ext[pa, t]),
                                                ext[pa, t + 1]))
-        if len(alive) > nk:
-            # the few children still tied: their candidates' whole labels
-            # compared in order, the loop's first best
+        if len(alive) > nk and self.same_mode == "tie-break":
+            alive = keep_max(alive, -s[alive])
+        if len(alive) > nk:  # the loop's first best
+            g = np.full(nn, nc, dtype=np.int64)
             da = d[alive]
-            multi = np.bincount(da, minlength=nn)[da] > 1
-            rest = alive[multi]
-            pa = pos[rest]
-            rows = np.minimum(np.maximum(x[rest][:, None], ext[pa, :-1]), ext[pa, 1:])
-            key = self._key
-            best: dict[int, tuple[Any, int]] = {}
-            for j, child, row, sv in zip(rest.tolist(), d[rest].tolist(), rows.tolist(),
-                                         s[rest].tolist(), strict=True):
-                kv = key(sv, tuple(row))
-                cur = best.get(child)
-                if cur is None or kv > cur[0]:
-                    best[child] = (kv, j)
-            alive = np.concatenate([alive[~multi],
-                                    np.fromiter((j for _kv, j in best.values()),
-                                                dtype=np.int64, count=len(best))])
+            np.minimum.at(g, da, alive)
+            alive = alive[alive == g[da]]
         win = np.empty(nn, dtype=np.int64)
         win[d[alive]] = alive
         w = win[kids]
