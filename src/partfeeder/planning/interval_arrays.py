@@ -205,18 +205,23 @@ def _transition_edges(R: ScalarShift, los: NDArray[np.float64], his: NDArray[np.
     ii = np.repeat(np.arange(m), m)
     jj = ii + np.tile(np.arange(m), m)
     n = m * m
+    width = cut.shape[2]
     rows = np.concatenate([np.broadcast_to(los[:, None, None], (nt, n, 1)),
                            np.broadcast_to(his[:, None, None], (nt, n, 1)),
                            cut[:, ii], cut[:, jj]], axis=2)
-    rows.sort(axis=2)
+    order = np.argsort(rows, axis=2, kind="stable")
+    rows = np.take_along_axis(rows, order, axis=2)
     a, b = rows[:, :, :-1], rows[:, :, 1:]
     ok = b - a > two
-    tt, node, _cell = np.nonzero(ok)
+    tt, node, cell = np.nonzero(ok)
     alpha = 0.5 * (a[ok] + b[ok])
     si, sj = ii[node], jj[node]
-    col = alpha[:, None]
-    gl = img[tt, si, (cut[tt, si] <= col).sum(axis=1)]
-    gr = img[tt, sj, (cut[tt, sj] <= col).sum(axis=1)]
+    # each end state's cuts at or below a cell's left end (so below its
+    # midpoint: bisect_right there), counted along the sorted row
+    below_i = np.cumsum((order >= 2) & (order < 2 + width), axis=2)
+    below_j = np.cumsum(order >= 2 + width, axis=2)
+    gl = img[tt, si, below_i[tt, node, cell]]
+    gr = img[tt, sj, below_j[tt, node, cell]]
     ln = np.minimum(gr - gl, m - 1)
     ht = gl + ln
     # R.step of both ends of the target range, the steps' lifted ends
