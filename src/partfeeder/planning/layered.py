@@ -171,8 +171,16 @@ class RobustLayers:
         #: per node number: ``(child, margin, same mode?, action)`` of the edges
         #: that keep the margin floor, in the planner's order
         self._out: dict[int, list[tuple[int, float, int, int]]] = {}
-        starts: list[int] = [self._id(n) for n in (_interval_start_nodes(system) if self.monotone
-                                                   else _start_nodes(system))]
+        if self._graph is not None:
+            # the start nodes' numbers, once per system (the trade-off's two
+            # programmes share them)
+            cache = _edge_cache(system, tol)
+            if "start-ids" not in cache:
+                cache["start-ids"] = [self._id(n) for n in _interval_start_nodes(system)]
+            starts: list[int] = list(cache["start-ids"])
+        else:
+            starts = [self._id(n) for n in (_interval_start_nodes(system) if self.monotone
+                                            else _start_nodes(system))]
         self.max_length = None if max_length is None else int(max_length)
         self._dist: list[int] | None = None
         self._dist_np: NDArray[np.int64] | None = None
@@ -430,7 +438,11 @@ class RobustLayers:
         while len(self._layers) < k:
             self._extend()
         last = self._layers[k - 1]
-        goals = [n for n in last if _is_goal(self._node(n), self.monotone)]
+        if self._graph is not None:  # interval nodes (i, 0)
+            m = self._graph.m
+            goals = [n for n in last if n % m == 0]
+        else:
+            goals = [n for n in last if _is_goal(self._node(n), self.monotone)]
         if not goals:
             raise NoDesignExists(f"no {self.system.name} plan of {k} actions brings all "
                                  "states together")
