@@ -50,7 +50,7 @@ __all__ = ["RobustLayers", "ARRAY_MIN_STATES"]
 #: small systems of at least this many states get every node's edges at once
 #: (:func:`~partfeeder.planning.interval_arrays.interval_graph`); below it
 #: numpy's cost per call exceeds the per-node scalar code
-ARRAY_MIN_STATES = 4
+ARRAY_MIN_STATES = 5
 
 #: a layer whose nodes have at least this many edges is screened in arrays
 #: (:meth:`RobustLayers._extend_arrays`), a smaller one edge by edge
