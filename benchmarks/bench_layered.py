@@ -17,13 +17,22 @@ Both must give the same plans (checked).  The table: per number of states
 ``m``, the parts, the CPU ms per part of each path (the least of
 ``--repeat`` runs per part) and the ratio.
 
+``--rows``: instead, the lean fences rows of ``partfeeder batch``
+(``devices.design("fences", part, physics_trials=0, tradeoff_table=False)``,
+the trade-off's stop rule included, infeasible parts too): CPU ms per row and
+the part of it inside :class:`~partfeeder.planning.layered.RobustLayers`
+(construction and plans), the least of ``--repeat`` runs per part.  It runs
+on any tree with ``RobustLayers`` (to compare with an older one, put its
+``src`` first on ``PYTHONPATH``).
+
 Run:  nice -n 15 python3 benchmarks/bench_layered.py [--parts 100] [--repeat 3]
-      [--seeds A:B]
+      [--seeds A:B] [--rows]
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import time
 from typing import Any
 
@@ -49,6 +58,47 @@ def run(system: Any, k: int, extra: int, floor: float) -> list[Any]:
     return out
 
 
+def time_rows(seeds: range, repeat: int) -> None:
+    from partfeeder import devices
+    from partfeeder.geometry.random import random_convex_part
+    from partfeeder.planning import layered
+
+    parts = [random_convex_part(20, s) for s in seeds]
+    opts = {"physics_trials": 0, "tradeoff_table": False}
+    inside = [0.0]
+    cls = layered.RobustLayers
+    init, plan = cls.__init__, cls.plan
+
+    def timed_init(self: Any, *a: Any, **k: Any) -> None:
+        t = time.process_time()
+        init(self, *a, **k)
+        inside[0] += time.process_time() - t
+
+    def timed_plan(self: Any, *a: Any, **k: Any) -> Any:
+        t = time.process_time()
+        try:
+            return plan(self, *a, **k)
+        finally:
+            inside[0] += time.process_time() - t
+
+    cls.__init__, cls.plan = timed_init, timed_plan  # type: ignore[method-assign]
+    lay = [math.inf] * len(parts)
+    row = [math.inf] * len(parts)
+    for _ in range(repeat):
+        for i, part in enumerate(parts):
+            inside[0] = 0.0
+            t = time.process_time()
+            try:
+                devices.design("fences", part, opts)
+            except Exception:  # noqa: BLE001 - infeasible parts cost their time too
+                pass
+            row[i] = min(row[i], time.process_time() - t)
+            lay[i] = min(lay[i], inside[0])
+    n = len(parts)
+    print(f"{n} lean fences rows: {sum(row) / n * 1e3:.2f} CPU ms per row, of which "
+          f"RobustLayers {sum(lay) / n * 1e3:.2f} ms (least of {repeat} runs per part)")
+
+
 def main() -> None:
     from partfeeder.errors import NoDesignExists
     from partfeeder.feeders.fences import tradeoff as T
@@ -60,8 +110,13 @@ def main() -> None:
     ap.add_argument("--parts", type=int, default=100)
     ap.add_argument("--seeds", default=None, help="A:B, the part seeds SEED+A .. SEED+B-1")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--rows", action="store_true",
+                    help="time the lean fences rows and the RobustLayers inside them")
     args = ap.parse_args()
     a, b = (0, args.parts) if args.seeds is None else map(int, args.seeds.split(":"))
+    if args.rows:
+        time_rows(range(SEED + a, SEED + b), args.repeat)
+        return
     model = T.practical_model()
     paths = {"arrays": (layered.ARRAY_MIN_STATES, layered.ARRAY_MIN_EDGES),
              "loop": (10**9, 10**9)}
