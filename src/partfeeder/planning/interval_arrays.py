@@ -64,13 +64,11 @@ class IntervalGraph:
         self.modes = modes
         self.n_nodes = len(modes) * m * m
         self.src, self.dst, self.mg, self.same = src, dst, mg, same
+        self.alpha, self.target = alpha, target
         self._csr: dict[float | None, Any] = {}
         self.ptr: list[int] = np.searchsorted(src, np.arange(self.n_nodes + 1)).tolist()
-        self.dst_l: list[int] = dst.tolist()
-        self.mg_l: list[float] = mg.tolist()
-        self.same_l: list[int] = same.tolist()
-        self.alpha_l: list[float] = alpha.tolist()
-        self.target_l: list[int] = target.tolist()
+        #: the edges as Python lists (child, margin, same), when first asked
+        self._lists: tuple[list[int], list[float], list[int]] | None = None
         #: ``(child, margin, same, edge)`` per node, built when first asked
         self.lists: dict[int, list[tuple[int, float, int, int]]] = {}
 
@@ -91,14 +89,17 @@ class IntervalGraph:
         node ``u``, in the planner's order."""
         out = self.lists.get(u)
         if out is None:
+            if self._lists is None:
+                self._lists = (self.dst.tolist(), self.mg.tolist(), self.same.tolist())
+            dst, mg, same = self._lists
             a, b = self.ptr[u], self.ptr[u + 1]
-            out = self.lists[u] = list(zip(self.dst_l[a:b], self.mg_l[a:b], self.same_l[a:b],
-                                           range(a, b), strict=True))
+            out = self.lists[u] = list(zip(dst[a:b], mg[a:b], same[a:b], range(a, b),
+                                           strict=True))
         return out
 
     def action(self, e: int) -> tuple[str, float]:
         """``(mode, reorientation)`` of edge ``e``."""
-        return (self.modes[self.target_l[e]], self.alpha_l[e])
+        return (self.modes[int(self.target[e])], float(self.alpha[e]))
 
     def csr(self, floor: float | None) -> tuple[NDArray[np.int64], NDArray[np.int64],
                                                 NDArray[np.int64], NDArray[np.float64],
