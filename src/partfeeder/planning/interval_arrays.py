@@ -279,11 +279,42 @@ def _transition_edges(R: ScalarShift, los: NDArray[np.float64], his: NDArray[np.
 
 def interval_graph(system: TransferSystem, tol: Tolerance = DEFAULT_TOLERANCE,
                    cache: dict[Any, Any] | None = None) -> IntervalGraph | None:
-    """The :class:`IntervalGraph` of a system of
-    :class:`~partfeeder.planning.ShiftResponse` responses without modular
-    transitions, kept in ``cache`` (the system's edge cache); ``None`` for
-    any other system (the per-node path).  The transitions into one response
-    are computed together."""
+    """Every interval node's edges of a system of shift responses (spec 3.2).
+
+    Parameters
+    ----------
+    system : TransferSystem
+        Every response a :class:`~partfeeder.planning.ShiftResponse`, no
+        modular transition.
+    tol : Tolerance
+        A cell narrower than ``2 * tol.margin`` is not tried, an edge keeps
+        a margin above ``tol.margin``.
+    cache : dict, optional
+        Where the graph is kept (the system's edge cache).
+
+    Returns
+    -------
+    IntervalGraph or None
+        ``None`` for any other system (the per-node path).  The transitions
+        into one response are computed together.
+
+    Examples
+    --------
+    >>> from partfeeder.feeders.jaw import jaw_system
+    >>> from partfeeder.geometry import Part
+    >>> from partfeeder.planning.robust import layer_edges_fn
+    >>> sysm = jaw_system(Part.from_vertices([[0, 0], [60, 0], [60, 12], [24, 12],
+    ...                                       [24, 40], [8, 40], [0, 28]]))
+    >>> g = interval_graph(sysm)
+    >>> g.n_nodes, len(g.src)
+    (25, 208)
+    >>> u = g.node_id(((0, 4), "push"))
+    >>> [(g.node(c), round(mg, 3)) for c, mg, _same, _e in g.edges(u)][:2]
+    [(((2, 4), 'push'), 0.187), (((3, 4), 'push'), 0.294)]
+    >>> ([(g.node(c), mg, same, *g.action(e)) for c, mg, same, e in g.edges(u)]
+    ...  == layer_edges_fn(sysm, DEFAULT_TOLERANCE)(((0, 4), "push")))
+    True
+    """
     if cache is not None and "interval-graph" in cache:
         return cache["interval-graph"]  # type: ignore[no-any-return]
     m = system.m

@@ -13,6 +13,17 @@ pays ``k + 4`` layers, not ``k + (k + 1) + ... + (k + 4)``;
 length.  The tests compare it with the former one-length programme, kept
 there verbatim (same ties, same reorientations, same margins).
 
+Nodes are numbered.  On a small system of shift responses (at least
+:data:`ARRAY_MIN_STATES` states, no modular transition) every interval
+node's edges come at once from
+:func:`~partfeeder.planning.interval_arrays.interval_graph`, and a layer
+whose nodes have at least :data:`ARRAY_MIN_EDGES` edges is screened in
+arrays (:meth:`RobustLayers._extend_arrays`); otherwise the edges are the
+per-node ones of :func:`~partfeeder.planning.robust.layer_edges_fn` and the
+layer is built edge by edge (:meth:`RobustLayers._extend_loop`).  Both give
+the same layers, entry for entry: the same nodes in the same order, labels,
+parents and reorientations (``tests/planning/test_interval_arrays.py``).
+
 R.-P. Berretty, *Geometric design of part feeders*, PhD thesis, Utrecht
 University, 2000, §3.2 (the design graph and its edge intervals), §3.8
 (quality measures on the same graph).
@@ -45,7 +56,7 @@ from partfeeder.planning.small import applies, small_build_plan
 from partfeeder.planning.system import ScalarShift, TransferSystem
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
-__all__ = ["RobustLayers", "ARRAY_MIN_STATES"]
+__all__ = ["RobustLayers", "ARRAY_MIN_STATES", "ARRAY_MIN_EDGES", "ARRAY_TIES"]
 
 #: small systems of at least this many states get every node's edges at once
 #: (:func:`~partfeeder.planning.interval_arrays.interval_graph`); below it
