@@ -144,6 +144,11 @@ class IntervalGraph:
         return dist
 
 
+class _Crossing(Exception):
+    """The images of an interval's end states cross (a response that is not
+    monotonic): no interval node to number."""
+
+
 def _end_cuts(R: ScalarShift, los: NDArray[np.float64], his: NDArray[np.float64], C: float,
                two: float, m: int) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
     """:meth:`~partfeeder.planning.robust._ScalarEdges.end_cuts` of the lifted
@@ -224,6 +229,8 @@ def _transition_edges(R: ScalarShift, los: NDArray[np.float64], his: NDArray[np.
     gl = img[tt, si, below_i[tt, node, cell]]
     gr = img[tt, sj, below_j[tt, node, cell]]
     ln = np.minimum(gr - gl, m - 1)
+    if len(ln) and int(ln.min()) < 0:
+        raise _Crossing  # not monotonic: the per-node path
     ht = gl + ln
     # R.step of both ends of the target range, the steps' lifted ends
     sos = np.asarray(R.sos, dtype=np.int64)
@@ -333,7 +340,10 @@ def interval_graph(system: TransferSystem, tol: Tolerance = DEFAULT_TOLERANCE,
             R = ScalarShift.of(system.responses[trs[ks[0]].target])  # type: ignore[arg-type]
             los = np.array([float(trs[k].lo) for k in ks])
             his = np.array([float(trs[k].hi) for k in ks])
-            tt, node, child, mg, alpha = _transition_edges(R, los, his, C, tol, m)
+            try:
+                tt, node, child, mg, alpha = _transition_edges(R, los, his, C, tol, m)
+            except _Crossing:
+                break
             for t, k in enumerate(ks):
                 sel = tt == t
                 src = modes.index(trs[k].source)
@@ -342,10 +352,11 @@ def interval_graph(system: TransferSystem, tol: Tolerance = DEFAULT_TOLERANCE,
                 parts[k] = (node[sel] + src * n, child[sel] + tgt * n, mg[sel], alpha[sel],
                             np.full(cnt, int(src == tgt), dtype=np.int64),
                             np.full(cnt, tgt, dtype=np.int64))
-        cat = [np.concatenate([p[c] for p in parts]) for c in range(6)]
-        order = np.argsort(cat[0], kind="stable")  # per node, transitions in order
-        src_, dst, mg_, alpha_, same, target = (c[order] for c in cat)
-        graph = IntervalGraph(m, modes, src_, dst, mg_, alpha_, same, target)
+        else:
+            cat = [np.concatenate([p[c] for p in parts]) for c in range(6)]
+            order = np.argsort(cat[0], kind="stable")  # per node, transitions in order
+            src_, dst, mg_, alpha_, same, target = (c[order] for c in cat)
+            graph = IntervalGraph(m, modes, src_, dst, mg_, alpha_, same, target)
     if cache is not None:
         cache["interval-graph"] = graph
     return graph
