@@ -1094,17 +1094,65 @@ def _face_polyline(side: str, angle: float, tip: NDArray[np.float64], x: float,
     return np.concatenate([[[rail, 0.0]], tip_w]), sgn, L
 
 def _place(lw: LayoutWidths) -> BeltLayout:
-    """The second stage of :func:`layout_fences`: the fences placed along the belt."""
+    """The second stage of :func:`layout_fences`: the fences placed along the belt.
+
+    Each fence after the first is mounted a part diameter plus the clearance
+    below the previous tip's end (raised by the band's reach onto its face),
+    lowered below every earlier face it shares abscissae with (:func:`_below`)
+    and then until its plate keeps the clearance from every earlier plate
+    (:func:`_separate`).  The plates (shapely polygons) are built only where
+    a decision needs them: a plate lies within its thickness of its face, so
+    an earlier face farther from this one than the gap plus both thicknesses
+    (GEOS's distance of the polylines, with the relative margin
+    ``partfeeder.tolerance.CERTIFICATE``) cannot bring the plates closer than
+    the gap, and such a fence keeps its first mount as the plate check would
+    find; two faces apart that run monotonically across the belt lie one
+    above the other at every shared abscissa, so one abscissa tells that
+    :func:`_below` would not lower the fence.  When a certificate does not
+    hold the plates are built and checked as before, so every mount and the
+    belt length are those of building every plate (the tests compare the
+    two placements on random designs, bit for bit).
+    """
+    import shapely
+
     sides, angles, exits, tips, widths, X = (lw.sides, lw.angles, lw.exits, lw.tips,
                                              lw.widths, lw.X)
     w_min, W, rho, w_hi, diam = lw.min_belt_width, lw.belt_width, lw.rho, lw.w_hi, lw.diam
     c, entry, th, K, P, face_reserve, tip = (lw.c, lw.entry, lw.th, lw.K, lw.P,
                                              lw.face_reserve, lw.tip)
+    need = c * (1 + CERTIFICATE) + ROUNDING * diam  # what the plates' distance must exceed
+    grow = th * (1 + 1000 * CERTIFICATE)  # a plate's reach from its face, with room to spare
+    apart = CERTIFICATE * diam  # faces this far apart do not cross, in floating point too
 
     placed: list[list[object]] = []
     polys: list[NDArray[np.float64]] = []
-    outlines: list[object] = []
+    lines: list[object] = []  # the faces as shapely lines
+    mono: list[bool] = []  # whether each face runs monotonically across the belt
+    outlines: list[object | None] = []  # the plates, built when needed
     boxes: list[tuple[float, float, float, float]] = []  # (min x, min y, max x, max y) of polys
+
+    def plate(i: int) -> object:
+        o = outlines[i]
+        if o is None:
+            o = outlines[i] = _outline(polys[i], sides[i], th, W)
+        return o
+
+    def far(cand: NDArray[np.float64], cb: tuple[float, float, float, float],
+            line: object | None) -> bool:
+        """Whether the face ``cand`` is certified to keep its plate the gap
+        from every earlier plate."""
+        close = []
+        for i, b in enumerate(boxes):
+            dx = max(0.0, b[0] - cb[2], cb[0] - b[2])
+            dy = max(0.0, b[1] - cb[3], cb[1] - b[3])
+            if not math.hypot(dx, dy) - 2 * grow > need:
+                close.append(lines[i])  # else the faces' boxes are farther apart
+        if not close:
+            return True
+        ln = shapely.linestrings(cand) if line is None else line
+        d = shapely.distance(ln, close)
+        return bool(np.all(d - 2 * grow > need))
+
     y_exit_prev = 0.0
     band_prev: tuple[float, float] = (0.0, entry) if sides[0] == "left" else (W - entry, W)
     for k, (s, a) in enumerate(zip(sides, angles, strict=True)):
@@ -1112,6 +1160,7 @@ def _place(lw: LayoutWidths) -> BeltLayout:
         # polyline with mount at y = 0, then shifted to its position
         local, sgn, L = _face_polyline(s, a, tips[k][0], X[k], W)
         ca, sa = math.cos(a), abs(math.sin(a))
+        mono.append(bool(np.all(sgn * np.diff(local[:, 0]) > 0)))
         outline = None
         if k == 0:
             pos = 0.0
@@ -1123,17 +1172,40 @@ def _place(lw: LayoutWidths) -> BeltLayout:
             # only plates not already above it and sharing abscissae can
             # push it down (_below is 0 for the others)
             bb = np.asarray(boxes)
-            near = np.flatnonzero((bb[:, 1] < cand[:, 1].max()) & (bb[:, 2] >= cand[:, 0].min())  # type: ignore[assignment]
-                                  & (bb[:, 0] <= cand[:, 0].max()))
-            drop = max((_below(polys[i], cand) for i in near), default=0.0)  # type: ignore[attr-defined]
+            low = np.flatnonzero((bb[:, 1] < cand[:, 1].max()) & (bb[:, 2] >= cand[:, 0].min())
+                                 & (bb[:, 0] <= cand[:, 0].max()))
+            line = None
+            exact = list(low)
+            if len(low) and mono[k]:
+                # faces apart, both monotone, this one below at one shared
+                # abscissa: below at every one (_below is 0)
+                line = shapely.linestrings(cand)
+                d = shapely.distance(line, [lines[i] for i in low])
+                exact = []
+                for i, di in zip(low, d, strict=True):
+                    b = boxes[i]
+                    x0 = max(b[0], float(cand[:, 0].min()))
+                    x1 = min(b[2], float(cand[:, 0].max()))
+                    xm = 0.5 * (x0 + x1)
+                    if not (di > apart and mono[i] and x1 - x0 > apart
+                            and _y_at(cand, xm) < _y_at(polys[i], xm)):
+                        exact.append(i)
+            drop = max((_below(polys[i], cand) for i in exact), default=0.0)
             if drop > 0:
                 pos -= drop + c
-            pos, outline = _separate(local, pos, s, outlines, th, c, W)
+                cand = local + np.array([0.0, pos])
+                line = None
+            cb = (float(cand[:, 0].min()), float(cand[:, 1].min()),
+                  float(cand[:, 0].max()), float(cand[:, 1].max()))
+            if not far(cand, cb, line):
+                pos, outline = _separate(local, pos, s, [plate(i) for i in range(k)], th, c, W)
         poly = local + np.array([0.0, pos])
         # the outline the last check built at this mount is the plate's
-        outlines.append(_outline(poly, s, th, W) if outline is None else outline)
+        outlines.append(outline)
         polys.append(poly)
-        boxes.append((*poly.min(axis=0), *poly.max(axis=0)))
+        lines.append(shapely.linestrings(poly))
+        boxes.append((float(poly[:, 0].min()), float(poly[:, 1].min()),
+                      float(poly[:, 0].max()), float(poly[:, 1].max())))
         placed.append([s, a, pos, L, rmin, poly])
         y_exit_prev = float(poly[-1, 1])
         xe = float(poly[-1, 0])
@@ -1144,8 +1216,12 @@ def _place(lw: LayoutWidths) -> BeltLayout:
     # highest fence plate, whichever is higher: a steep fence on the far rail
     # can be mounted upstream of the first fence (found on the bracket's most
     # robust design, whose 78.7° right fence stood beyond the belt's end)
-    top = max(entry_y + diam, max(float(np.asarray(o.bounds)[3])  # type: ignore[attr-defined]
-                                  for o in outlines) + c)
+    # a plate whose face's top is below the entry zone's end by more than
+    # its thickness and the clearance does not end the belt: not built
+    ends = [i for i, b in enumerate(boxes)
+            if not b[3] + grow + c < entry_y + diam - CERTIFICATE * diam]
+    top = max(entry_y + diam, max((float(np.asarray(plate(i).bounds)[3])  # type: ignore[attr-defined]
+                                   for i in ends), default=-math.inf) + c)
     bottom = y_exit_prev - diam - c
     shift = -bottom
     out = []
