@@ -785,6 +785,24 @@ def _below(upper: NDArray[np.float64], lower: NDArray[np.float64]) -> float:
     return need
 
 
+def _below_is_zero(upper: NDArray[np.float64], box: tuple[float, float, float, float],
+                   lower: NDArray[np.float64], distance: float, apart: float) -> bool:
+    """Whether ``_below(upper, lower)`` is certified to be 0 without computing
+    it: both polylines run monotonically across the belt (the caller checks),
+    ``distance`` (GEOS's distance of the two, 0 where they cross) exceeds
+    ``apart`` and ``lower`` lies below ``upper`` at the middle of their
+    shared abscissae (``box``: ``upper``'s bounding box).  Two such
+    polylines are graphs over the shared abscissae that do not meet, so one
+    lies below the other at every shared abscissa, by at least their
+    distance (far above the rounding of :func:`_below`'s interpolation)."""
+    x0 = max(box[0], float(lower[:, 0].min()))
+    x1 = min(box[2], float(lower[:, 0].max()))
+    if not (distance > apart and x1 - x0 > apart):
+        return False
+    xm = 0.5 * (x0 + x1)
+    return _y_at(lower, xm) < _y_at(upper, xm)
+
+
 def _y_at(poly: NDArray[np.float64], x: float) -> float:
     """``y`` of a polyline running monotonically across the belt at ``x``."""
     xs, ys = poly[:, 0], poly[:, 1]
@@ -1181,15 +1199,9 @@ def _place(lw: LayoutWidths) -> BeltLayout:
                 # abscissa: below at every one (_below is 0)
                 line = shapely.linestrings(cand)
                 d = shapely.distance(line, [lines[i] for i in low])
-                exact = []
-                for i, di in zip(low, d, strict=True):
-                    b = boxes[i]
-                    x0 = max(b[0], float(cand[:, 0].min()))
-                    x1 = min(b[2], float(cand[:, 0].max()))
-                    xm = 0.5 * (x0 + x1)
-                    if not (di > apart and mono[i] and x1 - x0 > apart
-                            and _y_at(cand, xm) < _y_at(polys[i], xm)):
-                        exact.append(i)
+                exact = [i for i, di in zip(low, d, strict=True)
+                         if not (mono[i] and _below_is_zero(polys[i], boxes[i], cand, float(di),
+                                                            apart))]
             drop = max((_below(polys[i], cand) for i in exact), default=0.0)
             if drop > 0:
                 pos -= drop + c

@@ -1,0 +1,230 @@
+"""The fence placement builds a plate only where a decision needs it
+(``layout._place``: certificates from the faces' distances); it must give
+the layout of the former placement, which built every plate, to the bit.
+The former placement is kept here verbatim as the reference."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.typing import NDArray
+from tests.parts import bracket, pocket, random_convex, random_star
+
+from partfeeder.errors import InvalidInput, NoDesignExists
+from partfeeder.feeders.fences import layout as LA
+from partfeeder.feeders.fences import tradeoff as T
+from partfeeder.feeders.fences.layout import (
+    BeltLayout,
+    LayoutWidths,
+    PlacedFence,
+    _below,
+    _below_is_zero,
+    _face_polyline,
+    _outline,
+    _ro,
+    _separate,
+    layout_widths,
+)
+from partfeeder.feeders.fences.model import MEASURED_EXIT_ANGLES
+from partfeeder.geometry import Part
+from partfeeder.geometry.random import random_convex_part
+from partfeeder.io.parts import example_part
+
+PI = math.pi
+
+
+def _former_place(lw: LayoutWidths) -> BeltLayout:
+    """The former placement, verbatim: every fence's plate built."""
+    sides, angles, exits, tips, widths, X = (lw.sides, lw.angles, lw.exits, lw.tips,
+                                             lw.widths, lw.X)
+    w_min, W, rho, w_hi, diam = lw.min_belt_width, lw.belt_width, lw.rho, lw.w_hi, lw.diam
+    c, entry, th, K, P, face_reserve, tip = (lw.c, lw.entry, lw.th, lw.K, lw.P,
+                                             lw.face_reserve, lw.tip)
+
+    placed: list[list[object]] = []
+    polys: list[NDArray[np.float64]] = []
+    outlines: list[object] = []
+    boxes: list[tuple[float, float, float, float]] = []  # (min x, min y, max x, max y) of polys
+    y_exit_prev = 0.0
+    band_prev: tuple[float, float] = (0.0, entry) if sides[0] == "left" else (W - entry, W)
+    for k, (s, a) in enumerate(zip(sides, angles, strict=True)):
+        rmin = tips[k][1]
+        # polyline with mount at y = 0, then shifted to its position
+        local, sgn, L = _face_polyline(s, a, tips[k][0], X[k], W)
+        ca, sa = math.cos(a), abs(math.sin(a))
+        outline = None
+        if k == 0:
+            pos = 0.0
+        else:
+            lo_b, hi_b = band_prev
+            near = lo_b if s == "left" else W - hi_b  # band side nearest this rail
+            pos = y_exit_prev - diam - c + max(near, 0.0) * sa / ca
+            cand = local + np.array([0.0, pos])
+            # only plates not already above it and sharing abscissae can
+            # push it down (_below is 0 for the others)
+            bb = np.asarray(boxes)
+            near = np.flatnonzero((bb[:, 1] < cand[:, 1].max()) & (bb[:, 2] >= cand[:, 0].min())  # type: ignore[assignment]
+                                  & (bb[:, 0] <= cand[:, 0].max()))
+            drop = max((_below(polys[i], cand) for i in near), default=0.0)  # type: ignore[attr-defined]
+            if drop > 0:
+                pos -= drop + c
+            pos, outline = _separate(local, pos, s, outlines, th, c, W)
+        poly = local + np.array([0.0, pos])
+        # the outline the last check built at this mount is the plate's
+        outlines.append(_outline(poly, s, th, W) if outline is None else outline)
+        polys.append(poly)
+        boxes.append((*poly.min(axis=0), *poly.max(axis=0)))
+        placed.append([s, a, pos, L, rmin, poly])
+        y_exit_prev = float(poly[-1, 1])
+        xe = float(poly[-1, 0])
+        band_prev = (xe, xe + widths[k]) if s == "left" else (xe - widths[k], xe)
+
+    entry_y = float(placed[0][2]) + c  # type: ignore[arg-type]  # entry zone above the first mount
+    # the belt ends upstream at the end of the entry zone or behind the
+    # highest fence plate, whichever is higher: a steep fence on the far rail
+    # can be mounted upstream of the first fence (found on the bracket's most
+    # robust design, whose 78.7° right fence stood beyond the belt's end)
+    top = max(entry_y + diam, max(float(np.asarray(o.bounds)[3])  # type: ignore[attr-defined]
+                                  for o in outlines) + c)
+    bottom = y_exit_prev - diam - c
+    shift = -bottom
+    out = []
+    for s, a, pos, L, rmin, poly in placed:  # type: ignore[assignment]
+        pp = np.asarray(poly) + np.array([0.0, shift])
+        out.append(PlacedFence(side=str(s), angle=float(a), position=float(pos) + shift,  # type: ignore[arg-type]
+                               length=float(L), tip_radius=float(rmin),  # type: ignore[arg-type]
+                               exit_angle=exits[str(s)], tip=tip, tip_scale=float(K),
+                               points=_ro(pp)))
+    return BeltLayout(
+        belt_width=float(W),
+        belt_length=float(top + shift),
+        min_belt_width=float(w_min),
+        fences=tuple(out),
+        entry_width=float(entry),
+        entry_y=float(entry_y + shift),
+        part_radius=float(rho),
+        part_width=float(w_hi),
+        clearance=float(c),
+        settle_push=float(P),
+        thickness=float(th),
+        face_reserve=float(face_reserve),
+    )
+
+
+
+def _same(a: BeltLayout, b: BeltLayout) -> None:
+    """The two layouts are equal to the bit (every JSON field and polyline)."""
+    assert a.to_dict() == b.to_dict()
+    assert (a.belt_length, a.entry_y) == (b.belt_length, b.entry_y)
+    for f, g in zip(a.fences, b.fences, strict=True):
+        assert np.array_equal(f.points, g.points)
+
+
+def _compare(lw: LayoutWidths, counts: dict[str, int]) -> None:
+    built: list[int] = []
+    real = LA._outline
+
+    def counting(*args: Any) -> Any:
+        built.append(1)
+        return real(*args)
+
+    LA._outline = counting  # type: ignore[assignment]
+    try:
+        new = lw.place()
+    finally:
+        LA._outline = real  # type: ignore[assignment]
+    _same(new, _former_place(lw))
+    counts["layouts"] += 1
+    counts["fences"] += len(lw.sides)
+    counts["plates"] += len(built)
+
+
+def _candidates(part: Part, model: Any, counts: dict[str, int],
+                belt_width: float | None = None) -> None:
+    try:
+        cands = T.candidate_designs(part, model, belt_width=belt_width)
+    except NoDesignExists:
+        return
+    for c in cands:
+        if c.fits:
+            _compare(c.widths, counts)
+
+
+def test_placement_is_the_former_one_on_the_tradeoff_candidates() -> None:
+    counts = {"layouts": 0, "fences": 0, "plates": 0}
+    models = [T.practical_model(), T.practical_model(0.3),
+              T.practical_model(exit_angle=MEASURED_EXIT_ANGLES, tip_exit_angle=0.0)]
+    for seed in range(20261217, 20261217 + 5):
+        for model in models:
+            _candidates(random_convex_part(20, seed), model, counts)
+    for part in (example_part(), bracket(), pocket()):
+        _candidates(part, models[0], counts)
+        # a wider belt than the narrowest design needs (spare width shared out)
+        w = T.candidate_designs(part, models[0])[0].widths.min_belt_width
+        _candidates(part, models[0], counts, belt_width=1.4 * w)
+    assert counts["layouts"] >= 40
+    # most plates are never built, and some are (the certificates are used
+    # and also refused)
+    assert 0 < counts["plates"] < counts["fences"] / 2, counts
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 10_000), k=st.integers(1, 6), convex=st.booleans(),
+       wide=st.sampled_from([None, 1.0, 1.3, 2.5]), steep=st.booleans())
+def test_placement_is_the_former_one_on_random_designs(seed: int, k: int, convex: bool,
+                                                       wide: float | None,
+                                                       steep: bool) -> None:
+    """Random parts and designs (steep fences on the far rail, which reach
+    upstream of the first mount, and exit angles on both sides of the belt
+    direction), at the smallest and wider belt widths."""
+    rng = np.random.default_rng(seed)
+    part = (random_convex if convex else random_star)(rng, int(rng.integers(4, 10)))
+    design = []
+    for _ in range(k):
+        s = "left" if rng.random() < 0.5 else "right"
+        a = float(rng.uniform(0.03, 0.49 if steep else 0.4)) * PI
+        design.append((s, -a if s == "left" else a))
+    e = float(rng.uniform(-0.02, 0.02))
+    try:
+        lw = layout_widths(part, design, exit_angle=e)
+        if wide is not None:
+            lw = layout_widths(part, design, exit_angle=e, belt_width=wide * lw.min_belt_width)
+    except InvalidInput:
+        return
+    counts = {"layouts": 0, "fences": 0, "plates": 0}
+    _compare(lw, counts)
+
+
+def _monotone(rng: np.random.Generator, n: int) -> np.ndarray:
+    x = np.cumsum(rng.uniform(0.05, 1.0, n)) + rng.uniform(-3.0, 3.0)
+    y = np.cumsum(rng.normal(0.0, 1.0, n)) + rng.uniform(-2.0, 2.0)
+    return np.stack([x, y], axis=1)
+
+
+def test_below_certificate_never_hides_a_drop() -> None:
+    """Random monotone polylines, one moved along y: where the certificate
+    says ``_below`` is 0, it is; and it says so for most pairs that do not
+    cross, while pairs apart that need a drop occur (so a certificate that
+    ignored which one is above would fail here)."""
+    rng = np.random.default_rng(7)
+    said = zero_apart = drop_apart = 0
+    for _ in range(600):
+        up = _monotone(rng, int(rng.integers(2, 12)))
+        lo = _monotone(rng, int(rng.integers(2, 12))) + np.array([0.0, rng.uniform(-9, 9)])
+        box = (float(up[:, 0].min()), float(up[:, 1].min()),
+               float(up[:, 0].max()), float(up[:, 1].max()))
+        d = float(shapely.distance(shapely.linestrings(up), shapely.linestrings(lo)))
+        need = _below(up, lo)
+        shared = min(up[-1, 0], lo[-1, 0]) > max(up[0, 0], lo[0, 0])
+        if _below_is_zero(up, box, lo, d, 1e-9):
+            assert need == 0.0
+            said += 1
+        if d > 1e-6 and shared:
+            zero_apart += need == 0.0
+            drop_apart += need > 0.0
+    assert said == zero_apart > 50 and drop_apart > 50, (said, zero_apart, drop_apart)
