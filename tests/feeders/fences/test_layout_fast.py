@@ -19,6 +19,7 @@ from partfeeder.errors import InvalidInput, NoDesignExists
 from partfeeder.feeders.fences import layout as LA
 from partfeeder.feeders.fences import tradeoff as T
 from partfeeder.feeders.fences.layout import (
+    EXACT_BAND,
     BeltLayout,
     LayoutWidths,
     PlacedFence,
@@ -27,7 +28,6 @@ from partfeeder.feeders.fences.layout import (
     _face_polyline,
     _outline,
     _ro,
-    _separate,
     layout_widths,
 )
 from partfeeder.feeders.fences.model import MEASURED_EXIT_ANGLES
@@ -36,6 +36,63 @@ from partfeeder.geometry.random import random_convex_part
 from partfeeder.io.parts import example_part
 
 PI = math.pi
+
+
+def _former_separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[object],
+              thickness: float, gap: float, width: float) -> tuple[float, object | None]:
+    """The former plate separation, verbatim: every earlier plate built."""
+    import shapely
+
+    arr = np.asarray(outlines, dtype=object)
+    boxes = shapely.bounds(arr) if len(outlines) else np.zeros((0, 4))
+    seen: dict[float, object] = {}
+    first: list[tuple[float, NDArray[np.float64]]] = []
+    band = EXACT_BAND * gap
+
+    def exact(p: float) -> object:
+        o = _outline(local + np.array([0.0, p]), side, thickness, width)
+        seen[p] = o
+        if not first:
+            first.append((p, shapely.get_coordinates(o)))
+        return o
+
+    def check(o: object, slack: float) -> tuple[bool, bool]:
+        """(keeps the gap, a distance within ``slack`` of it)"""
+        # plates whose bounding boxes are gap apart keep the gap: only the
+        # others need the exact distance
+        b = shapely.bounds(o)
+        dx = np.maximum(0.0, np.maximum(boxes[:, 0] - b[2], b[0] - boxes[:, 2]))
+        dy = np.maximum(0.0, np.maximum(boxes[:, 1] - b[3], b[1] - boxes[:, 3]))
+        box = np.hypot(dx, dy)
+        d = shapely.distance(o, arr[box < gap + slack])
+        close = bool(np.any(np.abs(box - gap) <= slack) or np.any(np.abs(d - gap) <= slack))
+        return bool(np.all(d >= gap)), close
+
+    def ok(p: float) -> bool:
+        if not first:
+            return check(exact(p), 0.0)[0]
+        p0, xy = first[0]
+        moved = shapely.polygons(xy + np.array([0.0, p - p0]))
+        good, close = check(moved, band)
+        return check(exact(p), 0.0)[0] if close else good
+
+    if not outlines:
+        return pos, None
+    if ok(pos):
+        return pos, seen[pos]
+    step = max(gap, thickness)
+    bad = pos
+    good = pos - step
+    while not ok(good):
+        bad, step = good, 2 * step
+        good = bad - step
+    while bad - good > 0.01 * max(gap, thickness):
+        mid = 0.5 * (bad + good)
+        if ok(mid):
+            good = mid
+        else:
+            bad = mid
+    return good, seen.get(good)
 
 
 def _former_place(lw: LayoutWidths) -> BeltLayout:
@@ -73,7 +130,7 @@ def _former_place(lw: LayoutWidths) -> BeltLayout:
             drop = max((_below(polys[i], cand) for i in near), default=0.0)  # type: ignore[attr-defined]
             if drop > 0:
                 pos -= drop + c
-            pos, outline = _separate(local, pos, s, outlines, th, c, W)
+            pos, outline = _former_separate(local, pos, s, outlines, th, c, W)
         poly = local + np.array([0.0, pos])
         # the outline the last check built at this mount is the plate's
         outlines.append(_outline(poly, s, th, W) if outline is None else outline)

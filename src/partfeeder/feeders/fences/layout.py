@@ -46,7 +46,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -825,8 +825,10 @@ def _outline(poly: NDArray[np.float64], side: str, thickness: float, width: floa
     return shapely.Polygon(f.outline(thickness, width))
 
 
-def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[object],
-              thickness: float, gap: float, width: float) -> tuple[float, object | None]:
+def _separate(local: NDArray[np.float64], pos: float, side: str,
+              outlines: list[object | None], faces: Sequence[tuple[float, float, float, float]],
+              plate: Callable[[int], object], thickness: float, gap: float,
+              width: float) -> tuple[float, object | None]:
     """Lower a fence (mount ``pos``) until its plate keeps ``gap`` from every
     earlier plate; bisection to a hundredth of the gap.  Returns the mount
     and the plate's outline there (``None`` when it was not built at that
@@ -838,11 +840,29 @@ def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[
     a check whose distances come within ``EXACT_BAND`` gaps of ``gap`` (where
     the rounding of the move could decide it) builds the plate at that mount
     as the first check does, so every decision, and the mount found, is the
-    one of building the plate at every mount."""
+    one of building the plate at every mount.
+
+    The earlier plates are ``outlines`` (``None``: not built yet; ``plate(i)``
+    builds plate ``i``, whose face's bounding box is ``faces[i]``).  A check
+    skips the plates whose bounding boxes are farther than the gap (with its
+    slack) from this plate's; an unbuilt plate lies within its thickness of
+    its face, so one whose face's box, grown by the thickness (and
+    ``partfeeder.tolerance.CERTIFICATE``), is that far is skipped unbuilt,
+    and the others are built when first needed: every check's answer is the
+    one over every plate built."""
     import shapely
 
-    arr = np.asarray(outlines, dtype=object)
-    boxes = shapely.bounds(arr) if len(outlines) else np.zeros((0, 4))
+    n = len(outlines)
+    arr = np.empty(n, dtype=object)
+    boxes = np.zeros((n, 4))
+    grow = thickness * (1 + 1000 * CERTIFICATE)
+    built = np.zeros(n, dtype=bool)
+    for i, o in enumerate(outlines):
+        if o is None:
+            f = faces[i]
+            boxes[i] = (f[0] - grow, f[1] - grow, f[2] + grow, f[3] + grow)
+        else:
+            arr[i], boxes[i], built[i] = o, shapely.bounds(o), True
     seen: dict[float, object] = {}
     first: list[tuple[float, NDArray[np.float64]]] = []
     band = EXACT_BAND * gap
@@ -854,16 +874,28 @@ def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[
             first.append((p, shapely.get_coordinates(o)))
         return o
 
+    def dist(b: NDArray[np.float64]) -> NDArray[np.float64]:
+        dx = np.maximum(0.0, np.maximum(boxes[:, 0] - b[2], b[0] - boxes[:, 2]))
+        dy = np.maximum(0.0, np.maximum(boxes[:, 1] - b[3], b[1] - boxes[:, 3]))
+        return np.asarray(np.hypot(dx, dy))
+
     def check(o: object, slack: float) -> tuple[bool, bool]:
         """(keeps the gap, a distance within ``slack`` of it)"""
         # plates whose bounding boxes are gap apart keep the gap: only the
         # others need the exact distance
         b = shapely.bounds(o)
-        dx = np.maximum(0.0, np.maximum(boxes[:, 0] - b[2], b[0] - boxes[:, 2]))
-        dy = np.maximum(0.0, np.maximum(boxes[:, 1] - b[3], b[1] - boxes[:, 3]))
-        box = np.hypot(dx, dy)
-        d = shapely.distance(o, arr[box < gap + slack])
-        close = bool(np.any(np.abs(box - gap) <= slack) or np.any(np.abs(d - gap) <= slack))
+        box = dist(b)
+        todo = np.flatnonzero(~built & ~(box > gap + slack))
+        if len(todo):
+            for i in todo:
+                arr[i] = plate(int(i))
+                boxes[i] = shapely.bounds(arr[i])
+                built[i] = True
+            box = dist(b)
+        live = built & (box < gap + slack)
+        d = shapely.distance(o, arr[live])
+        near = built & (np.abs(box - gap) <= slack)
+        close = bool(np.any(near) or np.any(np.abs(d - gap) <= slack))
         return bool(np.all(d >= gap)), close
 
     def ok(p: float) -> bool:
@@ -1210,7 +1242,7 @@ def _place(lw: LayoutWidths) -> BeltLayout:
             cb = (float(cand[:, 0].min()), float(cand[:, 1].min()),
                   float(cand[:, 0].max()), float(cand[:, 1].max()))
             if not far(cand, cb, line):
-                pos, outline = _separate(local, pos, s, [plate(i) for i in range(k)], th, c, W)
+                pos, outline = _separate(local, pos, s, outlines, boxes, plate, th, c, W)
         poly = local + np.array([0.0, pos])
         # the outline the last check built at this mount is the plate's
         outlines.append(outline)
