@@ -210,6 +210,17 @@ def _candidates(part: Part, model: Any, counts: dict[str, int],
     for c in cands:
         if c.fits:
             _compare(c.widths, counts)
+            # the widths found with the caches of the whole trade-off warm
+            # (transitions, rotated hulls, tips) are those of cold caches
+            LA._TRANSITIONS.clear()
+            LA._ROTATED.clear()
+            LA._tip.cache_clear()
+            cold = T._widths(c.design, belt_width)
+            assert (cold.widths, cold.X.tolist(), cold.min_belt_width, cold.belt_width) == (
+                c.widths.widths, c.widths.X.tolist(), c.widths.min_belt_width,
+                c.widths.belt_width)
+            assert all(np.array_equal(a[0], b[0]) and a[1] == b[1]
+                       for a, b in zip(cold.tips, c.widths.tips, strict=True))
 
 
 def test_placement_is_the_former_one_on_the_tradeoff_candidates() -> None:

@@ -629,35 +629,61 @@ def contact_ranges(
     q = max(1, int(round(2 * math.pi / period)))
     widths: list[float] = []
     contact: list[tuple[float, float] | None] = [None]
+    if len(_TRANSITIONS) > 4096:
+        _TRANSITIONS.clear()
     for i, side in enumerate(sides):
-        N = (0.0 if side == "left" else math.pi) + exits[side]
         nxt = i + 1 < len(sides)
+        # what one transition gives depends on this fence's side, exit and
+        # orientations and on the next fence's angle only: remembered
+        orient = tuple(float(s0) for s0 in possible[i])
+        a_next = float(angles[i + 1]) if nxt else None
+        key = (hkey, period, side, exits[side], orient, a_next)
+        got = _TRANSITIONS.get(key)
+        if got is None:
+            got = _TRANSITIONS[key] = _transition(part, h, hkey, diam, q, side, exits[side],
+                                                  orient, a_next, period)
+        widths.append(got[0])
         if nxt:
-            a = angles[i + 1]
-            n = np.array([-math.sin(a), math.cos(a)])
-        w = 0.0
-        lo, hi = math.inf, -math.inf
-        for s0 in possible[i]:
-            for j in range(q):
-                psi = N - (float(s0) + j * period)
-                rot = _ROTATED.get((hkey, psi))
-                if rot is None:
-                    c, sn = math.cos(psi), math.sin(psi)
-                    P = h @ np.array([[c, sn], [-sn, c]])
-                    x = P[:, 0]
-                    rot = _ROTATED[(hkey, psi)] = (P, x, float(x.min()), float(x.max()))
-                P, x, x_lo, x_hi = rot
-                w = max(w, x_hi - x_lo)
-                if nxt:
-                    d = P @ n
-                    near = x[d <= d.min() + CONTACT_SLACK * diam]
-                    t = near - x_lo if side == "left" else x_hi - near
-                    lo, hi = min(lo, float(t.min())), max(hi, float(t.max()))
-        widths.append(w if possible[i] else part_widths(part)[1])
-        if nxt:
-            contact.append((lo, hi) if lo <= hi else None)
+            contact.append(got[1])
     return widths, contact
 
+
+def _transition(part: Part, h: NDArray[np.float64], hkey: bytes, diam: float, q: int, side: str,
+                exit_angle: float, orientations: tuple[float, ...], a_next: float | None,
+                period: float) -> tuple[float, tuple[float, float] | None]:
+    """The band width after a fence (``side``, its tip's ``exit_angle``, the
+    part's possible ``orientations`` after it) and the first-contact range
+    on the next fence (angle ``a_next``; ``None``: no next fence, no range)
+    of :func:`contact_ranges`."""
+    N = (0.0 if side == "left" else math.pi) + exit_angle
+    nxt = a_next is not None
+    if a_next is not None:
+        n = np.array([-math.sin(a_next), math.cos(a_next)])
+    w = 0.0
+    lo, hi = math.inf, -math.inf
+    for s0 in orientations:
+        for j in range(q):
+            psi = N - (s0 + j * period)
+            rot = _ROTATED.get((hkey, psi))
+            if rot is None:
+                c, sn = math.cos(psi), math.sin(psi)
+                P = h @ np.array([[c, sn], [-sn, c]])
+                x = P[:, 0]
+                rot = _ROTATED[(hkey, psi)] = (P, x, float(x.min()), float(x.max()))
+            P, x, x_lo, x_hi = rot
+            w = max(w, x_hi - x_lo)
+            if nxt:
+                d = P @ n
+                near = x[d <= d.min() + CONTACT_SLACK * diam]
+                t = near - x_lo if side == "left" else x_hi - near
+                lo, hi = min(lo, float(t.min())), max(hi, float(t.max()))
+    return (w if orientations else part_widths(part)[1],
+            ((lo, hi) if lo <= hi else None) if nxt else None)
+
+
+#: contact_ranges' band width and contact range of one transition, by hull, period,
+#: side, exit angle, orientations and the next fence's angle
+_TRANSITIONS: dict[tuple[object, ...], tuple[float, tuple[float, float] | None]] = {}
 
 #: the part's hull rotated to an exit orientation (contact_ranges), by hull and angle
 _ROTATED: dict[tuple[bytes, float], tuple[NDArray[np.float64], NDArray[np.float64], float,
