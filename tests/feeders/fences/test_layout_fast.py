@@ -29,6 +29,7 @@ from partfeeder.feeders.fences.layout import (
     _outline,
     _ro,
     layout_widths,
+    tip_curve,
 )
 from partfeeder.feeders.fences.model import MEASURED_EXIT_ANGLES
 from partfeeder.geometry import Part
@@ -296,3 +297,67 @@ def test_below_certificate_never_hides_a_drop() -> None:
             zero_apart += need == 0.0
             drop_apart += need > 0.0
     assert said == zero_apart > 50 and drop_apart > 50, (said, zero_apart, drop_apart)
+
+
+def _former_tip_curve(
+    gamma0: float,
+    gamma_exit: float,
+    scale: float,
+    *,
+    kind: str = "tractrix",
+    tip_end: float = LA.TIP_END,
+    n: int = 48,
+) -> tuple[NDArray[np.float64], float]:
+    """The former tip polyline, verbatim (pieces stacked and concatenated)."""
+    if not gamma0 > gamma_exit:
+        raise InvalidInput("a fence tip must turn towards the belt direction (gamma0 > exit)")
+    if scale <= 0:
+        raise InvalidInput("the tip scale must be positive")
+    if kind == "circular":
+        g = np.linspace(gamma0, gamma_exit, n)
+        g[-2] = gamma_exit + 0.01 * (gamma0 - gamma_exit) / n
+        u = scale * (np.cos(g) - math.cos(gamma0))
+        w = scale * (math.sin(gamma0) - np.sin(g))
+        return np.stack([u, w], axis=1), float(scale)
+    if kind != "tractrix":
+        raise InvalidInput(f"unknown tip kind {kind!r} (tractrix or circular)")
+    gm = min(max(tip_end, gamma_exit), gamma0)
+    pts = [np.zeros((1, 2))]
+    if gm < gamma0:
+        # parametrise by s = ln tan(g/2) (uniform in downstream distance)
+        s0, s1 = math.log(math.tan(gamma0 / 2)), math.log(math.tan(gm / 2))
+        s = np.linspace(s0, s1, max(2, (2 * n) // 3))
+        # a short last chord, so the polyline ends along the end tangent
+        s = np.insert(s, len(s) - 1, s1 - 0.01 * (s1 - s0) / len(s))
+        g = 2 * np.arctan(np.exp(s))
+        u = scale * (math.sin(gamma0) - np.sin(g))
+        w = scale * (s[0] - s + math.cos(gamma0) - np.cos(g))
+        pts.append(np.stack([u, w], axis=1)[1:])
+    end = pts[-1][-1]
+    radius = scale / math.tan(gm) if gm < LA.HALF_PI else scale
+    if gamma_exit < gm:
+        R = radius
+        g = np.linspace(gm, gamma_exit, max(2, n - len(np.concatenate(pts))))[1:]
+        g = np.insert(g, len(g) - 1, gamma_exit + 0.005 * (gm - gamma_exit))
+        u = end[0] + R * (np.cos(g) - math.cos(gm))
+        w = end[1] + R * (math.sin(gm) - np.sin(g))
+        pts.append(np.stack([u, w], axis=1))
+    min_r = scale / math.tan(gamma0) if gamma0 < LA.HALF_PI else scale
+    return np.concatenate(pts), float(min(min_r, radius))
+
+
+
+@settings(max_examples=300, deadline=None)
+@given(g0=st.floats(0.01, LA.HALF_PI), frac=st.floats(0.0, 1.0), scale=st.floats(0.1, 50.0),
+       tip_end=st.sampled_from([LA.TIP_END, 0.05, 1.0]), n=st.sampled_from([48, 48, 10, 3, 100]),
+       kind=st.sampled_from(["tractrix", "tractrix", "circular"]),
+       exit_=st.sampled_from([None, 0.0, 0.004, -0.004, 0.03]))
+def test_tip_curve_is_the_former_one(g0: float, frac: float, scale: float, tip_end: float,
+                                     n: int, kind: str, exit_: float | None) -> None:
+    """The tip written into one array is the former stacked one, to the bit."""
+    ge = exit_ if exit_ is not None else -0.5 + frac * (g0 + 0.5)
+    if not g0 > ge:
+        return
+    a, ra = _former_tip_curve(g0, ge, scale, kind=kind, tip_end=tip_end, n=n)
+    b, rb = tip_curve(g0, ge, scale, kind=kind, tip_end=tip_end, n=n)
+    assert a.shape == b.shape and a.tobytes() == b.tobytes() and ra == rb

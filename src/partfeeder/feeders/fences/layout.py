@@ -204,28 +204,46 @@ def tip_curve(
     if kind != "tractrix":
         raise InvalidInput(f"unknown tip kind {kind!r} (tractrix or circular)")
     gm = min(max(tip_end, gamma_exit), gamma0)
-    pts = [np.zeros((1, 2))]
+    # the points are written into one array (the tractrix after the start,
+    # then the closing arc), each coordinate by the same numpy operations on
+    # the same arrays as stacking and concatenating the pieces
+    m = 0  # tractrix points after the start
     if gm < gamma0:
         # parametrise by s = ln tan(g/2) (uniform in downstream distance)
         s0, s1 = math.log(math.tan(gamma0 / 2)), math.log(math.tan(gm / 2))
-        s = np.linspace(s0, s1, max(2, (2 * n) // 3))
+        sl = np.linspace(s0, s1, max(2, (2 * n) // 3))
         # a short last chord, so the polyline ends along the end tangent
-        s = np.insert(s, len(s) - 1, s1 - 0.01 * (s1 - s0) / len(s))
+        s = np.empty(len(sl) + 1)
+        s[:-2] = sl[:-1]
+        s[-2] = s1 - 0.01 * (s1 - s0) / len(sl)
+        s[-1] = sl[-1]
         g = 2 * np.arctan(np.exp(s))
-        u = scale * (math.sin(gamma0) - np.sin(g))
-        w = scale * (s[0] - s + math.cos(gamma0) - np.cos(g))
-        pts.append(np.stack([u, w], axis=1)[1:])
-    end = pts[-1][-1]
+        tu = scale * (math.sin(gamma0) - np.sin(g))
+        tw = scale * (s[0] - s + math.cos(gamma0) - np.cos(g))
+        m = len(s) - 1
     radius = scale / math.tan(gm) if gm < HALF_PI else scale
+    k = 0  # arc points
     if gamma_exit < gm:
         R = radius
-        g = np.linspace(gm, gamma_exit, max(2, n - len(np.concatenate(pts))))[1:]
-        g = np.insert(g, len(g) - 1, gamma_exit + 0.005 * (gm - gamma_exit))
-        u = end[0] + R * (np.cos(g) - math.cos(gm))
-        w = end[1] + R * (math.sin(gm) - np.sin(g))
-        pts.append(np.stack([u, w], axis=1))
+        gl = np.linspace(gm, gamma_exit, max(2, n - (1 + m)))
+        g = np.empty(len(gl))
+        g[:-2] = gl[1:-1]
+        g[-2] = gamma_exit + 0.005 * (gm - gamma_exit)
+        g[-1] = gl[-1]
+        eu, ew = (tu[-1], tw[-1]) if m else (0.0, 0.0)
+        au = eu + R * (np.cos(g) - math.cos(gm))
+        aw = ew + R * (math.sin(gm) - np.sin(g))
+        k = len(g)
+    pts = np.empty((1 + m + k, 2))
+    pts[0] = 0.0
+    if m:
+        pts[1:1 + m, 0] = tu[1:]
+        pts[1:1 + m, 1] = tw[1:]
+    if k:
+        pts[1 + m:, 0] = au
+        pts[1 + m:, 1] = aw
     min_r = scale / math.tan(gamma0) if gamma0 < HALF_PI else scale
-    return np.concatenate(pts), float(min(min_r, radius))
+    return pts, float(min(min_r, radius))
 
 
 @functools.lru_cache(maxsize=512)
