@@ -6,6 +6,7 @@ The former placement is kept here verbatim as the reference."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -28,7 +29,9 @@ from partfeeder.feeders.fences.layout import (
     _face_polyline,
     _outline,
     _ro,
+    contact_ranges,
     layout_widths,
+    part_widths,
     tip_curve,
 )
 from partfeeder.feeders.fences.model import MEASURED_EXIT_ANGLES
@@ -361,3 +364,84 @@ def test_tip_curve_is_the_former_one(g0: float, frac: float, scale: float, tip_e
     a, ra = _former_tip_curve(g0, ge, scale, kind=kind, tip_end=tip_end, n=n)
     b, rb = tip_curve(g0, ge, scale, kind=kind, tip_end=tip_end, n=n)
     assert a.shape == b.shape and a.tobytes() == b.tobytes() and ra == rb
+
+
+_FORMER_ROTATED: dict[tuple[bytes, float], Any] = {}
+
+
+def _former_contact_ranges(
+    part: Part,
+    sides: Sequence[str],
+    angles: Sequence[float],
+    possible: Sequence[Sequence[float]],
+    period: float,
+    exits: dict[str, float],
+) -> tuple[list[float], list[tuple[float, float] | None]]:
+    """The former contact ranges, verbatim (one orientation at a time)."""
+    h = np.asarray(part.hull, dtype=np.float64) - np.asarray(part.center_of_mass)
+    diam = part_widths(part)[2]
+    hkey = h.tobytes()
+    if len(_FORMER_ROTATED) > 4096:
+        _FORMER_ROTATED.clear()
+    q = max(1, int(round(2 * math.pi / period)))
+    widths: list[float] = []
+    contact: list[tuple[float, float] | None] = [None]
+    for i, side in enumerate(sides):
+        N = (0.0 if side == "left" else math.pi) + exits[side]
+        nxt = i + 1 < len(sides)
+        if nxt:
+            a = angles[i + 1]
+            n = np.array([-math.sin(a), math.cos(a)])
+        w = 0.0
+        lo, hi = math.inf, -math.inf
+        for s0 in possible[i]:
+            for j in range(q):
+                psi = N - (float(s0) + j * period)
+                rot = _FORMER_ROTATED.get((hkey, psi))
+                if rot is None:
+                    c, sn = math.cos(psi), math.sin(psi)
+                    P = h @ np.array([[c, sn], [-sn, c]])
+                    x = P[:, 0]
+                    rot = _FORMER_ROTATED[(hkey, psi)] = (P, x, float(x.min()), float(x.max()))
+                P, x, x_lo, x_hi = rot
+                w = max(w, x_hi - x_lo)
+                if nxt:
+                    d = P @ n
+                    near = x[d <= d.min() + LA.CONTACT_SLACK * diam]
+                    t = near - x_lo if side == "left" else x_hi - near
+                    lo, hi = min(lo, float(t.min())), max(hi, float(t.max()))
+        widths.append(w if possible[i] else part_widths(part)[1])
+        if nxt:
+            contact.append((lo, hi) if lo <= hi else None)
+    return widths, contact
+
+
+#: the part's hull rotated to an exit orientation (contact_ranges), by hull and angle
+
+
+@settings(max_examples=80, deadline=None)
+@given(seed=st.integers(0, 10_000), k=st.integers(1, 6), convex=st.booleans(),
+       q=st.sampled_from([1, 1, 2, 3, 4]), e=st.sampled_from([0.0, 0.004, -0.02]))
+def test_contact_ranges_are_the_former_ones(seed: int, k: int, convex: bool, q: int,
+                                            e: float) -> None:
+    """All exit orientations of a transition at once (stacked hulls) give the
+    former one-at-a-time widths and contact ranges, to the bit, with warm
+    and cold caches."""
+    rng = np.random.default_rng(seed)
+    part = (random_convex if convex else random_star)(rng, int(rng.integers(3, 14)))
+    sides, angles = [], []
+    for _ in range(k):
+        s = "left" if rng.random() < 0.5 else "right"
+        a = float(rng.uniform(0.03, 0.47)) * PI
+        sides.append(s)
+        angles.append(-a if s == "left" else a)
+    period = 2 * PI / q
+    pool = [float(x) for x in rng.uniform(0, period, 6)]
+    possible = [[pool[j] for j in rng.choice(6, int(rng.integers(0, 5)), replace=False)]
+                for _ in range(k)]
+    exits = {"left": e, "right": -e}
+    for _ in range(2):
+        assert contact_ranges(part, sides, angles, possible, period, exits) == \
+            _former_contact_ranges(part, sides, angles, possible, period, exits)
+        LA._TRANSITIONS.clear()
+        LA._EXIT_HULLS.clear()

@@ -672,13 +672,50 @@ def _transition(part: Part, h: NDArray[np.float64], hkey: bytes, diam: float, q:
     """The band width after a fence (``side``, its tip's ``exit_angle``, the
     part's possible ``orientations`` after it) and the first-contact range
     on the next fence (angle ``a_next``; ``None``: no next fence, no range)
-    of :func:`contact_ranges`."""
+    of :func:`contact_ranges`.
+
+    The part's hull in every exit orientation (one array, kept per fence
+    side, exit and orientations: :func:`_exit_hulls`) is measured along the
+    next fence's normal at once; the first contact of each orientation is
+    the lowest vertex and those within ``CONTACT_SLACK`` diameters of it
+    (minima and maxima are exact, and each coordinate is the product of the
+    same arrays as one orientation at a time)."""
+    Ps, X, x_lo, x_hi, w = _exit_hulls(h, hkey, q, side, exit_angle, orientations, period)
+    if not orientations:
+        w = part_widths(part)[1]
+    if a_next is None or not len(Ps):
+        return w, None
+    n = np.array([-math.sin(a_next), math.cos(a_next)])
+    D = Ps @ n  # (orientations, vertices): each row the product P @ n of its hull
+    near = D <= (D.min(axis=1) + CONTACT_SLACK * diam)[:, None]
+    n_lo = np.where(near, X, math.inf).min(axis=1)
+    n_hi = np.where(near, X, -math.inf).max(axis=1)
+    if side == "left":
+        lo, hi = float((n_lo - x_lo).min()), float((n_hi - x_lo).max())
+    else:
+        lo, hi = float((x_hi - n_hi).min()), float((x_hi - n_lo).max())
+    return w, ((lo, hi) if lo <= hi else None)
+
+
+def _exit_hulls(h: NDArray[np.float64], hkey: bytes, q: int, side: str, exit_angle: float,
+                orientations: tuple[float, ...], period: float) -> tuple[
+                    NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                    NDArray[np.float64], float]:
+    """The part's hull (centred on its centre of mass) rotated to each
+    orientation it can leave a fence in, and each copy on the period's
+    circle: the stacked hulls, their across-belt coordinates, the least and
+    greatest of each, and the largest width (remembered)."""
+    key = (hkey, period, side, exit_angle, orientations)
+    got = _EXIT_HULLS.get(key)
+    if got is not None:
+        return got
+    if len(_EXIT_HULLS) > 4096:
+        _EXIT_HULLS.clear()
     N = (0.0 if side == "left" else math.pi) + exit_angle
-    nxt = a_next is not None
-    if a_next is not None:
-        n = np.array([-math.sin(a_next), math.cos(a_next)])
+    Ps: list[NDArray[np.float64]] = []
+    lo: list[float] = []
+    hi: list[float] = []
     w = 0.0
-    lo, hi = math.inf, -math.inf
     for s0 in orientations:
         for j in range(q):
             psi = N - (s0 + j * period)
@@ -690,13 +727,18 @@ def _transition(part: Part, h: NDArray[np.float64], hkey: bytes, diam: float, q:
                 rot = _ROTATED[(hkey, psi)] = (P, x, float(x.min()), float(x.max()))
             P, x, x_lo, x_hi = rot
             w = max(w, x_hi - x_lo)
-            if nxt:
-                d = P @ n
-                near = x[d <= d.min() + CONTACT_SLACK * diam]
-                t = near - x_lo if side == "left" else x_hi - near
-                lo, hi = min(lo, float(t.min())), max(hi, float(t.max()))
-    return (w if orientations else part_widths(part)[1],
-            ((lo, hi) if lo <= hi else None) if nxt else None)
+            Ps.append(P)
+            lo.append(x_lo)
+            hi.append(x_hi)
+    st = np.stack(Ps) if Ps else np.zeros((0, len(h), 2))
+    got = _EXIT_HULLS[key] = (st, st[:, :, 0], np.array(lo), np.array(hi), w)
+    return got
+
+
+#: the hulls of _exit_hulls, by hull, period, side, exit angle and orientations
+_EXIT_HULLS: dict[tuple[object, ...], tuple[NDArray[np.float64], NDArray[np.float64],
+                                            NDArray[np.float64], NDArray[np.float64],
+                                            float]] = {}
 
 
 #: contact_ranges' band width and contact range of one transition, by hull, period,
