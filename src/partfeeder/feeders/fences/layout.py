@@ -477,6 +477,13 @@ class LayoutWidths:
         """The :class:`BeltLayout` (:func:`layout_fences`)."""
         return _place(self)
 
+    def placed_belt_length(self) -> float:
+        """``place().belt_length``, from the same placement without building
+        the layout's fences (what the fence trade-off's table needs of a
+        design that is not built)."""
+        _, _, top, shift = _mounts(self)
+        return float(top + shift)
+
     def belt_length_floor(self) -> float:
         """A lower bound on ``place().belt_length``, without placing the fences.
 
@@ -1225,12 +1232,17 @@ def _face_polyline(side: str, angle: float, tip: NDArray[np.float64], x: float,
     rail = 0.0 if side == "left" else belt_width
     ca, sa = math.cos(angle), abs(math.sin(angle))
     L = (abs(x - rail) - float(tip[-1, 0])) / ca
-    start = np.array([rail + sgn * L * ca, -L * sa])
-    tip_w = np.stack([start[0] + sgn * tip[:, 0], start[1] - tip[:, 1]], axis=1)
-    return np.concatenate([[[rail, 0.0]], tip_w]), sgn, L
+    out = np.empty((len(tip) + 1, 2))
+    out[0] = (rail, 0.0)
+    out[1:, 0] = (rail + sgn * L * ca) + sgn * tip[:, 0]
+    out[1:, 1] = (-L * sa) - tip[:, 1]
+    return out, sgn, L
 
-def _place(lw: LayoutWidths) -> BeltLayout:
-    """The second stage of :func:`layout_fences`: the fences placed along the belt.
+def _mounts(lw: LayoutWidths) -> tuple[list[list[object]], float, float, float]:
+    """The fences' mounts along the belt: per fence ``[side, angle, mount,
+    face length, tip radius, face polyline]`` (mounts and polylines before
+    the shift that puts the layout's downstream end at ``y = 0``), the entry
+    zone's lower edge, the belt's upstream end, and the shift.
 
     Each fence after the first is mounted a part diameter plus the clearance
     below the previous tip's end (raised by the band's reach onto its face),
@@ -1251,18 +1263,15 @@ def _place(lw: LayoutWidths) -> BeltLayout:
     """
     import shapely
 
-    sides, angles, exits, tips, widths, X = (lw.sides, lw.angles, lw.exits, lw.tips,
-                                             lw.widths, lw.X)
-    w_min, W, rho, w_hi, diam = lw.min_belt_width, lw.belt_width, lw.rho, lw.w_hi, lw.diam
-    c, entry, th, K, P, face_reserve, tip = (lw.c, lw.entry, lw.th, lw.K, lw.P,
-                                             lw.face_reserve, lw.tip)
+    sides, angles, tips, widths, X = lw.sides, lw.angles, lw.tips, lw.widths, lw.X
+    W, diam, c, entry, th = lw.belt_width, lw.diam, lw.c, lw.entry, lw.th
     need = c * (1 + CERTIFICATE) + ROUNDING * diam  # what the plates' distance must exceed
     grow = th * (1 + 1000 * CERTIFICATE)  # a plate's reach from its face, with room to spare
     apart = CERTIFICATE * diam  # faces this far apart do not cross, in floating point too
 
     placed: list[list[object]] = []
     polys: list[NDArray[np.float64]] = []
-    lines: list[object] = []  # the faces as shapely lines
+    lines: list[object | None] = []  # the faces as shapely lines, built when needed
     mono: list[bool] = []  # whether each face runs monotonically across the belt
     outlines: list[object | None] = []  # the plates, built when needed
     boxes: list[tuple[float, float, float, float]] = []  # (min x, min y, max x, max y) of polys
@@ -1273,19 +1282,23 @@ def _place(lw: LayoutWidths) -> BeltLayout:
             o = outlines[i] = _outline(polys[i], sides[i], th, W)
         return o
 
-    def far(cand: NDArray[np.float64], cb: tuple[float, float, float, float],
-            line: object | None) -> bool:
-        """Whether the face ``cand`` is certified to keep its plate the gap
-        from every earlier plate."""
+    def line(i: int) -> object:
+        ln = lines[i]
+        if ln is None:
+            ln = lines[i] = shapely.linestrings(polys[i])
+        return ln
+
+    def far(cb: tuple[float, float, float, float], ln: object) -> bool:
+        """Whether the face ``ln`` (bounding box ``cb``) is certified to keep
+        its plate the gap from every earlier plate."""
         close = []
         for i, b in enumerate(boxes):
             dx = max(0.0, b[0] - cb[2], cb[0] - b[2])
             dy = max(0.0, b[1] - cb[3], cb[1] - b[3])
             if not math.hypot(dx, dy) - 2 * grow > need:
-                close.append(lines[i])  # else the faces' boxes are farther apart
+                close.append(line(i))  # else the faces' boxes are farther apart
         if not close:
             return True
-        ln = shapely.linestrings(cand) if line is None else line
         d = shapely.distance(ln, close)
         return bool(np.all(d - 2 * grow > need))
 
@@ -1295,9 +1308,14 @@ def _place(lw: LayoutWidths) -> BeltLayout:
         rmin = tips[k][1]
         # polyline with mount at y = 0, then shifted to its position
         local, sgn, L = _face_polyline(s, a, tips[k][0], X[k], W)
+        # its bounding box; moved along the belt, the box's ends move with it
+        # exactly (rounding is monotone: the least and greatest stay so)
+        lx0, ly0 = (float(v) for v in local.min(axis=0))
+        lx1, ly1 = (float(v) for v in local.max(axis=0))
         ca, sa = math.cos(a), abs(math.sin(a))
         mono.append(bool(np.all(sgn * np.diff(local[:, 0]) > 0)))
         outline = None
+        ln: object | None = None  # this face's line at pos, when built
         if k == 0:
             pos = 0.0
         else:
@@ -1307,16 +1325,14 @@ def _place(lw: LayoutWidths) -> BeltLayout:
             cand = local + np.array([0.0, pos])
             # only plates not already above it and sharing abscissae can
             # push it down (_below is 0 for the others)
-            bb = np.asarray(boxes)
-            low = np.flatnonzero((bb[:, 1] < cand[:, 1].max()) & (bb[:, 2] >= cand[:, 0].min())
-                                 & (bb[:, 0] <= cand[:, 0].max()))
-            line = None
-            exact = list(low)
-            if len(low) and mono[k]:
+            top_k = ly1 + pos
+            low = [i for i, b in enumerate(boxes) if b[1] < top_k and b[2] >= lx0 and b[0] <= lx1]
+            exact = low
+            if low and mono[k]:
                 # faces apart, both monotone, this one below at one shared
                 # abscissa: below at every one (_below is 0)
-                line = shapely.linestrings(cand)
-                d = shapely.distance(line, [lines[i] for i in low])
+                ln = shapely.linestrings(cand)
+                d = shapely.distance(ln, [line(i) for i in low])
                 exact = [i for i, di in zip(low, d, strict=True)
                          if not (mono[i] and _below_is_zero(polys[i], boxes[i], cand, float(di),
                                                             apart))]
@@ -1324,18 +1340,18 @@ def _place(lw: LayoutWidths) -> BeltLayout:
             if drop > 0:
                 pos -= drop + c
                 cand = local + np.array([0.0, pos])
-                line = None
-            cb = (float(cand[:, 0].min()), float(cand[:, 1].min()),
-                  float(cand[:, 0].max()), float(cand[:, 1].max()))
-            if not far(cand, cb, line):
+                ln = None
+            if ln is None:
+                ln = shapely.linestrings(cand)
+            if not far((lx0, ly0 + pos, lx1, ly1 + pos), ln):
                 pos, outline = _separate(local, pos, s, outlines, boxes, plate, th, c, W)
+                ln = None
         poly = local + np.array([0.0, pos])
         # the outline the last check built at this mount is the plate's
         outlines.append(outline)
         polys.append(poly)
-        lines.append(shapely.linestrings(poly))
-        boxes.append((float(poly[:, 0].min()), float(poly[:, 1].min()),
-                      float(poly[:, 0].max()), float(poly[:, 1].max())))
+        lines.append(ln)
+        boxes.append((lx0, ly0 + pos, lx1, ly1 + pos))
         placed.append([s, a, pos, L, rmin, poly])
         y_exit_prev = float(poly[-1, 1])
         xe = float(poly[-1, 0])
@@ -1354,6 +1370,14 @@ def _place(lw: LayoutWidths) -> BeltLayout:
                                    for i in ends), default=-math.inf) + c)
     bottom = y_exit_prev - diam - c
     shift = -bottom
+    return placed, float(entry_y), float(top), float(shift)
+
+
+def _place(lw: LayoutWidths) -> BeltLayout:
+    """The second stage of :func:`layout_fences`: the fences placed along the
+    belt (:func:`_mounts`)."""
+    exits, K, tip = lw.exits, lw.K, lw.tip
+    placed, entry_y, top, shift = _mounts(lw)
     out = []
     for s, a, pos, L, rmin, poly in placed:  # type: ignore[assignment]
         pp = np.asarray(poly) + np.array([0.0, shift])
@@ -1362,18 +1386,18 @@ def _place(lw: LayoutWidths) -> BeltLayout:
                                exit_angle=exits[str(s)], tip=tip, tip_scale=float(K),
                                points=_ro(pp)))
     return BeltLayout(
-        belt_width=float(W),
+        belt_width=float(lw.belt_width),
         belt_length=float(top + shift),
-        min_belt_width=float(w_min),
+        min_belt_width=float(lw.min_belt_width),
         fences=tuple(out),
-        entry_width=float(entry),
+        entry_width=float(lw.entry),
         entry_y=float(entry_y + shift),
-        part_radius=float(rho),
-        part_width=float(w_hi),
-        clearance=float(c),
-        settle_push=float(P),
-        thickness=float(th),
-        face_reserve=float(face_reserve),
+        part_radius=float(lw.rho),
+        part_width=float(lw.w_hi),
+        clearance=float(lw.c),
+        settle_push=float(lw.P),
+        thickness=float(lw.th),
+        face_reserve=float(lw.face_reserve),
     )
 
 
