@@ -346,10 +346,10 @@ def test_the_lazy_order_is_the_whole_key_order_on_ties(data: st.DataObject) -> N
             placed.append(i)
             return lay
 
-        # no certified length without placing: every length asked for is a placement
+        # every belt length asked for counts as a placement
         new.append(T.Candidate(d, f"c{i}", mm, None, 1.0, None,
                                SimpleNamespace(min_belt_width=w, belt_width=w, place=place,
-                                               unplaced_belt_length=lambda: None)))
+                                               placed_belt_length=lambda p=place: p().belt_length)))
         old.append(OldCandidate(d, lay, f"c{i}", mm, 1.0))
     fast = T.order(new, T.DEFAULT_MIN_MARGIN)
     ref = old_order(old, T.DEFAULT_MIN_MARGIN)
@@ -467,50 +467,63 @@ def test_the_lazy_pareto_front_on_random_parts(seed: int, convex: bool, mu: floa
     _pareto_both_ways(part, T.practical_model(mu))
 
 
-def _unplaced_lengths_are_placed_ones(part: Part, model: FenceModel,
-                                      belt_width: float | None = None) -> tuple[int, int]:
-    """Every belt length certified without placing the plates is the placed
-    layout's, to the bit.  Returns (candidates, certified)."""
+def _lengths_are_the_placed_ones(part: Part, model: FenceModel,
+                                 belt_width: float | None = None) -> tuple[int, int]:
+    """Every belt length the table takes without building the layout
+    (``placed_belt_length``) is the placed layout's, to the bit, and at
+    least the floor.  Returns (candidates, those that built no plate)."""
+    from partfeeder.feeders.fences import layout as LA
+
     try:
         cands = T.candidate_designs(part, model, belt_width=belt_width)
     except NoDesignExists:
         return 0, 0
-    n = ok = 0
+    n = bare = 0
+    real = LA._outline
     for c in cands:
         if not c.fits:
             continue
-        u = c.widths.unplaced_belt_length()
-        assert c.belt_length_floor <= c.widths.place().belt_length
-        if u is not None:
-            assert u == c.widths.place().belt_length, (c.label, c.n_fences)
-            ok += 1
+        built: list[int] = []
+
+        def counting(*args: Any, built: list[int] = built) -> Any:
+            built.append(1)
+            return real(*args)
+
+        LA._outline = counting  # type: ignore[assignment]
+        try:
+            u = c.widths.placed_belt_length()
+        finally:
+            LA._outline = real  # type: ignore[assignment]
+        assert u == c.widths.place().belt_length, (c.label, c.n_fences)
+        assert c.belt_length_floor <= u
+        bare += not built
         n += 1
-    return n, ok
+    return n, bare
 
 
-def test_unplaced_belt_lengths_are_the_placed_ones() -> None:
+def test_table_belt_lengths_are_the_placed_ones() -> None:
     from partfeeder.feeders.fences.model import MEASURED_EXIT_ANGLES
 
-    n = ok = 0
+    n = bare = 0
     models = [T.practical_model(), T.practical_model(0.3),
               T.practical_model(exit_angle=MEASURED_EXIT_ANGLES, tip_exit_angle=0.0)]
     for seed in range(20261217, 20261217 + 6):
         for model in models:
-            a, b = _unplaced_lengths_are_placed_ones(random_convex_part(20, seed), model)
-            n, ok = n + a, ok + b
+            a, b = _lengths_are_the_placed_ones(random_convex_part(20, seed), model)
+            n, bare = n + a, bare + b
     for part in (example_part(), bracket(), pocket()):
-        a, b = _unplaced_lengths_are_placed_ones(part, models[0])
-        n, ok = n + a, ok + b
+        a, b = _lengths_are_the_placed_ones(part, models[0])
+        n, bare = n + a, bare + b
         # on a wider belt than the narrowest design needs (spare width shared out)
         wide = 1.3 * belt_layout(design_fences(part, models[0])).min_belt_width
-        a, b = _unplaced_lengths_are_placed_ones(part, models[0], belt_width=wide)
-        n, ok = n + a, ok + b
-    assert n >= 40 and 0 < ok < n  # some certified, some placed
+        a, b = _lengths_are_the_placed_ones(part, models[0], belt_width=wide)
+        n, bare = n + a, bare + b
+    assert n >= 40 and 0 < bare < n  # some without a plate built, some with
 
 
 @settings(max_examples=15, deadline=None)
 @given(seed=st.integers(0, 10_000), convex=st.booleans(), mu=st.sampled_from([0.0, 0.2]))
-def test_unplaced_belt_lengths_on_random_parts(seed: int, convex: bool, mu: float) -> None:
+def test_table_belt_lengths_on_random_parts(seed: int, convex: bool, mu: float) -> None:
     rng = np.random.default_rng(seed)
     part = (random_convex if convex else random_star)(rng, int(rng.integers(5, 12)))
-    _unplaced_lengths_are_placed_ones(part, T.practical_model(mu))
+    _lengths_are_the_placed_ones(part, T.practical_model(mu))

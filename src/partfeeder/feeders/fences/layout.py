@@ -522,94 +522,6 @@ class LayoutWidths:
         bottom = y_exit_prev - diam - c
         return float(top + -bottom)
 
-    def unplaced_belt_length(self) -> float | None:
-        """``place().belt_length`` when it can be certified without placing
-        the plates, else ``None``.
-
-        :meth:`belt_length_floor`'s chain of mounts is the placement's
-        exactly when nothing lowers a fence: no earlier face reaches below
-        its polyline (:func:`_below`, computed as the placement does) and its
-        plate keeps the gap from every earlier plate at the first mount
-        tried, and when the entry zone, not a plate, ends the belt upstream.
-        (Two faces apart that both run monotonically across the belt lie
-        one above the other wherever they share abscissae, so one abscissa
-        tells whether :func:`_below` would lower the fence.)
-        The plates are never built here: a plate lies within its thickness
-        of its face, so faces (polylines: GEOS's distance of the lines, 0
-        where they cross) farther apart than the gap plus both thicknesses
-        (with the relative margin ``partfeeder.tolerance.CERTIFICATE``), or
-        whose boxes are, keep the gap, and a plate's top is at most its
-        face's plus the thickness.  When all of this holds the length is the
-        one the placement computes, the same floats in the same order (the
-        tests compare them on random designs); otherwise ``None`` and the
-        caller places the layout.
-        """
-        sides, angles, tips, widths, X = self.sides, self.angles, self.tips, self.widths, self.X
-        W, diam, c, th = self.belt_width, self.diam, self.c, self.th
-        need = c * (1 + CERTIFICATE) + ROUNDING * diam  # what the plates' distance must exceed
-        grow = th * (1 + 1000 * CERTIFICATE)  # the plates' buffers, with room to spare
-        import shapely
-
-        polys: list[NDArray[np.float64]] = []
-        lines = np.empty(0, dtype=object)  # the faces as shapely lines
-        mono: list[bool] = []  # whether each face runs monotonically across the belt
-        boxes: list[tuple[float, float, float, float]] = []
-        y_exit_prev = 0.0
-        band_prev = (0.0, self.entry) if sides[0] == "left" else (W - self.entry, W)
-        top_plate = -math.inf
-        for k, (s, a) in enumerate(zip(sides, angles, strict=True)):
-            local, sgn, L = _face_polyline(s, a, tips[k][0], X[k], W)
-            ca, sa = math.cos(a), abs(math.sin(a))
-            steps = sgn * np.diff(local[:, 0])
-            mono.append(bool(np.all(steps > 0)))
-            if k == 0:
-                pos = 0.0
-            else:
-                lo_b, hi_b = band_prev
-                near = lo_b if s == "left" else W - hi_b
-                pos = y_exit_prev - diam - c + max(near, 0.0) * sa / ca
-                cand = local + np.array([0.0, pos])
-                cb = (float(cand[:, 0].min()), float(cand[:, 1].min()),
-                      float(cand[:, 0].max()), float(cand[:, 1].max()))
-                close = []
-                for i, b in enumerate(boxes):
-                    dx = max(0.0, b[0] - cb[2], cb[0] - b[2])
-                    dy = max(0.0, b[1] - cb[3], cb[1] - b[3])
-                    if not math.hypot(dx, dy) - 2 * grow > need:
-                        close.append(i)  # else the faces' boxes are farther apart
-                if close:
-                    # the faces' distance (0 where they cross), GEOS's
-                    d = shapely.distance(shapely.linestrings(cand), lines[close])
-                    if not np.all(d - 2 * grow > need):
-                        return None  # the plates may come closer than the gap
-                # the faces are now apart (no crossing): an earlier face the
-                # placement checks (not above it, sharing abscissae) lowers
-                # it unless it lies above it at one shared abscissa (both
-                # faces run monotonically across the belt)
-                for i, b in enumerate(boxes):
-                    if b[1] < cb[3] and b[2] >= cb[0] and b[0] <= cb[2]:
-                        x0, x1 = max(b[0], cb[0]), min(b[2], cb[2])
-                        if not (mono[i] and mono[k] and x1 - x0 > CERTIFICATE * diam):
-                            return None
-                        xm = 0.5 * (x0 + x1)
-                        if not _y_at(cand, xm) < _y_at(polys[i], xm):
-                            return None  # the placement lowers this fence
-            poly = local + np.array([0.0, pos])
-            polys.append(poly)
-            lines = np.append(lines, shapely.linestrings(poly))
-            boxes.append((float(poly[:, 0].min()), float(poly[:, 1].min()),
-                          float(poly[:, 0].max()), float(poly[:, 1].max())))
-            top_plate = max(top_plate, boxes[-1][3] + grow)
-            y_exit_prev = float(poly[-1, 1])
-            xe = float(poly[-1, 0])
-            band_prev = (xe, xe + widths[k]) if s == "left" else (xe - widths[k], xe)
-        entry_y = 0.0 + c
-        if not top_plate + c < entry_y + diam - CERTIFICATE * diam:
-            return None  # a plate may end the belt upstream
-        top = entry_y + diam
-        bottom = y_exit_prev - diam - c
-        return float(top + -bottom)
-
 
 #: a hull vertex within this many part diameters of the first contact (along
 #: the fence normal) may touch first: an edge within about 3° of the fence
@@ -918,6 +830,14 @@ def _outline(poly: NDArray[np.float64], side: str, thickness: float, width: floa
     return shapely.Polygon(f.outline(thickness, width))
 
 
+def _bounds(geom: object) -> tuple[float, float, float, float]:
+    """A shapely geometry's bounding box as Python floats."""
+    import shapely
+
+    b = shapely.bounds(geom).tolist()
+    return b[0], b[1], b[2], b[3]
+
+
 def _separate(local: NDArray[np.float64], pos: float, side: str,
               outlines: list[object | None], faces: Sequence[tuple[float, float, float, float]],
               plate: Callable[[int], object], thickness: float, gap: float,
@@ -946,58 +866,71 @@ def _separate(local: NDArray[np.float64], pos: float, side: str,
     import shapely
 
     n = len(outlines)
-    arr = np.empty(n, dtype=object)
-    boxes = np.zeros((n, 4))
+    arr: list[object | None] = list(outlines)
     grow = thickness * (1 + 1000 * CERTIFICATE)
-    built = np.zeros(n, dtype=bool)
+    # the plates' bounding boxes; an unbuilt plate's: its face's, grown
+    boxes: list[tuple[float, float, float, float]] = []
     for i, o in enumerate(outlines):
         if o is None:
             f = faces[i]
-            boxes[i] = (f[0] - grow, f[1] - grow, f[2] + grow, f[3] + grow)
+            boxes.append((f[0] - grow, f[1] - grow, f[2] + grow, f[3] + grow))
         else:
-            arr[i], boxes[i], built[i] = o, shapely.bounds(o), True
+            boxes.append(_bounds(o))
     seen: dict[float, object] = {}
-    first: list[tuple[float, NDArray[np.float64]]] = []
+    first: list[tuple[float, NDArray[np.float64], tuple[float, float, float, float]]] = []
     band = EXACT_BAND * gap
 
     def exact(p: float) -> object:
         o = _outline(local + np.array([0.0, p]), side, thickness, width)
         seen[p] = o
         if not first:
-            first.append((p, shapely.get_coordinates(o)))
+            first.append((p, shapely.get_coordinates(o), _bounds(o)))
         return o
 
-    def dist(b: NDArray[np.float64]) -> NDArray[np.float64]:
-        dx = np.maximum(0.0, np.maximum(boxes[:, 0] - b[2], b[0] - boxes[:, 2]))
-        dy = np.maximum(0.0, np.maximum(boxes[:, 1] - b[3], b[1] - boxes[:, 3]))
-        return np.asarray(np.hypot(dx, dy))
-
-    def check(o: object, slack: float) -> tuple[bool, bool]:
-        """(keeps the gap, a distance within ``slack`` of it)"""
+    def check(o: object, b: tuple[float, float, float, float], slack: float) -> tuple[bool, bool]:
+        """(keeps the gap, a distance within ``slack`` of it) for the plate
+        ``o`` with bounding box ``b``"""
         # plates whose bounding boxes are gap apart keep the gap: only the
-        # others need the exact distance
-        b = shapely.bounds(o)
-        box = dist(b)
-        todo = np.flatnonzero(~built & ~(box > gap + slack))
-        if len(todo):
-            for i in todo:
-                arr[i] = plate(int(i))
-                boxes[i] = shapely.bounds(arr[i])
-                built[i] = True
-            box = dist(b)
-        live = built & (box < gap + slack)
-        d = shapely.distance(o, arr[live])
-        near = built & (np.abs(box - gap) <= slack)
-        close = bool(np.any(near) or np.any(np.abs(d - gap) <= slack))
+        # others need the exact distance (the boxes' distances on Python
+        # floats: a last-bit difference could only move a box exactly at a
+        # bound, where the distance itself decides)
+        lim = gap + slack
+        live: list[object] = []
+        close = False
+        for i in range(n):
+            bx = boxes[i]
+            box = math.hypot(max(0.0, bx[0] - b[2], b[0] - bx[2]),
+                             max(0.0, bx[1] - b[3], b[1] - bx[3]))
+            if arr[i] is None:
+                if box > lim:
+                    continue  # the plate lies within its face's grown box
+                arr[i] = plate(i)
+                bx = boxes[i] = _bounds(arr[i])
+                box = math.hypot(max(0.0, bx[0] - b[2], b[0] - bx[2]),
+                                 max(0.0, bx[1] - b[3], b[1] - bx[3]))
+            if box < lim:
+                live.append(arr[i])
+            if abs(box - gap) <= slack:
+                close = True
+        if not live:
+            return True, close
+        d = shapely.distance(o, live)
+        close = close or bool(np.any(np.abs(d - gap) <= slack))
         return bool(np.all(d >= gap)), close
 
     def ok(p: float) -> bool:
         if not first:
-            return check(exact(p), 0.0)[0]
-        p0, xy = first[0]
-        moved = shapely.polygons(xy + np.array([0.0, p - p0]))
-        good, close = check(moved, band)
-        return check(exact(p), 0.0)[0] if close else good
+            o = exact(p)
+            return check(o, first[0][2], 0.0)[0]
+        p0, xy, fb = first[0]
+        dy = p - p0
+        moved = shapely.polygons(xy + np.array([0.0, dy]))
+        # the moved plate's box is the first's moved (rounding is monotone)
+        good, close = check(moved, (fb[0], fb[1] + dy, fb[2], fb[3] + dy), band)
+        if not close:
+            return good
+        o = exact(p)
+        return check(o, _bounds(o), 0.0)[0]
 
     if not outlines:
         return pos, None

@@ -290,15 +290,15 @@ class Candidate:
 
     @property
     def belt_length(self) -> float:
-        """The belt length of the layout: certified without placing it when
-        that can be done exactly
-        (:meth:`~partfeeder.feeders.fences.layout.LayoutWidths.unplaced_belt_length`),
-        else from the placed layout."""
+        """The belt length of the layout: the placed layout's if it has been
+        placed, else from the same placement without building the layout
+        (:meth:`~partfeeder.feeders.fences.layout.LayoutWidths.placed_belt_length`,
+        which builds the fence plates only where a mount depends on them)."""
         if self.widths is None:
             return math.inf
         if self._length is None:
-            got = None if self._layout is not _UNSET else self.widths.unplaced_belt_length()
-            self._length = float(self.layout.belt_length) if got is None else got
+            self._length = (float(self._layout.belt_length) if self._layout is not _UNSET
+                            else float(self.widths.placed_belt_length()))
         return self._length
 
     @property
