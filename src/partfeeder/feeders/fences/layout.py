@@ -138,6 +138,25 @@ def part_widths(part: Part) -> tuple[float, float, float]:
     return out
 
 
+def _centred(part: Part) -> tuple[NDArray[np.float64], bytes, float]:
+    """The part's hull centred on its centre of mass, its bytes (the key of
+    the caches below) and the part's radius ``part.scale`` (remembered per
+    hull and centre of mass)."""
+    key = (np.asarray(part.hull).tobytes(), np.asarray(part.center_of_mass).tobytes())
+    hit = _CENTRED.get(key)
+    if hit is None:
+        if len(_CENTRED) > 256:
+            _CENTRED.clear()
+        h = np.asarray(part.hull, dtype=np.float64) - np.asarray(part.center_of_mass)
+        h.setflags(write=False)
+        hit = _CENTRED[key] = (h, h.tobytes(), float(part.scale))
+    return hit
+
+
+#: _centred by hull and centre of mass
+_CENTRED: dict[tuple[bytes, bytes], tuple[NDArray[np.float64], bytes, float]] = {}
+
+
 #: part_widths by hull (the layout stages and the trade-off ask for it often)
 _WIDTHS: dict[bytes, tuple[float, float, float]] = {}
 
@@ -558,9 +577,8 @@ def contact_ranges(
     >>> [round(x, 6) for x in w], c[0], [round(x, 6) for x in c[1]]
     ([10.0, 10.0], None, [0.0, 0.0])
     """
-    h = np.asarray(part.hull, dtype=np.float64) - np.asarray(part.center_of_mass)
+    h, hkey, _ = _centred(part)
     diam = part_widths(part)[2]
-    hkey = h.tobytes()
     if len(_ROTATED) > 4096:
         _ROTATED.clear()
     q = max(1, int(round(2 * math.pi / period)))
@@ -599,7 +617,7 @@ def _transition(part: Part, h: NDArray[np.float64], hkey: bytes, diam: float, q:
     the lowest vertex and those within ``CONTACT_SLACK`` diameters of it
     (minima and maxima are exact, and each coordinate is the product of the
     same arrays as one orientation at a time)."""
-    Ps, X, x_lo, x_hi, w = _exit_hulls(h, hkey, q, side, exit_angle, orientations, period)
+    Ps, T, w = _exit_hulls(h, hkey, q, side, exit_angle, orientations, period)
     if not orientations:
         w = part_widths(part)[1]
     if a_next is None or not len(Ps):
@@ -607,23 +625,22 @@ def _transition(part: Part, h: NDArray[np.float64], hkey: bytes, diam: float, q:
     n = np.array([-math.sin(a_next), math.cos(a_next)])
     D = Ps @ n  # (orientations, vertices): each row the product P @ n of its hull
     near = D <= (D.min(axis=1) + CONTACT_SLACK * diam)[:, None]
-    n_lo = np.where(near, X, math.inf).min(axis=1)
-    n_hi = np.where(near, X, -math.inf).max(axis=1)
-    if side == "left":
-        lo, hi = float((n_lo - x_lo).min()), float((n_hi - x_lo).max())
-    else:
-        lo, hi = float((x_hi - n_hi).min()), float((x_hi - n_lo).max())
+    # each vertex's distance from its orientation's extreme is computed
+    # before the least and greatest are taken: the same as taking the
+    # vertices' least and greatest first (rounding is monotone)
+    t = T[near]
+    lo, hi = float(t.min()), float(t.max())
     return w, ((lo, hi) if lo <= hi else None)
 
 
 def _exit_hulls(h: NDArray[np.float64], hkey: bytes, q: int, side: str, exit_angle: float,
                 orientations: tuple[float, ...], period: float) -> tuple[
-                    NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
-                    NDArray[np.float64], float]:
+                    NDArray[np.float64], NDArray[np.float64], float]:
     """The part's hull (centred on its centre of mass) rotated to each
     orientation it can leave a fence in, and each copy on the period's
-    circle: the stacked hulls, their across-belt coordinates, the least and
-    greatest of each, and the largest width (remembered)."""
+    circle: the stacked hulls, each vertex's distance across the belt from
+    its copy's extreme on the tip's side (into the belt), and the largest
+    width (remembered)."""
     key = (hkey, period, side, exit_angle, orientations)
     got = _EXIT_HULLS.get(key)
     if got is not None:
@@ -650,13 +667,16 @@ def _exit_hulls(h: NDArray[np.float64], hkey: bytes, q: int, side: str, exit_ang
             lo.append(x_lo)
             hi.append(x_hi)
     st = np.stack(Ps) if Ps else np.zeros((0, len(h), 2))
-    got = _EXIT_HULLS[key] = (st, st[:, :, 0], np.array(lo), np.array(hi), w)
+    X = st[:, :, 0]
+    # distance into the belt from the tip's end: from the part's extreme on
+    # the tip's side
+    T = X - np.array(lo)[:, None] if side == "left" else np.array(hi)[:, None] - X
+    got = _EXIT_HULLS[key] = (st, T, w)
     return got
 
 
 #: the hulls of _exit_hulls, by hull, period, side, exit angle and orientations
 _EXIT_HULLS: dict[tuple[object, ...], tuple[NDArray[np.float64], NDArray[np.float64],
-                                            NDArray[np.float64], NDArray[np.float64],
                                             float]] = {}
 
 
@@ -719,25 +739,33 @@ def _solve_exits(
     cons.append((R, 0, max(ws) + 2 * clearance))
 
     # Bellman-Ford on Python floats (the same IEEE operations as on numpy
-    # scalars, without numpy's cost per element on these few nodes)
+    # scalars, without numpy's cost per element on these few nodes); each
+    # constraint carries its slack ROUNDING * (1 + |c|), computed once
     ninf = -math.inf
 
-    def longest(extra: list[tuple[int, int, float]]) -> list[float] | None:
-        dist = [ninf] * (k + 2)
-        dist[0] = 0.0
-        allc = cons + extra
+    def relax(dist: list[float], edges: list[tuple[int, int, float, float]]) -> bool:
+        """Longest paths by at most ``k + 3`` passes; whether they settled."""
         for _ in range(k + 3):
             changed = False
-            for a, b, c in allc:
-                if dist[b] > ninf and dist[b] + c > dist[a] + ROUNDING * (1 + abs(c)):
-                    dist[a] = dist[b] + c
-                    changed = True
+            for a, b, c, r in edges:
+                db = dist[b]
+                if db > ninf:
+                    v = db + c
+                    if v > dist[a] + r:
+                        dist[a] = v
+                        changed = True
             if not changed:
-                return dist
-        return None
+                return True
+        return False
 
-    low = longest([])
-    assert low is not None  # no upper bounds: always feasible
+    def slack(edges: list[tuple[int, int, float]]) -> list[tuple[int, int, float, float]]:
+        return [(a, b, c, ROUNDING * (1 + abs(c))) for a, b, c in edges]
+
+    base = slack(cons)
+    low = [ninf] * (k + 2)
+    low[0] = 0.0
+    settled = relax(low, base)
+    assert settled  # no upper bounds: always feasible
     w_min = float(low[R])
     W = w_min if belt_width is None else float(belt_width)
     if belt_width is not None and belt_width < w_min * (1 - ROUNDING):
@@ -746,21 +774,15 @@ def _solve_exits(
             f"{w_min:.6g} in the part's units"
         )
     fixed = [(R, 0, W), (0, R, -W)]
-    lo = longest(fixed)
-    assert lo is not None
+    lo = [ninf] * (k + 2)
+    lo[0] = 0.0
+    settled = relax(lo, base + slack(fixed))
+    assert settled
     # greatest solution: longest paths on the reversed constraints from R
     # (X_b <= X_a - c), measured from the right rail
     dist = [ninf] * (k + 2)
     dist[R] = 0.0
-    rev = [(b, a, c) for a, b, c in cons + fixed]
-    for _ in range(k + 3):
-        changed = False
-        for a, b, c in rev:
-            if dist[b] > ninf and dist[b] + c > dist[a] + ROUNDING * (1 + abs(c)):
-                dist[a] = dist[b] + c
-                changed = True
-        if not changed:
-            break
+    relax(dist, slack([(b, a, c) for a, b, c in cons + fixed]))
     return np.array([0.5 * (lo[i] + (W - dist[i])) for i in range(1, k + 1)]), w_min
 
 
@@ -1110,7 +1132,7 @@ def layout_widths(
         sides.append(side)
         angles.append(a)
 
-    rho = part.scale
+    rho = _centred(part)[2]
     w_lo, w_hi, diam = part_widths(part)
     c = 0.1 * diam if clearance is None else float(clearance)
     entry = diam + c if entry_width is None else float(entry_width)
