@@ -27,7 +27,6 @@ from partfeeder.feeders.fences.layout import (
     _below,
     _below_is_zero,
     _face_polyline,
-    _outline,
     _ro,
     contact_ranges,
     layout_widths,
@@ -42,6 +41,13 @@ from partfeeder.io.parts import example_part
 PI = math.pi
 
 
+def _former_outline(poly: NDArray[np.float64], side: str, thickness: float,
+                    width: float) -> object:
+    """The former plate polygon, verbatim: rebuilt from the outline's points."""
+    f = PlacedFence(side, -0.5 if side == "left" else 0.5, 0.0, 0.0, 0.0, 0.0, "", 0.0, poly)
+    return shapely.Polygon(f.outline(thickness, width))
+
+
 def _former_separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[object],
               thickness: float, gap: float, width: float) -> tuple[float, object | None]:
     """The former plate separation, verbatim: every earlier plate built."""
@@ -54,7 +60,7 @@ def _former_separate(local: NDArray[np.float64], pos: float, side: str, outlines
     band = EXACT_BAND * gap
 
     def exact(p: float) -> object:
-        o = _outline(local + np.array([0.0, p]), side, thickness, width)
+        o = _former_outline(local + np.array([0.0, p]), side, thickness, width)
         seen[p] = o
         if not first:
             first.append((p, shapely.get_coordinates(o)))
@@ -137,7 +143,7 @@ def _former_place(lw: LayoutWidths) -> BeltLayout:
             pos, outline = _former_separate(local, pos, s, outlines, th, c, W)
         poly = local + np.array([0.0, pos])
         # the outline the last check built at this mount is the plate's
-        outlines.append(_outline(poly, s, th, W) if outline is None else outline)
+        outlines.append(_former_outline(poly, s, th, W) if outline is None else outline)
         polys.append(poly)
         boxes.append((*poly.min(axis=0), *poly.max(axis=0)))
         placed.append([s, a, pos, L, rmin, poly])

@@ -359,31 +359,8 @@ class PlacedFence:
         >>> bool(o[:, 0].min() >= 0), len(o) >= 4
         (True, True)
         """
-        import shapely
-
-        face = shapely.LineString(np.asarray(self.points))
-        # the face is on the left of the drawing direction for left fences
-        side = -thickness if self.side == "left" else thickness
-        back = shapely.offset_curve(face, side)
-        if back.geom_type == "LineString" and not back.is_empty:
-            b = np.asarray(back.coords)
-            if np.dot(b[-1] - b[0], self.points[-1] - self.points[0]) < 0:
-                b = b[::-1]
-            poly = shapely.Polygon(np.concatenate([np.asarray(self.points), b[::-1]]))
-            if not poly.is_valid:
-                poly = shapely.make_valid(poly)
-        else:  # a tip curved tighter than the thickness: the offset splits
-            poly = shapely.buffer(face, side, single_sided=True)
-            b = np.asarray(poly.exterior.coords)
-        if belt_width is not None:
-            y0 = float(min(self.points[:, 1].min(), b[:, 1].min())) - thickness
-            y1 = float(max(self.points[:, 1].max(), b[:, 1].max())) + thickness
-            poly = poly.intersection(shapely.box(0.0, y0, float(belt_width), y1))
-        if poly.geom_type != "Polygon":
-            poly = max(getattr(poly, "geoms", [poly]), key=lambda g: g.area)
-        poly = shapely.orient_polygons(poly) if hasattr(shapely, "orient_polygons") \
-            else shapely.geometry.polygon.orient(poly)
-        return np.asarray(poly.exterior.coords)[:-1]
+        return np.asarray(_plate(np.asarray(self.points), self.side, thickness,
+                                 belt_width).exterior.coords)[:-1]  # type: ignore[attr-defined]
 
     def to_dict(self) -> dict[str, object]:
         """The layout fields of this fence for ``--json`` (docs/formats.md)."""
@@ -844,12 +821,48 @@ def _y_at(poly: NDArray[np.float64], x: float) -> float:
 EXACT_BAND = 1e5 * ROUNDING  # 1e-7: far above the rounding, far below any gap
 
 
-def _outline(poly: NDArray[np.float64], side: str, thickness: float, width: float) -> object:
-    """Shapely polygon of a fence plate behind the face ``poly``."""
-    f = PlacedFence(side, -0.5 if side == "left" else 0.5, 0.0, 0.0, 0.0, 0.0, "", 0.0, poly)
+def _plate(points: NDArray[np.float64], side: str, thickness: float,
+           belt_width: float | None) -> object:
+    """The shapely polygon (ccw) of :meth:`PlacedFence.outline`: the plate of
+    ``thickness`` behind the face ``points`` of a ``side`` fence, clipped to
+    the belt."""
     import shapely
 
-    return shapely.Polygon(f.outline(thickness, width))
+    face = shapely.LineString(np.asarray(points))
+    # the face is on the left of the drawing direction for left fences
+    off = -thickness if side == "left" else thickness
+    back = shapely.offset_curve(face, off)
+    if back.geom_type == "LineString" and not back.is_empty:
+        b = np.asarray(back.coords)
+        if np.dot(b[-1] - b[0], points[-1] - points[0]) < 0:
+            b = b[::-1]
+        poly = shapely.Polygon(np.concatenate([np.asarray(points), b[::-1]]))
+        if not poly.is_valid:
+            poly = shapely.make_valid(poly)
+    else:  # a tip curved tighter than the thickness: the offset splits
+        poly = shapely.buffer(face, off, single_sided=True)
+        b = np.asarray(poly.exterior.coords)
+    if belt_width is not None:
+        y0 = float(min(points[:, 1].min(), b[:, 1].min())) - thickness
+        y1 = float(max(points[:, 1].max(), b[:, 1].max())) + thickness
+        poly = poly.intersection(shapely.box(0.0, y0, float(belt_width), y1))
+    if poly.geom_type != "Polygon":
+        poly = max(getattr(poly, "geoms", [poly]), key=lambda g: g.area)
+    poly = shapely.orient_polygons(poly) if hasattr(shapely, "orient_polygons") \
+        else shapely.geometry.polygon.orient(poly)
+    return poly
+
+
+def _outline(poly: NDArray[np.float64], side: str, thickness: float, width: float) -> object:
+    """Shapely polygon of a fence plate behind the face ``poly``: the
+    polygon of :meth:`PlacedFence.outline`'s points (its exterior; the
+    same coordinates)."""
+    import shapely
+
+    plate = _plate(poly, side, thickness, width)
+    if shapely.get_num_interior_rings(plate):
+        return shapely.Polygon(np.asarray(plate.exterior.coords)[:-1])  # type: ignore[attr-defined]
+    return plate
 
 
 def _bounds(geom: object) -> tuple[float, float, float, float]:
