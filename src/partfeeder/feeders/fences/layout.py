@@ -46,7 +46,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -138,6 +138,25 @@ def part_widths(part: Part) -> tuple[float, float, float]:
     return out
 
 
+def _centred(part: Part) -> tuple[NDArray[np.float64], bytes, float]:
+    """The part's hull centred on its centre of mass, its bytes (the key of
+    the caches below) and the part's radius ``part.scale`` (remembered per
+    hull and centre of mass)."""
+    key = (np.asarray(part.hull).tobytes(), np.asarray(part.center_of_mass).tobytes())
+    hit = _CENTRED.get(key)
+    if hit is None:
+        if len(_CENTRED) > 256:
+            _CENTRED.clear()
+        h = np.asarray(part.hull, dtype=np.float64) - np.asarray(part.center_of_mass)
+        h.setflags(write=False)
+        hit = _CENTRED[key] = (h, h.tobytes(), float(part.scale))
+    return hit
+
+
+#: _centred by hull and centre of mass
+_CENTRED: dict[tuple[bytes, bytes], tuple[NDArray[np.float64], bytes, float]] = {}
+
+
 #: part_widths by hull (the layout stages and the trade-off ask for it often)
 _WIDTHS: dict[bytes, tuple[float, float, float]] = {}
 
@@ -204,28 +223,46 @@ def tip_curve(
     if kind != "tractrix":
         raise InvalidInput(f"unknown tip kind {kind!r} (tractrix or circular)")
     gm = min(max(tip_end, gamma_exit), gamma0)
-    pts = [np.zeros((1, 2))]
+    # the points are written into one array (the tractrix after the start,
+    # then the closing arc), each coordinate by the same numpy operations on
+    # the same arrays as stacking and concatenating the pieces
+    m = 0  # tractrix points after the start
     if gm < gamma0:
         # parametrise by s = ln tan(g/2) (uniform in downstream distance)
         s0, s1 = math.log(math.tan(gamma0 / 2)), math.log(math.tan(gm / 2))
-        s = np.linspace(s0, s1, max(2, (2 * n) // 3))
+        sl = np.linspace(s0, s1, max(2, (2 * n) // 3))
         # a short last chord, so the polyline ends along the end tangent
-        s = np.insert(s, len(s) - 1, s1 - 0.01 * (s1 - s0) / len(s))
+        s = np.empty(len(sl) + 1)
+        s[:-2] = sl[:-1]
+        s[-2] = s1 - 0.01 * (s1 - s0) / len(sl)
+        s[-1] = sl[-1]
         g = 2 * np.arctan(np.exp(s))
-        u = scale * (math.sin(gamma0) - np.sin(g))
-        w = scale * (s[0] - s + math.cos(gamma0) - np.cos(g))
-        pts.append(np.stack([u, w], axis=1)[1:])
-    end = pts[-1][-1]
+        tu = scale * (math.sin(gamma0) - np.sin(g))
+        tw = scale * (s[0] - s + math.cos(gamma0) - np.cos(g))
+        m = len(s) - 1
     radius = scale / math.tan(gm) if gm < HALF_PI else scale
+    k = 0  # arc points
     if gamma_exit < gm:
         R = radius
-        g = np.linspace(gm, gamma_exit, max(2, n - len(np.concatenate(pts))))[1:]
-        g = np.insert(g, len(g) - 1, gamma_exit + 0.005 * (gm - gamma_exit))
-        u = end[0] + R * (np.cos(g) - math.cos(gm))
-        w = end[1] + R * (math.sin(gm) - np.sin(g))
-        pts.append(np.stack([u, w], axis=1))
+        gl = np.linspace(gm, gamma_exit, max(2, n - (1 + m)))
+        g = np.empty(len(gl))
+        g[:-2] = gl[1:-1]
+        g[-2] = gamma_exit + 0.005 * (gm - gamma_exit)
+        g[-1] = gl[-1]
+        eu, ew = (tu[-1], tw[-1]) if m else (0.0, 0.0)
+        au = eu + R * (np.cos(g) - math.cos(gm))
+        aw = ew + R * (math.sin(gm) - np.sin(g))
+        k = len(g)
+    pts = np.empty((1 + m + k, 2))
+    pts[0] = 0.0
+    if m:
+        pts[1:1 + m, 0] = tu[1:]
+        pts[1:1 + m, 1] = tw[1:]
+    if k:
+        pts[1 + m:, 0] = au
+        pts[1 + m:, 1] = aw
     min_r = scale / math.tan(gamma0) if gamma0 < HALF_PI else scale
-    return np.concatenate(pts), float(min(min_r, radius))
+    return pts, float(min(min_r, radius))
 
 
 @functools.lru_cache(maxsize=512)
@@ -322,31 +359,8 @@ class PlacedFence:
         >>> bool(o[:, 0].min() >= 0), len(o) >= 4
         (True, True)
         """
-        import shapely
-
-        face = shapely.LineString(np.asarray(self.points))
-        # the face is on the left of the drawing direction for left fences
-        side = -thickness if self.side == "left" else thickness
-        back = shapely.offset_curve(face, side)
-        if back.geom_type == "LineString" and not back.is_empty:
-            b = np.asarray(back.coords)
-            if np.dot(b[-1] - b[0], self.points[-1] - self.points[0]) < 0:
-                b = b[::-1]
-            poly = shapely.Polygon(np.concatenate([np.asarray(self.points), b[::-1]]))
-            if not poly.is_valid:
-                poly = shapely.make_valid(poly)
-        else:  # a tip curved tighter than the thickness: the offset splits
-            poly = shapely.buffer(face, side, single_sided=True)
-            b = np.asarray(poly.exterior.coords)
-        if belt_width is not None:
-            y0 = float(min(self.points[:, 1].min(), b[:, 1].min())) - thickness
-            y1 = float(max(self.points[:, 1].max(), b[:, 1].max())) + thickness
-            poly = poly.intersection(shapely.box(0.0, y0, float(belt_width), y1))
-        if poly.geom_type != "Polygon":
-            poly = max(getattr(poly, "geoms", [poly]), key=lambda g: g.area)
-        poly = shapely.orient_polygons(poly) if hasattr(shapely, "orient_polygons") \
-            else shapely.geometry.polygon.orient(poly)
-        return np.asarray(poly.exterior.coords)[:-1]
+        return np.asarray(_plate(np.asarray(self.points), self.side, thickness,
+                                 belt_width).exterior.coords)[:-1]  # type: ignore[attr-defined]
 
     def to_dict(self) -> dict[str, object]:
         """The layout fields of this fence for ``--json`` (docs/formats.md)."""
@@ -459,6 +473,13 @@ class LayoutWidths:
         """The :class:`BeltLayout` (:func:`layout_fences`)."""
         return _place(self)
 
+    def placed_belt_length(self) -> float:
+        """``place().belt_length``, from the same placement without building
+        the layout's fences (what the fence trade-off's table needs of a
+        design that is not built)."""
+        _, _, top, shift = _mounts(self)
+        return float(top + shift)
+
     def belt_length_floor(self) -> float:
         """A lower bound on ``place().belt_length``, without placing the fences.
 
@@ -494,94 +515,6 @@ class LayoutWidths:
             xe = float(rail + sgn * L * ca + sgn * float(pts[-1, 0]))
             band_prev = (xe, xe + widths[k]) if s == "left" else (xe - widths[k], xe)
         top = 0.0 + c + diam
-        bottom = y_exit_prev - diam - c
-        return float(top + -bottom)
-
-    def unplaced_belt_length(self) -> float | None:
-        """``place().belt_length`` when it can be certified without placing
-        the plates, else ``None``.
-
-        :meth:`belt_length_floor`'s chain of mounts is the placement's
-        exactly when nothing lowers a fence: no earlier face reaches below
-        its polyline (:func:`_below`, computed as the placement does) and its
-        plate keeps the gap from every earlier plate at the first mount
-        tried, and when the entry zone, not a plate, ends the belt upstream.
-        (Two faces apart that both run monotonically across the belt lie
-        one above the other wherever they share abscissae, so one abscissa
-        tells whether :func:`_below` would lower the fence.)
-        The plates are never built here: a plate lies within its thickness
-        of its face, so faces (polylines: GEOS's distance of the lines, 0
-        where they cross) farther apart than the gap plus both thicknesses
-        (with the relative margin ``partfeeder.tolerance.CERTIFICATE``), or
-        whose boxes are, keep the gap, and a plate's top is at most its
-        face's plus the thickness.  When all of this holds the length is the
-        one the placement computes, the same floats in the same order (the
-        tests compare them on random designs); otherwise ``None`` and the
-        caller places the layout.
-        """
-        sides, angles, tips, widths, X = self.sides, self.angles, self.tips, self.widths, self.X
-        W, diam, c, th = self.belt_width, self.diam, self.c, self.th
-        need = c * (1 + CERTIFICATE) + ROUNDING * diam  # what the plates' distance must exceed
-        grow = th * (1 + 1000 * CERTIFICATE)  # the plates' buffers, with room to spare
-        import shapely
-
-        polys: list[NDArray[np.float64]] = []
-        lines = np.empty(0, dtype=object)  # the faces as shapely lines
-        mono: list[bool] = []  # whether each face runs monotonically across the belt
-        boxes: list[tuple[float, float, float, float]] = []
-        y_exit_prev = 0.0
-        band_prev = (0.0, self.entry) if sides[0] == "left" else (W - self.entry, W)
-        top_plate = -math.inf
-        for k, (s, a) in enumerate(zip(sides, angles, strict=True)):
-            local, sgn, L = _face_polyline(s, a, tips[k][0], X[k], W)
-            ca, sa = math.cos(a), abs(math.sin(a))
-            steps = sgn * np.diff(local[:, 0])
-            mono.append(bool(np.all(steps > 0)))
-            if k == 0:
-                pos = 0.0
-            else:
-                lo_b, hi_b = band_prev
-                near = lo_b if s == "left" else W - hi_b
-                pos = y_exit_prev - diam - c + max(near, 0.0) * sa / ca
-                cand = local + np.array([0.0, pos])
-                cb = (float(cand[:, 0].min()), float(cand[:, 1].min()),
-                      float(cand[:, 0].max()), float(cand[:, 1].max()))
-                close = []
-                for i, b in enumerate(boxes):
-                    dx = max(0.0, b[0] - cb[2], cb[0] - b[2])
-                    dy = max(0.0, b[1] - cb[3], cb[1] - b[3])
-                    if not math.hypot(dx, dy) - 2 * grow > need:
-                        close.append(i)  # else the faces' boxes are farther apart
-                if close:
-                    # the faces' distance (0 where they cross), GEOS's
-                    d = shapely.distance(shapely.linestrings(cand), lines[close])
-                    if not np.all(d - 2 * grow > need):
-                        return None  # the plates may come closer than the gap
-                # the faces are now apart (no crossing): an earlier face the
-                # placement checks (not above it, sharing abscissae) lowers
-                # it unless it lies above it at one shared abscissa (both
-                # faces run monotonically across the belt)
-                for i, b in enumerate(boxes):
-                    if b[1] < cb[3] and b[2] >= cb[0] and b[0] <= cb[2]:
-                        x0, x1 = max(b[0], cb[0]), min(b[2], cb[2])
-                        if not (mono[i] and mono[k] and x1 - x0 > CERTIFICATE * diam):
-                            return None
-                        xm = 0.5 * (x0 + x1)
-                        if not _y_at(cand, xm) < _y_at(polys[i], xm):
-                            return None  # the placement lowers this fence
-            poly = local + np.array([0.0, pos])
-            polys.append(poly)
-            lines = np.append(lines, shapely.linestrings(poly))
-            boxes.append((float(poly[:, 0].min()), float(poly[:, 1].min()),
-                          float(poly[:, 0].max()), float(poly[:, 1].max())))
-            top_plate = max(top_plate, boxes[-1][3] + grow)
-            y_exit_prev = float(poly[-1, 1])
-            xe = float(poly[-1, 0])
-            band_prev = (xe, xe + widths[k]) if s == "left" else (xe - widths[k], xe)
-        entry_y = 0.0 + c
-        if not top_plate + c < entry_y + diam - CERTIFICATE * diam:
-            return None  # a plate may end the belt upstream
-        top = entry_y + diam
         bottom = y_exit_prev - diam - c
         return float(top + -bottom)
 
@@ -621,43 +554,112 @@ def contact_ranges(
     >>> [round(x, 6) for x in w], c[0], [round(x, 6) for x in c[1]]
     ([10.0, 10.0], None, [0.0, 0.0])
     """
-    h = np.asarray(part.hull, dtype=np.float64) - np.asarray(part.center_of_mass)
+    h, hkey, _ = _centred(part)
     diam = part_widths(part)[2]
-    hkey = h.tobytes()
     if len(_ROTATED) > 4096:
         _ROTATED.clear()
     q = max(1, int(round(2 * math.pi / period)))
     widths: list[float] = []
     contact: list[tuple[float, float] | None] = [None]
+    if len(_TRANSITIONS) > 4096:
+        _TRANSITIONS.clear()
     for i, side in enumerate(sides):
-        N = (0.0 if side == "left" else math.pi) + exits[side]
         nxt = i + 1 < len(sides)
+        # what one transition gives depends on this fence's side, exit and
+        # orientations and on the next fence's angle only: remembered
+        orient = tuple(float(s0) for s0 in possible[i])
+        a_next = float(angles[i + 1]) if nxt else None
+        key = (hkey, period, side, exits[side], orient, a_next)
+        got = _TRANSITIONS.get(key)
+        if got is None:
+            got = _TRANSITIONS[key] = _transition(part, h, hkey, diam, q, side, exits[side],
+                                                  orient, a_next, period)
+        widths.append(got[0])
         if nxt:
-            a = angles[i + 1]
-            n = np.array([-math.sin(a), math.cos(a)])
-        w = 0.0
-        lo, hi = math.inf, -math.inf
-        for s0 in possible[i]:
-            for j in range(q):
-                psi = N - (float(s0) + j * period)
-                rot = _ROTATED.get((hkey, psi))
-                if rot is None:
-                    c, sn = math.cos(psi), math.sin(psi)
-                    P = h @ np.array([[c, sn], [-sn, c]])
-                    x = P[:, 0]
-                    rot = _ROTATED[(hkey, psi)] = (P, x, float(x.min()), float(x.max()))
-                P, x, x_lo, x_hi = rot
-                w = max(w, x_hi - x_lo)
-                if nxt:
-                    d = P @ n
-                    near = x[d <= d.min() + CONTACT_SLACK * diam]
-                    t = near - x_lo if side == "left" else x_hi - near
-                    lo, hi = min(lo, float(t.min())), max(hi, float(t.max()))
-        widths.append(w if possible[i] else part_widths(part)[1])
-        if nxt:
-            contact.append((lo, hi) if lo <= hi else None)
+            contact.append(got[1])
     return widths, contact
 
+
+def _transition(part: Part, h: NDArray[np.float64], hkey: bytes, diam: float, q: int, side: str,
+                exit_angle: float, orientations: tuple[float, ...], a_next: float | None,
+                period: float) -> tuple[float, tuple[float, float] | None]:
+    """The band width after a fence (``side``, its tip's ``exit_angle``, the
+    part's possible ``orientations`` after it) and the first-contact range
+    on the next fence (angle ``a_next``; ``None``: no next fence, no range)
+    of :func:`contact_ranges`.
+
+    The part's hull in every exit orientation (one array, kept per fence
+    side, exit and orientations: :func:`_exit_hulls`) is measured along the
+    next fence's normal at once; the first contact of each orientation is
+    the lowest vertex and those within ``CONTACT_SLACK`` diameters of it
+    (minima and maxima are exact, and each coordinate is the product of the
+    same arrays as one orientation at a time)."""
+    Ps, T, w = _exit_hulls(h, hkey, q, side, exit_angle, orientations, period)
+    if not orientations:
+        w = part_widths(part)[1]
+    if a_next is None or not len(Ps):
+        return w, None
+    n = np.array([-math.sin(a_next), math.cos(a_next)])
+    D = Ps @ n  # (orientations, vertices): each row the product P @ n of its hull
+    near = D <= (D.min(axis=1) + CONTACT_SLACK * diam)[:, None]
+    # each vertex's distance from its orientation's extreme is computed
+    # before the least and greatest are taken: the same as taking the
+    # vertices' least and greatest first (rounding is monotone)
+    t = T[near]
+    lo, hi = float(t.min()), float(t.max())
+    return w, ((lo, hi) if lo <= hi else None)
+
+
+def _exit_hulls(h: NDArray[np.float64], hkey: bytes, q: int, side: str, exit_angle: float,
+                orientations: tuple[float, ...], period: float) -> tuple[
+                    NDArray[np.float64], NDArray[np.float64], float]:
+    """The part's hull (centred on its centre of mass) rotated to each
+    orientation it can leave a fence in, and each copy on the period's
+    circle: the stacked hulls, each vertex's distance across the belt from
+    its copy's extreme on the tip's side (into the belt), and the largest
+    width (remembered)."""
+    key = (hkey, period, side, exit_angle, orientations)
+    got = _EXIT_HULLS.get(key)
+    if got is not None:
+        return got
+    if len(_EXIT_HULLS) > 4096:
+        _EXIT_HULLS.clear()
+    N = (0.0 if side == "left" else math.pi) + exit_angle
+    Ps: list[NDArray[np.float64]] = []
+    lo: list[float] = []
+    hi: list[float] = []
+    w = 0.0
+    for s0 in orientations:
+        for j in range(q):
+            psi = N - (s0 + j * period)
+            rot = _ROTATED.get((hkey, psi))
+            if rot is None:
+                c, sn = math.cos(psi), math.sin(psi)
+                P = h @ np.array([[c, sn], [-sn, c]])
+                x = P[:, 0]
+                rot = _ROTATED[(hkey, psi)] = (P, x, float(x.min()), float(x.max()))
+            P, x, x_lo, x_hi = rot
+            w = max(w, x_hi - x_lo)
+            Ps.append(P)
+            lo.append(x_lo)
+            hi.append(x_hi)
+    st = np.stack(Ps) if Ps else np.zeros((0, len(h), 2))
+    X = st[:, :, 0]
+    # distance into the belt from the tip's end: from the part's extreme on
+    # the tip's side
+    T = X - np.array(lo)[:, None] if side == "left" else np.array(hi)[:, None] - X
+    got = _EXIT_HULLS[key] = (st, T, w)
+    return got
+
+
+#: the hulls of _exit_hulls, by hull, period, side, exit angle and orientations
+_EXIT_HULLS: dict[tuple[object, ...], tuple[NDArray[np.float64], NDArray[np.float64],
+                                            float]] = {}
+
+
+#: contact_ranges' band width and contact range of one transition, by hull, period,
+#: side, exit angle, orientations and the next fence's angle
+_TRANSITIONS: dict[tuple[object, ...], tuple[float, tuple[float, float] | None]] = {}
 
 #: the part's hull rotated to an exit orientation (contact_ranges), by hull and angle
 _ROTATED: dict[tuple[bytes, float], tuple[NDArray[np.float64], NDArray[np.float64], float,
@@ -714,25 +716,33 @@ def _solve_exits(
     cons.append((R, 0, max(ws) + 2 * clearance))
 
     # Bellman-Ford on Python floats (the same IEEE operations as on numpy
-    # scalars, without numpy's cost per element on these few nodes)
+    # scalars, without numpy's cost per element on these few nodes); each
+    # constraint carries its slack ROUNDING * (1 + |c|), computed once
     ninf = -math.inf
 
-    def longest(extra: list[tuple[int, int, float]]) -> list[float] | None:
-        dist = [ninf] * (k + 2)
-        dist[0] = 0.0
-        allc = cons + extra
+    def relax(dist: list[float], edges: list[tuple[int, int, float, float]]) -> bool:
+        """Longest paths by at most ``k + 3`` passes; whether they settled."""
         for _ in range(k + 3):
             changed = False
-            for a, b, c in allc:
-                if dist[b] > ninf and dist[b] + c > dist[a] + ROUNDING * (1 + abs(c)):
-                    dist[a] = dist[b] + c
-                    changed = True
+            for a, b, c, r in edges:
+                db = dist[b]
+                if db > ninf:
+                    v = db + c
+                    if v > dist[a] + r:
+                        dist[a] = v
+                        changed = True
             if not changed:
-                return dist
-        return None
+                return True
+        return False
 
-    low = longest([])
-    assert low is not None  # no upper bounds: always feasible
+    def slack(edges: list[tuple[int, int, float]]) -> list[tuple[int, int, float, float]]:
+        return [(a, b, c, ROUNDING * (1 + abs(c))) for a, b, c in edges]
+
+    base = slack(cons)
+    low = [ninf] * (k + 2)
+    low[0] = 0.0
+    settled = relax(low, base)
+    assert settled  # no upper bounds: always feasible
     w_min = float(low[R])
     W = w_min if belt_width is None else float(belt_width)
     if belt_width is not None and belt_width < w_min * (1 - ROUNDING):
@@ -741,21 +751,15 @@ def _solve_exits(
             f"{w_min:.6g} in the part's units"
         )
     fixed = [(R, 0, W), (0, R, -W)]
-    lo = longest(fixed)
-    assert lo is not None
+    lo = [ninf] * (k + 2)
+    lo[0] = 0.0
+    settled = relax(lo, base + slack(fixed))
+    assert settled
     # greatest solution: longest paths on the reversed constraints from R
     # (X_b <= X_a - c), measured from the right rail
     dist = [ninf] * (k + 2)
     dist[R] = 0.0
-    rev = [(b, a, c) for a, b, c in cons + fixed]
-    for _ in range(k + 3):
-        changed = False
-        for a, b, c in rev:
-            if dist[b] > ninf and dist[b] + c > dist[a] + ROUNDING * (1 + abs(c)):
-                dist[a] = dist[b] + c
-                changed = True
-        if not changed:
-            break
+    relax(dist, slack([(b, a, c) for a, b, c in cons + fixed]))
     return np.array([0.5 * (lo[i] + (W - dist[i])) for i in range(1, k + 1)]), w_min
 
 
@@ -785,6 +789,24 @@ def _below(upper: NDArray[np.float64], lower: NDArray[np.float64]) -> float:
     return need
 
 
+def _below_is_zero(upper: NDArray[np.float64], box: tuple[float, float, float, float],
+                   lower: NDArray[np.float64], distance: float, apart: float) -> bool:
+    """Whether ``_below(upper, lower)`` is certified to be 0 without computing
+    it: both polylines run monotonically across the belt (the caller checks),
+    ``distance`` (GEOS's distance of the two, 0 where they cross) exceeds
+    ``apart`` and ``lower`` lies below ``upper`` at the middle of their
+    shared abscissae (``box``: ``upper``'s bounding box).  Two such
+    polylines are graphs over the shared abscissae that do not meet, so one
+    lies below the other at every shared abscissa, by at least their
+    distance (far above the rounding of :func:`_below`'s interpolation)."""
+    x0 = max(box[0], float(lower[:, 0].min()))
+    x1 = min(box[2], float(lower[:, 0].max()))
+    if not (distance > apart and x1 - x0 > apart):
+        return False
+    xm = 0.5 * (x0 + x1)
+    return _y_at(lower, xm) < _y_at(upper, xm)
+
+
 def _y_at(poly: NDArray[np.float64], x: float) -> float:
     """``y`` of a polyline running monotonically across the belt at ``x``."""
     xs, ys = poly[:, 0], poly[:, 1]
@@ -799,16 +821,62 @@ def _y_at(poly: NDArray[np.float64], x: float) -> float:
 EXACT_BAND = 1e5 * ROUNDING  # 1e-7: far above the rounding, far below any gap
 
 
-def _outline(poly: NDArray[np.float64], side: str, thickness: float, width: float) -> object:
-    """Shapely polygon of a fence plate behind the face ``poly``."""
-    f = PlacedFence(side, -0.5 if side == "left" else 0.5, 0.0, 0.0, 0.0, 0.0, "", 0.0, poly)
+def _plate(points: NDArray[np.float64], side: str, thickness: float,
+           belt_width: float | None) -> object:
+    """The shapely polygon (ccw) of :meth:`PlacedFence.outline`: the plate of
+    ``thickness`` behind the face ``points`` of a ``side`` fence, clipped to
+    the belt."""
     import shapely
 
-    return shapely.Polygon(f.outline(thickness, width))
+    face = shapely.LineString(np.asarray(points))
+    # the face is on the left of the drawing direction for left fences
+    off = -thickness if side == "left" else thickness
+    back = shapely.offset_curve(face, off)
+    if back.geom_type == "LineString" and not back.is_empty:
+        b = np.asarray(back.coords)
+        if np.dot(b[-1] - b[0], points[-1] - points[0]) < 0:
+            b = b[::-1]
+        poly = shapely.Polygon(np.concatenate([np.asarray(points), b[::-1]]))
+        if not poly.is_valid:
+            poly = shapely.make_valid(poly)
+    else:  # a tip curved tighter than the thickness: the offset splits
+        poly = shapely.buffer(face, off, single_sided=True)
+        b = np.asarray(poly.exterior.coords)
+    if belt_width is not None:
+        y0 = float(min(points[:, 1].min(), b[:, 1].min())) - thickness
+        y1 = float(max(points[:, 1].max(), b[:, 1].max())) + thickness
+        poly = poly.intersection(shapely.box(0.0, y0, float(belt_width), y1))
+    if poly.geom_type != "Polygon":
+        poly = max(getattr(poly, "geoms", [poly]), key=lambda g: g.area)
+    poly = shapely.orient_polygons(poly) if hasattr(shapely, "orient_polygons") \
+        else shapely.geometry.polygon.orient(poly)
+    return poly
 
 
-def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[object],
-              thickness: float, gap: float, width: float) -> tuple[float, object | None]:
+def _outline(poly: NDArray[np.float64], side: str, thickness: float, width: float) -> object:
+    """Shapely polygon of a fence plate behind the face ``poly``: the
+    polygon of :meth:`PlacedFence.outline`'s points (its exterior; the
+    same coordinates)."""
+    import shapely
+
+    plate = _plate(poly, side, thickness, width)
+    if shapely.get_num_interior_rings(plate):
+        return shapely.Polygon(np.asarray(plate.exterior.coords)[:-1])  # type: ignore[attr-defined]
+    return plate
+
+
+def _bounds(geom: object) -> tuple[float, float, float, float]:
+    """A shapely geometry's bounding box as Python floats."""
+    import shapely
+
+    b = shapely.bounds(geom).tolist()
+    return b[0], b[1], b[2], b[3]
+
+
+def _separate(local: NDArray[np.float64], pos: float, side: str,
+              outlines: list[object | None], faces: Sequence[tuple[float, float, float, float]],
+              plate: Callable[[int], object], thickness: float, gap: float,
+              width: float) -> tuple[float, object | None]:
     """Lower a fence (mount ``pos``) until its plate keeps ``gap`` from every
     earlier plate; bisection to a hundredth of the gap.  Returns the mount
     and the plate's outline there (``None`` when it was not built at that
@@ -820,41 +888,84 @@ def _separate(local: NDArray[np.float64], pos: float, side: str, outlines: list[
     a check whose distances come within ``EXACT_BAND`` gaps of ``gap`` (where
     the rounding of the move could decide it) builds the plate at that mount
     as the first check does, so every decision, and the mount found, is the
-    one of building the plate at every mount."""
+    one of building the plate at every mount.
+
+    The earlier plates are ``outlines`` (``None``: not built yet; ``plate(i)``
+    builds plate ``i``, whose face's bounding box is ``faces[i]``).  A check
+    skips the plates whose bounding boxes are farther than the gap (with its
+    slack) from this plate's; an unbuilt plate lies within its thickness of
+    its face, so one whose face's box, grown by the thickness (and
+    ``partfeeder.tolerance.CERTIFICATE``), is that far is skipped unbuilt,
+    and the others are built when first needed: every check's answer is the
+    one over every plate built."""
     import shapely
 
-    arr = np.asarray(outlines, dtype=object)
-    boxes = shapely.bounds(arr) if len(outlines) else np.zeros((0, 4))
+    n = len(outlines)
+    arr: list[object | None] = list(outlines)
+    grow = thickness * (1 + 1000 * CERTIFICATE)
+    # the plates' bounding boxes; an unbuilt plate's: its face's, grown
+    boxes: list[tuple[float, float, float, float]] = []
+    for i, o in enumerate(outlines):
+        if o is None:
+            f = faces[i]
+            boxes.append((f[0] - grow, f[1] - grow, f[2] + grow, f[3] + grow))
+        else:
+            boxes.append(_bounds(o))
     seen: dict[float, object] = {}
-    first: list[tuple[float, NDArray[np.float64]]] = []
+    first: list[tuple[float, NDArray[np.float64], tuple[float, float, float, float]]] = []
     band = EXACT_BAND * gap
 
     def exact(p: float) -> object:
         o = _outline(local + np.array([0.0, p]), side, thickness, width)
         seen[p] = o
         if not first:
-            first.append((p, shapely.get_coordinates(o)))
+            first.append((p, shapely.get_coordinates(o), _bounds(o)))
         return o
 
-    def check(o: object, slack: float) -> tuple[bool, bool]:
-        """(keeps the gap, a distance within ``slack`` of it)"""
+    def check(o: object, b: tuple[float, float, float, float], slack: float) -> tuple[bool, bool]:
+        """(keeps the gap, a distance within ``slack`` of it) for the plate
+        ``o`` with bounding box ``b``"""
         # plates whose bounding boxes are gap apart keep the gap: only the
-        # others need the exact distance
-        b = shapely.bounds(o)
-        dx = np.maximum(0.0, np.maximum(boxes[:, 0] - b[2], b[0] - boxes[:, 2]))
-        dy = np.maximum(0.0, np.maximum(boxes[:, 1] - b[3], b[1] - boxes[:, 3]))
-        box = np.hypot(dx, dy)
-        d = shapely.distance(o, arr[box < gap + slack])
-        close = bool(np.any(np.abs(box - gap) <= slack) or np.any(np.abs(d - gap) <= slack))
+        # others need the exact distance (the boxes' distances on Python
+        # floats: a last-bit difference could only move a box exactly at a
+        # bound, where the distance itself decides)
+        lim = gap + slack
+        live: list[object] = []
+        close = False
+        for i in range(n):
+            bx = boxes[i]
+            box = math.hypot(max(0.0, bx[0] - b[2], b[0] - bx[2]),
+                             max(0.0, bx[1] - b[3], b[1] - bx[3]))
+            if arr[i] is None:
+                if box > lim:
+                    continue  # the plate lies within its face's grown box
+                arr[i] = plate(i)
+                bx = boxes[i] = _bounds(arr[i])
+                box = math.hypot(max(0.0, bx[0] - b[2], b[0] - bx[2]),
+                                 max(0.0, bx[1] - b[3], b[1] - bx[3]))
+            if box < lim:
+                live.append(arr[i])
+            if abs(box - gap) <= slack:
+                close = True
+        if not live:
+            return True, close
+        d = shapely.distance(o, live)
+        close = close or bool(np.any(np.abs(d - gap) <= slack))
         return bool(np.all(d >= gap)), close
 
     def ok(p: float) -> bool:
         if not first:
-            return check(exact(p), 0.0)[0]
-        p0, xy = first[0]
-        moved = shapely.polygons(xy + np.array([0.0, p - p0]))
-        good, close = check(moved, band)
-        return check(exact(p), 0.0)[0] if close else good
+            o = exact(p)
+            return check(o, first[0][2], 0.0)[0]
+        p0, xy, fb = first[0]
+        dy = p - p0
+        moved = shapely.polygons(xy + np.array([0.0, dy]))
+        # the moved plate's box is the first's moved (rounding is monotone)
+        good, close = check(moved, (fb[0], fb[1] + dy, fb[2], fb[3] + dy), band)
+        if not close:
+            return good
+        o = exact(p)
+        return check(o, _bounds(o), 0.0)[0]
 
     if not outlines:
         return pos, None
@@ -1034,7 +1145,7 @@ def layout_widths(
         sides.append(side)
         angles.append(a)
 
-    rho = part.scale
+    rho = _centred(part)[2]
     w_lo, w_hi, diam = part_widths(part)
     c = 0.1 * diam if clearance is None else float(clearance)
     entry = diam + c if entry_width is None else float(entry_width)
@@ -1089,30 +1200,90 @@ def _face_polyline(side: str, angle: float, tip: NDArray[np.float64], x: float,
     rail = 0.0 if side == "left" else belt_width
     ca, sa = math.cos(angle), abs(math.sin(angle))
     L = (abs(x - rail) - float(tip[-1, 0])) / ca
-    start = np.array([rail + sgn * L * ca, -L * sa])
-    tip_w = np.stack([start[0] + sgn * tip[:, 0], start[1] - tip[:, 1]], axis=1)
-    return np.concatenate([[[rail, 0.0]], tip_w]), sgn, L
+    out = np.empty((len(tip) + 1, 2))
+    out[0] = (rail, 0.0)
+    out[1:, 0] = (rail + sgn * L * ca) + sgn * tip[:, 0]
+    out[1:, 1] = (-L * sa) - tip[:, 1]
+    return out, sgn, L
 
-def _place(lw: LayoutWidths) -> BeltLayout:
-    """The second stage of :func:`layout_fences`: the fences placed along the belt."""
-    sides, angles, exits, tips, widths, X = (lw.sides, lw.angles, lw.exits, lw.tips,
-                                             lw.widths, lw.X)
-    w_min, W, rho, w_hi, diam = lw.min_belt_width, lw.belt_width, lw.rho, lw.w_hi, lw.diam
-    c, entry, th, K, P, face_reserve, tip = (lw.c, lw.entry, lw.th, lw.K, lw.P,
-                                             lw.face_reserve, lw.tip)
+def _mounts(lw: LayoutWidths) -> tuple[list[list[object]], float, float, float]:
+    """The fences' mounts along the belt: per fence ``[side, angle, mount,
+    face length, tip radius, face polyline]`` (mounts and polylines before
+    the shift that puts the layout's downstream end at ``y = 0``), the entry
+    zone's lower edge, the belt's upstream end, and the shift.
+
+    Each fence after the first is mounted a part diameter plus the clearance
+    below the previous tip's end (raised by the band's reach onto its face),
+    lowered below every earlier face it shares abscissae with (:func:`_below`)
+    and then until its plate keeps the clearance from every earlier plate
+    (:func:`_separate`).  The plates (shapely polygons) are built only where
+    a decision needs them: a plate lies within its thickness of its face, so
+    an earlier face farther from this one than the gap plus both thicknesses
+    (GEOS's distance of the polylines, with the relative margin
+    ``partfeeder.tolerance.CERTIFICATE``) cannot bring the plates closer than
+    the gap, and such a fence keeps its first mount as the plate check would
+    find; two faces apart that run monotonically across the belt lie one
+    above the other at every shared abscissa, so one abscissa tells that
+    :func:`_below` would not lower the fence.  When a certificate does not
+    hold the plates are built and checked as before, so every mount and the
+    belt length are those of building every plate (the tests compare the
+    two placements on random designs, bit for bit).
+    """
+    import shapely
+
+    sides, angles, tips, widths, X = lw.sides, lw.angles, lw.tips, lw.widths, lw.X
+    W, diam, c, entry, th = lw.belt_width, lw.diam, lw.c, lw.entry, lw.th
+    need = c * (1 + CERTIFICATE) + ROUNDING * diam  # what the plates' distance must exceed
+    grow = th * (1 + 1000 * CERTIFICATE)  # a plate's reach from its face, with room to spare
+    apart = CERTIFICATE * diam  # faces this far apart do not cross, in floating point too
 
     placed: list[list[object]] = []
     polys: list[NDArray[np.float64]] = []
-    outlines: list[object] = []
+    lines: list[object | None] = []  # the faces as shapely lines, built when needed
+    mono: list[bool] = []  # whether each face runs monotonically across the belt
+    outlines: list[object | None] = []  # the plates, built when needed
     boxes: list[tuple[float, float, float, float]] = []  # (min x, min y, max x, max y) of polys
+
+    def plate(i: int) -> object:
+        o = outlines[i]
+        if o is None:
+            o = outlines[i] = _outline(polys[i], sides[i], th, W)
+        return o
+
+    def line(i: int) -> object:
+        ln = lines[i]
+        if ln is None:
+            ln = lines[i] = shapely.linestrings(polys[i])
+        return ln
+
+    def far(cb: tuple[float, float, float, float], ln: object) -> bool:
+        """Whether the face ``ln`` (bounding box ``cb``) is certified to keep
+        its plate the gap from every earlier plate."""
+        close = []
+        for i, b in enumerate(boxes):
+            dx = max(0.0, b[0] - cb[2], cb[0] - b[2])
+            dy = max(0.0, b[1] - cb[3], cb[1] - b[3])
+            if not math.hypot(dx, dy) - 2 * grow > need:
+                close.append(line(i))  # else the faces' boxes are farther apart
+        if not close:
+            return True
+        d = shapely.distance(ln, close)
+        return bool(np.all(d - 2 * grow > need))
+
     y_exit_prev = 0.0
     band_prev: tuple[float, float] = (0.0, entry) if sides[0] == "left" else (W - entry, W)
     for k, (s, a) in enumerate(zip(sides, angles, strict=True)):
         rmin = tips[k][1]
         # polyline with mount at y = 0, then shifted to its position
         local, sgn, L = _face_polyline(s, a, tips[k][0], X[k], W)
+        # its bounding box; moved along the belt, the box's ends move with it
+        # exactly (rounding is monotone: the least and greatest stay so)
+        lx0, ly0 = (float(v) for v in local.min(axis=0))
+        lx1, ly1 = (float(v) for v in local.max(axis=0))
         ca, sa = math.cos(a), abs(math.sin(a))
+        mono.append(bool(np.all(sgn * np.diff(local[:, 0]) > 0)))
         outline = None
+        ln: object | None = None  # this face's line at pos, when built
         if k == 0:
             pos = 0.0
         else:
@@ -1122,18 +1293,33 @@ def _place(lw: LayoutWidths) -> BeltLayout:
             cand = local + np.array([0.0, pos])
             # only plates not already above it and sharing abscissae can
             # push it down (_below is 0 for the others)
-            bb = np.asarray(boxes)
-            near = np.flatnonzero((bb[:, 1] < cand[:, 1].max()) & (bb[:, 2] >= cand[:, 0].min())  # type: ignore[assignment]
-                                  & (bb[:, 0] <= cand[:, 0].max()))
-            drop = max((_below(polys[i], cand) for i in near), default=0.0)  # type: ignore[attr-defined]
+            top_k = ly1 + pos
+            low = [i for i, b in enumerate(boxes) if b[1] < top_k and b[2] >= lx0 and b[0] <= lx1]
+            exact = low
+            if low and mono[k]:
+                # faces apart, both monotone, this one below at one shared
+                # abscissa: below at every one (_below is 0)
+                ln = shapely.linestrings(cand)
+                d = shapely.distance(ln, [line(i) for i in low])
+                exact = [i for i, di in zip(low, d, strict=True)
+                         if not (mono[i] and _below_is_zero(polys[i], boxes[i], cand, float(di),
+                                                            apart))]
+            drop = max((_below(polys[i], cand) for i in exact), default=0.0)
             if drop > 0:
                 pos -= drop + c
-            pos, outline = _separate(local, pos, s, outlines, th, c, W)
+                cand = local + np.array([0.0, pos])
+                ln = None
+            if ln is None:
+                ln = shapely.linestrings(cand)
+            if not far((lx0, ly0 + pos, lx1, ly1 + pos), ln):
+                pos, outline = _separate(local, pos, s, outlines, boxes, plate, th, c, W)
+                ln = None
         poly = local + np.array([0.0, pos])
         # the outline the last check built at this mount is the plate's
-        outlines.append(_outline(poly, s, th, W) if outline is None else outline)
+        outlines.append(outline)
         polys.append(poly)
-        boxes.append((*poly.min(axis=0), *poly.max(axis=0)))
+        lines.append(ln)
+        boxes.append((lx0, ly0 + pos, lx1, ly1 + pos))
         placed.append([s, a, pos, L, rmin, poly])
         y_exit_prev = float(poly[-1, 1])
         xe = float(poly[-1, 0])
@@ -1144,10 +1330,22 @@ def _place(lw: LayoutWidths) -> BeltLayout:
     # highest fence plate, whichever is higher: a steep fence on the far rail
     # can be mounted upstream of the first fence (found on the bracket's most
     # robust design, whose 78.7° right fence stood beyond the belt's end)
-    top = max(entry_y + diam, max(float(np.asarray(o.bounds)[3])  # type: ignore[attr-defined]
-                                  for o in outlines) + c)
+    # a plate whose face's top is below the entry zone's end by more than
+    # its thickness and the clearance does not end the belt: not built
+    ends = [i for i, b in enumerate(boxes)
+            if not b[3] + grow + c < entry_y + diam - CERTIFICATE * diam]
+    top = max(entry_y + diam, max((float(np.asarray(plate(i).bounds)[3])  # type: ignore[attr-defined]
+                                   for i in ends), default=-math.inf) + c)
     bottom = y_exit_prev - diam - c
     shift = -bottom
+    return placed, float(entry_y), float(top), float(shift)
+
+
+def _place(lw: LayoutWidths) -> BeltLayout:
+    """The second stage of :func:`layout_fences`: the fences placed along the
+    belt (:func:`_mounts`)."""
+    exits, K, tip = lw.exits, lw.K, lw.tip
+    placed, entry_y, top, shift = _mounts(lw)
     out = []
     for s, a, pos, L, rmin, poly in placed:  # type: ignore[assignment]
         pp = np.asarray(poly) + np.array([0.0, shift])
@@ -1156,18 +1354,18 @@ def _place(lw: LayoutWidths) -> BeltLayout:
                                exit_angle=exits[str(s)], tip=tip, tip_scale=float(K),
                                points=_ro(pp)))
     return BeltLayout(
-        belt_width=float(W),
+        belt_width=float(lw.belt_width),
         belt_length=float(top + shift),
-        min_belt_width=float(w_min),
+        min_belt_width=float(lw.min_belt_width),
         fences=tuple(out),
-        entry_width=float(entry),
+        entry_width=float(lw.entry),
         entry_y=float(entry_y + shift),
-        part_radius=float(rho),
-        part_width=float(w_hi),
-        clearance=float(c),
-        settle_push=float(P),
-        thickness=float(th),
-        face_reserve=float(face_reserve),
+        part_radius=float(lw.rho),
+        part_width=float(lw.w_hi),
+        clearance=float(lw.c),
+        settle_push=float(lw.P),
+        thickness=float(lw.th),
+        face_reserve=float(lw.face_reserve),
     )
 
 
