@@ -51,7 +51,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -790,8 +790,17 @@ def verify_design(design: PlateDesign, n_random: int = 1000, seed: int = 0):  # 
 #: the predicted point (measured in MuJoCo, docs/plates.md)
 LANDING_WIDTH = 2.0
 #: push along each fence's normal after the latest first contact, in part
-#: radii (the conveyor layout's ``settle_push``)
-SETTLE_PUSH = 2.5
+#: radii (the conveyor layout's ``settle_push``; 2.5 before the plate-length
+#: limit: the MuJoCo plate runs measure what the fences do with less)
+SETTLE_PUSH = 1.5
+#: straight face left after the settling push, in part diameters (the
+#: conveyor layout's ``face_reserve``; its compact value)
+FACE_RESERVE = 0.5
+#: angle (radians) from the fall line at which each fence's tractrix tip hands
+#: over to its closing arc (the conveyor layout's ``tip_end``, 0.02 there): the
+#: tractrix's length grows like ``ln(1/tip_end)``, and with 0.02 a plate's two
+#: tips took 8-10 of its 20 diameters
+PLATE_TIP_END = 0.1
 #: plate length kept upstream of the landing point, in part diameters
 APRON = 1.5
 #: radius of each plate's curved tip, in part diameters: a part sliding at
@@ -834,6 +843,37 @@ def _exit_offsets(model: JawModel, states: tuple[int, ...]) -> tuple[float, floa
     return float(np.mean(r)), float(np.mean(h))
 
 
+def _plate_fence_layout(model: JawModel, fences: Any, travel: float,
+                        D: float) -> tuple[Any, float, float]:
+    """One plate's conveyor layout of ``fences`` (the parts resting on the
+    facets of the first fence's possible states), its landing point's ``y``
+    (the part settles within ``travel`` of it, measured, before the first
+    fence) and the plate's length (``APRON`` diameters above the landing
+    point), in part units."""
+    from partfeeder.feeders.fences.layout import layout_fences
+
+    states = fences[0].possible or tuple(range(len(model.states)))
+    lay = layout_fences(
+        _layout_part(model, states),
+        [(fe.side, fe.angle) for fe in fences],
+        entry_width=LANDING_WIDTH * D,
+        settle_push=SETTLE_PUSH,
+        face_reserve=FACE_RESERVE,
+        tip_end=PLATE_TIP_END,
+    )
+    y_land = lay.entry_y + max(0.5 * D, travel + SETTLE_MARGIN * D)
+    return lay, y_land, y_land + APRON * D
+
+
+def plate_length(model: JawModel, fences: Any, travel: float = 0.0) -> float:
+    """The length of a plate carrying ``fences`` as :func:`_layout` lays it
+    out, in part diameters (``travel``: the measured settling travel, part
+    units)."""
+    hv = np.asarray(model.part.hull_vertices)
+    D = float(np.max(np.linalg.norm(hv[:, None, :] - hv[None, :, :], axis=2)))
+    return _plate_fence_layout(model, fences, travel, D)[2] / D
+
+
 def _layout(design: PlateDesign) -> list[dict[str, Any]]:
     """A concrete placement of plates and fences in the world frame
     (docs/plates.md, "Layout").
@@ -850,7 +890,6 @@ def _layout(design: PlateDesign) -> list[dict[str, Any]]:
     the previous plate's lowest point (no plate can catch the falling part
     early).
     """
-    from partfeeder.feeders.fences.layout import layout_fences
     from partfeeder.physics.plates import HandoverGeometry, exit_point
 
     model = design.model
@@ -864,18 +903,10 @@ def _layout(design: PlateDesign) -> list[dict[str, Any]]:
     for i, p in enumerate(design.plates):
         F = p.frame
         states = p.fences[0].possible or tuple(range(len(model.states)))
-        lay = layout_fences(
-            _layout_part(model, states),
-            [(fe.side, fe.angle) for fe in p.fences],
-            entry_width=LANDING_WIDTH * D,
-            settle_push=SETTLE_PUSH,
-        )
+        lay, y_land, L = _plate_fence_layout(model, p.fences, p.travel, D)
         W = lay.belt_width
         first = lay.fences[0]
         x_land = 0.5 * lay.entry_width if first.side == "left" else W - 0.5 * lay.entry_width
-        # the part settles within ``travel`` of the landing point (measured)
-        y_land = lay.entry_y + max(0.5 * D, p.travel + SETTLE_MARGIN * D)
-        L = y_land + APRON * D
         R = TIP_RADIUS * D
         if i == 0:
             origin = np.zeros(3)
@@ -1105,9 +1136,19 @@ def resimulate_physics(data: dict[str, Any], n_random: int = 1000,
 HANDOVER_SLOPES = (20.0, 25.0, 30.0, 40.0)
 #: slope (degrees) of a measured design's first plate
 FIRST_SLOPE = 25.0
-#: candidate plates confirmed under every perturbation per hand-over, in the
-#: order of the screening (fewest poses, then the lowest slope)
+#: candidate plates run in MuJoCo (hand-over and fences, every pose, every
+#: perturbation) per hand-over, in the order of the screening (fewest poses,
+#: then the lowest slope)
 MAX_CONFIRMED = 6
+#: with few poses left more candidates are run: up to this many poses (each
+#: under every perturbation) per hand-over
+CONFIRM_POSES = 48
+#: longest plate of a measured design, in part diameters, as laid out (a hard
+#: limit of the fence choice: a fence that makes the plate longer is not
+#: added, a candidate plate that is longer is not run)
+MAX_PLATE_LENGTH = 20.5
+#: most plates of a measured design
+MAX_PLATES = 8
 HANDOVER_HEADINGS = (0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0)
 #: at most this many fences per plate (a plate with more gets long and wide:
 #: every same-side fence in a row reaches further across)
@@ -1142,6 +1183,9 @@ class HandoverModel:
     cache_file: Path | None = None
     landings: dict[str, list[float] | None] = field(default_factory=dict)
     travel: dict[str, float] = field(default_factory=dict)
+    #: measured plate exits (:func:`_measure_segment`), keyed by the laid-out
+    #: hand-over and plate and the starting poses
+    segments: dict[str, list[int] | None] = field(default_factory=dict)
     runs: int = 0
 
     def __post_init__(self) -> None:
@@ -1157,6 +1201,7 @@ class HandoverModel:
                 if data.get("key") == self.key:
                     self.landings.update(data["landings"])
                     self.travel.update(data["travel"])
+                    self.segments.update(data.get("segments", {}))
             except (ValueError, KeyError, TypeError):
                 pass
 
@@ -1184,7 +1229,8 @@ class HandoverModel:
             return
         self.cache_file.parent.mkdir(parents=True, exist_ok=True)
         self.cache_file.write_text(json.dumps(
-            {"key": self.key, "landings": self.landings, "travel": self.travel}))
+            {"key": self.key, "landings": self.landings, "travel": self.travel,
+             "segments": self.segments}))
 
     @staticmethod
     def _k(s: int, prev_slope: float, side: str, slope: float, dh: float) -> str:
@@ -1199,8 +1245,11 @@ class HandoverModel:
 
         perts = HANDOVER_PERTURBATIONS[:n_pert]
         for j, pert in enumerate(perts):
+            # a run that did not rest is measured again unless it ran for the
+            # slope-scaled time limit (travel -1; a fixed 3 s cut slow ones off)
             todo = [s for s in states
-                    if f"{self._k(s, prev_slope, side, slope, dh)}|{j}" not in self.landings]
+                    if (k := f"{self._k(s, prev_slope, side, slope, dh)}|{j}") not in
+                    self.landings or (self.landings[k] is None and self.travel.get(k) != -1.0)]
             if not todo:
                 continue
             poses = [rot_z(_beta_exit(side)) @ self.model.rotation(s) for s in todo]
@@ -1212,7 +1261,7 @@ class HandoverModel:
                 k = f"{self._k(s, prev_slope, side, slope, dh)}|{j}"
                 L = row[0]
                 self.landings[k] = None if L.rotation is None else L.rotation.ravel().tolist()
-                self.travel[k] = L.travel if L.rotation is not None else math.nan
+                self.travel[k] = L.travel if L.rotation is not None else -1.0
         out: dict[int, list[NDArray[np.float64] | None]] = {}
         for s in states:
             base = self._k(s, prev_slope, side, slope, dh)
@@ -1224,19 +1273,8 @@ class HandoverModel:
                    dh: float) -> float:
         v = [self.travel.get(f"{self._k(s, prev_slope, side, slope, dh)}|{j}", math.nan)
              for s in states for j in range(3)]
-        v = [x for x in v if math.isfinite(x)]
+        v = [x for x in v if math.isfinite(x) and x >= 0.0]
         return max(v) if v else 0.0
-
-
-#: a landing counts only on a facet the part does not tip off at once: the
-#: centre of mass at least this angle (seen from the facet's nearest edge)
-#: inside the facet.  On facets of 4-5° (the demo wedge, the L-prism) and
-#: 18-20° the part sometimes tipped against the fence in MuJoCo, but with 10°
-#: no hand-over of the wedge qualified (every candidate plate landed one of
-#: its 16 poses on its 4° or 5° facet); what the fences then do is measured
-#: by the plate runs and the cascade drops, so only nearly flat tips (hulls'
-#: facets of 0.1-3°) are excluded here
-MIN_TIP_ANGLE = math.radians(3.0)
 
 
 def tip_angles(model: JawModel) -> dict[int, float]:
@@ -1292,13 +1330,47 @@ def _measure_plate(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
     return tuple(sorted(out))
 
 
+def _segment_key(b: _PlateBuilder, reps: list[int], mu: float, terminal_speed: float) -> str:
+    """Cache key of a measured segment: the last two plates' slopes,
+    headings, travel and fences (side, angle, possible states: they fix the
+    layout), the starting poses, friction and speed."""
+    import hashlib
+    import json
+
+    def spec(p: dict[str, Any]) -> list[Any]:
+        return [round(float(p["slope"]), 9), round(float(p["heading"]), 9),
+                round(float(p.get("travel", 0.0)), 9),
+                [[f.side, round(float(f.angle), 9), list(f.possible or ())] for f in p["fences"]]]
+
+    text = json.dumps([spec(b.plates[-2]), spec(b.plates[-1]), list(reps),
+                       round(mu, 9), round(terminal_speed, 9),
+                       [SETTLE_PUSH, FACE_RESERVE, PLATE_TIP_END, LANDING_WIDTH, APRON,
+                        TIP_RADIUS, SETTLE_MARGIN]])
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
 def _measure_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
-                     reps: list[int], mu: float, terminal_speed: float) -> tuple[int, ...] | None:
+                     reps: list[int], mu: float, terminal_speed: float,
+                     ho: HandoverModel | None = None) -> tuple[int, ...] | None:
     """Run the last hand-over and the new (last) plate of ``b`` in MuJoCo, as
     the cascade lays them out, from each pose of ``reps`` sliding towards the
     previous plate's tip at its exit point (under the hand-over
     perturbations), and return the states the new plate leaves the part in
-    (``None`` when a run sticks, falls off or ends unstable)."""
+    (``None`` when a run sticks, falls off or ends unstable).  With ``ho`` the
+    result is cached in its ``segments``."""
+    key = _segment_key(b, reps, mu, terminal_speed)
+    if ho is not None and key in ho.segments:
+        hit = ho.segments[key]
+        return None if hit is None else tuple(hit)
+    got = _run_segment(model, b, limits, reps, mu, terminal_speed)
+    if ho is not None:
+        ho.runs += len(reps) * N_PERTURBATIONS
+        ho.segments[key] = None if got is None else list(got)
+    return got
+
+
+def _run_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
+                 reps: list[int], mu: float, terminal_speed: float) -> tuple[int, ...] | None:
     from partfeeder.physics.plates import (
         HANDOVER_PERTURBATIONS,
         _rot,
@@ -1381,12 +1453,18 @@ def _landed_state(model: JawModel, R0: NDArray[np.float64], slope: float, dh: fl
 
 
 def _greedy_fences(model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64],
-                   cands: dict[int, list[float]], fplans: dict[int, Any], budget: int) -> None:
+                   cands: dict[int, list[float]], fplans: dict[int, Any], budget: int,
+                   max_length: float = math.inf) -> None:
     """Add up to ``budget`` fences to the current plate, each the admissible
     fence leaving the fewest poses (largest boundary margin among equals),
     or the fence sequence of the facet with most poses when no single fence
-    reduces them (exact: fences match MuJoCo, docs/plates.md)."""
+    reduces them (exact: fences match MuJoCo, docs/plates.md); no fence that
+    makes the plate, as laid out, longer than ``max_length`` diameters."""
     tol = b.tol
+
+    def too_long() -> bool:
+        p = b.plates[-1]
+        return plate_length(model, p["fences"], float(p.get("travel", 0.0))) > max_length
     period = {f: 2 * math.pi / model.symmetry[f] for f in model.faces}
     added = 0
     while added < budget and n_classes(classes, b.current) > 1:
@@ -1412,7 +1490,13 @@ def _greedy_fences(model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64]
                         x += T
         if best is not None:
             _, side, x = best
+            saved = (b.current, list(b.plates[-1]["fences"]))
             b.fence(side, x, (x - tol.angle, x + tol.angle))
+            if too_long():
+                _log.debug("    fence %s %.0f° (poses %d to %d) makes the plate too long",
+                           side, math.degrees(b.plates[-1]["fences"][-1].angle), n0, best[0][0])
+                b.current, b.plates[-1]["fences"] = saved
+                break
             added += 1
             continue
         per_face: dict[int, set[int]] = {}
@@ -1423,11 +1507,50 @@ def _greedy_fences(model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64]
         if len(per_face[f]) > 1 and plan is not None and len(plan.steps) - 1 <= budget - added:
             saved = (b.current, list(b.plates[-1]["fences"]))
             b.sequence(plan)
-            if n_classes(classes, b.current) < n0:
+            if n_classes(classes, b.current) < n0 and not too_long():
                 added += len(b.plates[-1]["fences"]) - len(saved[1])
                 continue
             b.current, b.plates[-1]["fences"] = saved
         break
+
+
+def choose_measured(screened: Sequence[Any], run: Callable[[Any], tuple[int, ...] | None],
+                    classes: NDArray[np.int64], cur: tuple[int, ...]) -> Any:
+    """The candidate plate a measured design takes (docs/plates.md, "Physics
+    before printing", step 3).
+
+    ``screened``: candidates in screening order, each ``(key, slope, turn,
+    plate, model_states)`` with ``key[0]`` the poses the screening predicts
+    after the plate, ``key[2]`` its slope and ``key[3]`` its fences; ``run``
+    returns a candidate's measured plate exits (the states MuJoCo leaves the
+    part in after the hand-over and the plate's fences, from every pose under
+    every perturbation; ``None``: a run stuck, fell off or ended unstable).
+    The candidates are run in order; the first whose measured exits hold
+    fewer poses than ``cur`` and no more than screened is taken, else the one
+    leaving the fewest (then one that changes the states, the lowest, the
+    fewest fences).  What a landing looks like does not enter: a pose landing
+    on a nearly flat facet that the fence then tips over deterministically
+    is as good as any, and a set-valued transfer is fine as long as the
+    union of outcomes shrinks.
+
+    Returns ``((poses, unchanged, slope, fences), plate, measured, slope,
+    turn)``, or ``None`` when no candidate's runs all ended on the next
+    plate's lower edge.
+    """
+    n0 = n_classes(classes, cur)
+    best: Any = None
+    for x in screened:
+        key, sl, dh, plate, _model_after = x
+        meas = run(x)
+        if meas is None:
+            continue
+        n = n_classes(classes, meas)
+        y = ((n, n >= n0 and set(meas) == set(cur), key[2], key[3]), plate, meas, sl, dh)
+        if best is None or y[0] < best[0]:
+            best = y
+        if n < n0 and n <= key[0]:
+            break
+    return best
 
 
 def design_plates_measured(
@@ -1437,7 +1560,7 @@ def design_plates_measured(
     mu_plate: float | None = None,
     terminal_speed: float = 0.3,
     cache_file: Path | None = None,
-    max_plates: int = 6,
+    max_plates: int = MAX_PLATES,
     tol: Tolerance = DEFAULT_TOLERANCE,
     progress: Any = None,
 ) -> PlateDesign:
@@ -1483,11 +1606,10 @@ def design_plates_measured(
         sysf = jaw_system(model.projections[f], tol)
         cands[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0], tol)]
     ho = HandoverModel(model, mu, terminal_speed, cache_file)
-    firm = {f: a >= MIN_TIP_ANGLE for f, a in tip_angles(model).items()}
     b = _PlateBuilder(model, limits, tol)
     b.plates[0]["slope"] = math.radians(FIRST_SLOPE)
     b.plates[0]["travel"] = 0.0
-    _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
+    _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1, MAX_PLATE_LENGTH)
     from partfeeder.physics.plates import _random_rotation
 
     rng = np.random.default_rng(0)
@@ -1514,85 +1636,96 @@ def design_plates_measured(
         cur = b.current
         reps = class_representatives(classes, cur)
         prev_slope, side = float(b.plates[-1]["slope"]), b.last_side
+        h_prev = float(b.plates[-1]["heading"])
         n0 = n_classes(classes, cur)
-        def evaluate(sl: float, dh: float, n_pert: int, reps: list[int] = reps,
-                     prev_slope: float = prev_slope, side: str = side,
-                     cur: tuple[int, ...] = cur, n0: int = n0) -> Any:
-            land = ho.measure(reps, prev_slope, side, sl, dh, n_pert)
+
+        def screen(sl: float, dh: float, reps: list[int] = reps, prev_slope: float = prev_slope,
+                   side: str = side, cur: tuple[int, ...] = cur, n0: int = n0,
+                   h_prev: float = h_prev) -> Any:
+            """The candidate plate with each first fence and the fences after
+            it in the model, from one measured landing per pose."""
+            land = ho.measure(reps, prev_slope, side, sl, dh, 1)
             if progress is not None:
                 progress(1)
-            maybe = [R for s in reps for R in land[s]]
-            rots = [R for R in maybe if R is not None]
-            if len(rots) < len(maybe):
-                return None
-            found: Any = None
+            rots = [land[s][0] for s in reps]
+            if any(R is None for R in rots):
+                _log.debug("  slope %.0f turn %.0f: poses %s not at rest", math.degrees(sl),
+                           math.degrees(dh), [s for s in reps if land[s][0] is None])
+                return []  # a pose did not come to rest on the plate
+            travel = ho.max_travel(reps, prev_slope, side, sl, dh)
+            found: list[Any] = []
             for fside, fangle in _first_angles(b.fm):
                 img: set[int] = set()
                 margin = math.inf
                 for R in rots:
                     t, mg = _landed_state(model, R, sl, dh, fside, fangle)
-                    if t is None or mg < math.radians(2.0) or not firm[model.states[t].face]:
+                    if t is None:
+                        _log.debug("  slope %.0f turn %.0f: a landing settles on no stable "
+                                   "facet in the model", math.degrees(sl), math.degrees(dh))
                         break
                     img.add(t)
                     margin = min(margin, mg)
                 else:
-                    timg = tuple(sorted(img))
-                    # look ahead: the fences this plate would get
                     trial = _PlateBuilder(model, limits, tol)
                     trial.plates = [dict(b.plates[-1], fences=list(b.plates[-1]["fences"]))]
-                    trial.new_plate(sl, 0.0, fside, fangle, timg, margin)
-                    _greedy_fences(model, trial, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
-                    # fewest poses, then (when none reduces them) a plate
-                    # that changes the states over one that leaves them as
-                    # they are (the same hand-over again would measure the
-                    # same), then the lowest plate (a smaller rise per
-                    # plate), then the fewest fences (a shorter plate)
+                    trial.new_plate(sl, h_prev + dh, fside, fangle, tuple(sorted(img)), margin)
+                    trial.plates[-1]["travel"] = travel
+                    _greedy_fences(model, trial, classes, cands, fplans,
+                                   MAX_FENCES_PER_PLATE - 1, MAX_PLATE_LENGTH)
+                    if plate_length(model, trial.plates[-1]["fences"], travel) > MAX_PLATE_LENGTH:
+                        continue
+                    # fewest poses, then a plate that changes the states over
+                    # one that leaves them as they are, then the lowest plate
+                    # (a smaller rise), then the fewest fences (a shorter
+                    # plate), then the largest distance from a push-function
+                    # step (the landing screened once per pose)
                     n = n_classes(classes, trial.current)
                     key = (n, n >= n0 and set(trial.current) == set(cur), round(sl, 9),
                            len(trial.plates[-1]["fences"]), -margin)
-                    if found is None or key < found[0]:
-                        found = (key, sl, dh, fside, fangle, timg, margin)
+                    found.append((key, sl, dh, trial.plates[-1], trial.current))
             return found
 
-        # screen every candidate plate with one run per pose, then confirm
-        # them in that order under all perturbations: the first that keeps
-        # its screened outcome is taken (else the best confirmed)
-        screened = [evaluate(sl, math.radians(dh_deg), 1) for sl in slopes
-                    for dh_deg in HANDOVER_HEADINGS]
-        screened = sorted((x for x in screened if x is not None), key=lambda x: x[0])
-        best: Any = None
+        # screen every candidate plate with one landing per pose and the
+        # model's fences; then run the best few, hand-over and fences as laid
+        # out, in MuJoCo from every pose under every perturbation (the
+        # measured plate exits are the transfer: set-valued, and a landing on
+        # a nearly flat facet that a fence tips over deterministically is as
+        # good as any); the first whose measured exits are no more than its
+        # screened poses is taken, else the one leaving the fewest
+        screened = sorted((x for sl in slopes for dh_deg in HANDOVER_HEADINGS
+                           for x in screen(sl, math.radians(dh_deg))), key=lambda x: x[0])
         _log.debug("plate %d: %d poses; screened (poses, slope, turn, fences) %s",
                    len(b.plates) + 1, n0,
                    [(x[0][0], round(math.degrees(x[1])), round(math.degrees(x[2])), x[0][3])
                     for x in screened[:8]])
-        for x in screened[:MAX_CONFIRMED]:
-            y = evaluate(x[1], x[2], N_PERTURBATIONS)
-            _log.debug("  confirm slope %.0f turn %.0f: %s", math.degrees(x[1]),
-                       math.degrees(x[2]), None if y is None else y[0][:4])
-            if y is not None and (best is None or y[0] < best[0]):
-                best = y
-            if best is not None and best[0][:4] <= x[0][:4]:
-                break
-        ho.save()
+        def run(x: Any, reps: list[int] = reps, cur: tuple[int, ...] = cur) -> Any:
+            _key, sl, dh, plate, model_after = x
+            b.plates.append(plate)
+            b.current = model_after
+            meas = _measure_segment(model, b, limits, reps, mu, terminal_speed, ho)
+            b.plates.pop()
+            b.current = cur
+            ho.save()
+            _log.debug("  measured slope %.0f turn %.0f, %d fences: model %s, MuJoCo %s",
+                       math.degrees(sl), math.degrees(dh), len(plate["fences"]), model_after,
+                       meas)
+            return meas
+
+        n_run = max(MAX_CONFIRMED, CONFIRM_POSES // len(reps))
+        best = choose_measured(screened[:n_run], run, classes, cur)
         stalls += best is not None and best[0][0] >= n0
         if best is None or stalls > 2:
+            ho.save()
             raise NoDesignExists(
                 f"no plate design found for {part.name!r}: {n0} poses remain and no measured "
                 "hand-over (slopes " + ", ".join(f"{s:g}°" for s in HANDOVER_SLOPES)
                 + ") reduces them")
-        _, sl, dh, fside, fangle, timg, margin = best
-        h_prev = float(b.plates[-1]["heading"])
-        b.new_plate(sl, h_prev + dh, fside, fangle, timg, margin)
-        b.plates[-1]["travel"] = ho.max_travel(reps, prev_slope, side, sl, dh)
-        _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
-        # the hand-over and the plate as laid out, in MuJoCo, from every pose
-        got = _measure_segment(model, b, limits, reps, mu, terminal_speed)
-        if got is None:
-            raise NoDesignExists(f"no plate design found for {part.name!r}: the part sticks on "
-                                 f"or falls off plate {len(b.plates)} in MuJoCo")
-        _log.debug("plate %d (slope %.0f, turn %.0f): model %s, measured %s", len(b.plates),
-                   math.degrees(sl), math.degrees(dh), b.current, got)
-        _commit_measured(b, got)
+        _, plate, meas, sl, dh = best
+        b.plates.append(plate)
+        _log.debug("plate %d (slope %.0f, turn %.0f, %d fences, %.1f D): measured %s",
+                   len(b.plates), math.degrees(sl), math.degrees(dh), len(plate["fences"]),
+                   plate_length(model, plate["fences"], float(plate["travel"])), meas)
+        _commit_measured(b, meas)
     ho.save()
     specs = tuple(
         PlateSpec(p["slope"], math.remainder(p["heading"], 2 * math.pi), tuple(p["fences"]),

@@ -755,6 +755,22 @@ def handover_scene_xml(V: NDArray[np.float64], Fc: NDArray[np.int64], com: NDArr
     return xml, {"Fp": Fp, "Fn": Fn, "land": land, "W": W}
 
 
+def handover_time(geo: HandoverGeometry, prev_slope: float, v_slide: float) -> float:
+    """Time limit (s) of a measured hand-over: twice the time to slide the
+    1.5 diameters to the previous plate's edge and over its curved tip at the
+    sliding speed ``v_slide`` (m/s; ``geo`` in metres), plus 2 s to fall,
+    land and settle.
+
+    Examples
+    --------
+    >>> g = HandoverGeometry(0.05, 0.03, 0.125, 0.075)
+    >>> round(handover_time(g, math.radians(90.0), 0.1), 3)
+    3.5
+    """
+    path = 1.5 * geo.diameter + geo.tip_radius * (0.5 * math.pi - prev_slope)
+    return 2.0 + 2.0 * path / v_slide
+
+
 @dataclass(frozen=True)
 class Landing:
     """Where one measured hand-over ended: the part's world rotation once it
@@ -771,7 +787,7 @@ def measure_handovers(part: Any, poses: list[NDArray[np.float64]], prev: tuple[f
                       terminal_speed: float = 0.3,
                       perturbations: tuple[tuple[float, float, float], ...] = (
                           HANDOVER_PERTURBATIONS),
-                      max_time: float = 3.0) -> list[list[Landing]]:
+                      max_time: float | None = None) -> list[list[Landing]]:
     """Measure in MuJoCo where the part lands after the hand-over from plate
     ``prev`` to plate ``nxt`` (slope, heading), for every pose in ``poses``
     (part-to-plate-frame rotations on ``prev``: the part resting on it as it
@@ -780,7 +796,9 @@ def measure_handovers(part: Any, poses: list[NDArray[np.float64]], prev: tuple[f
     The part starts 1.5 diameters above ``prev``'s lower edge, sliding at its
     terminal speed; the run ends when it has rested on ``nxt`` (angular speed
     below 1 rad/s for 0.15 s with a hull facet within 3° of flat on the plate) or after
-    ``max_time`` seconds.  ``part`` is a
+    ``max_time`` seconds (default :func:`handover_time`: on a 20° plate the
+    part takes about 2 s to slide over the tip, and a fixed 3 s called many
+    landings "not at rest").  ``part`` is a
     :class:`~partfeeder.geometry.polyhedron.Polyhedron`; ``geo`` in its units.
     """
     import mujoco
@@ -803,6 +821,8 @@ def measure_handovers(part: Any, poses: list[NDArray[np.float64]], prev: tuple[f
     normals = np.array([fa.normal for fa in part.facets])
     v_slide = max(0.02, 9.81 * (math.sin(prev[0]) - mu_plate * math.cos(prev[0])) * mass / c)
     D = g.diameter
+    if max_time is None:
+        max_time = handover_time(g, prev[0], v_slide)
     n = int(max_time / m.opt.timestep)
     cos_flat = math.cos(math.radians(3.0))
     settle_steps = int(0.15 / m.opt.timestep)

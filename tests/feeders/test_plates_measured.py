@@ -1,0 +1,170 @@
+"""The measured plate design's rules that need no MuJoCo run: the choice of
+a hand-over by its measured plate exits, the plate-length limit of the fence
+choice, and the caches of measured landings and plate runs (docs/plates.md,
+"Physics before printing")."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from partfeeder.errors import NoDesignExists
+from partfeeder.feeders import plates as fp
+from partfeeder.geometry.polyhedron import box, prism
+from partfeeder.mechanics.push3d import JawModel
+from partfeeder.tolerance import DEFAULT_TOLERANCE
+
+
+def _candidate(screened_poses: int, slope_deg: float, name: str) -> tuple:
+    key = (screened_poses, False, round(math.radians(slope_deg), 9), 1, -0.1)
+    return (key, math.radians(slope_deg), 0.0, {"name": name}, ())
+
+
+def test_a_hand_over_is_judged_by_its_measured_exits_not_its_screening() -> None:
+    classes = np.arange(6)
+    cur = (0, 1, 2, 3, 4, 5)
+    # A: screened 2 poses, MuJoCo leaves 4; B: screened 3, MuJoCo 2; C never run
+    measured = {"A": (0, 1, 2, 3), "B": (1, 2), "C": (0,)}
+    ran: list[str] = []
+
+    def run(x: tuple) -> tuple[int, ...] | None:
+        ran.append(x[3]["name"])
+        return measured[x[3]["name"]]
+
+    cands = [_candidate(2, 20, "A"), _candidate(3, 25, "B"), _candidate(3, 30, "C")]
+    best = fp.choose_measured(cands, run, classes, cur)
+    assert ran == ["A", "B"]
+    assert best[1]["name"] == "B" and best[2] == (1, 2) and best[0][0] == 2
+    # without B the fewest measured poses win, even where screening said more
+    ran.clear()
+    best = fp.choose_measured([cands[0], cands[2]], run, classes, cur)
+    assert best[1]["name"] == "C" and best[0][0] == 1
+
+
+def test_a_set_valued_transfer_counts_by_the_union_of_its_outcomes() -> None:
+    # classes pair states: (0, 1) one pose, (2, 3) another, ...
+    classes = np.array([0, 0, 1, 1, 2, 2])
+    cur = (0, 2, 4)
+    runs = iter([(0, 1, 2), None, (2, 4, 0)])
+    cands = [_candidate(1, 20, "A"), _candidate(1, 25, "B"), _candidate(1, 30, "C")]
+    best = fp.choose_measured(cands, lambda x: next(runs), classes, cur)
+    # A leaves states 0, 1, 2 (two poses); B stuck (None); C changes nothing
+    assert best[1]["name"] == "A" and best[0][:2] == (2, False)
+    # every run stuck: no candidate
+    assert fp.choose_measured(cands, lambda x: None, classes, cur) is None
+    # nothing reduces: the best is returned, marked as not reducing
+    best = fp.choose_measured(cands[2:], lambda x: (0, 2, 4), classes, cur)
+    assert best[0][:2] == (3, True)
+
+
+def _l_prism():
+    return prism([(0, 0), (50, 0), (50, 12), (12, 12), (12, 30), (0, 30)], 15.0,
+                 name="L-prism-50x30x15")
+
+
+@pytest.mark.parametrize("part", [box(40.0, 20.0, 10.0), _l_prism()], ids=["box", "L-prism"])
+def test_the_length_limit_is_a_hard_limit_of_the_fence_choice(part) -> None:
+    from partfeeder.feeders.fences import fence_system
+    from partfeeder.feeders.jaw import jaw_system
+    from partfeeder.planning import candidate_actions, shortest_plan
+    from partfeeder.planning.polyhedral import pose_classes
+
+    tol = DEFAULT_TOLERANCE
+    limits = fp.PlateLimits(friction=0.1, max_fence=fp.MAX_FENCE_MEASURED)
+    model = JawModel(part, tol)
+    classes = pose_classes(model)
+    fm = limits.fence_model()
+    fplans, cands = {}, {}
+    for f in model.faces:
+        try:
+            fplans[f] = shortest_plan(fence_system(model.projections[f], fm, tol), tol)
+        except NoDesignExists:
+            fplans[f] = None
+        sysf = jaw_system(model.projections[f], tol)
+        cands[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0], tol)]
+
+    def plate(cap: float) -> tuple[float, int]:
+        b = fp._PlateBuilder(model, limits, tol)
+        b.plates[0]["slope"] = math.radians(fp.FIRST_SLOPE)
+        b.plates[0]["travel"] = 0.0
+        fp._greedy_fences(model, b, classes, cands, fplans, 4, cap)
+        fences = b.plates[0]["fences"]
+        return fp.plate_length(model, fences), len(fences)
+
+    free, n_free = plate(math.inf)
+    assert n_free >= 2
+    capped, n_capped = plate(free - 0.1)
+    assert capped <= free - 0.1 and n_capped < n_free
+    default, _ = plate(fp.MAX_PLATE_LENGTH)
+    assert default <= fp.MAX_PLATE_LENGTH
+
+
+def test_plate_length_is_the_laid_out_length() -> None:
+    part = box(40.0, 20.0, 10.0)
+    d = fp.design_plates(part, fp.PlateLimits())
+    data = fp.plate_design_json(d, False, 0)
+    D = data["part_diameter"]
+    for p, lay in zip(d.plates, data["plates"], strict=True):
+        assert fp.plate_length(d.model, p.fences, p.travel) == pytest.approx(lay["length"] / D)
+
+
+def test_cut_off_landings_are_measured_again_and_plate_runs_are_cached(monkeypatch) -> None:
+    import partfeeder.physics.plates as pp
+
+    model = JawModel(box(40.0, 20.0, 10.0))
+    ho = fp.HandoverModel(model, 0.1)
+    calls: list[int] = []
+
+    def fake(part, poses, prev, nxt, geo, **kw):
+        calls.append(len(poses))
+        return [[pp.Landing(np.eye(3), 3.0)] for _ in poses]
+
+    monkeypatch.setattr(pp, "measure_handovers", fake)
+    s0, s1 = 0, 1
+    sl = math.radians(25.0)
+    k0 = f"{ho._k(s0, sl, 'left', sl, 0.0)}|0"
+    k1 = f"{ho._k(s1, sl, 'left', sl, 0.0)}|0"
+    ho.landings[k0], ho.travel[k0] = None, math.nan  # cut off by a fixed time limit
+    ho.landings[k1], ho.travel[k1] = None, -1.0  # ran for the scaled time limit
+    out = ho.measure([s0, s1], sl, "left", sl, 0.0, 1)
+    assert calls == [1]
+    assert out[s0][0] is not None and out[s1][0] is None
+    assert ho.max_travel([s0, s1], sl, "left", sl, 0.0) == 3.0
+
+    # a plate run is looked up, not re-run, once measured
+    tol = DEFAULT_TOLERANCE
+    limits = fp.PlateLimits(friction=0.1)
+    b = fp._PlateBuilder(model, limits, tol)
+    b.new_plate(sl, 0.5, "right", math.radians(40.0), (s0,), 0.1)
+    key = fp._segment_key(b, [s0], 0.1, 0.3)
+    ho.segments[key] = [3, 5]
+
+    def no_run(*a, **k):
+        raise AssertionError("re-ran a cached plate run")
+
+    monkeypatch.setattr(fp, "_run_segment", no_run)
+    assert fp._measure_segment(model, b, limits, [s0], 0.1, 0.3, ho) == (3, 5)
+    # another fence is another plate
+    b.plates[-1]["fences"][0] = b.plates[-1]["fences"][0].__class__(
+        "right", math.radians(41.0), None, (s0,), math.inf)
+    assert fp._segment_key(b, [s0], 0.1, 0.3) != key
+
+
+def test_the_hand_over_time_limit_grows_on_slow_plates() -> None:
+    from partfeeder.physics.plates import HandoverGeometry, damping_constant, handover_time
+
+    D = 0.045
+    geo = HandoverGeometry(D, 0.6 * D, fp.TIP_RADIUS * D, fp.APRON * D)
+    c = damping_constant(1.0, 0.3)
+
+    def v(s: float) -> float:
+        return 9.81 * (math.sin(s) - 0.1 * math.cos(s)) / c
+
+    slow, fast = math.radians(20.0), math.radians(40.0)
+    # the slide over a 20° plate's tip alone takes longer than the former 3 s
+    path = 1.5 * D + geo.tip_radius * (0.5 * math.pi - slow)
+    assert path / v(slow) > 1.5
+    assert handover_time(geo, slow, v(slow)) > 3.0 + path / v(slow)
+    assert handover_time(geo, slow, v(slow)) > handover_time(geo, fast, v(fast))
