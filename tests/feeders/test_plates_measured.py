@@ -18,7 +18,7 @@ from partfeeder.tolerance import DEFAULT_TOLERANCE
 
 
 def _candidate(screened_poses: int, slope_deg: float, name: str) -> tuple:
-    key = (screened_poses, False, round(math.radians(slope_deg), 9), 1, -0.1)
+    key = (screened_poses, False, False, round(math.radians(slope_deg), 9), 1, -0.1)
     return (key, math.radians(slope_deg), 0.0, {"name": name}, ())
 
 
@@ -26,37 +26,63 @@ def test_a_hand_over_is_judged_by_its_measured_exits_not_its_screening() -> None
     classes = np.arange(6)
     cur = (0, 1, 2, 3, 4, 5)
     # A: screened 2 poses, MuJoCo leaves 4; B: screened 3, MuJoCo 2; C never run
-    measured = {"A": (0, 1, 2, 3), "B": (1, 2), "C": (0,)}
+    # per pose of ``cur``, one run (n_pert=1): deterministic
+    measured = {"A": [0, 1, 2, 3, 0, 1], "B": [1, 2, 1, 2, 1, 2], "C": [0] * 6}
     ran: list[str] = []
 
-    def run(x: tuple) -> tuple[int, ...] | None:
+    def run(x: tuple) -> list[int] | None:
         ran.append(x[3]["name"])
         return measured[x[3]["name"]]
 
     cands = [_candidate(2, 20, "A"), _candidate(3, 25, "B"), _candidate(3, 30, "C")]
-    best = fp.choose_measured(cands, run, classes, cur)
+    best = fp.choose_measured(cands, run, classes, cur, n_pert=1)
     assert ran == ["A", "B"]
     assert best[1]["name"] == "B" and best[2] == (1, 2) and best[0][0] == 2
     # without B the fewest measured poses win, even where screening said more
     ran.clear()
-    best = fp.choose_measured([cands[0], cands[2]], run, classes, cur)
+    best = fp.choose_measured([cands[0], cands[2]], run, classes, cur, n_pert=1)
     assert best[1]["name"] == "C" and best[0][0] == 1
+
+
+def test_a_deterministic_transfer_is_preferred_to_a_set_valued_one() -> None:
+    classes = np.arange(4)
+    cur = (0, 1, 2, 3)
+    # two perturbed runs per pose; A: pose 1's runs disagree (2 poses in all),
+    # B: every pose's runs agree (3 poses in all)
+    measured = {"A": [0, 0, 0, 1, 1, 1, 0, 0], "B": [0, 0, 2, 2, 3, 3, 0, 0]}
+    cands = [_candidate(2, 20, "A"), _candidate(2, 25, "B")]
+    best = fp.choose_measured(cands, lambda x: measured[x[3]["name"]], classes, cur, n_pert=2)
+    # neither is taken at once (A is set-valued, B leaves more than screened):
+    # the fewest poses win, set-valued or not
+    assert best[1]["name"] == "A" and best[0][:2] == (2, True)
+    measured["B"] = [0, 0, 2, 2, 0, 0, 0, 0]
+    best = fp.choose_measured(cands, lambda x: measured[x[3]["name"]], classes, cur, n_pert=2)
+    assert best[1]["name"] == "B" and best[0][:2] == (2, False)
+    # a deterministic candidate leaving as few poses as screened stops the search
+    ran: list[str] = []
+
+    def run(x: tuple) -> list[int]:
+        ran.append(x[3]["name"])
+        return measured[x[3]["name"]]
+
+    fp.choose_measured(cands[::-1] + cands, run, classes, cur, n_pert=2)
+    assert ran == ["B"]
 
 
 def test_a_set_valued_transfer_counts_by_the_union_of_its_outcomes() -> None:
     # classes pair states: (0, 1) one pose, (2, 3) another, ...
     classes = np.array([0, 0, 1, 1, 2, 2])
     cur = (0, 2, 4)
-    runs = iter([(0, 1, 2), None, (2, 4, 0)])
+    runs = iter([[0, 2, 1], None, [2, 4, 0]])
     cands = [_candidate(1, 20, "A"), _candidate(1, 25, "B"), _candidate(1, 30, "C")]
-    best = fp.choose_measured(cands, lambda x: next(runs), classes, cur)
+    best = fp.choose_measured(cands, lambda x: next(runs), classes, cur, n_pert=1)
     # A leaves states 0, 1, 2 (two poses); B stuck (None); C changes nothing
-    assert best[1]["name"] == "A" and best[0][:2] == (2, False)
+    assert best[1]["name"] == "A" and best[0][0] == 2 and best[2] == (0, 1, 2)
     # every run stuck: no candidate
-    assert fp.choose_measured(cands, lambda x: None, classes, cur) is None
+    assert fp.choose_measured(cands, lambda x: None, classes, cur, n_pert=1) is None
     # nothing reduces: the best is returned, marked as not reducing
-    best = fp.choose_measured(cands[2:], lambda x: (0, 2, 4), classes, cur)
-    assert best[0][:2] == (3, True)
+    best = fp.choose_measured(cands[2:], lambda x: [0, 2, 4], classes, cur, n_pert=1)
+    assert best[0][0] == 3 and best[0][2]
 
 
 def _l_prism():
@@ -139,13 +165,13 @@ def test_cut_off_landings_are_measured_again_and_plate_runs_are_cached(monkeypat
     b = fp._PlateBuilder(model, limits, tol)
     b.new_plate(sl, 0.5, "right", math.radians(40.0), (s0,), 0.1)
     key = fp._segment_key(b, [s0], 0.1, 0.3)
-    ho.segments[key] = [3, 5]
+    ho.segments[key] = {"exits": [3, 5, 3]}
 
     def no_run(*a, **k):
         raise AssertionError("re-ran a cached plate run")
 
     monkeypatch.setattr(fp, "_run_segment", no_run)
-    assert fp._measure_segment(model, b, limits, [s0], 0.1, 0.3, ho) == (3, 5)
+    assert fp._measure_segment(model, b, limits, [s0], 0.1, 0.3, ho) == [3, 5, 3]
     # another fence is another plate
     b.plates[-1]["fences"][0] = b.plates[-1]["fences"][0].__class__(
         "right", math.radians(41.0), None, (s0,), math.inf)

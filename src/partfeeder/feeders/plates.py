@@ -792,10 +792,10 @@ LANDING_WIDTH = 2.0
 #: push along each fence's normal after the latest first contact, in part
 #: radii (the conveyor layout's ``settle_push``; 2.5 before the plate-length
 #: limit: the MuJoCo plate runs measure what the fences do with less)
-SETTLE_PUSH = 1.5
+SETTLE_PUSH = 2.5
 #: straight face left after the settling push, in part diameters (the
 #: conveyor layout's ``face_reserve``; its compact value)
-FACE_RESERVE = 0.5
+FACE_RESERVE = 1.0
 #: angle (radians) from the fall line at which each fence's tractrix tip hands
 #: over to its closing arc (the conveyor layout's ``tip_end``, 0.02 there): the
 #: tractrix's length grows like ``ln(1/tip_end)``, and with 0.02 a plate's two
@@ -1140,6 +1140,9 @@ FIRST_SLOPE = 25.0
 #: perturbation) per hand-over, in the order of the screening (fewest poses,
 #: then the lowest slope)
 MAX_CONFIRMED = 6
+#: a screened landing whose roll is within this angle of a step of the next
+#: plate's first-fence push function ranks after those that are not
+STEP_MARGIN = math.radians(2.0)
 #: with few poses left more candidates are run: up to this many poses (each
 #: under every perturbation) per hand-over
 CONFIRM_POSES = 48
@@ -1185,7 +1188,7 @@ class HandoverModel:
     travel: dict[str, float] = field(default_factory=dict)
     #: measured plate exits (:func:`_measure_segment`), keyed by the laid-out
     #: hand-over and plate and the starting poses
-    segments: dict[str, list[int] | None] = field(default_factory=dict)
+    segments: dict[str, dict[str, list[int]] | None] = field(default_factory=dict)
     runs: int = 0
 
     def __post_init__(self) -> None:
@@ -1351,26 +1354,26 @@ def _segment_key(b: _PlateBuilder, reps: list[int], mu: float, terminal_speed: f
 
 def _measure_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
                      reps: list[int], mu: float, terminal_speed: float,
-                     ho: HandoverModel | None = None) -> tuple[int, ...] | None:
+                     ho: HandoverModel | None = None) -> list[int] | None:
     """Run the last hand-over and the new (last) plate of ``b`` in MuJoCo, as
     the cascade lays them out, from each pose of ``reps`` sliding towards the
     previous plate's tip at its exit point (under the hand-over
-    perturbations), and return the states the new plate leaves the part in
-    (``None`` when a run sticks, falls off or ends unstable).  With ``ho`` the
-    result is cached in its ``segments``."""
+    perturbations), and return the state the new plate leaves the part in
+    per run (pose by pose, :data:`N_PERTURBATIONS` runs each; ``None`` when a
+    run sticks, falls off or ends unstable).  With ``ho`` the result is
+    cached in its ``segments``."""
     key = _segment_key(b, reps, mu, terminal_speed)
-    if ho is not None and key in ho.segments:
-        hit = ho.segments[key]
-        return None if hit is None else tuple(hit)
+    if ho is not None and isinstance(hit := ho.segments.get(key, 0), dict | None):
+        return None if hit is None else list(hit["exits"])
     got = _run_segment(model, b, limits, reps, mu, terminal_speed)
     if ho is not None:
         ho.runs += len(reps) * N_PERTURBATIONS
-        ho.segments[key] = None if got is None else list(got)
+        ho.segments[key] = None if got is None else {"exits": list(got)}
     return got
 
 
 def _run_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
-                 reps: list[int], mu: float, terminal_speed: float) -> tuple[int, ...] | None:
+                 reps: list[int], mu: float, terminal_speed: float) -> list[int] | None:
     from partfeeder.physics.plates import (
         HANDOVER_PERTURBATIONS,
         _rot,
@@ -1413,15 +1416,15 @@ def _run_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
             pos = O + Fp @ np.array([xe + away * (abs(dx) + 0.02) * D, 1.5 * D,
                                      h + 1e-4 * D])
             starts.append((Rw, pos, -Fp[:, 1] * v * fv))
-    out: set[int] = set()
+    out: list[int] = []
     for R in segment_exits(data, starts, mu_plate=mu, terminal_speed=terminal_speed):
         if R is None:
             return None
         t, _ = model.settle(rot_z(-_beta_exit(side)) @ Fn.T @ R)
         if t is None:
             return None
-        out.add(t)
-    return tuple(sorted(out))
+        out.append(int(t))
+    return out
 
 
 def _commit_measured(b: _PlateBuilder, states: tuple[int, ...]) -> None:
@@ -1514,41 +1517,50 @@ def _greedy_fences(model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64]
         break
 
 
-def choose_measured(screened: Sequence[Any], run: Callable[[Any], tuple[int, ...] | None],
-                    classes: NDArray[np.int64], cur: tuple[int, ...]) -> Any:
+def choose_measured(screened: Sequence[Any], run: Callable[[Any], list[int] | None],
+                    classes: NDArray[np.int64], cur: tuple[int, ...],
+                    n_pert: int = N_PERTURBATIONS) -> Any:
     """The candidate plate a measured design takes (docs/plates.md, "Physics
     before printing", step 3).
 
     ``screened``: candidates in screening order, each ``(key, slope, turn,
     plate, model_states)`` with ``key[0]`` the poses the screening predicts
-    after the plate, ``key[2]`` its slope and ``key[3]`` its fences; ``run``
-    returns a candidate's measured plate exits (the states MuJoCo leaves the
-    part in after the hand-over and the plate's fences, from every pose under
-    every perturbation; ``None``: a run stuck, fell off or ended unstable).
-    The candidates are run in order; the first whose measured exits hold
-    fewer poses than ``cur`` and no more than screened is taken, else the one
-    leaving the fewest (then one that changes the states, the lowest, the
-    fewest fences).  What a landing looks like does not enter: a pose landing
-    on a nearly flat facet that the fence then tips over deterministically
-    is as good as any, and a set-valued transfer is fine as long as the
-    union of outcomes shrinks.
+    after the plate, ``key[2]`` whether a screened landing lies within
+    :data:`STEP_MARGIN` of a push-function step, ``key[3]`` its slope and
+    ``key[4]`` its fences; ``run``
+    returns a candidate's measured plate exits (the state MuJoCo leaves the
+    part in after the hand-over and the plate's fences, per run: ``n_pert``
+    perturbed runs per pose; ``None``: a run stuck, fell off or ended
+    unstable).  A candidate is *deterministic* when every pose's perturbed
+    runs end in the same pose.  The candidates are run in order; the first
+    deterministic one whose measured exits hold fewer poses than ``cur`` and
+    no more than screened is taken, else the one leaving the fewest (then a
+    deterministic one, one that changes the states, one away from
+    push-function steps, the lowest, the fewest fences).  The landing facet
+    does not enter: a pose landing on a nearly flat facet that the fence
+    then tips over deterministically is as good as any, and a set-valued
+    transfer is fine as long as the union of outcomes shrinks.
 
-    Returns ``((poses, unchanged, slope, fences), plate, measured, slope,
-    turn)``, or ``None`` when no candidate's runs all ended on the next
-    plate's lower edge.
+    Returns ``((poses, not deterministic, unchanged, near_step, slope,
+    fences), plate, measured states, slope, turn)``, or ``None`` when no
+    candidate's runs all ended on the next plate's lower edge.
     """
     n0 = n_classes(classes, cur)
     best: Any = None
     for x in screened:
         key, sl, dh, plate, _model_after = x
-        meas = run(x)
-        if meas is None:
+        exits = run(x)
+        if exits is None:
             continue
+        meas = tuple(sorted(set(exits)))
         n = n_classes(classes, meas)
-        y = ((n, n >= n0 and set(meas) == set(cur), key[2], key[3]), plate, meas, sl, dh)
+        det = all(len({int(classes[t]) for t in exits[i:i + n_pert]}) == 1
+                  for i in range(0, len(exits), n_pert))
+        y = ((n, not det, n >= n0 and set(meas) == set(cur), key[2], key[3], key[4]), plate,
+             meas, sl, dh)
         if best is None or y[0] < best[0]:
             best = y
-        if n < n0 and n <= key[0]:
+        if det and n < n0 and n <= key[0]:
             break
     return best
 
@@ -1675,12 +1687,15 @@ def design_plates_measured(
                     if plate_length(model, trial.plates[-1]["fences"], travel) > MAX_PLATE_LENGTH:
                         continue
                     # fewest poses, then a plate that changes the states over
-                    # one that leaves them as they are, then the lowest plate
-                    # (a smaller rise), then the fewest fences (a shorter
-                    # plate), then the largest distance from a push-function
-                    # step (the landing screened once per pose)
+                    # one that leaves them as they are, then one whose
+                    # landings (screened once per pose) are all more than
+                    # STEP_MARGIN from a step of the first fence's push
+                    # function (a roll near a step goes either way), then the
+                    # lowest plate (a smaller rise), then the fewest fences (a
+                    # shorter plate), then the largest such distance
                     n = n_classes(classes, trial.current)
-                    key = (n, n >= n0 and set(trial.current) == set(cur), round(sl, 9),
+                    key = (n, n >= n0 and set(trial.current) == set(cur),
+                           margin <= STEP_MARGIN, round(sl, 9),
                            len(trial.plates[-1]["fences"]), -margin)
                     found.append((key, sl, dh, trial.plates[-1], trial.current))
             return found
@@ -1696,7 +1711,7 @@ def design_plates_measured(
                            for x in screen(sl, math.radians(dh_deg))), key=lambda x: x[0])
         _log.debug("plate %d: %d poses; screened (poses, slope, turn, fences) %s",
                    len(b.plates) + 1, n0,
-                   [(x[0][0], round(math.degrees(x[1])), round(math.degrees(x[2])), x[0][3])
+                   [(x[0][0], round(math.degrees(x[1])), round(math.degrees(x[2])), x[0][4])
                     for x in screened[:8]])
         def run(x: Any, reps: list[int] = reps, cur: tuple[int, ...] = cur) -> Any:
             _key, sl, dh, plate, model_after = x
