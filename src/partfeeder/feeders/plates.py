@@ -98,6 +98,8 @@ __all__ = [
     "design_plates",
     "design_plates_measured",
     "HandoverModel",
+    "choose_measured",
+    "plate_length",
     "verify_design",
     "plate_design_json",
     "resimulate",
