@@ -1583,14 +1583,16 @@ def design_plates_measured(
     Spec 5.4's hand-over (quasi-static steepest descent onto the next plate)
     is not what a part does when it leaves a curved tip and falls (docs/
     plates.md, "Hand-over"); fences are.  So: fences by the exact model
-    (greedy, at most :data:`MAX_FENCES_PER_PLATE` per plate), and every plate
-    change from a :class:`HandoverModel`: each possible pose is slid over the
-    previous tip onto each candidate plate (:data:`HANDOVER_SLOPES` x
-    :data:`HANDOVER_HEADINGS`) in MuJoCo under three perturbations, the
-    resting rotation is pushed by the first fence in the model, and the plate
-    whose landings leave the fewest poses (after the next fences) is taken,
-    provided every perturbation of every pose lands on a stable facet with
-    its roll more than 2° from a step of the fence's push function.
+    (greedy, at most :data:`MAX_FENCES_PER_PLATE` per plate and no plate
+    longer than :data:`MAX_PLATE_LENGTH` diameters), and every plate change
+    screened with a :class:`HandoverModel` (each possible pose slid over the
+    previous tip onto each candidate plate, :data:`HANDOVER_SLOPES` x
+    :data:`HANDOVER_HEADINGS`, once, its resting rotation pushed by the
+    model's fences) and then chosen by what MuJoCo does after the next
+    plate's fences: the best screened candidates are run, hand-over and
+    plate as laid out, from every pose under three perturbations, and
+    :func:`choose_measured` takes one by its measured exits (set-valued
+    transfers admissible, deterministic ones preferred).
 
     Raises
     ------
@@ -1756,8 +1758,9 @@ def design_plates_measured(
 MEASURED_MODEL = (
     "cascade of tilted plates with fences: fences by spec 5.4's frictionless planar push "
     "(checked in MuJoCo), each plate-to-plate hand-over (slide over the curved tip, fall, "
-    "landing, settling) measured in MuJoCo from every possible pose under three "
-    "perturbations, the whole cascade then dropped through in MuJoCo from random orientations"
+    "landing, settling) and the next plate's fences measured in MuJoCo from every possible "
+    "pose under three perturbations, the whole cascade then dropped through in MuJoCo from "
+    "random orientations"
 )
 
 
