@@ -42,6 +42,7 @@ from partfeeder.batch.tasks import (
     empty_row,
     run_chunk,
     warm_up,
+    watchdog_thread,
 )
 from partfeeder.errors import InvalidInput
 
@@ -58,20 +59,62 @@ def default_jobs() -> int:
 
 
 def chunked(tasks: Sequence[Task], workers: int, size: int | None = None) -> list[list[Task]]:
-    """Consecutive chunks of ``tasks`` (a part's devices stay together where
-    they fit): ``size`` each, default about 8 chunks per worker, 1 to 16
-    tasks per chunk.
+    """Consecutive chunks of ``tasks``: ``size`` each, default about 8 chunks
+    per worker, 1 to 16 tasks per chunk, and then the last ``2 x workers``
+    chunks' worth in quarter chunks (so that the workers finish together: no
+    worker waits for another's last full chunk); a part's devices stay
+    together where they fit (a chunk ends early rather than split a part's
+    tasks, so that the part's file is parsed by one worker, once).
 
     Examples
     --------
     >>> [len(c) for c in chunked(list(range(10)), 1, 4)]
     [4, 4, 2]
+    >>> [len(c) for c in chunked(list(range(40)), 1)]
+    [5, 5, 5, 5, 5, 5, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1]
     """
+    tail = 0
     if size is None:
         size = max(1, min(16, len(tasks) // max(1, 8 * workers)))
+        tail = min(len(tasks) // 4, 2 * max(1, workers) * size)
     if size < 1:
         raise InvalidInput(f"--chunk-size must be at least 1, not {size}")
-    return [list(tasks[i:i + size]) for i in range(0, len(tasks), size)]
+    groups: list[list[Task]] = []
+    i, n = 0, len(tasks)
+    while i < n:
+        part = getattr(getattr(tasks[i], "entry", None), "id", None)
+        j = i + 1
+        if part is not None:
+            while j < n and getattr(getattr(tasks[j], "entry", None), "id", None) == part:
+                j += 1
+        groups.append(list(tasks[i:j]))
+        i = j
+    k, left = len(groups), 0
+    while k > 0 and left < tail:  # the tail starts at a part's boundary
+        k -= 1
+        left += len(groups[k])
+    return _pack(groups[:k], size) + _pack(groups[k:], max(1, size // 4))
+
+
+def _pack(groups: Sequence[list[Task]], size: int) -> list[list[Task]]:
+    """Groups of tasks packed into chunks of at most ``size`` (a group larger
+    than that is split)."""
+    out: list[list[Task]] = []
+    cur: list[Task] = []
+    for g in groups:
+        if cur and len(cur) + len(g) > size:
+            out.append(cur)
+            cur = []
+        while len(g) > size:  # a part with more devices than a chunk holds
+            out.append(g[:size])
+            g = g[size:]
+        cur += g
+        if len(cur) == size:
+            out.append(cur)
+            cur = []
+    if cur:
+        out.append(cur)
+    return out
 
 
 def failed(tasks: Sequence[Task], message: str) -> list[TaskResult]:
@@ -123,6 +166,13 @@ class SerialExecutor(Executor):
             yield run_chunk(c)
 
 
+def _threads() -> int:
+    """Threads of this process that a fork could copy in the middle of
+    something: all but the watchdogs' timer thread (the child starts its own)."""
+    dog = watchdog_thread()
+    return threading.active_count() - (dog is not None and dog.is_alive())
+
+
 class ProcessExecutor(Executor):
     """Local worker processes (``concurrent.futures``)."""
 
@@ -143,7 +193,7 @@ class ProcessExecutor(Executor):
         methods = multiprocessing.get_all_start_methods()
         method = self._start
         if method is None:
-            method = ("fork" if "fork" in methods and threading.active_count() == 1 else
+            method = ("fork" if "fork" in methods and _threads() == 1 else
                       "forkserver" if "forkserver" in methods else "spawn")
         ctx = multiprocessing.get_context(method)
         if method == "fork":
@@ -200,16 +250,40 @@ class ProcessExecutor(Executor):
 
 #: Dask settings of the clusters and clients the batch starts (a running
 #: scheduler keeps its own): the event loops' health check once a second
-#: instead of every 20 ms, no statistical profiler, chunks queued on the workers
+#: instead of every 20 ms, no statistical profiler, the monitors of memory and
+#: of the system at a slower pace, chunks queued on the scheduler
 DASK_CONFIG = {
     "distributed.admin.tick.interval": "1s",
     # the workers' statistical profiler samples the running task's stack every
     # 10 ms (for the dashboard, which a batch does not start)
     "distributed.worker.profile.enabled": False,
-    # the chunks are independent: a worker may hold the next chunk while it
-    # runs one (no scheduler round trip between chunks)
-    "distributed.scheduler.worker-saturation": "inf",
+    # every nanny and worker polls its process's memory every 100 ms and every
+    # server its CPU, memory, network and disk every 500 ms (psutil): 27 ms of
+    # CPU per second in the calling process (scheduler, client, two nannies)
+    # and 10 ms per second in each worker, idle; 11 and 4 ms at these paces
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.admin.system-monitor.disk": False,
+    # each single-threaded worker holds the chunk it runs and the next one
+    # (ceil(2 x 1 thread)); the others wait on the scheduler for the first
+    # worker that is free, also for workers that join after the batch started
+    "distributed.scheduler.worker-saturation": 2.0,
 }
+
+#: seconds a ``--dask-local`` batch waits for its first worker to start
+WORKER_START_TIMEOUT = 120.0
+
+#: the module a Dask worker preloads (``dask worker --preload
+#: partfeeder.batch.executors``; a ``--dask-local`` cluster's workers do):
+#: it imports the planners before the worker takes its first task
+#: (:func:`dask_setup`)
+DASK_PRELOAD = "partfeeder.batch.executors"
+
+
+def dask_setup(worker: Any = None) -> None:
+    """Dask's preload hook (:data:`DASK_PRELOAD`): import the planners as the
+    worker starts, in parallel with everything else that starts."""
+    warm_up()
 
 
 class DaskExecutor(Executor):
@@ -252,17 +326,34 @@ class DaskExecutor(Executor):
 
         # the event-loop health check ticks every 20 ms by default in the
         # scheduler, the client and every worker: 2-4% of a core each while
-        # the batch's tasks keep every core busy (measured on 2 cores)
-        with dask.config.set(DASK_CONFIG):
+        # the batch's tasks keep every core busy (measured on 2 cores).  Set
+        # for the executor's lifetime (until close()): the nannies that start
+        # the workers in the background read it as they start
+        self._config: Any = dask.config.set(DASK_CONFIG)
+        try:
             if local is not None:
                 if local < 1:
                     raise InvalidInput(f"--dask-local must be at least 1, not {local}")
+                # the scheduler now, the workers in the background (scale()
+                # does not wait): they start, import the planners (preload)
+                # and join while this process reads the catalogue and the
+                # results folder and submits the work, which waits on the
+                # scheduler for them
                 self._cluster = LocalCluster(
-                    n_workers=local, threads_per_worker=1, processes=processes,
+                    n_workers=0, threads_per_worker=1, processes=processes,
                     dashboard_address=None, silence_logs=logging.ERROR,
-                    resources=self.resources)  # its workers have what the chunks need
-                self.client = Client(self._cluster)
+                    resources=self.resources,  # its workers have what the chunks need
+                    preload=[DASK_PRELOAD])
+                self._cluster.scale(local)
+                # by address: Client(cluster) would wait for the workers
+                self.client = Client(self._cluster.scheduler_address)
                 self.address = "LocalCluster"
+                self.workers = local
+                if self.resources:
+                    # chunks that need resources are not queued on the
+                    # scheduler but given to the workers there are: all of
+                    # them to the first one to join, unless all have joined
+                    self.client.wait_for_workers(local)
             else:
                 try:
                     self.client = Client(scheduler, timeout="20s")
@@ -270,9 +361,12 @@ class DaskExecutor(Executor):
                     raise InvalidInput(f"cannot reach the Dask scheduler {scheduler!r}: "
                                        f"{exc}") from exc
                 self.address = str(scheduler)
-        self.workers = max(1, sum(int(w.get("nthreads", 1)) for w in
-                                  self.client.scheduler_info()["workers"].values()))
-        self.client.run(warm_up)
+                self.workers = max(1, sum(int(w.get("nthreads", 1)) for w in
+                                          self.client.scheduler_info()["workers"].values()))
+                self.client.run(warm_up)  # workers started without the preload
+        except BaseException:
+            self.close()
+            raise
 
     def describe(self) -> str:
         return f"dask {self.address} ({self.workers} worker threads)"
@@ -284,6 +378,15 @@ class DaskExecutor(Executor):
         for c in chunks:
             futures.append(self.client.submit(run_chunk, c, pure=False, retries=self.retries,
                                               resources=self.resources))
+        if self._cluster is not None and futures:
+            # the workers start in the background: workers that cannot start
+            # (a broken environment) must not leave the chunks waiting forever
+            try:
+                self.client.wait_for_workers(1, timeout=WORKER_START_TIMEOUT)
+            except TimeoutError:
+                self.client.cancel(futures)
+                raise InvalidInput(f"no worker of the Dask LocalCluster started within "
+                                   f"{WORKER_START_TIMEOUT:g} s") from None
         chunk_of = {f.key: c for f, c in zip(futures, chunks, strict=True)}
         for fut, res in as_completed(futures, with_results=True, raise_errors=False):
             c = chunk_of[fut.key]
@@ -296,6 +399,12 @@ class DaskExecutor(Executor):
             fut.release()
 
     def close(self) -> None:
-        self.client.close()
+        client = getattr(self, "client", None)
+        if client is not None:
+            client.close()
         if self._cluster is not None:
             self._cluster.close()
+            self._cluster = None
+        if self._config is not None:
+            self._config.__exit__(None, None, None)
+            self._config = None

@@ -14,11 +14,13 @@ JSON of the single-part command.
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import hashlib
 import json
 import math
 import os
+import shutil
 import socket
 import tempfile
 import threading
@@ -39,7 +41,7 @@ __all__ = [
     "DeviceSpec", "Task", "TaskResult", "parse_devices", "resolve_options", "check_options",
     "make_tasks", "run_chunk", "run_task", "design_file_name", "FEASIBLE", "INFEASIBLE",
     "ERROR", "NOT_APPLICABLE", "warm_up", "PRELOAD", "DEFAULT_TIME_LIMIT", "TimeLimit",
-    "time_limit_message",
+    "time_limit_message", "watchdog_thread",
 ]
 
 #: row ``status`` values
@@ -141,9 +143,9 @@ def resolve_options(spec: DeviceSpec, *layers: Mapping[str, Mapping[str, Any]]) 
     return opts
 
 
-def check_options(spec: DeviceSpec, options: Mapping[str, Any]) -> None:
+def check_options(spec: DeviceSpec, options: Mapping[str, Any]) -> Any:
     """Validate ``options`` with the device's option model
-    (:meth:`partfeeder.devices.Device.parse_options`).
+    (:meth:`partfeeder.devices.Device.parse_options`); the validated model.
 
     Raises
     ------
@@ -151,11 +153,12 @@ def check_options(spec: DeviceSpec, options: Mapping[str, Any]) -> None:
         One line naming the device and the option.
     """
     try:
-        devices.get_device(spec.name).parse_options(dict(options))
+        model = devices.get_device(spec.name).parse_options(dict(options))
         # the ranges every command checks by option name (--seed, --trials, ...)
         from partfeeder.limits import check_options as check_ranges
 
         check_ranges(dict(options))
+        return model
     except InvalidInput as exc:
         msg = str(exc)
         raise InvalidInput(msg if spec.name in msg else f"{spec.label} options: {msg}") from None
@@ -178,6 +181,9 @@ class Task:
     design_file: str
     data: bytes | None = None
     time_limit: float | None = DEFAULT_TIME_LIMIT
+    #: SHA-256 of the part file's bytes (``None``: unreadable); what the
+    #: worker's cache of parsed parts is keyed by
+    digest: str | None = None
 
 
 @dataclass(frozen=True)
@@ -260,7 +266,7 @@ def make_tasks(
                  "problem": e.problem, "device": s.label, "options": opts, "physics": physics},
                 sort_keys=True, default=str).encode()).hexdigest()[:24]
             tasks.append(Task(e, s, opts, physics, key, design_file_name(e.id, s.label),
-                              data if ship_data else None, time_limit or None))
+                              data if ship_data else None, time_limit or None, digest))
     return tasks
 
 
@@ -289,6 +295,17 @@ def warm_up() -> None:
 
 
 _WORKER = f"{socket.gethostname()}:{os.getpid()}"
+
+
+def _worker_after_fork() -> None:
+    global _WORKER
+    _WORKER = f"{socket.gethostname()}:{os.getpid()}"  # a forked worker is its own process
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_worker_after_fork)
+
+#: this worker's parsed part files (:func:`_part_slot`), the most recent ones
 _CACHE: OrderedDict[tuple[Any, ...], Any] = OrderedDict()
 _CACHE_SIZE = 32
 
@@ -319,13 +336,30 @@ def _load(entry: Entry, kind: str, data: bytes | None) -> Any:
     with the same file name (messages name the original path)."""
     if data is None:
         return _load_path(entry, kind, entry.path)
-    with tempfile.TemporaryDirectory(prefix="partfeeder-batch-") as tmp:
-        p = Path(tmp) / entry.path.name
-        p.write_bytes(data)
-        try:
-            return _load_path(entry, kind, p)
-        except PartfeederError as exc:
-            raise type(exc)(str(exc).replace(str(p), str(entry.path))) from None
+    p = _scratch() / entry.path.name
+    p.write_bytes(data)
+    try:
+        return _load_path(entry, kind, p)
+    except PartfeederError as exc:
+        raise type(exc)(str(exc).replace(str(p), str(entry.path))) from None
+    finally:
+        p.unlink(missing_ok=True)
+
+
+#: per (process, thread): the folder shipped part files are copied to
+_SCRATCH: dict[tuple[int, int], Path] = {}
+
+
+def _scratch() -> Path:
+    """This thread's folder for copies of shipped part files: made once
+    (removed when the process exits), not once per part."""
+    key = (os.getpid(), threading.get_ident())
+    d = _SCRATCH.get(key)
+    if d is None or not d.is_dir():
+        d = Path(tempfile.mkdtemp(prefix="partfeeder-batch-"))
+        _SCRATCH[key] = d
+        atexit.register(shutil.rmtree, d, True)
+    return d
 
 
 def _load_path(entry: Entry, kind: str, path: Path) -> Any:
@@ -358,22 +392,54 @@ def _load_path(entry: Entry, kind: str, path: Path) -> Any:
         else (q.center_of_mass if q.com_given else None))
 
 
-def _cached_part(entry: Entry, kind: str, data: bytes | None) -> Any:
-    digest = None if data is None else hashlib.sha256(data).hexdigest()
-    key = (str(entry.path), kind, json.dumps(entry.overrides(), sort_keys=True), digest)
-    if key in _CACHE:
+def _part_slot(task: Task) -> dict[str, Any]:
+    """This worker's cache slot of the task's part file (its kind, and the
+    part as each kind of device reads it, or the error reading it gave), so
+    that a part's devices parse its file once: keyed by the file's path,
+    content and manifest overrides."""
+    e = task.entry
+    digest = task.digest
+    if digest is None and task.data is not None:
+        digest = hashlib.sha256(task.data).hexdigest()
+    key = (str(e.path), digest, e.name, e.units, e.center_of_mass, e.chord_tolerance,
+           e.solid, e.face, e.plane)
+    slot = _CACHE.get(key)
+    if slot is not None:
         _CACHE.move_to_end(key)
-        hit = _CACHE[key]
-    else:
+        return slot
+    slot = {"kind": part_kind_of(e.path, task.data)}
+    _CACHE[key] = slot
+    if len(_CACHE) > _CACHE_SIZE:
+        _CACHE.popitem(last=False)
+    return slot
+
+
+def _cached_part(slot: dict[str, Any], task: Task, kind: str) -> Any:
+    hit = slot.get(kind)
+    if hit is None:
         try:
-            hit = _load(entry, kind, data)
+            hit = _load(task.entry, kind, task.data)
         except PartfeederError as exc:
             hit = exc
-        _CACHE[key] = hit
-        if len(_CACHE) > _CACHE_SIZE:
-            _CACHE.popitem(last=False)
+        slot[kind] = hit
     if isinstance(hit, Exception):
         raise hit
+    return hit
+
+
+#: options validated in this worker: (label, options) -> the device's option model
+_OPTIONS: dict[tuple[str, str], Any] = {}
+
+
+def _checked_options(task: Task) -> Any:
+    """:func:`check_options` of the task's options, once per worker and set
+    of options (a part's own options are checked where they are used)."""
+    key = (task.device.label, repr(sorted(task.options.items())))
+    hit = _OPTIONS.get(key)
+    if hit is None:
+        hit = check_options(task.device, task.options)
+        if len(_OPTIONS) < 256:
+            _OPTIONS[key] = hit
     return hit
 
 
@@ -454,13 +520,79 @@ def time_limit_message(seconds: float) -> str:
     return f"time limit of {seconds:g} s exceeded"
 
 
+class _Alarm:
+    """The one timer thread of a process that every :class:`Watchdog` arms
+    (a thread started per task cost a fifth of a millisecond of a push row:
+    its start-up handshake and its exit).  It sleeps until the earliest
+    deadline armed (with deadlines minutes away and tasks of milliseconds:
+    about once per time limit) and fires the watchdogs whose deadline passed."""
+
+    def __init__(self) -> None:
+        self._cond = threading.Condition()
+        self._armed: dict[int, Watchdog] = {}
+        self._wake = math.inf  # when the thread wakes next (inf: when notified)
+        self.thread: threading.Thread | None = None
+
+    def arm(self, dog: Watchdog) -> None:
+        with self._cond:
+            self._armed[id(dog)] = dog
+            if self.thread is None:
+                self.thread = threading.Thread(target=self._loop, name="partfeeder-watchdog",
+                                               daemon=True)
+                self.thread.start()
+            elif dog.deadline < self._wake:
+                self._cond.notify()
+
+    def disarm(self, dog: Watchdog) -> None:
+        with self._cond:
+            self._armed.pop(id(dog), None)
+
+    def _loop(self) -> None:
+        while True:
+            with self._cond:
+                now = time.monotonic()
+                due = [d for d in self._armed.values() if d.deadline <= now]
+                for d in due:
+                    del self._armed[id(d)]
+                if not due:
+                    self._wake = min((d.deadline for d in self._armed.values()),
+                                     default=math.inf)
+                    self._cond.wait(None if self._wake == math.inf else self._wake - now)
+                    self._wake = -math.inf  # awake: arm() need not notify
+                    continue
+            for d in due:  # outside the alarm's lock (a watchdog's disarm holds its own)
+                d._fire()
+
+
+_ALARM = _Alarm()
+
+
+def _alarm_after_fork() -> None:
+    # the child has no timer thread (and the lock may have been held at the fork)
+    global _ALARM
+    _ALARM = _Alarm()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_alarm_after_fork)
+
+
+def watchdog_thread() -> threading.Thread | None:
+    """This process's timer thread of :class:`Watchdog` (``None`` before the
+    first one was armed); forking with it alive is safe (the child starts its
+    own), so executors that fork only when this process has no other thread
+    may leave it out."""
+    return _ALARM.thread
+
+
 class Watchdog:
     """Interrupts the calling thread after ``seconds`` of wall time: a timer
     thread raises :class:`TimeLimit` in it (``PyThreadState_SetAsyncExc``),
     which works in any thread (a Dask worker runs tasks in a thread pool, where
     signals cannot reach).  Python code is interrupted between two bytecodes;
     a long call into a C library (one numpy or shapely call, one MuJoCo step)
-    finishes first.
+    finishes first.  One timer thread per process serves every watchdog
+    (:class:`_Alarm`).
 
     Examples
     --------
@@ -477,8 +609,7 @@ class Watchdog:
         self._lock = threading.Lock()
         self._armed = False
         self.fired = False
-        self._timer = threading.Timer(self.seconds, self._fire)
-        self._timer.daemon = True
+        self.deadline = math.inf
 
     def _fire(self) -> None:
         with self._lock:
@@ -490,16 +621,17 @@ class Watchdog:
     def disarm(self) -> bool:
         """Stop the timer; whether it fired (a pending interruption that was
         not raised yet is withdrawn)."""
+        _ALARM.disarm(self)
         with self._lock:
             self._armed = False
-            self._timer.cancel()
             if self.fired:
                 ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(self._tid), None)
         return self.fired
 
     def __enter__(self) -> Watchdog:
         self._armed = True
-        self._timer.start()
+        self.deadline = time.monotonic() + self.seconds
+        _ALARM.arm(self)
         return self
 
     def __exit__(self, exc_type: object, *exc: object) -> None:
@@ -546,18 +678,19 @@ def run_task(task: Task) -> TaskResult:
 def _run(task: Task, row: dict[str, Any]) -> dict[str, Any] | None:
     if task.entry.problem is not None:
         raise InvalidInput(task.entry.problem)
-    check_options(task.device, task.options)  # a part's own options may be bad
+    opts = _checked_options(task)  # a part's own options may be bad
     want = task.device.part_kind
-    kind = part_kind_of(task.entry.path, task.data)
+    slot = _part_slot(task)
+    kind = slot["kind"]
     row["part_kind"] = kind
     if kind is not None and kind != want:
         row.update(status=NOT_APPLICABLE, feasible=None,
                    reason=f"{task.device.name} designs {want} parts; this part is {kind}")
         return None
-    part = _cached_part(task.entry, want, task.data)
+    part = _cached_part(slot, task, want)
     row.update(part_kind=want, part_name=part.name, units=part.units,
                part_diameter=_diameter(part))
-    d = devices.design(task.device.name, part, task.options, source=str(task.entry.path))
+    d = devices.design(task.device.name, part, opts, source=str(task.entry.path))
     # the design's JSON object, read and serialised here but never changed: the
     # record's own (plain) data rather than to_json()'s deep copy of it
     data = d.data if isinstance(getattr(d, "data", None), dict) else d.to_json()

@@ -256,6 +256,8 @@ class Candidate:
     note: str | None = None
     widths: Any = None
     _layout: Any = field(default=_UNSET, repr=False)
+    _floor: float | None = field(default=None, repr=False)
+    _length: float | None = field(default=None, repr=False)
 
     @property
     def fits(self) -> bool:
@@ -264,8 +266,9 @@ class Candidate:
 
     @property
     def laid_out(self) -> bool:
-        """Whether the layout has been placed (or the design does not fit)."""
-        return self._layout is not _UNSET or self.widths is None
+        """Whether the layout has been placed, or its belt length asked for
+        (or the design does not fit)."""
+        return self._layout is not _UNSET or self._length is not None or self.widths is None
 
     @property
     def layout(self) -> Any:
@@ -287,7 +290,26 @@ class Candidate:
 
     @property
     def belt_length(self) -> float:
-        return math.inf if self.widths is None else float(self.layout.belt_length)
+        """The belt length of the layout: certified without placing it when
+        that can be done exactly
+        (:meth:`~partfeeder.feeders.fences.layout.LayoutWidths.unplaced_belt_length`),
+        else from the placed layout."""
+        if self.widths is None:
+            return math.inf
+        if self._length is None:
+            got = None if self._layout is not _UNSET else self.widths.unplaced_belt_length()
+            self._length = float(self.layout.belt_length) if got is None else got
+        return self._length
+
+    @property
+    def belt_length_floor(self) -> float:
+        """A lower bound on :attr:`belt_length` that places no fence
+        (:meth:`~partfeeder.feeders.fences.layout.LayoutWidths.belt_length_floor`)."""
+        if self.widths is None:
+            return math.inf
+        if self._floor is None:
+            self._floor = float(self.widths.belt_length_floor())
+        return self._floor
 
     @property
     def width_diameters(self) -> float:
@@ -454,13 +476,16 @@ def pareto(cands: Sequence[Candidate]) -> list[Candidate]:
 
     def dominated(a: Candidate) -> bool:
         for b in ok:
-            if b is a:
-                continue
-            le = (b.n_fences <= a.n_fences and b.min_margin >= a.min_margin
-                  and b.min_belt_width <= a.min_belt_width and b.belt_length <= a.belt_length)
-            lt = (b.n_fences < a.n_fences or b.min_margin > a.min_margin
-                  or b.min_belt_width < a.min_belt_width or b.belt_length < a.belt_length)
-            if le and lt:
+            if b is a or not (b.n_fences <= a.n_fences and b.min_margin >= a.min_margin
+                              and b.min_belt_width <= a.min_belt_width):
+                continue  # b does not dominate a, whatever the belt lengths
+            # a belt shorter than the floor of a's (a bound that needs no
+            # placement) is shorter than a's: b dominates a, unplaced
+            if b.belt_length < a.belt_length_floor:
+                return True
+            if b.belt_length <= a.belt_length and (
+                    b.n_fences < a.n_fences or b.min_margin > a.min_margin
+                    or b.min_belt_width < a.min_belt_width or b.belt_length < a.belt_length):
                 return True
         return False
 
