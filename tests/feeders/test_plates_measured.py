@@ -85,6 +85,32 @@ def test_a_set_valued_transfer_counts_by_the_union_of_its_outcomes() -> None:
     assert best[0][0] == 3 and best[0][2]
 
 
+def test_a_stalled_hand_over_looks_one_plate_ahead() -> None:
+    classes = np.arange(8)
+    cur = (0, 1)
+    # every candidate leaves two poses; only B's exits (4, 5) are reduced by
+    # some next plate's screening; C is set-valued and never looked at; A's
+    # exits are screened once although A is run twice
+    cands = [_candidate(2, 20, n) for n in "AACBD"]
+    measured = {"A": [2, 2, 3, 3], "B": [4, 4, 5, 5], "C": [6, 6, 6, 7], "D": [6, 6, 7, 7]}
+    ran = [(x, measured[x[3]["name"]]) for x in cands]
+    looked: list[tuple] = []
+
+    def screen_all(plate: dict, states: tuple) -> list:
+        looked.append((plate["name"], states))
+        n = 1 if states == (4, 5) else 2
+        return [((n, False, False, 0.3, 1, -0.1), 0.3, 0.0, {"name": "next"}, ())]
+
+    best = fp._lookahead(ran, classes, 2, screen_all, n_pert=2)
+    assert looked == [("A", (2, 3)), ("B", (4, 5))]
+    assert best[1]["name"] == "B" and best[2] == (4, 5) and best[0][0] == 2
+    # no exits that a next plate reduces, or over the limit: no lookahead
+    looked.clear()
+    assert fp._lookahead(ran, classes, 2, screen_all, n_pert=2, limit=1) is None
+    assert looked == [("A", (2, 3))]
+    assert fp._lookahead(ran[:3], classes, 2, screen_all, n_pert=2) is None
+
+
 def _l_prism():
     return prism([(0, 0), (50, 0), (50, 12), (12, 12), (12, 30), (0, 30)], 15.0,
                  name="L-prism-50x30x15")

@@ -1567,6 +1567,46 @@ def choose_measured(screened: Sequence[Any], run: Callable[[Any], list[int] | No
     return best
 
 
+#: distinct measured exits screened one plate ahead when no run reduces the
+#: poses (each costs one landing per pose and candidate plate)
+LOOKAHEAD_OUTCOMES = 6
+
+
+def _lookahead(ran: Sequence[tuple[Any, list[int]]], classes: NDArray[np.int64], n0: int,
+               screen_all: Callable[[dict[str, Any], tuple[int, ...]], list[Any]],
+               n_pert: int = N_PERTURBATIONS, limit: int = LOOKAHEAD_OUTCOMES) -> Any:
+    """A one-plate lookahead for a stalled hand-over (docs/plates.md,
+    "Physics before printing", step 3).
+
+    ``ran``: the candidates run, in order, each with its measured exits (per
+    run, ``n_pert`` runs per pose); ``screen_all(plate, states)`` screens
+    every plate after ``plate`` leaving ``states``.  The deterministic
+    candidates leaving at most ``n0`` poses are taken in order, one per
+    distinct set of exits (at most ``limit``), and the first whose exits some
+    next plate's screening reduces is returned in :func:`choose_measured`'s
+    form, else ``None``.
+    """
+    seen: set[tuple[int, ...]] = set()
+    for x, exits in ran:
+        key, sl, dh, plate, _model_after = x
+        meas = tuple(sorted(set(exits)))
+        n = n_classes(classes, meas)
+        det = all(len({int(classes[t]) for t in exits[i:i + n_pert]}) == 1
+                  for i in range(0, len(exits), n_pert))
+        if not det or n > n0 or meas in seen:
+            continue
+        if len(seen) >= limit:
+            break
+        seen.add(meas)
+        nxt = screen_all(plate, meas)
+        _log.debug("  lookahead slope %.0f turn %.0f -> %s: next plate screens %s",
+                   math.degrees(sl), math.degrees(dh), meas,
+                   nxt[0][0][0] if nxt else None)
+        if nxt and nxt[0][0][0] < n:
+            return ((n, False, False, key[2], key[3], key[4]), plate, meas, sl, dh)
+    return None
+
+
 def design_plates_measured(
     part: Polyhedron,
     limits: PlateLimits | None = None,
@@ -1642,24 +1682,18 @@ def design_plates_measured(
               if limits.min_slope < math.radians(s) < limits.max_slope]
     if not slopes:
         slopes = [0.5 * (limits.min_slope + limits.max_slope)]
-    stalls = 0
-    while n_classes(classes, b.current) > 1:
-        if len(b.plates) >= max_plates:
-            ho.save()
-            raise NoDesignExists(
-                f"no plate design found for {part.name!r} within {max_plates} plates: "
-                f"{n_classes(classes, b.current)} poses remain after the measured hand-overs")
-        cur = b.current
+
+    def screen_all(prev: dict[str, Any], cur: tuple[int, ...]) -> list[Any]:
+        """Every candidate plate after the plate ``prev`` left in the poses
+        ``cur``, with each first fence and the model's fences after it, from
+        one measured landing per pose, in screening order."""
         reps = class_representatives(classes, cur)
-        prev_slope, side = float(b.plates[-1]["slope"]), b.last_side
-        h_prev = float(b.plates[-1]["heading"])
+        prev_slope = float(prev["slope"])
+        side = str(prev["fences"][-1].side)
+        h_prev = float(prev["heading"])
         n0 = n_classes(classes, cur)
 
-        def screen(sl: float, dh: float, reps: list[int] = reps, prev_slope: float = prev_slope,
-                   side: str = side, cur: tuple[int, ...] = cur, n0: int = n0,
-                   h_prev: float = h_prev) -> Any:
-            """The candidate plate with each first fence and the fences after
-            it in the model, from one measured landing per pose."""
+        def screen(sl: float, dh: float) -> list[Any]:
             land = ho.measure(reps, prev_slope, side, sl, dh, 1)
             if progress is not None:
                 progress(1)
@@ -1670,10 +1704,11 @@ def design_plates_measured(
                 return []  # a pose did not come to rest on the plate
             travel = ho.max_travel(reps, prev_slope, side, sl, dh)
             found: list[Any] = []
+            rested = [R for R in rots if R is not None]
             for fside, fangle in _first_angles(b.fm):
                 img: set[int] = set()
                 margin = math.inf
-                for R in rots:
+                for R in rested:
                     t, mg = _landed_state(model, R, sl, dh, fside, fangle)
                     if t is None:
                         _log.debug("  slope %.0f turn %.0f: a landing settles on no stable "
@@ -1683,7 +1718,7 @@ def design_plates_measured(
                     margin = min(margin, mg)
                 else:
                     trial = _PlateBuilder(model, limits, tol)
-                    trial.plates = [dict(b.plates[-1], fences=list(b.plates[-1]["fences"]))]
+                    trial.plates = [dict(prev, fences=list(prev["fences"]))]
                     trial.new_plate(sl, h_prev + dh, fside, fangle, tuple(sorted(img)), margin)
                     trial.plates[-1]["travel"] = travel
                     _greedy_fences(model, trial, classes, cands, fplans,
@@ -1705,19 +1740,33 @@ def design_plates_measured(
             return found
 
         # screen every candidate plate with one landing per pose and the
-        # model's fences; then run the best few, hand-over and fences as laid
-        # out, in MuJoCo from every pose under every perturbation (the
+        # model's fences; the best few are then run, hand-over and fences as
+        # laid out, in MuJoCo from every pose under every perturbation (the
         # measured plate exits are the transfer: set-valued, and a landing on
         # a nearly flat facet that a fence tips over deterministically is as
-        # good as any); the first whose measured exits are no more than its
-        # screened poses is taken, else the one leaving the fewest
-        screened = sorted((x for sl in slopes for dh_deg in HANDOVER_HEADINGS
-                           for x in screen(sl, math.radians(dh_deg))), key=lambda x: x[0])
+        # good as any)
+        return sorted((x for sl in slopes for dh_deg in HANDOVER_HEADINGS
+                       for x in screen(sl, math.radians(dh_deg))), key=lambda x: x[0])
+
+    stalls = 0
+    while n_classes(classes, b.current) > 1:
+        if len(b.plates) >= max_plates:
+            ho.save()
+            raise NoDesignExists(
+                f"no plate design found for {part.name!r} within {max_plates} plates: "
+                f"{n_classes(classes, b.current)} poses remain after the measured hand-overs")
+        cur = b.current
+        reps = class_representatives(classes, cur)
+        n0 = n_classes(classes, cur)
+        screened = screen_all(b.plates[-1], cur)
         _log.debug("plate %d: %d poses; screened (poses, slope, turn, fences) %s",
                    len(b.plates) + 1, n0,
                    [(x[0][0], round(math.degrees(x[1])), round(math.degrees(x[2])), x[0][4])
                     for x in screened[:8]])
-        def run(x: Any, reps: list[int] = reps, cur: tuple[int, ...] = cur) -> Any:
+        ran: list[tuple[Any, list[int]]] = []
+
+        def run(x: Any, reps: list[int] = reps, cur: tuple[int, ...] = cur,
+                ran: list[tuple[Any, list[int]]] = ran) -> Any:
             _key, sl, dh, plate, model_after = x
             b.plates.append(plate)
             b.current = model_after
@@ -1728,10 +1777,20 @@ def design_plates_measured(
             _log.debug("  measured slope %.0f turn %.0f, %d fences: model %s, MuJoCo %s",
                        math.degrees(sl), math.degrees(dh), len(plate["fences"]), model_after,
                        meas)
+            if meas is not None:
+                ran.append((x, meas))
             return meas
 
         n_run = max(MAX_CONFIRMED, CONFIRM_POSES // len(reps))
         best = choose_measured(screened[:n_run], run, classes, cur)
+        if best is not None and best[0][0] >= n0:
+            # a stall: look one plate ahead, and take the hand-over whose
+            # measured (deterministic) exits some next plate's screening
+            # reduces (the two poses a plate leaves may land on facets no
+            # fence merges, while other exits of the same poses do)
+            la = _lookahead(ran, classes, n0, screen_all)
+            if la is not None:
+                best = la
         stalls += best is not None and best[0][0] >= n0
         if best is None or stalls > 2:
             ho.save()
