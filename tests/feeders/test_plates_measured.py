@@ -87,7 +87,6 @@ def test_a_set_valued_transfer_counts_by_the_union_of_its_outcomes() -> None:
 
 def test_a_stalled_hand_over_looks_one_plate_ahead() -> None:
     classes = np.arange(8)
-    cur = (0, 1)
     # every candidate leaves two poses; only B's exits (4, 5) are reduced by
     # some next plate's screening; C is set-valued and never looked at; A's
     # exits are screened once although A is run twice
@@ -109,6 +108,9 @@ def test_a_stalled_hand_over_looks_one_plate_ahead() -> None:
     assert fp._lookahead(ran, classes, 2, screen_all, n_pert=2, limit=1) is None
     assert looked == [("A", (2, 3))]
     assert fp._lookahead(ran[:3], classes, 2, screen_all, n_pert=2) is None
+    # exits the design has been in before are not gone back to (a cycle)
+    assert fp._lookahead(ran, classes, 2, screen_all, n_pert=2,
+                         visited=frozenset({(4, 5)})) is None
 
 
 def _l_prism():

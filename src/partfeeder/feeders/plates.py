@@ -1574,7 +1574,8 @@ LOOKAHEAD_OUTCOMES = 6
 
 def _lookahead(ran: Sequence[tuple[Any, list[int]]], classes: NDArray[np.int64], n0: int,
                screen_all: Callable[[dict[str, Any], tuple[int, ...]], list[Any]],
-               n_pert: int = N_PERTURBATIONS, limit: int = LOOKAHEAD_OUTCOMES) -> Any:
+               n_pert: int = N_PERTURBATIONS, limit: int = LOOKAHEAD_OUTCOMES,
+               visited: frozenset[tuple[int, ...]] = frozenset()) -> Any:
     """A one-plate lookahead for a stalled hand-over (docs/plates.md,
     "Physics before printing", step 3).
 
@@ -1582,9 +1583,10 @@ def _lookahead(ran: Sequence[tuple[Any, list[int]]], classes: NDArray[np.int64],
     run, ``n_pert`` runs per pose); ``screen_all(plate, states)`` screens
     every plate after ``plate`` leaving ``states``.  The deterministic
     candidates leaving at most ``n0`` poses are taken in order, one per
-    distinct set of exits (at most ``limit``), and the first whose exits some
-    next plate's screening reduces is returned in :func:`choose_measured`'s
-    form, else ``None``.
+    distinct set of exits (at most ``limit``) and none of ``visited`` (the
+    states after earlier plates: going back to them would cycle), and the
+    first whose exits some next plate's screening reduces is returned in
+    :func:`choose_measured`'s form, else ``None``.
     """
     seen: set[tuple[int, ...]] = set()
     for x, exits in ran:
@@ -1593,7 +1595,7 @@ def _lookahead(ran: Sequence[tuple[Any, list[int]]], classes: NDArray[np.int64],
         n = n_classes(classes, meas)
         det = all(len({int(classes[t]) for t in exits[i:i + n_pert]}) == 1
                   for i in range(0, len(exits), n_pert))
-        if not det or n > n0 or meas in seen:
+        if not det or n > n0 or meas in seen or meas in visited:
             continue
         if len(seen) >= limit:
             break
@@ -1749,6 +1751,7 @@ def design_plates_measured(
                        for x in screen(sl, math.radians(dh_deg))), key=lambda x: x[0])
 
     stalls = 0
+    visited: set[tuple[int, ...]] = {tuple(b.current)}
     while n_classes(classes, b.current) > 1:
         if len(b.plates) >= max_plates:
             ho.save()
@@ -1788,7 +1791,7 @@ def design_plates_measured(
             # measured (deterministic) exits some next plate's screening
             # reduces (the two poses a plate leaves may land on facets no
             # fence merges, while other exits of the same poses do)
-            la = _lookahead(ran, classes, n0, screen_all)
+            la = _lookahead(ran, classes, n0, screen_all, visited=frozenset(visited))
             if la is not None:
                 best = la
         stalls += best is not None and best[0][0] >= n0
@@ -1804,6 +1807,7 @@ def design_plates_measured(
                    len(b.plates), math.degrees(sl), math.degrees(dh), len(plate["fences"]),
                    plate_length(model, plate["fences"], float(plate["travel"])), meas)
         _commit_measured(b, meas)
+        visited.add(meas)
     ho.save()
     specs = tuple(
         PlateSpec(p["slope"], math.remainder(p["heading"], 2 * math.pi), tuple(p["fences"]),
