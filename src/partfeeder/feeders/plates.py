@@ -1787,13 +1787,20 @@ def design_plates_measured(
         n_run = max(MAX_CONFIRMED, CONFIRM_POSES // len(reps))
         best = choose_measured(screened[:n_run], run, classes, cur)
         if best is not None and best[0][0] >= n0:
-            # a stall: look one plate ahead, and take the hand-over whose
-            # measured (deterministic) exits some next plate's screening
-            # reduces (the two poses a plate leaves may land on facets no
-            # fence merges, while other exits of the same poses do)
-            la = _lookahead(ran, classes, n0, screen_all, visited=frozenset(visited))
-            if la is not None:
-                best = la
+            # a stall: look one plate ahead.  The hand-over chosen is kept
+            # when some next plate's screening reduces its exits (and no
+            # earlier plate left them: that would cycle); else the
+            # one whose measured (deterministic) exits some next plate's
+            # screening reduces is taken (the two poses a plate leaves may
+            # land on facets no fence merges, while other exits of the same
+            # poses do)
+            nxt = [] if best[2] in visited else screen_all(best[1], best[2])
+            if not (nxt and nxt[0][0][0] < best[0][0]):
+                la = _lookahead([r for r in ran if tuple(sorted(set(r[1]))) != best[2]],
+                                classes, n0, screen_all,
+                                visited=frozenset(visited | {best[2]}))
+                if la is not None:
+                    best = la
         stalls += best is not None and best[0][0] >= n0
         if best is None or stalls > 2:
             ho.save()
