@@ -1634,7 +1634,10 @@ def design_plates_measured(
     plate's fences: the best screened candidates are run, hand-over and
     plate as laid out, from every pose under three perturbations, and
     :func:`choose_measured` takes one by its measured exits (set-valued
-    transfers admissible, deterministic ones preferred).
+    transfers admissible, deterministic ones preferred).  When none reduces
+    the poses, the choice looks one plate ahead (:func:`_lookahead`: the
+    measured exits that some next plate's screening reduces, never back to
+    states an earlier plate left); more than two such stalls end the search.
 
     Raises
     ------
