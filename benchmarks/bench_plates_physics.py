@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from typing import Any
 
 import numpy as np
 
@@ -65,7 +66,7 @@ def row_text(r: dict) -> str:
             f"{lo:5.0%}-{hi:4.0%}  {r['recommended']}")
 
 
-def measure(name: str, part: object, drops: int, seed: int) -> dict:
+def measure(name: str, part: Any, drops: int, seed: int) -> dict:
     """Design (``physical_design``) and drop one part; the result record."""
     from partfeeder.errors import NoDesignExists
     from partfeeder.feeders.plates import PlateLimits, physical_design
