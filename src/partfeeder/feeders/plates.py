@@ -51,7 +51,7 @@ from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -98,6 +98,8 @@ __all__ = [
     "design_plates",
     "design_plates_measured",
     "HandoverModel",
+    "choose_measured",
+    "plate_length",
     "verify_design",
     "plate_design_json",
     "resimulate",
@@ -790,8 +792,17 @@ def verify_design(design: PlateDesign, n_random: int = 1000, seed: int = 0):  # 
 #: the predicted point (measured in MuJoCo, docs/plates.md)
 LANDING_WIDTH = 2.0
 #: push along each fence's normal after the latest first contact, in part
-#: radii (the conveyor layout's ``settle_push``)
+#: radii (the conveyor layout's ``settle_push``; 2.5 before the plate-length
+#: limit: the MuJoCo plate runs measure what the fences do with less)
 SETTLE_PUSH = 2.5
+#: straight face left after the settling push, in part diameters (the
+#: conveyor layout's ``face_reserve``; its compact value)
+FACE_RESERVE = 1.0
+#: angle (radians) from the fall line at which each fence's tractrix tip hands
+#: over to its closing arc (the conveyor layout's ``tip_end``, 0.02 there): the
+#: tractrix's length grows like ``ln(1/tip_end)``, and with 0.02 a plate's two
+#: tips took 8-10 of its 20 diameters
+PLATE_TIP_END = 0.1
 #: plate length kept upstream of the landing point, in part diameters
 APRON = 1.5
 #: radius of each plate's curved tip, in part diameters: a part sliding at
@@ -834,6 +845,37 @@ def _exit_offsets(model: JawModel, states: tuple[int, ...]) -> tuple[float, floa
     return float(np.mean(r)), float(np.mean(h))
 
 
+def _plate_fence_layout(model: JawModel, fences: Any, travel: float,
+                        D: float) -> tuple[Any, float, float]:
+    """One plate's conveyor layout of ``fences`` (the parts resting on the
+    facets of the first fence's possible states), its landing point's ``y``
+    (the part settles within ``travel`` of it, measured, before the first
+    fence) and the plate's length (``APRON`` diameters above the landing
+    point), in part units."""
+    from partfeeder.feeders.fences.layout import layout_fences
+
+    states = fences[0].possible or tuple(range(len(model.states)))
+    lay = layout_fences(
+        _layout_part(model, states),
+        [(fe.side, fe.angle) for fe in fences],
+        entry_width=LANDING_WIDTH * D,
+        settle_push=SETTLE_PUSH,
+        face_reserve=FACE_RESERVE,
+        tip_end=PLATE_TIP_END,
+    )
+    y_land = lay.entry_y + max(0.5 * D, travel + SETTLE_MARGIN * D)
+    return lay, y_land, y_land + APRON * D
+
+
+def plate_length(model: JawModel, fences: Any, travel: float = 0.0) -> float:
+    """The length of a plate carrying ``fences`` as :func:`_layout` lays it
+    out, in part diameters (``travel``: the measured settling travel, part
+    units)."""
+    hv = np.asarray(model.part.hull_vertices)
+    D = float(np.max(np.linalg.norm(hv[:, None, :] - hv[None, :, :], axis=2)))
+    return _plate_fence_layout(model, fences, travel, D)[2] / D
+
+
 def _layout(design: PlateDesign) -> list[dict[str, Any]]:
     """A concrete placement of plates and fences in the world frame
     (docs/plates.md, "Layout").
@@ -850,7 +892,6 @@ def _layout(design: PlateDesign) -> list[dict[str, Any]]:
     the previous plate's lowest point (no plate can catch the falling part
     early).
     """
-    from partfeeder.feeders.fences.layout import layout_fences
     from partfeeder.physics.plates import HandoverGeometry, exit_point
 
     model = design.model
@@ -864,18 +905,10 @@ def _layout(design: PlateDesign) -> list[dict[str, Any]]:
     for i, p in enumerate(design.plates):
         F = p.frame
         states = p.fences[0].possible or tuple(range(len(model.states)))
-        lay = layout_fences(
-            _layout_part(model, states),
-            [(fe.side, fe.angle) for fe in p.fences],
-            entry_width=LANDING_WIDTH * D,
-            settle_push=SETTLE_PUSH,
-        )
+        lay, y_land, L = _plate_fence_layout(model, p.fences, p.travel, D)
         W = lay.belt_width
         first = lay.fences[0]
         x_land = 0.5 * lay.entry_width if first.side == "left" else W - 0.5 * lay.entry_width
-        # the part settles within ``travel`` of the landing point (measured)
-        y_land = lay.entry_y + max(0.5 * D, p.travel + SETTLE_MARGIN * D)
-        L = y_land + APRON * D
         R = TIP_RADIUS * D
         if i == 0:
             origin = np.zeros(3)
@@ -1105,9 +1138,22 @@ def resimulate_physics(data: dict[str, Any], n_random: int = 1000,
 HANDOVER_SLOPES = (20.0, 25.0, 30.0, 40.0)
 #: slope (degrees) of a measured design's first plate
 FIRST_SLOPE = 25.0
-#: candidate plates confirmed under every perturbation per hand-over, in the
-#: order of the screening (fewest poses, then the lowest slope)
+#: candidate plates run in MuJoCo (hand-over and fences, every pose, every
+#: perturbation) per hand-over, in the order of the screening (fewest poses,
+#: then the lowest slope)
 MAX_CONFIRMED = 6
+#: a screened landing whose roll is within this angle of a step of the next
+#: plate's first-fence push function ranks after those that are not
+STEP_MARGIN = math.radians(2.0)
+#: with few poses left more candidates are run: up to this many poses (each
+#: under every perturbation) per hand-over
+CONFIRM_POSES = 48
+#: longest plate of a measured design, in part diameters, as laid out (a hard
+#: limit of the fence choice: a fence that makes the plate longer is not
+#: added, a candidate plate that is longer is not run)
+MAX_PLATE_LENGTH = 20.5
+#: most plates of a measured design
+MAX_PLATES = 8
 HANDOVER_HEADINGS = (0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0)
 #: at most this many fences per plate (a plate with more gets long and wide:
 #: every same-side fence in a row reaches further across)
@@ -1142,6 +1188,9 @@ class HandoverModel:
     cache_file: Path | None = None
     landings: dict[str, list[float] | None] = field(default_factory=dict)
     travel: dict[str, float] = field(default_factory=dict)
+    #: measured plate exits (:func:`_measure_segment`), keyed by the laid-out
+    #: hand-over and plate and the starting poses
+    segments: dict[str, dict[str, list[int]] | None] = field(default_factory=dict)
     runs: int = 0
 
     def __post_init__(self) -> None:
@@ -1157,6 +1206,7 @@ class HandoverModel:
                 if data.get("key") == self.key:
                     self.landings.update(data["landings"])
                     self.travel.update(data["travel"])
+                    self.segments.update(data.get("segments", {}))
             except (ValueError, KeyError, TypeError):
                 pass
 
@@ -1184,7 +1234,8 @@ class HandoverModel:
             return
         self.cache_file.parent.mkdir(parents=True, exist_ok=True)
         self.cache_file.write_text(json.dumps(
-            {"key": self.key, "landings": self.landings, "travel": self.travel}))
+            {"key": self.key, "landings": self.landings, "travel": self.travel,
+             "segments": self.segments}))
 
     @staticmethod
     def _k(s: int, prev_slope: float, side: str, slope: float, dh: float) -> str:
@@ -1199,8 +1250,11 @@ class HandoverModel:
 
         perts = HANDOVER_PERTURBATIONS[:n_pert]
         for j, pert in enumerate(perts):
+            # a run that did not rest is measured again unless it ran for the
+            # slope-scaled time limit (travel -1; a fixed 3 s cut slow ones off)
             todo = [s for s in states
-                    if f"{self._k(s, prev_slope, side, slope, dh)}|{j}" not in self.landings]
+                    if (k := f"{self._k(s, prev_slope, side, slope, dh)}|{j}") not in
+                    self.landings or (self.landings[k] is None and self.travel.get(k) != -1.0)]
             if not todo:
                 continue
             poses = [rot_z(_beta_exit(side)) @ self.model.rotation(s) for s in todo]
@@ -1212,7 +1266,7 @@ class HandoverModel:
                 k = f"{self._k(s, prev_slope, side, slope, dh)}|{j}"
                 L = row[0]
                 self.landings[k] = None if L.rotation is None else L.rotation.ravel().tolist()
-                self.travel[k] = L.travel if L.rotation is not None else math.nan
+                self.travel[k] = L.travel if L.rotation is not None else -1.0
         out: dict[int, list[NDArray[np.float64] | None]] = {}
         for s in states:
             base = self._k(s, prev_slope, side, slope, dh)
@@ -1224,19 +1278,8 @@ class HandoverModel:
                    dh: float) -> float:
         v = [self.travel.get(f"{self._k(s, prev_slope, side, slope, dh)}|{j}", math.nan)
              for s in states for j in range(3)]
-        v = [x for x in v if math.isfinite(x)]
+        v = [x for x in v if math.isfinite(x) and x >= 0.0]
         return max(v) if v else 0.0
-
-
-#: a landing counts only on a facet the part does not tip off at once: the
-#: centre of mass at least this angle (seen from the facet's nearest edge)
-#: inside the facet.  On facets of 4-5° (the demo wedge, the L-prism) and
-#: 18-20° the part sometimes tipped against the fence in MuJoCo, but with 10°
-#: no hand-over of the wedge qualified (every candidate plate landed one of
-#: its 16 poses on its 4° or 5° facet); what the fences then do is measured
-#: by the plate runs and the cascade drops, so only nearly flat tips (hulls'
-#: facets of 0.1-3°) are excluded here
-MIN_TIP_ANGLE = math.radians(3.0)
 
 
 def tip_angles(model: JawModel) -> dict[int, float]:
@@ -1292,13 +1335,47 @@ def _measure_plate(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
     return tuple(sorted(out))
 
 
+def _segment_key(b: _PlateBuilder, reps: list[int], mu: float, terminal_speed: float) -> str:
+    """Cache key of a measured segment: the last two plates' slopes,
+    headings, travel and fences (side, angle, possible states: they fix the
+    layout), the starting poses, friction and speed."""
+    import hashlib
+    import json
+
+    def spec(p: dict[str, Any]) -> list[Any]:
+        return [round(float(p["slope"]), 9), round(float(p["heading"]), 9),
+                round(float(p.get("travel", 0.0)), 9),
+                [[f.side, round(float(f.angle), 9), list(f.possible or ())] for f in p["fences"]]]
+
+    text = json.dumps([spec(b.plates[-2]), spec(b.plates[-1]), list(reps),
+                       round(mu, 9), round(terminal_speed, 9),
+                       [SETTLE_PUSH, FACE_RESERVE, PLATE_TIP_END, LANDING_WIDTH, APRON,
+                        TIP_RADIUS, SETTLE_MARGIN]])
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
 def _measure_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
-                     reps: list[int], mu: float, terminal_speed: float) -> tuple[int, ...] | None:
+                     reps: list[int], mu: float, terminal_speed: float,
+                     ho: HandoverModel | None = None) -> list[int] | None:
     """Run the last hand-over and the new (last) plate of ``b`` in MuJoCo, as
     the cascade lays them out, from each pose of ``reps`` sliding towards the
     previous plate's tip at its exit point (under the hand-over
-    perturbations), and return the states the new plate leaves the part in
-    (``None`` when a run sticks, falls off or ends unstable)."""
+    perturbations), and return the state the new plate leaves the part in
+    per run (pose by pose, :data:`N_PERTURBATIONS` runs each; ``None`` when a
+    run sticks, falls off or ends unstable).  With ``ho`` the result is
+    cached in its ``segments``."""
+    key = _segment_key(b, reps, mu, terminal_speed)
+    if ho is not None and isinstance(hit := ho.segments.get(key, 0), dict | None):
+        return None if hit is None else list(hit["exits"])
+    got = _run_segment(model, b, limits, reps, mu, terminal_speed)
+    if ho is not None:
+        ho.runs += len(reps) * N_PERTURBATIONS
+        ho.segments[key] = None if got is None else {"exits": list(got)}
+    return got
+
+
+def _run_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
+                 reps: list[int], mu: float, terminal_speed: float) -> list[int] | None:
     from partfeeder.physics.plates import (
         HANDOVER_PERTURBATIONS,
         _rot,
@@ -1341,15 +1418,15 @@ def _measure_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
             pos = O + Fp @ np.array([xe + away * (abs(dx) + 0.02) * D, 1.5 * D,
                                      h + 1e-4 * D])
             starts.append((Rw, pos, -Fp[:, 1] * v * fv))
-    out: set[int] = set()
+    out: list[int] = []
     for R in segment_exits(data, starts, mu_plate=mu, terminal_speed=terminal_speed):
         if R is None:
             return None
         t, _ = model.settle(rot_z(-_beta_exit(side)) @ Fn.T @ R)
         if t is None:
             return None
-        out.add(t)
-    return tuple(sorted(out))
+        out.append(int(t))
+    return out
 
 
 def _commit_measured(b: _PlateBuilder, states: tuple[int, ...]) -> None:
@@ -1381,12 +1458,18 @@ def _landed_state(model: JawModel, R0: NDArray[np.float64], slope: float, dh: fl
 
 
 def _greedy_fences(model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64],
-                   cands: dict[int, list[float]], fplans: dict[int, Any], budget: int) -> None:
+                   cands: dict[int, list[float]], fplans: dict[int, Any], budget: int,
+                   max_length: float = math.inf) -> None:
     """Add up to ``budget`` fences to the current plate, each the admissible
     fence leaving the fewest poses (largest boundary margin among equals),
     or the fence sequence of the facet with most poses when no single fence
-    reduces them (exact: fences match MuJoCo, docs/plates.md)."""
+    reduces them (exact: fences match MuJoCo, docs/plates.md); no fence that
+    makes the plate, as laid out, longer than ``max_length`` diameters."""
     tol = b.tol
+
+    def too_long() -> bool:
+        p = b.plates[-1]
+        return plate_length(model, p["fences"], float(p.get("travel", 0.0))) > max_length
     period = {f: 2 * math.pi / model.symmetry[f] for f in model.faces}
     added = 0
     while added < budget and n_classes(classes, b.current) > 1:
@@ -1412,7 +1495,13 @@ def _greedy_fences(model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64]
                         x += T
         if best is not None:
             _, side, x = best
+            saved = (b.current, list(b.plates[-1]["fences"]))
             b.fence(side, x, (x - tol.angle, x + tol.angle))
+            if too_long():
+                _log.debug("    fence %s %.0f° (poses %d to %d) makes the plate too long",
+                           side, math.degrees(b.plates[-1]["fences"][-1].angle), n0, best[0][0])
+                b.current, b.plates[-1]["fences"] = saved
+                break
             added += 1
             continue
         per_face: dict[int, set[int]] = {}
@@ -1423,11 +1512,101 @@ def _greedy_fences(model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64]
         if len(per_face[f]) > 1 and plan is not None and len(plan.steps) - 1 <= budget - added:
             saved = (b.current, list(b.plates[-1]["fences"]))
             b.sequence(plan)
-            if n_classes(classes, b.current) < n0:
+            if n_classes(classes, b.current) < n0 and not too_long():
                 added += len(b.plates[-1]["fences"]) - len(saved[1])
                 continue
             b.current, b.plates[-1]["fences"] = saved
         break
+
+
+def choose_measured(screened: Sequence[Any], run: Callable[[Any], list[int] | None],
+                    classes: NDArray[np.int64], cur: tuple[int, ...],
+                    n_pert: int = N_PERTURBATIONS) -> Any:
+    """The candidate plate a measured design takes (docs/plates.md, "Physics
+    before printing", step 3).
+
+    ``screened``: candidates in screening order, each ``(key, slope, turn,
+    plate, model_states)`` with ``key[0]`` the poses the screening predicts
+    after the plate, ``key[2]`` whether a screened landing lies within
+    :data:`STEP_MARGIN` of a push-function step, ``key[3]`` its slope and
+    ``key[4]`` its fences; ``run``
+    returns a candidate's measured plate exits (the state MuJoCo leaves the
+    part in after the hand-over and the plate's fences, per run: ``n_pert``
+    perturbed runs per pose; ``None``: a run stuck, fell off or ended
+    unstable).  A candidate is *deterministic* when every pose's perturbed
+    runs end in the same pose.  The candidates are run in order; the first
+    deterministic one whose measured exits hold fewer poses than ``cur`` and
+    no more than screened is taken, else the one leaving the fewest (then a
+    deterministic one, one that changes the states, one away from
+    push-function steps, the lowest, the fewest fences).  The landing facet
+    does not enter: a pose landing on a nearly flat facet that the fence
+    then tips over deterministically is as good as any, and a set-valued
+    transfer is fine as long as the union of outcomes shrinks.
+
+    Returns ``((poses, not deterministic, unchanged, near_step, slope,
+    fences), plate, measured states, slope, turn)``, or ``None`` when no
+    candidate's runs all ended on the next plate's lower edge.
+    """
+    n0 = n_classes(classes, cur)
+    best: Any = None
+    for x in screened:
+        key, sl, dh, plate, _model_after = x
+        exits = run(x)
+        if exits is None:
+            continue
+        meas = tuple(sorted(set(exits)))
+        n = n_classes(classes, meas)
+        det = all(len({int(classes[t]) for t in exits[i:i + n_pert]}) == 1
+                  for i in range(0, len(exits), n_pert))
+        y = ((n, not det, n >= n0 and set(meas) == set(cur), key[2], key[3], key[4]), plate,
+             meas, sl, dh)
+        if best is None or y[0] < best[0]:
+            best = y
+        if det and n < n0 and n <= key[0]:
+            break
+    return best
+
+
+#: distinct measured exits screened one plate ahead when no run reduces the
+#: poses (each costs one landing per pose and candidate plate)
+LOOKAHEAD_OUTCOMES = 6
+
+
+def _lookahead(ran: Sequence[tuple[Any, list[int]]], classes: NDArray[np.int64], n0: int,
+               screen_all: Callable[[dict[str, Any], tuple[int, ...]], list[Any]],
+               n_pert: int = N_PERTURBATIONS, limit: int = LOOKAHEAD_OUTCOMES,
+               visited: frozenset[tuple[int, ...]] = frozenset()) -> Any:
+    """A one-plate lookahead for a stalled hand-over (docs/plates.md,
+    "Physics before printing", step 3).
+
+    ``ran``: the candidates run, in order, each with its measured exits (per
+    run, ``n_pert`` runs per pose); ``screen_all(plate, states)`` screens
+    every plate after ``plate`` leaving ``states``.  The deterministic
+    candidates leaving at most ``n0`` poses are taken in order, one per
+    distinct set of exits (at most ``limit``) and none of ``visited`` (the
+    states after earlier plates: going back to them would cycle), and the
+    first whose exits some next plate's screening reduces is returned in
+    :func:`choose_measured`'s form, else ``None``.
+    """
+    seen: set[tuple[int, ...]] = set()
+    for x, exits in ran:
+        key, sl, dh, plate, _model_after = x
+        meas = tuple(sorted(set(exits)))
+        n = n_classes(classes, meas)
+        det = all(len({int(classes[t]) for t in exits[i:i + n_pert]}) == 1
+                  for i in range(0, len(exits), n_pert))
+        if not det or n > n0 or meas in seen or meas in visited:
+            continue
+        if len(seen) >= limit:
+            break
+        seen.add(meas)
+        nxt = screen_all(plate, meas)
+        _log.debug("  lookahead slope %.0f turn %.0f -> %s: next plate screens %s",
+                   math.degrees(sl), math.degrees(dh), meas,
+                   nxt[0][0][0] if nxt else None)
+        if nxt and nxt[0][0][0] < n:
+            return ((n, False, False, key[2], key[3], key[4]), plate, meas, sl, dh)
+    return None
 
 
 def design_plates_measured(
@@ -1437,7 +1616,7 @@ def design_plates_measured(
     mu_plate: float | None = None,
     terminal_speed: float = 0.3,
     cache_file: Path | None = None,
-    max_plates: int = 6,
+    max_plates: int = MAX_PLATES,
     tol: Tolerance = DEFAULT_TOLERANCE,
     progress: Any = None,
 ) -> PlateDesign:
@@ -1446,14 +1625,19 @@ def design_plates_measured(
     Spec 5.4's hand-over (quasi-static steepest descent onto the next plate)
     is not what a part does when it leaves a curved tip and falls (docs/
     plates.md, "Hand-over"); fences are.  So: fences by the exact model
-    (greedy, at most :data:`MAX_FENCES_PER_PLATE` per plate), and every plate
-    change from a :class:`HandoverModel`: each possible pose is slid over the
-    previous tip onto each candidate plate (:data:`HANDOVER_SLOPES` x
-    :data:`HANDOVER_HEADINGS`) in MuJoCo under three perturbations, the
-    resting rotation is pushed by the first fence in the model, and the plate
-    whose landings leave the fewest poses (after the next fences) is taken,
-    provided every perturbation of every pose lands on a stable facet with
-    its roll more than 2° from a step of the fence's push function.
+    (greedy, at most :data:`MAX_FENCES_PER_PLATE` per plate and no plate
+    longer than :data:`MAX_PLATE_LENGTH` diameters), and every plate change
+    screened with a :class:`HandoverModel` (each possible pose slid over the
+    previous tip onto each candidate plate, :data:`HANDOVER_SLOPES` x
+    :data:`HANDOVER_HEADINGS`, once, its resting rotation pushed by the
+    model's fences) and then chosen by what MuJoCo does after the next
+    plate's fences: the best screened candidates are run, hand-over and
+    plate as laid out, from every pose under three perturbations, and
+    :func:`choose_measured` takes one by its measured exits (set-valued
+    transfers admissible, deterministic ones preferred).  When none reduces
+    the poses, the choice looks one plate ahead (:func:`_lookahead`: the
+    measured exits that some next plate's screening reduces, never back to
+    states an earlier plate left); more than two such stalls end the search.
 
     Raises
     ------
@@ -1483,11 +1667,10 @@ def design_plates_measured(
         sysf = jaw_system(model.projections[f], tol)
         cands[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0], tol)]
     ho = HandoverModel(model, mu, terminal_speed, cache_file)
-    firm = {f: a >= MIN_TIP_ANGLE for f, a in tip_angles(model).items()}
     b = _PlateBuilder(model, limits, tol)
     b.plates[0]["slope"] = math.radians(FIRST_SLOPE)
     b.plates[0]["travel"] = 0.0
-    _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
+    _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1, MAX_PLATE_LENGTH)
     from partfeeder.physics.plates import _random_rotation
 
     rng = np.random.default_rng(0)
@@ -1504,7 +1687,74 @@ def design_plates_measured(
               if limits.min_slope < math.radians(s) < limits.max_slope]
     if not slopes:
         slopes = [0.5 * (limits.min_slope + limits.max_slope)]
+
+    def screen_all(prev: dict[str, Any], cur: tuple[int, ...]) -> list[Any]:
+        """Every candidate plate after the plate ``prev`` left in the poses
+        ``cur``, with each first fence and the model's fences after it, from
+        one measured landing per pose, in screening order."""
+        reps = class_representatives(classes, cur)
+        prev_slope = float(prev["slope"])
+        side = str(prev["fences"][-1].side)
+        h_prev = float(prev["heading"])
+        n0 = n_classes(classes, cur)
+
+        def screen(sl: float, dh: float) -> list[Any]:
+            land = ho.measure(reps, prev_slope, side, sl, dh, 1)
+            if progress is not None:
+                progress(1)
+            rots = [land[s][0] for s in reps]
+            if any(R is None for R in rots):
+                _log.debug("  slope %.0f turn %.0f: poses %s not at rest", math.degrees(sl),
+                           math.degrees(dh), [s for s in reps if land[s][0] is None])
+                return []  # a pose did not come to rest on the plate
+            travel = ho.max_travel(reps, prev_slope, side, sl, dh)
+            found: list[Any] = []
+            rested = [R for R in rots if R is not None]
+            for fside, fangle in _first_angles(b.fm):
+                img: set[int] = set()
+                margin = math.inf
+                for R in rested:
+                    t, mg = _landed_state(model, R, sl, dh, fside, fangle)
+                    if t is None:
+                        _log.debug("  slope %.0f turn %.0f: a landing settles on no stable "
+                                   "facet in the model", math.degrees(sl), math.degrees(dh))
+                        break
+                    img.add(t)
+                    margin = min(margin, mg)
+                else:
+                    trial = _PlateBuilder(model, limits, tol)
+                    trial.plates = [dict(prev, fences=list(prev["fences"]))]
+                    trial.new_plate(sl, h_prev + dh, fside, fangle, tuple(sorted(img)), margin)
+                    trial.plates[-1]["travel"] = travel
+                    _greedy_fences(model, trial, classes, cands, fplans,
+                                   MAX_FENCES_PER_PLATE - 1, MAX_PLATE_LENGTH)
+                    if plate_length(model, trial.plates[-1]["fences"], travel) > MAX_PLATE_LENGTH:
+                        continue
+                    # fewest poses, then a plate that changes the states over
+                    # one that leaves them as they are, then one whose
+                    # landings (screened once per pose) are all more than
+                    # STEP_MARGIN from a step of the first fence's push
+                    # function (a roll near a step goes either way), then the
+                    # lowest plate (a smaller rise), then the fewest fences (a
+                    # shorter plate), then the largest such distance
+                    n = n_classes(classes, trial.current)
+                    key = (n, n >= n0 and set(trial.current) == set(cur),
+                           margin <= STEP_MARGIN, round(sl, 9),
+                           len(trial.plates[-1]["fences"]), -margin)
+                    found.append((key, sl, dh, trial.plates[-1], trial.current))
+            return found
+
+        # screen every candidate plate with one landing per pose and the
+        # model's fences; the best few are then run, hand-over and fences as
+        # laid out, in MuJoCo from every pose under every perturbation (the
+        # measured plate exits are the transfer: set-valued, and a landing on
+        # a nearly flat facet that a fence tips over deterministically is as
+        # good as any)
+        return sorted((x for sl in slopes for dh_deg in HANDOVER_HEADINGS
+                       for x in screen(sl, math.radians(dh_deg))), key=lambda x: x[0])
+
     stalls = 0
+    visited: set[tuple[int, ...]] = {tuple(b.current)}
     while n_classes(classes, b.current) > 1:
         if len(b.plates) >= max_plates:
             ho.save()
@@ -1513,86 +1763,61 @@ def design_plates_measured(
                 f"{n_classes(classes, b.current)} poses remain after the measured hand-overs")
         cur = b.current
         reps = class_representatives(classes, cur)
-        prev_slope, side = float(b.plates[-1]["slope"]), b.last_side
         n0 = n_classes(classes, cur)
-        def evaluate(sl: float, dh: float, n_pert: int, reps: list[int] = reps,
-                     prev_slope: float = prev_slope, side: str = side,
-                     cur: tuple[int, ...] = cur, n0: int = n0) -> Any:
-            land = ho.measure(reps, prev_slope, side, sl, dh, n_pert)
-            if progress is not None:
-                progress(1)
-            maybe = [R for s in reps for R in land[s]]
-            rots = [R for R in maybe if R is not None]
-            if len(rots) < len(maybe):
-                return None
-            found: Any = None
-            for fside, fangle in _first_angles(b.fm):
-                img: set[int] = set()
-                margin = math.inf
-                for R in rots:
-                    t, mg = _landed_state(model, R, sl, dh, fside, fangle)
-                    if t is None or mg < math.radians(2.0) or not firm[model.states[t].face]:
-                        break
-                    img.add(t)
-                    margin = min(margin, mg)
-                else:
-                    timg = tuple(sorted(img))
-                    # look ahead: the fences this plate would get
-                    trial = _PlateBuilder(model, limits, tol)
-                    trial.plates = [dict(b.plates[-1], fences=list(b.plates[-1]["fences"]))]
-                    trial.new_plate(sl, 0.0, fside, fangle, timg, margin)
-                    _greedy_fences(model, trial, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
-                    # fewest poses, then (when none reduces them) a plate
-                    # that changes the states over one that leaves them as
-                    # they are (the same hand-over again would measure the
-                    # same), then the lowest plate (a smaller rise per
-                    # plate), then the fewest fences (a shorter plate)
-                    n = n_classes(classes, trial.current)
-                    key = (n, n >= n0 and set(trial.current) == set(cur), round(sl, 9),
-                           len(trial.plates[-1]["fences"]), -margin)
-                    if found is None or key < found[0]:
-                        found = (key, sl, dh, fside, fangle, timg, margin)
-            return found
-
-        # screen every candidate plate with one run per pose, then confirm
-        # them in that order under all perturbations: the first that keeps
-        # its screened outcome is taken (else the best confirmed)
-        screened = [evaluate(sl, math.radians(dh_deg), 1) for sl in slopes
-                    for dh_deg in HANDOVER_HEADINGS]
-        screened = sorted((x for x in screened if x is not None), key=lambda x: x[0])
-        best: Any = None
+        screened = screen_all(b.plates[-1], cur)
         _log.debug("plate %d: %d poses; screened (poses, slope, turn, fences) %s",
                    len(b.plates) + 1, n0,
-                   [(x[0][0], round(math.degrees(x[1])), round(math.degrees(x[2])), x[0][3])
+                   [(x[0][0], round(math.degrees(x[1])), round(math.degrees(x[2])), x[0][4])
                     for x in screened[:8]])
-        for x in screened[:MAX_CONFIRMED]:
-            y = evaluate(x[1], x[2], N_PERTURBATIONS)
-            _log.debug("  confirm slope %.0f turn %.0f: %s", math.degrees(x[1]),
-                       math.degrees(x[2]), None if y is None else y[0][:4])
-            if y is not None and (best is None or y[0] < best[0]):
-                best = y
-            if best is not None and best[0][:4] <= x[0][:4]:
-                break
-        ho.save()
+        ran: list[tuple[Any, list[int]]] = []
+
+        def run(x: Any, reps: list[int] = reps, cur: tuple[int, ...] = cur,
+                ran: list[tuple[Any, list[int]]] = ran) -> Any:
+            _key, sl, dh, plate, model_after = x
+            b.plates.append(plate)
+            b.current = model_after
+            meas = _measure_segment(model, b, limits, reps, mu, terminal_speed, ho)
+            b.plates.pop()
+            b.current = cur
+            ho.save()
+            _log.debug("  measured slope %.0f turn %.0f, %d fences: model %s, MuJoCo %s",
+                       math.degrees(sl), math.degrees(dh), len(plate["fences"]), model_after,
+                       meas)
+            if meas is not None:
+                ran.append((x, meas))
+            return meas
+
+        n_run = max(MAX_CONFIRMED, CONFIRM_POSES // len(reps))
+        best = choose_measured(screened[:n_run], run, classes, cur)
+        if best is not None and best[0][0] >= n0:
+            # a stall: look one plate ahead.  The hand-over chosen is kept
+            # when some next plate's screening reduces its exits (and no
+            # earlier plate left them: that would cycle); else the
+            # one whose measured (deterministic) exits some next plate's
+            # screening reduces is taken (the two poses a plate leaves may
+            # land on facets no fence merges, while other exits of the same
+            # poses do)
+            nxt = [] if best[2] in visited else screen_all(best[1], best[2])
+            if not (nxt and nxt[0][0][0] < best[0][0]):
+                la = _lookahead([r for r in ran if tuple(sorted(set(r[1]))) != best[2]],
+                                classes, n0, screen_all,
+                                visited=frozenset(visited | {best[2]}))
+                if la is not None:
+                    best = la
         stalls += best is not None and best[0][0] >= n0
         if best is None or stalls > 2:
+            ho.save()
             raise NoDesignExists(
                 f"no plate design found for {part.name!r}: {n0} poses remain and no measured "
                 "hand-over (slopes " + ", ".join(f"{s:g}°" for s in HANDOVER_SLOPES)
                 + ") reduces them")
-        _, sl, dh, fside, fangle, timg, margin = best
-        h_prev = float(b.plates[-1]["heading"])
-        b.new_plate(sl, h_prev + dh, fside, fangle, timg, margin)
-        b.plates[-1]["travel"] = ho.max_travel(reps, prev_slope, side, sl, dh)
-        _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1)
-        # the hand-over and the plate as laid out, in MuJoCo, from every pose
-        got = _measure_segment(model, b, limits, reps, mu, terminal_speed)
-        if got is None:
-            raise NoDesignExists(f"no plate design found for {part.name!r}: the part sticks on "
-                                 f"or falls off plate {len(b.plates)} in MuJoCo")
-        _log.debug("plate %d (slope %.0f, turn %.0f): model %s, measured %s", len(b.plates),
-                   math.degrees(sl), math.degrees(dh), b.current, got)
-        _commit_measured(b, got)
+        _, plate, meas, sl, dh = best
+        b.plates.append(plate)
+        _log.debug("plate %d (slope %.0f, turn %.0f, %d fences, %.1f D): measured %s",
+                   len(b.plates), math.degrees(sl), math.degrees(dh), len(plate["fences"]),
+                   plate_length(model, plate["fences"], float(plate["travel"])), meas)
+        _commit_measured(b, meas)
+        visited.add(meas)
     ho.save()
     specs = tuple(
         PlateSpec(p["slope"], math.remainder(p["heading"], 2 * math.pi), tuple(p["fences"]),
@@ -1606,8 +1831,9 @@ def design_plates_measured(
 MEASURED_MODEL = (
     "cascade of tilted plates with fences: fences by spec 5.4's frictionless planar push "
     "(checked in MuJoCo), each plate-to-plate hand-over (slide over the curved tip, fall, "
-    "landing, settling) measured in MuJoCo from every possible pose under three "
-    "perturbations, the whole cascade then dropped through in MuJoCo from random orientations"
+    "landing, settling) and the next plate's fences measured in MuJoCo from every possible "
+    "pose under three perturbations, the whole cascade then dropped through in MuJoCo from "
+    "random orientations"
 )
 
 
