@@ -99,7 +99,7 @@ def _run_mode(mode: str, args: Any, cat: Path, tmp: Path,
             prof.enable()
         c0 = time.process_time()
         res = run_batch(cat, args.devices, tmp / f"out-{mode}", executor=ex,
-                        report=False, options=options)
+                        report=False, options=options, chunk_size=args.chunk_size)
         parent = time.process_time() - c0
         if prof is not None:
             prof.disable()
@@ -124,6 +124,8 @@ def main() -> None:
                     "the rows of every mode found there are compared)")
     ap.add_argument("--results", type=Path, default=None,
                     help="append one JSON line per executor to this file")
+    ap.add_argument("--chunk-size", type=int, default=None,
+                    help="tasks per chunk (default: partfeeder batch's own choice)")
     ap.add_argument("--repeat", type=int, default=1,
                     help="run each mode this many times and keep the run with the least CPU per "
                     "design (a machine shared with other work: the least disturbed run)")
