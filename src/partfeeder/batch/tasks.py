@@ -328,19 +328,40 @@ def part_kind_of(path: Path, data: bytes | None = None) -> str | None:
         return "polyhedral"
     if ext != ".json":
         return None
+    return _json_kind_of(path, data, {})
+
+
+def _json_kind_of(path: Path, data: bytes | None, slot: dict[str, Any]) -> str | None:
+    """:func:`part_kind_of` of a ``.json`` file; puts the bytes read and
+    their JSON into ``slot`` (``"raw"``, ``"json"``) for the part reader."""
     try:
-        obj = json.loads(data if data is not None else path.read_bytes())
+        raw = data if data is not None else path.read_bytes()
+        slot["raw"] = raw
+        obj = json.loads(raw)
+        slot["json"] = obj
         v = obj["vertices"][0]
         return {2: "planar", 3: "polyhedral"}.get(len(v))
     except (OSError, ValueError, KeyError, IndexError, TypeError):
         return None
 
 
-def _load(entry: Entry, kind: str, data: bytes | None) -> Any:
+def _load(entry: Entry, kind: str, data: bytes | None,
+          read: Mapping[str, Any] | None = None) -> Any:
     """The entry's part (planar :class:`~partfeeder.geometry.Part` or
     :class:`~partfeeder.geometry.polyhedron.Polyhedron`), manifest overrides
     applied; part files shipped as ``data`` are read from a temporary copy
-    with the same file name (messages name the original path)."""
+    with the same file name (messages name the original path).  ``read``
+    holds the bytes of a planar JSON part file read already (and their JSON,
+    :func:`_json_kind_of`): parsed into the part without reading the file
+    again, when :func:`partfeeder.io.parts.json_part_from_bytes` can."""
+    if read is not None and "raw" in read and kind == "planar" \
+            and entry.path.suffix.lower() == ".json" \
+            and (data is not None or entry.path.is_file()):
+        from partfeeder.io.parts import _UNDECIDED, json_part_from_bytes
+
+        q = json_part_from_bytes(entry.path, read["raw"], read.get("json", _UNDECIDED))
+        if q is not None:
+            return _overridden(entry, q)
     if data is None:
         return _load_path(entry, kind, entry.path)
     p = _scratch() / entry.path.name
@@ -386,11 +407,19 @@ def _load_path(entry: Entry, kind: str, path: Path) -> Any:
             p.vertices, p.faces, name=entry.name or p.name, units=entry.units or p.units,
             center_of_mass=entry.center_of_mass if entry.center_of_mass is not None
             else (p.center_of_mass if p.com_given else None))
-    from partfeeder.geometry import Part
     from partfeeder.io.parts import load_part
 
     q = load_part(path, chord_tolerance=entry.chord_tolerance or DEFAULT_CHORD_TOLERANCE,
                   solid=entry.solid, face=entry.face, plane=entry.plane or "xy")
+    return _overridden(entry, q)
+
+
+def _overridden(entry: Entry, q: Any) -> Any:
+    """The planar part ``q`` with the entry's manifest overrides applied."""
+    from partfeeder.geometry import Part
+
+    changed = entry.name is not None or entry.center_of_mass is not None or \
+        entry.units is not None
     if not changed:
         return q
     return Part.from_vertices(
@@ -414,7 +443,10 @@ def _part_slot(task: Task) -> dict[str, Any]:
     if slot is not None:
         _CACHE.move_to_end(key)
         return slot
-    slot = {"kind": part_kind_of(e.path, task.data)}
+    slot: dict[str, Any] = {}
+    ext = e.path.suffix.lower()
+    slot["kind"] = _json_kind_of(e.path, task.data, slot) if ext == ".json" else \
+        part_kind_of(e.path, task.data)
     _CACHE[key] = slot
     if len(_CACHE) > _CACHE_SIZE:
         _CACHE.popitem(last=False)
@@ -425,9 +457,12 @@ def _cached_part(slot: dict[str, Any], task: Task, kind: str) -> Any:
     hit = slot.get(kind)
     if hit is None:
         try:
-            hit = _load(task.entry, kind, task.data)
+            hit = _load(task.entry, kind, task.data, slot)
         except PartfeederError as exc:
             hit = exc
+        if kind == "planar":  # the file's bytes were for this reader only
+            slot.pop("raw", None)
+            slot.pop("json", None)
         slot[kind] = hit
     if isinstance(hit, Exception):
         raise hit

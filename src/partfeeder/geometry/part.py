@@ -44,7 +44,9 @@ def _signed_area(v: NDArray[np.float64]) -> float:
         return 0.0
     w = v - v[0]
     x, y = w[:, 0], w[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+    # np.roll(a, -1), without its generality (the same contiguous array)
+    x1, y1 = np.concatenate((x[1:], x[:1])), np.concatenate((y[1:], y[:1]))
+    return 0.5 * float(np.dot(x, y1) - np.dot(x1, y))
 
 
 def exact_centroid(vertices: NDArray[np.float64]) -> tuple[Fraction, Fraction]:
@@ -98,6 +100,12 @@ def _segment_distances(w: NDArray[np.float64], keep: NDArray[np.int64]) -> NDArr
     return np.hypot(*(w - q).T)
 
 
+#: how far outside the sleeve of ``eps`` (a factor of ``eps``) a vertex must lie
+#: for :func:`_clean_indices` to skip its exact (numpy) test; the two tests
+#: differ by a few rounding errors, far less than this
+_SLEEVE_MARGIN = 1.5
+
+
 def _clean_indices(w: NDArray[np.float64], eps: float) -> NDArray[np.int64]:
     """Indices of the vertices of the closed polygon ``w`` that cleaning keeps.
 
@@ -135,6 +143,15 @@ def _clean_indices(w: NDArray[np.float64], eps: float) -> NDArray[np.int64]:
     # vertices from the one below it to the new vertex all lie within eps of
     # the segment joining those two
     def removable(i0: int, i1: int) -> bool:
+        # the vertex after i0 lies clearly (with a margin of many rounding
+        # errors) outside the sleeve: the exact test below says no too, and
+        # the numpy calls it costs are skipped
+        j = i0 + 1 if i0 + 1 < n else 0
+        if j != i1:
+            ux, uy = xs[i1] - xs[i0], ys[i1] - ys[i0]
+            vx, vy = xs[j] - xs[i0], ys[j] - ys[i0]
+            if abs(ux * vy - uy * vx) > _SLEEVE_MARGIN * eps * math.hypot(ux, uy):
+                return False
         a, b = w[i0], w[i1]
         ab = b - a
         L2 = float(ab @ ab)
@@ -194,6 +211,10 @@ def _clean_indices(w: NDArray[np.float64], eps: float) -> NDArray[np.int64]:
             stack.pop(0)
             changed = True
     out = np.asarray(sorted(stack), dtype=np.int64)
+    if len(out) == n:
+        # every vertex kept: each is its own segment's end (distance 0), the
+        # exact check below would find nothing to refine
+        return out
     # exact check on every input vertex; refine where the greedy pass erred
     for _ in range(n):
         if len(out) < 3:
@@ -257,13 +278,28 @@ def convex_hull(points: ArrayLike, tol: Tolerance = DEFAULT_TOLERANCE) -> NDArra
     >>> convex_hull([[0, 0], [1, 0], [2, 0], [1, 1], [0.5, 0.2]]).tolist()
     [[0.0, 0.0], [2.0, 0.0], [1.0, 1.0]]
     """
-    p = np.unique(np.asarray(points, dtype=np.float64).reshape(-1, 2), axis=0)
-    if len(p) < 3:
-        return p
-    scale = float(np.max(np.ptp(p, axis=0))) or 1.0
-    eps = tol.length * scale
-
+    a = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     Pt = tuple[float, float]
+    pts: list[Pt]
+    flat = a.ravel().tolist()
+    if 0.0 in flat or not all(map(math.isfinite, flat)):
+        # a signed zero: 0.0 and -0.0 are one point, and which of the two
+        # np.unique keeps is its choice (and NaN is not equal to itself)
+        p = np.unique(a, axis=0)
+        if len(p) < 3:
+            return p
+        # Python floats: the same IEEE arithmetic as numpy scalars, 10x faster
+        pts = [(x, y) for x, y in p.tolist()]
+    else:
+        # without signed zeros, equal points are equal floats: the sorted
+        # set is np.unique's (sorted, without repeats), without its cost
+        pts = sorted(set(zip(flat[0::2], flat[1::2], strict=True)))
+        if len(pts) < 3:
+            return np.array(pts, dtype=np.float64).reshape(-1, 2)
+    xs = [q[0] for q in pts]
+    ys = [q[1] for q in pts]
+    scale = max(max(xs) - min(xs), max(ys) - min(ys)) or 1.0
+    eps = tol.length * scale
 
     def turns_left(o: Pt, a: Pt, b: Pt) -> bool:
         # a is kept when it lies more than eps (a length) left of the line o->b;
@@ -271,8 +307,6 @@ def convex_hull(points: ArrayLike, tol: Tolerance = DEFAULT_TOLERANCE) -> NDArra
         cr = (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
         return cr > eps * math.hypot(b[0] - o[0], b[1] - o[1])
 
-    # Python floats: the same IEEE arithmetic as numpy scalars, 10x faster
-    pts: list[Pt] = [(float(x), float(y)) for x, y in p.tolist()]
     return np.array(monotone_chain(pts, turns_left), dtype=np.float64)
 
 

@@ -17,7 +17,8 @@ from partfeeder.errors import InvalidInput, InvalidPart
 from partfeeder.geometry.part import Part
 from partfeeder.tolerance import DEFAULT_TOLERANCE, Tolerance
 
-__all__ = ["load_part", "part_from_json", "example_part", "DEFAULT_CHORD_TOLERANCE"]
+__all__ = ["load_part", "part_from_json", "json_part_from_bytes", "example_part",
+           "DEFAULT_CHORD_TOLERANCE"]
 
 #: default chord tolerance (part units) for discretising arcs in DXF and SVG
 DEFAULT_CHORD_TOLERANCE = 0.05
@@ -149,6 +150,48 @@ def load_part(
     raise InvalidInput(
         f"unknown part format {ext!r} for {str(p)!r}: use .json, .dxf, .svg or .step"
     )
+
+
+#: what :func:`json_part_from_bytes` returns when it leaves the file to :func:`load_part`
+_UNDECIDED: Any = object()
+
+
+def json_part_from_bytes(
+    path: str | Path, raw: bytes, data: Any = _UNDECIDED, *, tol: Tolerance = DEFAULT_TOLERANCE
+) -> Part | None:
+    """:func:`load_part` of the ``.json`` file ``path`` whose bytes ``raw``
+    the caller has read already (and maybe parsed, ``data``: ``json.loads``
+    of ``raw``), without reading it again: the same part, or the same error
+    once the JSON is read.  ``None`` when the bytes are not plain UTF-8 JSON
+    text (empty, binary, not UTF-8, a byte-order mark, not valid JSON):
+    :func:`load_part` reads those and names their problem.
+
+    Examples
+    --------
+    >>> json_part_from_bytes("t.json", b'{"vertices": [[0, 0], [1, 0], [0, 1]]}').name
+    't'
+    >>> json_part_from_bytes("t.json", b'{"vertices": [') is None
+    True
+    """
+    from partfeeder.io.kinds import json_kind, require_kind
+
+    # what load_part refuses before parsing (an empty file, binary data; see
+    # partfeeder.io.kinds.path_kind) or reads as text differently from the bytes
+    if not raw or b"\x00" in raw[:8192] or raw.startswith(b"\xef\xbb\xbf"):
+        return None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        return None
+    if data is _UNDECIDED:
+        try:
+            # the text mode's newline translation (load_part) changes only
+            # whitespace or characters JSON strings cannot hold raw
+            data = json.loads(text)
+        except (ValueError, RecursionError):
+            return None
+    require_kind(path, "part", json_kind(data))  # a design, a trap file, a mesh
+    return part_from_json(data, default_name=Path(path).stem, tol=tol)
 
 
 def example_part() -> Part:
