@@ -65,21 +65,20 @@ def exact_centroid(vertices: NDArray[np.float64]) -> tuple[Fraction, Fraction]:
     ratios = [x.as_integer_ratio() for x in v.ravel().tolist()]
     K = max(q.bit_length() - 1 for _, q in ratios)
     flat = [p << (K - (q.bit_length() - 1)) for p, q in ratios]
-    m = [flat[i : i + 2] for i in range(0, len(flat), 2)]
-    n = len(m)
-    x0, y0 = m[0]
+    x0, y0 = flat[0], flat[1]
+    X = [x - x0 for x in flat[0::2]]
+    Y = [y - y0 for y in flat[1::2]]
     a = cx = cy = 0
-    for i in range(n):
-        xa, ya = m[i][0] - x0, m[i][1] - y0
-        xb, yb = m[(i + 1) % n][0] - x0, m[(i + 1) % n][1] - y0
+    for xa, ya, xb, yb in zip(X, Y, X[1:] + X[:1], Y[1:] + Y[:1], strict=True):
         cr = xa * yb - xb * ya
         a += cr
         cx += (xa + xb) * cr
         cy += (ya + yb) * cr
     if a == 0:
         raise InvalidPart("a polygon of zero area has no centroid")
-    unit = Fraction(1, 1 << K)
-    return ((x0 + Fraction(cx, 3 * a)) * unit, (y0 + Fraction(cy, 3 * a)) * unit)
+    # (x0 + cx / 3a) / 2**K as one fraction (one normalisation, the same value)
+    den = (3 * a) << K
+    return Fraction(3 * a * x0 + cx, den), Fraction(3 * a * y0 + cy, den)
 
 
 def _segment_distances(w: NDArray[np.float64], keep: NDArray[np.int64]) -> NDArray[np.float64]:
@@ -388,19 +387,25 @@ class Part:
             raise InvalidPart(f"part {name!r}: vertices are not a list of [x, y] numbers") from exc
         if v.ndim != 2 or v.shape[1] != 2:
             raise InvalidPart(f"part {name!r}: vertices must be a list of [x, y] pairs")
-        if not np.all(np.isfinite(v)):
+        # the tests below on Python floats (the same values as numpy's
+        # reductions: min, max and their differences are exact choices)
+        xs: list[float] = v[:, 0].tolist()
+        ys: list[float] = v[:, 1].tolist()
+        isfinite = math.isfinite
+        if not (all(map(isfinite, xs)) and all(map(isfinite, ys))):
             raise InvalidPart(f"part {name!r} has a NaN or infinite coordinate")
         if len(v) < 3:
             raise InvalidPart(f"part {name!r} has {len(v)} vertices; a polygon needs at least 3")
         from partfeeder.limits import LIMITS
 
         LIMITS.check_count("part", name, "vertices", len(v), LIMITS.polygon_vertices)
-        big = float(np.max(np.abs(v)))
+        x_lo, x_hi, y_lo, y_hi = min(xs), max(xs), min(ys), max(ys)
+        big = max(-x_lo, x_hi, -y_lo, y_hi)
         if big > LIMITS.coordinate:
             raise InvalidPart(
                 f"part {name!r}: coordinate {big:.3g} is too large (limit {LIMITS.coordinate:.0e})"
             )
-        scale = float(np.max(np.ptp(v, axis=0)))
+        scale = max(x_hi - x_lo, y_hi - y_lo)
         if scale == 0.0:
             raise InvalidPart(f"part {name!r} has zero area (all vertices coincide)")
         if scale < LIMITS.min_size:
@@ -410,7 +415,7 @@ class Part:
             )
         # centred, normalised coordinates: every test below is relative to the
         # part's own size, never to its position
-        ref = 0.5 * (np.min(v, axis=0) + np.max(v, axis=0))
+        ref = np.array([0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi)])
         w = (v - ref) / scale
         keep = _clean_indices(w, tol.length)
         if len(keep) < 3:

@@ -19,6 +19,17 @@ def jsonable(o: Any) -> Any:
     >>> jsonable({"a": np.array([1.5, np.nan]), "b": (np.int64(2), float("inf"))})
     {'a': [1.5, None], 'b': [2, None]}
     """
+    t = type(o)
+    # the common types first, by their exact type (subclasses, numpy's
+    # float64 among them, take the general tests below)
+    if t is float:
+        return o if math.isfinite(o) else None
+    if t in _PLAIN:
+        return o
+    if t is dict:
+        return {k: jsonable(v) if type(v) not in _PLAIN else v for k, v in o.items()}
+    if t is list or t is tuple:
+        return _items(o)
     if isinstance(o, float):
         if math.isnan(o) or math.isinf(o):
             return None
@@ -32,3 +43,22 @@ def jsonable(o: Any) -> Any:
     if hasattr(o, "item"):
         return jsonable(o.item())
     return o
+
+
+#: types :func:`jsonable` returns as they are
+_PLAIN = frozenset({int, str, bool, type(None)})
+
+
+def _items(o: list[Any] | tuple[Any, ...]) -> list[Any]:
+    """``[jsonable(v) for v in o]``, floats and plain values inline."""
+    isfinite = math.isfinite
+    out: list[Any] = []
+    for v in o:
+        t = type(v)
+        if t is float:
+            out.append(v if isfinite(v) else None)
+        elif t in _PLAIN:
+            out.append(v)
+        else:
+            out.append(jsonable(v))
+    return out
