@@ -59,6 +59,8 @@ def _items(o: list[Any] | tuple[Any, ...]) -> list[Any]:
             out.append(v if isfinite(v) else None)
         elif t in _PLAIN:
             out.append(v)
+        elif t is list or t is tuple:
+            out.append(_items(v))
         else:
             out.append(jsonable(v))
     return out

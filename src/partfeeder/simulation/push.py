@@ -496,5 +496,20 @@ def simulate_push_plan(
         from partfeeder.mechanics.push import push_function
 
         unstable = push_function(part, tol).unstable
-    return simulate_plan(PushSimulator(part, tol), reorientations, period, expected, unstable,
-                         n_random=n_random, seed=seed)
+    sim = PushSimulator(part, tol)
+    if not reorientations:
+        return simulate_plan(sim, reorientations, period, expected, unstable,
+                             n_random=n_random, seed=seed)
+    # the first push leaves every start in one of the few stable orientations:
+    # the rest of the plan runs once per distinct orientation, on Python
+    # floats (PushSimulator.pusher: the same operations as the array call)
+    init = initial_orientations(unstable, n_random, seed)
+    first: list[float] = sim(init).tolist()
+    distinct = list(dict.fromkeys(first))
+    cur = distinct
+    push = sim.pusher()
+    for a in reorientations:
+        cur = [push(o + a) for o in cur]
+    end = dict(zip(distinct, cur, strict=True))
+    return PushSimulation(init, np.array([end[o] for o in first], dtype=np.float64), period,
+                          expected)
