@@ -49,6 +49,7 @@ def test_distinct_orientations_give_the_array_simulators_finals(seed: int) -> No
                 assert got.final.dtype == want.final.dtype
                 assert np.array_equal(got.final, want.final)
                 assert got.verified == want.verified
-                assert got.success_rate == want.success_rate
+                assert got.success_rate == want.success_rate == float(np.mean(got.ok))
+                assert got.verified == bool(np.all(got.ok))
                 checked += 1
     assert checked >= 20

@@ -597,7 +597,8 @@ class Part:
         return {
             "name": self.name,
             "units": self.units,
-            "center_of_mass": [float(x) for x in self.center_of_mass],
-            "hull": [[float(x), float(y)] for x, y in self.hull],
-            "vertices": [[float(x), float(y)] for x, y in self.vertices],
+            # tolist: the same Python floats as float() of each element
+            "center_of_mass": np.asarray(self.center_of_mass, dtype=np.float64).tolist(),
+            "hull": np.asarray(self.hull, dtype=np.float64).reshape(-1, 2).tolist(),
+            "vertices": np.asarray(self.vertices, dtype=np.float64).reshape(-1, 2).tolist(),
         }

@@ -412,6 +412,18 @@ class PushSimulation(SuccessRate):
         h = P / 2
         return all(abs((f - e + h) % P - h) <= ORIENTATION for f in self.final.tolist())
 
+    @property
+    def success_rate(self) -> float:
+        """The fraction of runs that ended in ``expected`` (the same tests as
+        :attr:`verified`; the mean of booleans is their count over the runs)."""
+        if len(self.final) > 256:
+            return super().success_rate
+        P, e = self.period, self.expected
+        h = P / 2
+        fin = self.final.tolist()
+        ok = sum(abs((f - e + h) % P - h) <= ORIENTATION for f in fin)
+        return ok / len(fin) if fin else super().success_rate
+
 
 def simulate_action_plan(
     action: Callable[[Part, float, Tolerance], float],
