@@ -300,13 +300,25 @@ def convex_hull(points: ArrayLike, tol: Tolerance = DEFAULT_TOLERANCE) -> NDArra
     scale = max(max(xs) - min(xs), max(ys) - min(ys)) or 1.0
     eps = tol.length * scale
 
-    def turns_left(o: Pt, a: Pt, b: Pt) -> bool:
-        # a is kept when it lies more than eps (a length) left of the line o->b;
-        # an area-based threshold would drop vertices of fine polygons (n ~ 10^4)
-        cr = (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-        return cr > eps * math.hypot(b[0] - o[0], b[1] - o[1])
-
-    return np.array(monotone_chain(pts, turns_left), dtype=np.float64)
+    # geometry.hull.monotone_chain with its test inlined (the same
+    # arithmetic, without a call per test): a middle point a is kept when it
+    # lies more than eps (a length) left of the line o->b; an area-based
+    # threshold would drop vertices of fine polygons (n ~ 10^4)
+    hypot = math.hypot
+    chains: list[list[Pt]] = []
+    for seq in (pts, pts[::-1]):
+        chain: list[Pt] = []
+        for b in seq:
+            bx, by = b
+            while len(chain) >= 2:
+                ox, oy = chain[-2]
+                ax, ay = chain[-1]
+                if (ax - ox) * (by - oy) - (ay - oy) * (bx - ox) > eps * hypot(bx - ox, by - oy):
+                    break
+                chain.pop()
+            chain.append(b)
+        chains.append(chain)
+    return np.array(chains[0][:-1] + chains[1][:-1], dtype=np.float64)
 
 
 @dataclass(frozen=True)

@@ -60,6 +60,11 @@ def _items(o: list[Any] | tuple[Any, ...]) -> list[Any]:
         elif t in _PLAIN:
             out.append(v)
         elif t is list or t is tuple:
+            if len(v) == 2:  # a point: two finite floats are copied as they are
+                x, y = v
+                if type(x) is float and type(y) is float and isfinite(x) and isfinite(y):
+                    out.append([x, y])
+                    continue
             out.append(_items(v))
         else:
             out.append(jsonable(v))
