@@ -439,10 +439,10 @@ def _part_slot(task: Task) -> dict[str, Any]:
         digest = hashlib.sha256(task.data).hexdigest()
     key = (str(e.path), digest, e.name, e.units, e.center_of_mass, e.chord_tolerance,
            e.solid, e.face, e.plane)
-    slot = _CACHE.get(key)
-    if slot is not None:
+    hit = _CACHE.get(key)
+    if hit is not None:
         _CACHE.move_to_end(key)
-        return slot
+        return hit
     slot: dict[str, Any] = {}
     ext = e.path.suffix.lower()
     slot["kind"] = _json_kind_of(e.path, task.data, slot) if ext == ".json" else \
