@@ -201,7 +201,8 @@ def plan_steps_json(
 ) -> list[dict[str, object]]:
     """Per-step detail shared by the one-mode devices: reorientation, its
     admissible open interval, margin, and the orientations possible after."""
-    pos = np.asarray(plan.system.positions)
+    # tolist: the same Python floats as float() of each element
+    pos: list[float] = np.asarray(plan.system.positions, dtype=np.float64).tolist()
     out: list[dict[str, object]] = []
     for k, st in enumerate(plan.steps):
         out.append(
@@ -211,7 +212,7 @@ def plan_steps_json(
                 "reorientation": st.reorientation,
                 "interval": list(st.interval) if st.interval else None,
                 "margin": None if st.reorientation is None else st.margin,
-                "possible_orientations": [float(pos[i]) for i in st.possible],
+                "possible_orientations": [pos[i] for i in st.possible],
             }
         )
     return out

@@ -44,7 +44,8 @@ def common_fields(
     return {
         "schema": schema,
         "part": part.to_dict(),
-        "stable_orientations": sorted(_angle(float(s)) for s in np.asarray(stable)),
+        "stable_orientations": sorted(_angle(s) for s in
+                                      np.asarray(stable, dtype=np.float64).ravel().tolist()),
         "period": float(period),
         "final_orientation": float(final % period) if period > 0 else float(final),
         "verified": bool(verified),
