@@ -354,7 +354,7 @@ def small_build_plan(
     first: dict[tuple[str, str], Transition] = {}
     for t in system.transitions:  # the first transition of each pair, as build_plan takes it
         first.setdefault((t.source, t.target), t)
-    bisect_left = bisect.bisect_left
+    bisect_left, bisect_right, floor = bisect.bisect_left, bisect.bisect_right, math.floor
     for k in range(1, len(actions)):
         mode, alpha = actions[k]
         assert alpha is not None
@@ -377,7 +377,15 @@ def small_build_plan(
         if lo < hi and tr.angles is None:
             alpha = 0.5 * (lo + hi)
         margin = 0.5 * (hi - lo) if tr.angles is None else min(alpha - lo, hi - alpha)
-        new = sorted({lifted(s, alpha) % m for s in possible})
+        # {S.lifted(s, alpha) % m for s in possible}, inlined (the same operations)
+        Sm, lower0 = S.m, lower[0]
+        reached = set()
+        for s in possible:
+            phi = (pos[s % Sm] + SC * (s // Sm)) + alpha
+            w = floor((phi - lower0) / SC)
+            j = bisect_right(lower, phi - w * SC) - 1 + N * w
+            reached.add((sos[j % N] + Sm * (j // N)) % m)
+        new = sorted(reached)
         steps.append(PlanStep(mode, float(alpha), (float(lo), float(hi)), float(margin),
                               tuple(new)))
         possible = new
