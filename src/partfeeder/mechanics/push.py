@@ -227,29 +227,34 @@ def _scalar_sides(part: Part, offset: float,
         reach = [math.hypot(x, y) for x, y in rel]
         xs, ys = [p[0] for p in h], [p[1] for p in h]
         e = tol.length * max(max(xs) - min(xs), max(ys) - min(ys))
+    # per vertex, max(|x|, |y|) (each edge takes those of its two ends)
+    big = [max(abs(x), abs(y)) for x, y in h]
+    band0 = 1e3 * _EPS
+    hypot = math.hypot
     try:
         for k in range(n):
+            k1 = k + 1 if k + 1 < n else 0
             ax, ay = h[k]
-            bx, by = h[(k + 1) % n]
+            bx, by = h[k1]
             dx, dy = bx - ax, by - ay
             rx, ry = cx - ax, cy - ay
             if theta is None:
-                L = math.hypot(dx, dy)
+                L = hypot(dx, dy)
                 t = (rx * dx + ry * dy) / (L * L)
             else:
                 ux, uy = math.cos(theta[k] + offset), math.sin(theta[k] + offset)
                 cr = dx * uy - dy * ux
                 t = (rx * uy - ry * ux) / cr
                 L = abs(cr)
-            mag = max(abs(ax), abs(ay)) + max(abs(bx), abs(by)) + absc
-            band = 1e3 * _EPS * (mag / L) * (1.0 + abs(t)) + ROUNDING
+            mag = big[k] + big[k1] + absc
+            band = band0 * (mag / L) * (1.0 + abs(t)) + ROUNDING
             side.append(-1 if t <= 0 else 1 if t >= 1 else 0)
             if abs(t) <= band or abs(t - 1) <= band:
                 close.append(k)
             if clean:  # Tolerance.cleaning_band at both end points, on floats
                 f = 4.0 * e / max(L, e)
                 if (abs(t) * L <= 4.0 * e + f * reach[k]
-                        or abs(t - 1) * L <= 4.0 * e + f * reach[(k + 1) % n]):
+                        or abs(t - 1) * L <= 4.0 * e + f * reach[k1]):
                     cleaned.append(k)
     except ZeroDivisionError:
         return None
