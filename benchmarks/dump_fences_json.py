@@ -19,7 +19,8 @@ writes it.  Parts: the same 300 convex 20-gons and 40 star-shaped 12-gons,
 hand-made files: duplicate, collinear and nearly collinear vertices, a
 closing vertex repeated, clockwise outlines, regular polygons (symmetric
 parts), a part far from the origin, given centres of mass, and broken files
-(self-intersecting, too few vertices, a centre of mass outside the part).
+(self-intersecting, too few vertices, a centre of mass outside the part, a
+byte-order mark, empty, CRLF line ends, broken JSON, Latin-1, a design).
 
 Run:  nice -n 15 python3 benchmarks/dump_fences_json.py OUT.jsonl
       nice -n 15 python3 benchmarks/dump_fences_json.py --device push OUT.jsonl
@@ -101,6 +102,12 @@ def _push_files() -> list[tuple[str, dict[str, Any], dict[str, Any]]]:
         ("collinear-only", {"vertices": [[0, 0], [1, 0], [2, 0], [3, 0]]}),
     ]
     hand += [(f"regular-{n}", {"vertices": reg(n)}) for n in (3, 4, 5, 6, 8, 12)]
+    # files that are not plain JSON text or not parts (the bytes as written)
+    sq = b'{"vertices": [[0, 0], [2, 0], [2, 2], [0, 2]]}'
+    hand += [("bom", {"bytes": b"\xef\xbb\xbf" + sq}), ("empty", {"bytes": b""}),
+             ("crlf", {"bytes": sq.replace(b", ", b",\r\n")}), ("broken", {"bytes": sq[:-3]}),
+             ("latin1", {"bytes": b'{"name": "\xe4", ' + sq[1:]}),
+             ("design", {"schema": "partfeeder/fence-design@1"})]
     hand += [(f"regular-far-{n}", {"vertices": reg(n, 2.0, 50.0)}) for n in (4, 6)]
     out += [(stem, obj, {}) for stem, obj in hand]
     return out
@@ -118,7 +125,11 @@ def dump_push(path: str) -> None:
     with tempfile.TemporaryDirectory() as d, open(path, "w") as f:
         root = Path(d)
         for k, (stem, obj, _) in enumerate(cases_):
-            (root / f"{k:04d}-{stem}.json").write_text(json.dumps(obj))
+            part_file = root / f"{k:04d}-{stem}.json"
+            if "bytes" in obj:
+                part_file.write_bytes(obj["bytes"])
+            else:
+                part_file.write_text(json.dumps(obj))
         entries = read_catalogue(root)
         t0 = time.process_time()
         for e, (stem, _, opt) in zip(entries, cases_, strict=True):
@@ -126,7 +137,9 @@ def dump_push(path: str) -> None:
                 res = T.run_task(task)
                 row = {k: v for k, v in _strip(res.row).items()
                        if k not in ("worker", "source", "task_key")}
-                f.write(json.dumps([stem, opt, row], sort_keys=True) + "\n")
+                # messages name the part file: its temporary folder left out
+                line = json.dumps([stem, opt, row], sort_keys=True).replace(str(root), "CAT")
+                f.write(line + "\n")
                 f.write((res.design or "null") + "\n")
     print(f"CPU {time.process_time() - t0:.1f} s", file=sys.stderr)
 
