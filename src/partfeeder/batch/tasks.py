@@ -340,9 +340,13 @@ def _json_kind_of(path: Path, data: bytes | None, slot: dict[str, Any]) -> str |
         obj = json.loads(raw)
         slot["json"] = obj
         v = obj["vertices"][0]
-        return {2: "planar", 3: "polyhedral"}.get(len(v))
+        kind = {2: "planar", 3: "polyhedral"}.get(len(v))
     except (OSError, ValueError, KeyError, IndexError, TypeError):
-        return None
+        kind = None
+    if kind == "polyhedral":  # a mesh: its reader reads the file (no need to keep it)
+        slot.pop("raw", None)
+        slot.pop("json", None)
+    return kind
 
 
 def _load(entry: Entry, kind: str, data: bytes | None,
