@@ -44,7 +44,9 @@ def _signed_area(v: NDArray[np.float64]) -> float:
         return 0.0
     w = v - v[0]
     x, y = w[:, 0], w[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+    # np.roll(a, -1), without its generality (the same contiguous array)
+    x1, y1 = np.concatenate((x[1:], x[:1])), np.concatenate((y[1:], y[:1]))
+    return 0.5 * float(np.dot(x, y1) - np.dot(x1, y))
 
 
 def exact_centroid(vertices: NDArray[np.float64]) -> tuple[Fraction, Fraction]:
@@ -63,21 +65,20 @@ def exact_centroid(vertices: NDArray[np.float64]) -> tuple[Fraction, Fraction]:
     ratios = [x.as_integer_ratio() for x in v.ravel().tolist()]
     K = max(q.bit_length() - 1 for _, q in ratios)
     flat = [p << (K - (q.bit_length() - 1)) for p, q in ratios]
-    m = [flat[i : i + 2] for i in range(0, len(flat), 2)]
-    n = len(m)
-    x0, y0 = m[0]
+    x0, y0 = flat[0], flat[1]
+    X = [x - x0 for x in flat[0::2]]
+    Y = [y - y0 for y in flat[1::2]]
     a = cx = cy = 0
-    for i in range(n):
-        xa, ya = m[i][0] - x0, m[i][1] - y0
-        xb, yb = m[(i + 1) % n][0] - x0, m[(i + 1) % n][1] - y0
+    for xa, ya, xb, yb in zip(X, Y, X[1:] + X[:1], Y[1:] + Y[:1], strict=True):
         cr = xa * yb - xb * ya
         a += cr
         cx += (xa + xb) * cr
         cy += (ya + yb) * cr
     if a == 0:
         raise InvalidPart("a polygon of zero area has no centroid")
-    unit = Fraction(1, 1 << K)
-    return ((x0 + Fraction(cx, 3 * a)) * unit, (y0 + Fraction(cy, 3 * a)) * unit)
+    # (x0 + cx / 3a) / 2**K as one fraction (one normalisation, the same value)
+    den = (3 * a) << K
+    return Fraction(3 * a * x0 + cx, den), Fraction(3 * a * y0 + cy, den)
 
 
 def _segment_distances(w: NDArray[np.float64], keep: NDArray[np.int64]) -> NDArray[np.float64]:
@@ -96,6 +97,12 @@ def _segment_distances(w: NDArray[np.float64], keep: NDArray[np.int64]) -> NDArr
     t = np.clip(t, 0.0, 1.0)
     q = a + t[:, None] * ab
     return np.hypot(*(w - q).T)
+
+
+#: how far outside the sleeve of ``eps`` (a factor of ``eps``) a vertex must lie
+#: for :func:`_clean_indices` to skip its exact (numpy) test; the two tests
+#: differ by a few rounding errors, far less than this
+_SLEEVE_MARGIN = 1.5
 
 
 def _clean_indices(w: NDArray[np.float64], eps: float) -> NDArray[np.int64]:
@@ -135,6 +142,15 @@ def _clean_indices(w: NDArray[np.float64], eps: float) -> NDArray[np.int64]:
     # vertices from the one below it to the new vertex all lie within eps of
     # the segment joining those two
     def removable(i0: int, i1: int) -> bool:
+        # the vertex after i0 lies clearly (with a margin of many rounding
+        # errors) outside the sleeve: the exact test below says no too, and
+        # the numpy calls it costs are skipped
+        j = i0 + 1 if i0 + 1 < n else 0
+        if j != i1:
+            ux, uy = xs[i1] - xs[i0], ys[i1] - ys[i0]
+            vx, vy = xs[j] - xs[i0], ys[j] - ys[i0]
+            if abs(ux * vy - uy * vx) > _SLEEVE_MARGIN * eps * math.hypot(ux, uy):
+                return False
         a, b = w[i0], w[i1]
         ab = b - a
         L2 = float(ab @ ab)
@@ -194,6 +210,10 @@ def _clean_indices(w: NDArray[np.float64], eps: float) -> NDArray[np.int64]:
             stack.pop(0)
             changed = True
     out = np.asarray(sorted(stack), dtype=np.int64)
+    if len(out) == n:
+        # every vertex kept: each is its own segment's end (distance 0), the
+        # exact check below would find nothing to refine
+        return out
     # exact check on every input vertex; refine where the greedy pass erred
     for _ in range(n):
         if len(out) < 3:
@@ -257,23 +277,48 @@ def convex_hull(points: ArrayLike, tol: Tolerance = DEFAULT_TOLERANCE) -> NDArra
     >>> convex_hull([[0, 0], [1, 0], [2, 0], [1, 1], [0.5, 0.2]]).tolist()
     [[0.0, 0.0], [2.0, 0.0], [1.0, 1.0]]
     """
-    p = np.unique(np.asarray(points, dtype=np.float64).reshape(-1, 2), axis=0)
-    if len(p) < 3:
-        return p
-    scale = float(np.max(np.ptp(p, axis=0))) or 1.0
+    a = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    Pt = tuple[float, float]
+    pts: list[Pt]
+    flat = a.ravel().tolist()
+    if 0.0 in flat or not all(map(math.isfinite, flat)):
+        # a signed zero: 0.0 and -0.0 are one point, and which of the two
+        # np.unique keeps is its choice (and NaN is not equal to itself)
+        p = np.unique(a, axis=0)
+        if len(p) < 3:
+            return p
+        # Python floats: the same IEEE arithmetic as numpy scalars, 10x faster
+        pts = [(x, y) for x, y in p.tolist()]
+    else:
+        # without signed zeros, equal points are equal floats: the sorted
+        # set is np.unique's (sorted, without repeats), without its cost
+        pts = sorted(set(zip(flat[0::2], flat[1::2], strict=True)))
+        if len(pts) < 3:
+            return np.array(pts, dtype=np.float64).reshape(-1, 2)
+    xs = [q[0] for q in pts]
+    ys = [q[1] for q in pts]
+    scale = max(max(xs) - min(xs), max(ys) - min(ys)) or 1.0
     eps = tol.length * scale
 
-    Pt = tuple[float, float]
-
-    def turns_left(o: Pt, a: Pt, b: Pt) -> bool:
-        # a is kept when it lies more than eps (a length) left of the line o->b;
-        # an area-based threshold would drop vertices of fine polygons (n ~ 10^4)
-        cr = (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-        return cr > eps * math.hypot(b[0] - o[0], b[1] - o[1])
-
-    # Python floats: the same IEEE arithmetic as numpy scalars, 10x faster
-    pts: list[Pt] = [(float(x), float(y)) for x, y in p.tolist()]
-    return np.array(monotone_chain(pts, turns_left), dtype=np.float64)
+    # geometry.hull.monotone_chain with its test inlined (the same
+    # arithmetic, without a call per test): a middle point a is kept when it
+    # lies more than eps (a length) left of the line o->b; an area-based
+    # threshold would drop vertices of fine polygons (n ~ 10^4)
+    hypot = math.hypot
+    chains: list[list[Pt]] = []
+    for seq in (pts, pts[::-1]):
+        chain: list[Pt] = []
+        for b in seq:
+            bx, by = b
+            while len(chain) >= 2:
+                ox, oy = chain[-2]
+                ax, ay = chain[-1]
+                if (ax - ox) * (by - oy) - (ay - oy) * (bx - ox) > eps * hypot(bx - ox, by - oy):
+                    break
+                chain.pop()
+            chain.append(b)
+        chains.append(chain)
+    return np.array(chains[0][:-1] + chains[1][:-1], dtype=np.float64)
 
 
 @dataclass(frozen=True)
@@ -354,19 +399,25 @@ class Part:
             raise InvalidPart(f"part {name!r}: vertices are not a list of [x, y] numbers") from exc
         if v.ndim != 2 or v.shape[1] != 2:
             raise InvalidPart(f"part {name!r}: vertices must be a list of [x, y] pairs")
-        if not np.all(np.isfinite(v)):
+        # the tests below on Python floats (the same values as numpy's
+        # reductions: min, max and their differences are exact choices)
+        xs: list[float] = v[:, 0].tolist()
+        ys: list[float] = v[:, 1].tolist()
+        isfinite = math.isfinite
+        if not (all(map(isfinite, xs)) and all(map(isfinite, ys))):
             raise InvalidPart(f"part {name!r} has a NaN or infinite coordinate")
         if len(v) < 3:
             raise InvalidPart(f"part {name!r} has {len(v)} vertices; a polygon needs at least 3")
         from partfeeder.limits import LIMITS
 
         LIMITS.check_count("part", name, "vertices", len(v), LIMITS.polygon_vertices)
-        big = float(np.max(np.abs(v)))
+        x_lo, x_hi, y_lo, y_hi = min(xs), max(xs), min(ys), max(ys)
+        big = max(-x_lo, x_hi, -y_lo, y_hi)
         if big > LIMITS.coordinate:
             raise InvalidPart(
                 f"part {name!r}: coordinate {big:.3g} is too large (limit {LIMITS.coordinate:.0e})"
             )
-        scale = float(np.max(np.ptp(v, axis=0)))
+        scale = max(x_hi - x_lo, y_hi - y_lo)
         if scale == 0.0:
             raise InvalidPart(f"part {name!r} has zero area (all vertices coincide)")
         if scale < LIMITS.min_size:
@@ -376,7 +427,7 @@ class Part:
             )
         # centred, normalised coordinates: every test below is relative to the
         # part's own size, never to its position
-        ref = 0.5 * (np.min(v, axis=0) + np.max(v, axis=0))
+        ref = np.array([0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi)])
         w = (v - ref) / scale
         keep = _clean_indices(w, tol.length)
         if len(keep) < 3:
@@ -558,7 +609,8 @@ class Part:
         return {
             "name": self.name,
             "units": self.units,
-            "center_of_mass": [float(x) for x in self.center_of_mass],
-            "hull": [[float(x), float(y)] for x, y in self.hull],
-            "vertices": [[float(x), float(y)] for x, y in self.vertices],
+            # tolist: the same Python floats as float() of each element
+            "center_of_mass": np.asarray(self.center_of_mass, dtype=np.float64).tolist(),
+            "hull": np.asarray(self.hull, dtype=np.float64).reshape(-1, 2).tolist(),
+            "vertices": np.asarray(self.vertices, dtype=np.float64).reshape(-1, 2).tolist(),
         }
