@@ -114,7 +114,17 @@ def main() -> None:
     ap.add_argument("--parts", default="wedge,box,L-prism,hull-0,hull-1,hull-2")
     ap.add_argument("--cache", default=None, help="hand-over cache directory")
     ap.add_argument("--out", default=None, help="directory of per-part result files (resume)")
+    ap.add_argument("--log", default=None,
+                    help="write the design's debug log (per plate and per drop check) here")
     a = ap.parse_args()
+    if a.log:
+        import logging
+
+        h = logging.FileHandler(a.log)
+        h.setFormatter(logging.Formatter("%(asctime)s %(message)s"))
+        lg = logging.getLogger("partfeeder.feeders.plates")
+        lg.addHandler(h)
+        lg.setLevel(logging.DEBUG)
     if a.cache:
         import os
 

@@ -6,6 +6,7 @@ choice, and the caches of measured landings and plate runs (docs/plates.md,
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -130,7 +131,8 @@ def test_the_length_limit_is_a_hard_limit_of_the_fence_choice(part) -> None:
     model = JawModel(part, tol)
     classes = pose_classes(model)
     fm = limits.fence_model()
-    fplans, cands = {}, {}
+    fplans: dict[int, Any] = {}
+    cands: dict[int, list[float]] = {}
     for f in model.faces:
         try:
             fplans[f] = shortest_plan(fence_system(model.projections[f], fm, tol), tol)
@@ -222,3 +224,79 @@ def test_the_hand_over_time_limit_grows_on_slow_plates() -> None:
     assert path / v(slow) > 1.5
     assert handover_time(geo, slow, v(slow)) > 3.0 + path / v(slow)
     assert handover_time(geo, slow, v(slow)) > handover_time(geo, fast, v(fast))
+
+
+class _Design:
+    """A stand-in for a measured design: its plates and predicted state."""
+
+    def __init__(self, plates: tuple[str, ...], final_state: int) -> None:
+        self.plates = plates
+        self.final_state = final_state
+
+
+def _phys(successes: int, drops: int = 50) -> dict:
+    return {"successes": successes, "drops": drops,
+            "recommended": successes / drops >= 0.9}
+
+
+def test_the_loop_continues_from_the_drops_final_poses_while_the_rate_improves() -> None:
+    classes = np.array([0, 1, 2, 3, 3])  # states 3 and 4: one pose up to symmetry
+    # the design's drops (state 0 predicted) end in states 0 and 2; continued
+    # from {0, 2} one plate merges them (41 -> 44), continued from what that
+    # one's drops end in, the next is worse (44 -> 40): the 44 design is kept
+    results = {("p1",): (_phys(41), (0, 2)), ("p1", "p2"): (_phys(44), (1, 3, 4)),
+               ("p1", "p2", "p3"): (_phys(40), (1, 3))}
+    checked: list[tuple[str, ...]] = []
+    extended: list[tuple[tuple[str, ...], tuple[int, ...]]] = []
+
+    def check(d: _Design) -> tuple[dict, dict, tuple[int, ...]]:
+        checked.append(d.plates)
+        ph, st = results[d.plates]
+        return {"plates": list(d.plates), "physics": ph}, ph, st
+
+    def extend(d: _Design, states: tuple[int, ...]) -> _Design:
+        extended.append((d.plates, states))
+        n = len(d.plates) + 1
+        return _Design((*d.plates, f"p{n}"), {2: 1, 3: 3}[n])
+
+    best, data, notes = fp.close_loop(_Design(("p1",), 0), check, extend, classes)
+    assert best.plates == ("p1", "p2") and data["physics"]["successes"] == 44
+    assert extended == [(("p1",), (0, 2)), (("p1", "p2"), (1, 3, 4))]
+    assert checked == [("p1",), ("p1", "p2"), ("p1", "p2", "p3")]
+    assert len(notes) == 2 and "41 -> 44/50" in notes[0] and "44 -> 40/50" in notes[1]
+
+
+def test_the_loop_never_runs_for_a_recommended_design_or_without_a_way_on() -> None:
+    classes = np.arange(8)
+
+    def never(d: _Design, states: tuple[int, ...]) -> _Design:
+        raise AssertionError("extended")
+
+    def check_with(ph: dict, st: tuple[int, ...]):  # type: ignore[no-untyped-def]
+        return lambda d: ({"physics": ph}, ph, st)
+
+    # recommended at the first check (box, wedge): kept as it is
+    d0 = _Design(("p1", "p2"), 0)
+    best, data, notes = fp.close_loop(d0, check_with(_phys(47), (0, 1)), never, classes)
+    assert best is d0 and notes == []
+    # too many final poses, no plate left, or only failures that never reached the end
+    for st, plates in [((0, 1, 2, 3, 4, 5, 6), ("p1",)), ((0, 1), ("p",) * fp.MAX_PLATES),
+                       ((0,), ("p1",)), ((), ("p1",))]:
+        d = _Design(plates, 0)
+        best, _, notes = fp.close_loop(d, check_with(_phys(30), st), never, classes)
+        assert best is d and notes == []
+
+    # the search finds no way on: the design is kept, the reason noted
+    def stuck(d: _Design, states: tuple[int, ...]) -> _Design:
+        raise NoDesignExists("no measured hand-over reduces them")
+
+    best, _, notes = fp.close_loop(d0, check_with(_phys(30), (0, 1)), stuck, classes)
+    assert best is d0 and len(notes) == 1 and "reduces them" in notes[0]
+    # one wrong final pose needs no plate: the loop may re-predict it
+    relabelled = _Design(("p1",), 5)
+    results = {0: (_phys(10), (5,)), 5: (_phys(48), (5,))}
+    best, data, _ = fp.close_loop(
+        _Design(("p1",), 0), lambda d: ({"physics": results[d.final_state][0]},
+                                        *results[d.final_state]),
+        lambda d, st: relabelled, classes)
+    assert best is relabelled and data["physics"]["successes"] == 48

@@ -1619,6 +1619,7 @@ def design_plates_measured(
     max_plates: int = MAX_PLATES,
     tol: Tolerance = DEFAULT_TOLERANCE,
     progress: Any = None,
+    start: tuple[Sequence[PlateSpec], tuple[int, ...]] | None = None,
 ) -> PlateDesign:
     """A plate design whose plate-to-plate transfer is measured in MuJoCo.
 
@@ -1638,6 +1639,11 @@ def design_plates_measured(
     the poses, the choice looks one plate ahead (:func:`_lookahead`: the
     measured exits that some next plate's screening reduces, never back to
     states an earlier plate left); more than two such stalls end the search.
+
+    ``start``: continue the search after these plates (a measured design's)
+    from these states after the last one (the poses the design's drops
+    through the cascade end in: :func:`physical_design`); the plates are kept
+    and later ones are chosen by the same rule.
 
     Raises
     ------
@@ -1668,21 +1674,29 @@ def design_plates_measured(
         cands[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0], tol)]
     ho = HandoverModel(model, mu, terminal_speed, cache_file)
     b = _PlateBuilder(model, limits, tol)
-    b.plates[0]["slope"] = math.radians(FIRST_SLOPE)
-    b.plates[0]["travel"] = 0.0
-    _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1, MAX_PLATE_LENGTH)
-    from partfeeder.physics.plates import _random_rotation
+    if start is not None:
+        b.plates = [{"slope": p.slope, "heading": p.heading, "fences": list(p.fences),
+                     "landing_margin": p.landing_margin, "travel": p.travel}
+                    for p in start[0]]
+        _commit_measured(b, tuple(sorted(set(start[1]))))
+        _log.debug("continued after plate %d from %s", len(b.plates), b.current)
+    else:
+        b.plates[0]["slope"] = math.radians(FIRST_SLOPE)
+        b.plates[0]["travel"] = 0.0
+        _greedy_fences(model, b, classes, cands, fplans, MAX_FENCES_PER_PLATE - 1,
+                       MAX_PLATE_LENGTH)
+        from partfeeder.physics.plates import _random_rotation
 
-    rng = np.random.default_rng(0)
-    starts = [_random_rotation(rng) for _ in range(FIRST_PLATE_DROPS)]
-    got = _measure_plate(model, b, limits, starts, False, mu, terminal_speed)
-    if got is None:
-        raise NoDesignExists(f"no plate design found for {part.name!r}: the part sticks on or "
-                             "falls off the first plate in MuJoCo")
-    # random drops may miss rare poses: keep the model's as well
-    _log.debug("plate 1: model %d poses %s, measured %s", n_classes(classes, b.current),
-               b.current, got)
-    _commit_measured(b, tuple(sorted(set(b.current) | set(got))))
+        rng = np.random.default_rng(0)
+        starts = [_random_rotation(rng) for _ in range(FIRST_PLATE_DROPS)]
+        got = _measure_plate(model, b, limits, starts, False, mu, terminal_speed)
+        if got is None:
+            raise NoDesignExists(f"no plate design found for {part.name!r}: the part sticks on "
+                                 "or falls off the first plate in MuJoCo")
+        # random drops may miss rare poses: keep the model's as well
+        _log.debug("plate 1: model %d poses %s, measured %s", n_classes(classes, b.current),
+                   b.current, got)
+        _commit_measured(b, tuple(sorted(set(b.current) | set(got))))
     slopes = [math.radians(s) for s in HANDOVER_SLOPES
               if limits.min_slope < math.radians(s) < limits.max_slope]
     if not slopes:
@@ -1755,6 +1769,8 @@ def design_plates_measured(
 
     stalls = 0
     visited: set[tuple[int, ...]] = {tuple(b.current)}
+    if start is not None:  # the states the earlier plates' runs left
+        visited |= {tuple(p.fences[-1].possible or ()) for p in start[0]}
     while n_classes(classes, b.current) > 1:
         if len(b.plates) >= max_plates:
             ho.save()
@@ -1851,6 +1867,79 @@ def handover_cache_file(part: Polyhedron) -> Path | None:
     return Path(root) / f"handover-{name}.json"
 
 
+#: the drops of a measured design that falls short may end in at most this
+#: many pose classes for the search to continue from them
+DROP_STATES_MAX = 6
+
+
+def drop_states(design: PlateDesign, data: dict[str, Any],
+                rotations: Sequence[NDArray[np.float64] | None]) -> tuple[int, ...]:
+    """The model states the drops' final rotations (world, at the last
+    plate's lower edge: :func:`partfeeder.physics.plates.run_drops`) are in,
+    as the plate runs map them (the last fence's jaw frame, settled by the
+    model); drops that did not reach the edge or settle on no stable facet
+    are left out."""
+    F = np.asarray(data["plates"][-1]["frame_matrix"], dtype=np.float64)
+    side = str(design.plates[-1].fences[-1].side)
+    out: set[int] = set()
+    for R in rotations:
+        if R is None:
+            continue
+        t, _ = design.model.settle(rot_z(-_beta_exit(side)) @ F.T @ np.asarray(R))
+        if t is not None:
+            out.add(int(t))
+    return tuple(sorted(out))
+
+
+def close_loop(
+    design: Any,
+    check: Callable[[Any], tuple[dict[str, Any], dict[str, Any], tuple[int, ...]]],
+    extend: Callable[[Any, tuple[int, ...]], Any],
+    classes: NDArray[np.int64],
+    max_plates: int = MAX_PLATES,
+    max_states: int = DROP_STATES_MAX,
+) -> tuple[Any, dict[str, Any], list[str]]:
+    """Continue a measured design from where its drops end (docs/plates.md,
+    "Physics before printing", step 5).
+
+    ``check(design)`` drops the part through the design's cascade and returns
+    ``(data, physics, states)``: the design JSON, its ``physics`` record
+    (``successes``, ``recommended``) and the model states the drops ended in;
+    ``extend(design, states)`` continues the search after the design's last
+    plate from ``states`` (raises :class:`NoDesignExists` when it cannot).
+    While the drops fall short of ``recommended``, end in at most
+    ``max_states`` pose classes other than the predicted set alone, and
+    plates remain (one class needs no plate), the design is extended and
+    dropped again; the loop stops at the first extension whose drops do
+    not succeed more often, and the design whose drops succeeded most is
+    returned with its JSON and one note per round.  A design recommended at
+    the first check is returned as it is (no extension is tried).
+    """
+    data, phys, states = check(design)
+    notes: list[str] = []
+    while not phys["recommended"]:
+        n = n_classes(classes, states)
+        if n == 0 or n > max_states:
+            break
+        if n > 1 and len(design.plates) >= max_plates:
+            break
+        if {int(classes[t]) for t in states} == {int(classes[design.final_state])}:
+            break  # the failures did not reach the end: no plate fixes that
+        try:
+            nxt = extend(design, states)
+        except NoDesignExists as exc:
+            notes.append(f"continued from the drops' {n} final poses {list(states)}: {exc}")
+            break
+        d2, p2, s2 = check(nxt)
+        notes.append(f"continued from the drops' {n} final poses {list(states)}: "
+                     f"{len(design.plates)} -> {len(nxt.plates)} plates, "
+                     f"{phys['successes']} -> {p2['successes']}/{p2['drops']} drops")
+        if p2["successes"] <= phys["successes"]:
+            break
+        design, data, phys, states = nxt, d2, p2, s2
+    return design, data, notes
+
+
 def physical_design(
     part: Polyhedron,
     limits: PlateLimits,
@@ -1892,9 +1981,28 @@ def physical_design(
         why = f"{exc}; "
         design = design_plates(part, limits)
         model_text = MODEL
-    data = plate_design_json(design, False, 0, mesh_file)
-    phys = physics_check(data, drops, seed, mu_plate=mu_plate)
-    data["physics"] = phys
+    def check(d: PlateDesign) -> tuple[dict[str, Any], dict[str, Any], tuple[int, ...]]:
+        js = plate_design_json(d, False, 0, mesh_file)
+        rots: list[NDArray[np.float64] | None] = []
+        ph = physics_check(js, drops, seed, mu_plate=mu_plate, rotations=rots)
+        js["physics"] = ph
+        st = drop_states(d, js, rots)
+        _log.debug("%d plates: %d/%d drops, ending in states %s", len(d.plates),
+                   ph["successes"], drops, st)
+        return js, ph, st
+
+    def extend(d: PlateDesign, states: tuple[int, ...]) -> PlateDesign:
+        return design_plates_measured(
+            part, limits, mu_plate=mu_plate, start=(d.plates, states),
+            cache_file=handover_cache_file(part) if cache else None)
+
+    if why:  # the spec 5.4 design: nothing measured to continue from
+        data, phys, _ = check(design)
+        loop_notes: list[str] = []
+    else:
+        design, data, loop_notes = close_loop(design, check, extend, design.classes)
+        phys = data["physics"]
+    phys["notes"] = [*phys.get("notes", []), *loop_notes]
     if why:  # why no measured design was found (the spec 5.4 design was dropped)
         phys["notes"] = [f"no measured design: {why[:-2]}", *phys.get("notes", [])]
     data["model"] = model_text

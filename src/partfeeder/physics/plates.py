@@ -495,8 +495,12 @@ def run_drops(
     max_time: float | None = None,
     max_error: float = 0.25,
     apron: float = 0.0,
+    rotations: list[NDArray[np.float64] | None] | None = None,
 ) -> Any:
     """Drop the part ``trials`` times from uniformly random rotations.
+
+    ``rotations``: when given, each drop's world rotation at the last
+    plate's lower edge (``None`` when it did not get there) is appended.
 
     Returns
     -------
@@ -529,6 +533,8 @@ def run_drops(
                        max_error=max_error, model=model)
         ok.append(dr.success)
         errs.append(dr.error if dr.reached_end else None)
+        if rotations is not None:
+            rotations.append(dr.final_rotation if dr.reached_end else None)
         if dr.cause != "ok":
             stuck[dr.cause] = stuck.get(dr.cause, 0) + 1
             if dr.cause.startswith("missed"):
@@ -865,17 +871,20 @@ REQUIRED_RATE = 0.9
 
 def physics_check(data: dict[str, Any], drops: int = 30, seed: int = 0, *,
                   mu_plate: float = 0.1, terminal_speed: float = 0.3,
-                  required: float = REQUIRED_RATE) -> dict[str, Any]:
+                  required: float = REQUIRED_RATE,
+                  rotations: list[NDArray[np.float64] | None] | None = None) -> dict[str, Any]:
     """Drop the part ``drops`` times (uniformly random initial orientations,
     seeded) through a ``partfeeder/plate-design@1`` design in MuJoCo and
     summarise: ``successes``, ``drops``, ``rate``, its 95% Wilson
     ``interval``, ``recommended`` (``rate >= required``), ``notes``.  The
-    dict is what the design JSON holds as ``physics``."""
+    dict is what the design JSON holds as ``physics``; ``rotations`` as in
+    :func:`run_drops`."""
     import mujoco
 
     from partfeeder.stats import wilson_interval
 
-    res = run_drops(data, drops, seed, mu_plate=mu_plate, terminal_speed=terminal_speed)
+    res = run_drops(data, drops, seed, mu_plate=mu_plate, terminal_speed=terminal_speed,
+                    rotations=rotations)
     k = int(sum(res.success))
     lo, hi = wilson_interval(k, drops)
     return {
