@@ -1981,10 +1981,11 @@ def physical_design(
         why = f"{exc}; "
         design = design_plates(part, limits)
         model_text = MODEL
-    def check(d: PlateDesign) -> tuple[dict[str, Any], dict[str, Any], tuple[int, ...]]:
+    def check(d: PlateDesign, s: int = seed
+              ) -> tuple[dict[str, Any], dict[str, Any], tuple[int, ...]]:
         js = plate_design_json(d, False, 0, mesh_file)
         rots: list[NDArray[np.float64] | None] = []
-        ph = physics_check(js, drops, seed, mu_plate=mu_plate, rotations=rots)
+        ph = physics_check(js, drops, s, mu_plate=mu_plate, rotations=rots)
         js["physics"] = ph
         st = drop_states(d, js, rots)
         _log.debug("%d plates: %d/%d drops, ending in states %s", len(d.plates),
@@ -2000,7 +2001,14 @@ def physical_design(
         data, phys, _ = check(design)
         loop_notes: list[str] = []
     else:
+        first = len(design.plates)
         design, data, loop_notes = close_loop(design, check, extend, design.classes)
+        if len(design.plates) > first:
+            # an extension was kept because these drops succeeded more often:
+            # its rate is measured again on drops that did not choose it
+            data, _, _ = check(design, seed + 1)
+            loop_notes.append(f"the extended design re-dropped with seed {seed + 1}: "
+                              f"{data['physics']['successes']}/{drops}")
         phys = data["physics"]
     phys["notes"] = [*phys.get("notes", []), *loop_notes]
     if why:  # why no measured design was found (the spec 5.4 design was dropped)
