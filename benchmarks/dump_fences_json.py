@@ -9,7 +9,10 @@ with ``alternate``, ``max_same_side=2`` and ``robust``; the pymunk check off
 (every design still verified in its exact model).  A part without a design
 writes its error instead.
 
-Run:  nice -n 15 python3 benchmarks/dump_fences_json.py OUT.jsonl
+``--lean`` dumps every part with ``tradeoff_table=false`` (the default of
+``partfeeder batch``, ``partfeeder.batch.tasks.BATCH_DEFAULTS``) instead.
+
+Run:  nice -n 15 python3 benchmarks/dump_fences_json.py OUT.jsonl [--lean]
       (before and after a change; then ``cmp`` the two files)
 """
 
@@ -50,9 +53,12 @@ def main() -> None:
     from partfeeder.errors import PartfeederError
     from partfeeder.geometry.random import random_convex_part, random_simple_part
 
+    lean = "--lean" in sys.argv[2:]
     t0 = time.process_time()
     with open(sys.argv[1], "w") as f:
         for fam, nv, seed, opt in cases():
+            if lean:
+                opt = {**opt, "tradeoff_table": False}
             make = random_convex_part if fam == "convex" else random_simple_part
             p = make(nv, SEED + seed)
             try:

@@ -454,6 +454,28 @@ def fence_system(
     """
     model = model or FenceModel.default()
     model.magnitude_range()  # raises NoDesignExists when no angle is admissible
+    key = (id(part), id(model), tol, float(narrow))
+    hit = _SYSTEMS.get(key)
+    if hit is not None and hit[0] is part and hit[1] is model:
+        return hit[2]
+    system = _fence_system(part, model, tol, narrow)
+    if len(_SYSTEMS) >= _SYSTEMS_SIZE:
+        _SYSTEMS.pop(next(iter(_SYSTEMS)))
+    _SYSTEMS[key] = (part, model, system)
+    return system
+
+
+#: the last few fence systems (:func:`fence_system`), by part, model (both
+#: kept in the entry, so their ``id`` stays valid), tolerance and ``narrow``:
+#: the shortest design, the trade-off and the near-symmetry check ask for the
+#: same ones.  Parts, models and systems are frozen.
+_SYSTEMS: dict[tuple[int, int, Tolerance, float], tuple[Part, FenceModel, TransferSystem]] = {}
+_SYSTEMS_SIZE = 8
+
+
+def _fence_system(part: Part, model: FenceModel, tol: Tolerance,
+                  narrow: float) -> TransferSystem:
+    """:func:`fence_system`, computed."""
     fs = fence_functions(part, model.friction, tol)
     if narrow > 0:  # near-symmetric parts: features narrower than this removed
         fs = {side: f.without_narrow_steps(narrow)[0] for side, f in fs.items()}
