@@ -43,7 +43,10 @@ def exit_angle_of(exit_angle: ExitAngle, side: str) -> float:
     >>> exit_angle_of(0.01, "right"), exit_angle_of((0.004, -0.004), "right")
     (0.01, -0.004)
     """
-    check_side(side)
+    if side != "left" and side != "right":
+        check_side(side)  # raises
+    if type(exit_angle) is float:  # the common case first: float() of it is itself
+        return exit_angle
     if isinstance(exit_angle, tuple | list):
         return float(exit_angle[0] if side == "left" else exit_angle[1])
     return float(exit_angle)
@@ -76,8 +79,12 @@ def fence_angle(prev_side: str, alpha: float, exit_angle: ExitAngle = 0.0) -> fl
     >>> round(fence_angle("right", a, (0.004, -0.004)), 12)
     -0.3
     """
-    check_side(prev_side)
-    base = HALF_PI if prev_side == "left" else -HALF_PI
+    if prev_side == "left":
+        base = HALF_PI
+    elif prev_side == "right":
+        base = -HALF_PI
+    else:
+        check_side(prev_side)  # raises
     return alpha - base + exit_angle_of(exit_angle, prev_side)
 
 

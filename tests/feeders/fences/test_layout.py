@@ -337,3 +337,24 @@ def test_belt_length_stays_within_its_stated_bound() -> None:
                 assert belt_length_bound(lay, D) <= 2.0 * lay.belt_length
                 n += 1
     assert n >= 10
+
+
+def test_tip_end_zero_is_invalid_input_unless_the_exit_is_positive() -> None:
+    """A tractrix turns parallel to the belt only at infinity: ``tip_end=0``
+    (or below) with an exit at or below the belt direction is bad input, one
+    clear error (formerly a math domain error); with a positive exit the tip
+    is a tractrix all the way, the same curve as ``tip_end`` at the exit."""
+    for te, ge in ((0.0, 0.0), (0.0, -0.004), (-0.5, 0.0), (-0.01, -0.02)):
+        with pytest.raises(InvalidInput, match="tip_end must be positive"):
+            tip_curve(0.6, ge, 2.0, tip_end=te)
+    for te in (math.nan, math.inf):
+        with pytest.raises(InvalidInput, match="tip_end must be a finite"):
+            tip_curve(0.6, 0.0, 2.0, tip_end=te)
+    a, ra = tip_curve(0.6, 0.004, 2.0, tip_end=0.0)
+    b, rb = tip_curve(0.6, 0.004, 2.0, tip_end=0.004)
+    assert a.tobytes() == b.tobytes() and ra == rb
+    # the last chord runs along the end tangent: 0.004 rad from downstream
+    d = a[-1] - a[-2]
+    assert abs(math.atan2(d[0], d[1]) - 0.004) < 1e-3
+    with pytest.raises(InvalidInput, match="tip_end"):
+        layout_fences(rectangle(40, 20), SPEC_FIG_3_3, tip_end=0.0)

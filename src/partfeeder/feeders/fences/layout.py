@@ -190,7 +190,10 @@ def tip_curve(
     kind : {"tractrix", "circular"}
     tip_end : float
         Tractrix only: below this angle a circular arc of the tractrix's
-        curvature there finishes the turn to ``gamma_exit``.
+        curvature there finishes the turn to ``gamma_exit``.  It must be
+        positive unless ``gamma_exit`` is (the tractrix turns parallel to the
+        belt only at infinity); ``tip_end <= gamma_exit`` is a tractrix all
+        the way.
     n : int
         Number of points.
 
@@ -200,6 +203,14 @@ def tip_curve(
         ``(u, w)`` from the start of the tip to its end.
     min_radius : float
         The smallest radius of curvature along the tip.
+
+    Raises
+    ------
+    InvalidInput
+        ``gamma0 <= gamma_exit``, a scale that is not positive, an unknown
+        kind, or a tractrix that would have to reach the belt direction
+        (``tip_end <= 0`` and ``gamma_exit <= 0``, or a ``tip_end`` that is
+        not finite).
 
     Examples
     --------
@@ -222,6 +233,16 @@ def tip_curve(
         return np.stack([u, w], axis=1), float(scale)
     if kind != "tractrix":
         raise InvalidInput(f"unknown tip kind {kind!r} (tractrix or circular)")
+    if not math.isfinite(tip_end):
+        raise InvalidInput(f"tip_end must be a finite angle (radians), not {tip_end!r}")
+    if not max(tip_end, gamma_exit) > 0:
+        # the tractrix turns parallel to the belt (g = 0) only at infinity
+        # (its length grows like K ln(1/g)): the closing arc must take over
+        # at a positive angle
+        raise InvalidInput(
+            f"tip_end must be positive (got {tip_end!r}) for a tip that ends at "
+            f"{gamma_exit!r} rad from the belt direction: the tractrix turns parallel to the "
+            "belt only at infinity, so the closing arc must start at a positive angle")
     gm = min(max(tip_end, gamma_exit), gamma0)
     # the points are written into one array (the tractrix after the start,
     # then the closing arc), each coordinate by the same numpy operations on
