@@ -6,10 +6,12 @@ The former placement is kept here verbatim as the reference."""
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+import pytest
 import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -451,3 +453,54 @@ def test_contact_ranges_are_the_former_ones(seed: int, k: int, convex: bool, q: 
             _former_contact_ranges(part, sides, angles, possible, period, exits)
         LA._TRANSITIONS.clear()
         LA._EXIT_HULLS.clear()
+
+
+@settings(max_examples=400, deadline=None)
+@given(g0=st.floats(0.005, LA.HALF_PI), frac=st.floats(0.0, 1.0), scale=st.floats(0.01, 500.0),
+       tip_end=st.sampled_from([LA.TIP_END, 0.05, 1.0, 0.0, 2.0, 1e-6]),
+       kind=st.sampled_from(["tractrix", "tractrix", "circular"]),
+       exit_=st.sampled_from([None, 0.0, 0.004, -0.004, 0.03, -0.3]))
+def test_tip_end_is_the_tip_curves_last_point(g0: float, frac: float, scale: float,
+                                              tip_end: float, kind: str,
+                                              exit_: float | None) -> None:
+    """The widths take a tip's reach from ``_tip_end`` (one-element arrays)
+    instead of building the tip: the last point of :func:`tip_curve`, to the
+    bit, and the same errors."""
+    ge = exit_ if exit_ is not None else -0.5 + frac * (g0 + 0.5)
+    try:
+        pts, _ = tip_curve(g0, ge, scale, kind=kind, tip_end=tip_end)
+    except InvalidInput as exc:
+        with pytest.raises(InvalidInput, match=re.escape(str(exc))):
+            LA._tip_end(g0, ge, scale, kind, tip_end)
+        return
+    u = LA._tip_end(g0, ge, scale, kind, tip_end)
+    assert type(u) is float and u == float(pts[-1, 0])
+    assert np.float64(u).tobytes() == pts[-1, 0].tobytes()
+
+
+def test_widths_place_their_tips_and_ends_when_asked() -> None:
+    """Tips and tip ends, built when first asked for, are those of building
+    them at once: the former ``_solve_exits`` stages in one call and
+    :func:`tip_curve` of each fence."""
+    for seed in range(30):
+        part = random_convex_part(20, 20261217 + seed)
+        try:
+            cands = T.candidate_designs(part, T.practical_model())
+        except NoDesignExists:
+            continue
+        for c in cands:
+            if not c.fits:
+                continue
+            lw = c.widths
+            d = c.design
+            X, w_min = LA._solve_exits(
+                lw.sides, [lw.P * abs(math.sin(a))
+                           + lw.face_reserve * lw.diam * math.cos(a) + float(t[0][-1, 0])
+                           for a, t in zip(lw.angles, lw.tips, strict=True)],
+                lw.widths, lw.c, lw.entry, None,
+                LA.contact_ranges(d.part, lw.sides, lw.angles, [f.possible for f in d.fences],
+                                  d.period, lw.exits)[1])
+            assert X.tobytes() == lw.X.tobytes() and w_min == lw.min_belt_width
+            for a, (pts, r) in zip(lw.tip_args, lw.tips, strict=True):
+                p2, r2 = tip_curve(*a[:3], kind=a[3], tip_end=a[4])
+                assert pts.tobytes() == p2.tobytes() and r == r2

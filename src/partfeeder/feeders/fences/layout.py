@@ -48,6 +48,7 @@ import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -221,28 +222,13 @@ def tip_curve(
     >>> round(r, 6), bool(np.all(np.diff(pts[:, 1]) > 0))
     (1.0, True)
     """
-    if not gamma0 > gamma_exit:
-        raise InvalidInput("a fence tip must turn towards the belt direction (gamma0 > exit)")
-    if scale <= 0:
-        raise InvalidInput("the tip scale must be positive")
+    _check_tip(gamma0, gamma_exit, scale, kind, tip_end)
     if kind == "circular":
         g = np.linspace(gamma0, gamma_exit, n)
         g[-2] = gamma_exit + 0.01 * (gamma0 - gamma_exit) / n
         u = scale * (np.cos(g) - math.cos(gamma0))
         w = scale * (math.sin(gamma0) - np.sin(g))
         return np.stack([u, w], axis=1), float(scale)
-    if kind != "tractrix":
-        raise InvalidInput(f"unknown tip kind {kind!r} (tractrix or circular)")
-    if not math.isfinite(tip_end):
-        raise InvalidInput(f"tip_end must be a finite angle (radians), not {tip_end!r}")
-    if not max(tip_end, gamma_exit) > 0:
-        # the tractrix turns parallel to the belt (g = 0) only at infinity
-        # (its length grows like K ln(1/g)): the closing arc must take over
-        # at a positive angle
-        raise InvalidInput(
-            f"tip_end must be positive (got {tip_end!r}) for a tip that ends at "
-            f"{gamma_exit!r} rad from the belt direction: the tractrix turns parallel to the "
-            "belt only at infinity, so the closing arc must start at a positive angle")
     gm = min(max(tip_end, gamma_exit), gamma0)
     # the points are written into one array (the tractrix after the start,
     # then the closing arc), each coordinate by the same numpy operations on
@@ -284,6 +270,54 @@ def tip_curve(
         pts[1 + m:, 1] = aw
     min_r = scale / math.tan(gamma0) if gamma0 < HALF_PI else scale
     return pts, float(min(min_r, radius))
+
+
+def _check_tip(gamma0: float, gamma_exit: float, scale: float, kind: str,
+               tip_end: float) -> None:
+    """The argument checks of :func:`tip_curve` (``InvalidInput``)."""
+    if not gamma0 > gamma_exit:
+        raise InvalidInput("a fence tip must turn towards the belt direction (gamma0 > exit)")
+    if scale <= 0:
+        raise InvalidInput("the tip scale must be positive")
+    if kind == "circular":
+        return
+    if kind != "tractrix":
+        raise InvalidInput(f"unknown tip kind {kind!r} (tractrix or circular)")
+    if not math.isfinite(tip_end):
+        raise InvalidInput(f"tip_end must be a finite angle (radians), not {tip_end!r}")
+    if not max(tip_end, gamma_exit) > 0:
+        # the tractrix turns parallel to the belt (g = 0) only at infinity
+        # (its length grows like K ln(1/g)): the closing arc must take over
+        # at a positive angle
+        raise InvalidInput(
+            f"tip_end must be positive (got {tip_end!r}) for a tip that ends at "
+            f"{gamma_exit!r} rad from the belt direction: the tractrix turns parallel to the "
+            "belt only at infinity, so the closing arc must start at a positive angle")
+
+
+def _tip_end(gamma0: float, gamma_exit: float, scale: float, kind: str,
+             tip_end: float) -> float:
+    """``u`` of the last point of :func:`tip_curve` (how far the tip reaches
+    across the belt), to the bit, without the other points: the last point
+    is computed by the same operations on one-element arrays (the ends of
+    ``np.linspace`` are its bounds exactly, and every other operation is
+    elementwise).  The widths need only this; the points are built when the
+    fences are placed."""
+    _check_tip(gamma0, gamma_exit, scale, kind, tip_end)
+    if kind == "circular":
+        g = np.array([gamma_exit], dtype=np.float64)
+        return float((scale * (np.cos(g) - math.cos(gamma0)))[0])
+    gm = min(max(tip_end, gamma_exit), gamma0)
+    eu: Any = 0.0  # a float, or the float64 of the tractrix's end
+    if gm < gamma0:
+        s1 = math.log(math.tan(gm / 2))
+        g = 2 * np.arctan(np.exp(np.array([s1], dtype=np.float64)))
+        eu = (scale * (math.sin(gamma0) - np.sin(g)))[-1]
+    if gamma_exit < gm:
+        R = scale / math.tan(gm) if gm < HALF_PI else scale
+        g = np.array([gamma_exit], dtype=np.float64)
+        return float((eu + R * (np.cos(g) - math.cos(gm)))[-1])
+    return float(eu)
 
 
 @functools.lru_cache(maxsize=512)
@@ -474,9 +508,13 @@ class LayoutWidths:
     sides: list[str]
     angles: list[float]
     exits: dict[str, float]
-    tips: list[tuple[NDArray[np.float64], float]]
+    #: the arguments of each fence's tip (:func:`_tip`): the tips are built
+    #: when first asked for (the ranking of designs needs only their ends)
+    tip_args: list[tuple[float, float, float, str, float]]
     widths: list[float]
-    X: NDArray[np.float64]
+    #: the difference constraints of the tip ends (:func:`_exit_constraints`):
+    #: the ends ``X`` are solved for when first asked for
+    exit_system: tuple[int, list[tuple[int, int, float]], list[tuple[int, int, float, float]]]
     min_belt_width: float
     belt_width: float
     rho: float
@@ -489,6 +527,18 @@ class LayoutWidths:
     P: float
     face_reserve: float
     tip: str
+
+    @functools.cached_property
+    def tips(self) -> list[tuple[NDArray[np.float64], float]]:
+        """Each fence's tip (:func:`tip_curve`: read-only points and the
+        smallest radius)."""
+        return [_tip(*a) for a in self.tip_args]
+
+    @functools.cached_property
+    def X(self) -> NDArray[np.float64]:
+        """The tip ends across the belt (:func:`_solve_exits`)."""
+        k, cons, base = self.exit_system
+        return _exits_at(k, cons, base, self.belt_width)
 
     def place(self) -> BeltLayout:
         """The :class:`BeltLayout` (:func:`layout_fences`)."""
@@ -709,7 +759,27 @@ def _solve_exits(
     the across-belt distance, from the previous tip's end into the belt, of
     the point where the part first touches fence ``i`` (``None``: anywhere in
     the band, ``(0, width)``).
+
+    The stages (:func:`_exit_constraints`, :func:`_min_width`,
+    :func:`_exits_at`) are what :func:`layout_widths` runs: the tip ends
+    only when the layout is placed.
     """
+    k, cons, base = _exit_constraints(sides, delta, width, clearance, entry, contact)
+    w_min = _min_width(k, base, belt_width)
+    W = w_min if belt_width is None else float(belt_width)
+    return _exits_at(k, cons, base, W), w_min
+
+
+def _exit_constraints(
+    sides: Sequence[str],
+    delta: Sequence[float],
+    width: float | Sequence[float],
+    clearance: float,
+    entry: float,
+    contact: Sequence[tuple[float, float] | None] | None = None,
+) -> tuple[int, list[tuple[int, int, float]], list[tuple[int, int, float, float]]]:
+    """The difference constraints of :func:`_solve_exits`: the number of
+    fences, the constraints ``(a, b, c)`` and the same with their slack."""
     k = len(sides)
     R = k + 1
     ws = [float(width)] * k if isinstance(width, int | float) else [float(w) for w in width]
@@ -735,53 +805,68 @@ def _solve_exits(
                 cons.append((i - 1, i, d - lo_c))
             cons.append((i, 0, ws[i - 1] + clearance))
     cons.append((R, 0, max(ws) + 2 * clearance))
+    return k, cons, _slack(cons)
 
-    # Bellman-Ford on Python floats (the same IEEE operations as on numpy
-    # scalars, without numpy's cost per element on these few nodes); each
-    # constraint carries its slack ROUNDING * (1 + |c|), computed once
+
+def _relax(k: int, dist: list[float], edges: list[tuple[int, int, float, float]]) -> bool:
+    """Longest paths by at most ``k + 3`` passes; whether they settled.
+
+    Bellman-Ford on Python floats (the same IEEE operations as on numpy
+    scalars, without numpy's cost per element on these few nodes); each
+    constraint carries its slack ROUNDING * (1 + |c|), computed once."""
     ninf = -math.inf
+    for _ in range(k + 3):
+        changed = False
+        for a, b, c, r in edges:
+            db = dist[b]
+            if db > ninf:
+                v = db + c
+                if v > dist[a] + r:
+                    dist[a] = v
+                    changed = True
+        if not changed:
+            return True
+    return False
 
-    def relax(dist: list[float], edges: list[tuple[int, int, float, float]]) -> bool:
-        """Longest paths by at most ``k + 3`` passes; whether they settled."""
-        for _ in range(k + 3):
-            changed = False
-            for a, b, c, r in edges:
-                db = dist[b]
-                if db > ninf:
-                    v = db + c
-                    if v > dist[a] + r:
-                        dist[a] = v
-                        changed = True
-            if not changed:
-                return True
-        return False
 
-    def slack(edges: list[tuple[int, int, float]]) -> list[tuple[int, int, float, float]]:
-        return [(a, b, c, ROUNDING * (1 + abs(c))) for a, b, c in edges]
+def _slack(edges: list[tuple[int, int, float]]) -> list[tuple[int, int, float, float]]:
+    return [(a, b, c, ROUNDING * (1 + abs(c))) for a, b, c in edges]
 
-    base = slack(cons)
-    low = [ninf] * (k + 2)
+
+def _min_width(k: int, base: list[tuple[int, int, float, float]],
+               belt_width: float | None) -> float:
+    """The least belt width of the constraints; ``InvalidInput`` if
+    ``belt_width`` is given and smaller."""
+    low = [-math.inf] * (k + 2)
     low[0] = 0.0
-    settled = relax(low, base)
+    settled = _relax(k, low, base)
     assert settled  # no upper bounds: always feasible
-    w_min = float(low[R])
-    W = w_min if belt_width is None else float(belt_width)
+    w_min = float(low[k + 1])
     if belt_width is not None and belt_width < w_min * (1 - ROUNDING):
         raise InvalidInput(
             f"belt width {belt_width:.6g} is too small: this fence design needs at least "
             f"{w_min:.6g} in the part's units"
         )
+    return w_min
+
+
+def _exits_at(k: int, cons: list[tuple[int, int, float]],
+              base: list[tuple[int, int, float, float]], W: float) -> NDArray[np.float64]:
+    """The tip ends on a belt ``W`` wide: the midpoint of the least and the
+    greatest solution of the constraints."""
+    R = k + 1
+    ninf = -math.inf
     fixed = [(R, 0, W), (0, R, -W)]
     lo = [ninf] * (k + 2)
     lo[0] = 0.0
-    settled = relax(lo, base + slack(fixed))
+    settled = _relax(k, lo, base + _slack(fixed))
     assert settled
     # greatest solution: longest paths on the reversed constraints from R
     # (X_b <= X_a - c), measured from the right rail
     dist = [ninf] * (k + 2)
     dist[R] = 0.0
-    relax(dist, slack([(b, a, c) for a, b, c in cons + fixed]))
-    return np.array([0.5 * (lo[i] + (W - dist[i])) for i in range(1, k + 1)]), w_min
+    _relax(k, dist, _slack([(b, a, c) for a, b, c in cons + fixed]))
+    return np.array([0.5 * (lo[i] + (W - dist[i])) for i in range(1, k + 1)])
 
 
 def _below(upper: NDArray[np.float64], lower: NDArray[np.float64]) -> float:
@@ -1177,7 +1262,7 @@ def layout_widths(
     P = settle_push * rho
 
     # tips in local (u across, w downstream) coordinates
-    tips: list[tuple[NDArray[np.float64], float]] = []
+    tip_args: list[tuple[float, float, float, str, float]] = []
     delta: list[float] = []
     for k, (s, a) in enumerate(zip(sides, angles, strict=True), start=1):
         g0 = HALF_PI - abs(a)
@@ -1189,11 +1274,11 @@ def layout_widths(
             )
         if g_exit <= -HALF_PI:
             raise InvalidInput("exit_angle must lie within 90° of the downstream direction")
-        pts, rmin = _tip(g0, g_exit, K, tip, tip_end)
-        tips.append((pts, rmin))
+        tip_args.append((g0, g_exit, K, tip, tip_end))
         ca, sa = math.cos(a), abs(math.sin(a))
         # catch + settle on the face, a diameter of face left, then the tip
-        delta.append(P * sa + face_reserve * diam * ca + float(pts[-1, 0]))
+        # (its reach across the belt: the tip's last point, to the bit)
+        delta.append(P * sa + face_reserve * diam * ca + _tip_end(g0, g_exit, K, tip, tip_end))
 
     widths: list[float] = [w_hi] * len(sides)
     contact: list[tuple[float, float] | None] | None = None
@@ -1201,9 +1286,12 @@ def layout_widths(
         if len(possible) != len(sides):
             raise InvalidInput("possible needs one list of orientations per fence")
         widths, contact = contact_ranges(part, sides, angles, possible, period, exits)
-    X, w_min = _solve_exits(sides, delta, widths, c, entry, belt_width, contact)
+    # the least width now; the tip ends (and the tips) when first asked for
+    k, cons, base = _exit_constraints(sides, delta, widths, c, entry, contact)
+    w_min = _min_width(k, base, belt_width)
     W = w_min if belt_width is None else float(belt_width)
-    return LayoutWidths(sides, angles, exits, tips, widths, X, float(w_min), float(W), float(rho),
+    return LayoutWidths(sides, angles, exits, tip_args, widths, (k, cons, base), float(w_min),
+                        float(W), float(rho),
                         float(w_hi), float(diam), float(c), float(entry), float(th), float(K),
                         float(P), float(face_reserve), tip)
 
