@@ -295,6 +295,7 @@ def _check_tip(gamma0: float, gamma_exit: float, scale: float, kind: str,
             "belt only at infinity, so the closing arc must start at a positive angle")
 
 
+@functools.lru_cache(maxsize=2048)
 def _tip_end(gamma0: float, gamma_exit: float, scale: float, kind: str,
              tip_end: float) -> float:
     """``u`` of the last point of :func:`tip_curve` (how far the tip reaches
@@ -302,7 +303,8 @@ def _tip_end(gamma0: float, gamma_exit: float, scale: float, kind: str,
     is computed by the same operations on one-element arrays (the ends of
     ``np.linspace`` are its bounds exactly, and every other operation is
     elementwise).  The widths need only this; the points are built when the
-    fences are placed."""
+    fences are placed.  Remembered: the candidates of a trade-off share many
+    fence angles."""
     _check_tip(gamma0, gamma_exit, scale, kind, tip_end)
     if kind == "circular":
         g = np.array([gamma_exit], dtype=np.float64)
