@@ -527,3 +527,50 @@ def test_table_belt_lengths_on_random_parts(seed: int, convex: bool, mu: float) 
     rng = np.random.default_rng(seed)
     part = (random_convex if convex else random_star)(rng, int(rng.integers(5, 12)))
     _lengths_are_the_placed_ones(part, T.practical_model(mu))
+
+
+def _former_fences_from_plan(plan: Any, model: Any) -> tuple[Any, ...]:
+    """The former ``fences_from_plan``, verbatim (``fence_angle`` per angle)."""
+    from partfeeder.feeders.fences.design import Fence
+    from partfeeder.feeders.fences.model import fence_angle
+
+    pos = np.asarray(plan.system.positions, dtype=np.float64).tolist()
+    out = []
+    prev = None
+    for st in plan.steps:
+        possible = tuple(pos[i] for i in st.possible)
+        if prev is None:
+            out.append(Fence(st.mode, model.first_angle(st.mode), None, None, None, possible))
+        else:
+            angle = fence_angle(prev, st.reorientation, model.exit_angle)
+            iv = (fence_angle(prev, st.interval[0], model.exit_angle),
+                  fence_angle(prev, st.interval[1], model.exit_angle))
+            out.append(Fence(st.mode, angle, st.reorientation, st.margin, iv, possible))
+        prev = st.mode
+    return tuple(out)
+
+
+def test_fences_from_plan_is_the_former_one() -> None:
+    """The fences of every candidate plan (frictionless, mu = 0.3, measured
+    and asymmetric exit angles) are those of the former ``fence_angle`` per
+    angle, to the bit."""
+    from partfeeder.feeders.fences.design import fences_from_plan
+    from partfeeder.feeders.fences.model import MEASURED_EXIT_ANGLES
+
+    n = 0
+    for seed in range(24):
+        part = random_convex_part(20, 20261217 + seed)
+        for mu, ex in ((0.0, 0.0), (0.3, 0.0), (0.0, MEASURED_EXIT_ANGLES), (0.0, (0.01, 0.0))):
+            model = T.practical_model(mu, exit_angle=ex)
+            try:
+                cands = T.candidate_designs(part, model)
+            except NoDesignExists:
+                continue
+            for c in cands:
+                a = fences_from_plan(c.design.plan, model)
+                b = _former_fences_from_plan(c.design.plan, model)
+                assert repr(a) == repr(b) and a == b
+                assert [np.float64(f.angle).tobytes() for f in a] == \
+                    [np.float64(f.angle).tobytes() for f in b]
+                n += 1
+    assert n > 50

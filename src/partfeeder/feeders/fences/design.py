@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from partfeeder.angles import HALF_PI
 from partfeeder.errors import InvalidDesign, InvalidInput, NoDesignExists
 from partfeeder.feeders.fences.model import (
     SIDES,
@@ -28,7 +29,6 @@ from partfeeder.feeders.fences.model import (
     exit_angle_json,
     exit_angle_of,
     exit_angles_of,
-    fence_angle,
     fence_functions,
     fence_system,
     merge_angles,
@@ -179,15 +179,19 @@ def fences_from_plan(plan: Plan, model: FenceModel) -> tuple[Fence, ...]:
     pos: list[float] = np.asarray(plan.system.positions, dtype=np.float64).tolist()
     out: list[Fence] = []
     prev: str | None = None
+    # fence_angle(prev, alpha, exit) is alpha - base + exit_angle_of(exit, prev):
+    # the same two operations, with each side's base and exit angle looked up once
+    shift = {side: (HALF_PI if side == "left" else -HALF_PI,
+                    exit_angle_of(model.exit_angle, side)) for side in SIDES}
     for st in plan.steps:
-        possible = tuple(pos[i] for i in st.possible)
+        possible = tuple([pos[i] for i in st.possible])
         if prev is None:
             out.append(Fence(st.mode, model.first_angle(st.mode), None, None, None, possible))
         else:
             assert st.reorientation is not None and st.interval is not None
-            angle = fence_angle(prev, st.reorientation, model.exit_angle)
-            iv = (fence_angle(prev, st.interval[0], model.exit_angle),
-                  fence_angle(prev, st.interval[1], model.exit_angle))
+            base, ex = shift[prev]
+            angle = st.reorientation - base + ex
+            iv = (st.interval[0] - base + ex, st.interval[1] - base + ex)
             if not model.admissible(st.mode, angle):  # pragma: no cover - planner invariant
                 raise NoDesignExists(f"internal error: planned {st.mode} fence angle "
                                      f"{math.degrees(angle):.3f}° is not admissible")
