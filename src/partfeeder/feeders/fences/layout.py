@@ -550,8 +550,14 @@ class LayoutWidths:
         """``place().belt_length``, from the same placement without building
         the layout's fences (what the fence trade-off's table needs of a
         design that is not built)."""
-        _, _, top, shift = _mounts(self)
+        _, _, top, shift = self.mounts
         return float(top + shift)
+
+    @functools.cached_property
+    def mounts(self) -> tuple[list[list[object]], float, float, float]:
+        """:func:`_mounts` of this layout, computed once: the trade-off asks
+        for a tied design's belt length and then places it."""
+        return _mounts(self)
 
     def belt_length_floor(self) -> float:
         """A lower bound on ``place().belt_length``, without placing the fences.
@@ -640,7 +646,7 @@ def contact_ranges(
         nxt = i + 1 < len(sides)
         # what one transition gives depends on this fence's side, exit and
         # orientations and on the next fence's angle only: remembered
-        orient = tuple(float(s0) for s0 in possible[i])
+        orient = tuple(map(float, possible[i]))
         a_next = float(angles[i + 1]) if nxt else None
         key = (hkey, period, side, exits[side], orient, a_next)
         got = _TRANSITIONS.get(key)
@@ -698,10 +704,12 @@ def _exit_hulls(h: NDArray[np.float64], hkey: bytes, q: int, side: str, exit_ang
     if len(_EXIT_HULLS) > 4096:
         _EXIT_HULLS.clear()
     N = (0.0 if side == "left" else math.pi) + exit_angle
-    Ps: list[NDArray[np.float64]] = []
+    # the copies written into one array (the bits of np.stack of them)
+    st = np.empty((len(orientations) * q, len(h), 2))
     lo: list[float] = []
     hi: list[float] = []
     w = 0.0
+    r = 0
     for s0 in orientations:
         for j in range(q):
             psi = N - (s0 + j * period)
@@ -713,10 +721,10 @@ def _exit_hulls(h: NDArray[np.float64], hkey: bytes, q: int, side: str, exit_ang
                 rot = _ROTATED[(hkey, psi)] = (P, x, float(x.min()), float(x.max()))
             P, x, x_lo, x_hi = rot
             w = max(w, x_hi - x_lo)
-            Ps.append(P)
+            st[r] = P
+            r += 1
             lo.append(x_lo)
             hi.append(x_hi)
-    st = np.stack(Ps) if Ps else np.zeros((0, len(h), 2))
     X = st[:, :, 0]
     # distance into the belt from the tip's end: from the part's extreme on
     # the tip's side
@@ -1456,7 +1464,7 @@ def _place(lw: LayoutWidths) -> BeltLayout:
     """The second stage of :func:`layout_fences`: the fences placed along the
     belt (:func:`_mounts`)."""
     exits, K, tip = lw.exits, lw.K, lw.tip
-    placed, entry_y, top, shift = _mounts(lw)
+    placed, entry_y, top, shift = lw.mounts
     out = []
     for s, a, pos, L, rmin, poly in placed:  # type: ignore[assignment]
         pp = np.asarray(poly) + np.array([0.0, shift])
