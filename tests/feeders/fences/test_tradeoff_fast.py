@@ -537,16 +537,16 @@ def _former_fences_from_plan(plan: Any, model: Any) -> tuple[Any, ...]:
     pos = np.asarray(plan.system.positions, dtype=np.float64).tolist()
     out = []
     prev = None
-    for st in plan.steps:
-        possible = tuple(pos[i] for i in st.possible)
+    for step in plan.steps:
+        possible = tuple(pos[i] for i in step.possible)
         if prev is None:
-            out.append(Fence(st.mode, model.first_angle(st.mode), None, None, None, possible))
+            out.append(Fence(step.mode, model.first_angle(step.mode), None, None, None, possible))
         else:
-            angle = fence_angle(prev, st.reorientation, model.exit_angle)
-            iv = (fence_angle(prev, st.interval[0], model.exit_angle),
-                  fence_angle(prev, st.interval[1], model.exit_angle))
-            out.append(Fence(st.mode, angle, st.reorientation, st.margin, iv, possible))
-        prev = st.mode
+            angle = fence_angle(prev, step.reorientation, model.exit_angle)
+            iv = (fence_angle(prev, step.interval[0], model.exit_angle),
+                  fence_angle(prev, step.interval[1], model.exit_angle))
+            out.append(Fence(step.mode, angle, step.reorientation, step.margin, iv, possible))
+        prev = step.mode
     return tuple(out)
 
 
