@@ -680,12 +680,13 @@ def _transition(part: Part, h: NDArray[np.float64], hkey: bytes, diam: float, q:
         return w, None
     n = np.array([-math.sin(a_next), math.cos(a_next)])
     D = Ps @ n  # (orientations, vertices): each row the product P @ n of its hull
-    near = D <= (D.min(axis=1) + CONTACT_SLACK * diam)[:, None]
+    # (np.minimum.reduce is what ndarray.min calls, without its Python wrapper)
+    near = D <= _MIN(D, axis=1, keepdims=True) + CONTACT_SLACK * diam
     # each vertex's distance from its orientation's extreme is computed
     # before the least and greatest are taken: the same as taking the
     # vertices' least and greatest first (rounding is monotone)
     t = T[near]
-    lo, hi = float(t.min()), float(t.max())
+    lo, hi = float(_MIN(t)), float(_MAX(t))
     return w, ((lo, hi) if lo <= hi else None)
 
 
@@ -718,7 +719,7 @@ def _exit_hulls(h: NDArray[np.float64], hkey: bytes, q: int, side: str, exit_ang
                 c, sn = math.cos(psi), math.sin(psi)
                 P = h @ np.array([[c, sn], [-sn, c]])
                 x = P[:, 0]
-                rot = _ROTATED[(hkey, psi)] = (P, x, float(x.min()), float(x.max()))
+                rot = _ROTATED[(hkey, psi)] = (P, x, float(_MIN(x)), float(_MAX(x)))
             P, x, x_lo, x_hi = rot
             w = max(w, x_hi - x_lo)
             st[r] = P
@@ -732,6 +733,9 @@ def _exit_hulls(h: NDArray[np.float64], hkey: bytes, q: int, side: str, exit_ang
     got = _EXIT_HULLS[key] = (st, T, w)
     return got
 
+
+_MIN = np.minimum.reduce
+_MAX = np.maximum.reduce
 
 #: the hulls of _exit_hulls, by hull, period, side, exit angle and orientations
 _EXIT_HULLS: dict[tuple[object, ...], tuple[NDArray[np.float64], NDArray[np.float64],
