@@ -145,3 +145,38 @@ def test_modular_angles_split_by_sign() -> None:
 def test_too_much_friction_leaves_no_stable_edge() -> None:
     with pytest.raises(NoDesignExists, match="no stable edge"):
         fence_system(bracket(), FenceModel(friction=3.0))
+
+
+def test_remembered_fence_system_is_the_computed_one() -> None:
+    """``fence_system`` remembers the last few systems by part, model object,
+    tolerance and ``narrow``: a hit is the very system computed for that
+    part and model (positions, responses, transitions and symmetry to the
+    bit), an equal model object of another friction or a new part gets its
+    own."""
+    from partfeeder.feeders.fences import model as M
+    from partfeeder.feeders.fences.tradeoff import practical_model
+    from partfeeder.geometry.random import random_convex_part
+
+    part = random_convex_part(20, 20261217)
+    for mu in (0.0, 0.3):
+        model = practical_model(mu)
+        a = M.fence_system(part, model)
+        assert M.fence_system(part, model) is a
+        fresh = M._fence_system(part, model, M.DEFAULT_TOLERANCE, 0.0)
+        assert a.positions.tobytes() == fresh.positions.tobytes()
+        assert (a.symmetry, a.circumference, a.transitions, a.initial_sets) == (
+            fresh.symmetry, fresh.circumference, fresh.transitions, fresh.initial_sets)
+        for side in ("left", "right"):
+            ra, rf = a.responses[side], fresh.responses[side]
+            assert ra.positions.tobytes() == rf.positions.tobytes()
+            assert ra.state_of_step.tobytes() == rf.state_of_step.tobytes()
+            assert ra.function.stable.tobytes() == rf.function.stable.tobytes()
+            assert ra.function.lower.tobytes() == rf.function.lower.tobytes()
+    m0 = practical_model(0.0)
+    s0 = M.fence_system(part, m0)
+    other = random_convex_part(20, 20261218)
+    assert M.fence_system(other, m0) is not s0
+    assert M.fence_system(other, m0).positions.tobytes() != s0.positions.tobytes()
+    # another model object (even an equal one) is computed afresh
+    assert M.fence_system(part, practical_model(0.0)) is not s0
+    assert M.fence_system(part, m0) is s0
