@@ -22,7 +22,10 @@ parts), a part far from the origin, given centres of mass, and broken files
 (self-intersecting, too few vertices, a centre of mass outside the part, a
 byte-order mark, empty, CRLF line ends, broken JSON, Latin-1, a design).
 
-Run:  nice -n 15 python3 benchmarks/dump_fences_json.py OUT.jsonl
+``--lean`` dumps every fences part with ``tradeoff_table=false`` (the default
+of ``partfeeder batch``, ``partfeeder.batch.tasks.BATCH_DEFAULTS``) instead.
+
+Run:  nice -n 15 python3 benchmarks/dump_fences_json.py OUT.jsonl [--lean]
       nice -n 15 python3 benchmarks/dump_fences_json.py --device push OUT.jsonl
       (before and after a change; then ``cmp`` the two files)
 """
@@ -158,9 +161,12 @@ def main() -> None:
     from partfeeder.errors import PartfeederError
     from partfeeder.geometry.random import random_convex_part, random_simple_part
 
+    lean = "--lean" in args[1:]
     t0 = time.process_time()
     with open(args[0], "w") as f:
         for fam, nv, seed, opt in cases():
+            if lean:
+                opt = {**opt, "tradeoff_table": False}
             make = random_convex_part if fam == "convex" else random_simple_part
             p = make(nv, SEED + seed)
             try:
