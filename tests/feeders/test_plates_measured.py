@@ -6,7 +6,6 @@ choice, and the caches of measured landings and plate runs (docs/plates.md,
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
 import pytest
@@ -121,25 +120,13 @@ def _l_prism():
 
 @pytest.mark.parametrize("part", [box(40.0, 20.0, 10.0), _l_prism()], ids=["box", "L-prism"])
 def test_the_length_limit_is_a_hard_limit_of_the_fence_choice(part) -> None:
-    from partfeeder.feeders.fences import fence_system
-    from partfeeder.feeders.jaw import jaw_system
-    from partfeeder.planning import candidate_actions, shortest_plan
     from partfeeder.planning.polyhedral import pose_classes
 
     tol = DEFAULT_TOLERANCE
     limits = fp.PlateLimits(friction=0.1, max_fence=fp.MAX_FENCE_MEASURED)
     model = JawModel(part, tol)
     classes = pose_classes(model)
-    fm = limits.fence_model()
-    fplans: dict[int, Any] = {}
-    cands: dict[int, list[float]] = {}
-    for f in model.faces:
-        try:
-            fplans[f] = shortest_plan(fence_system(model.projections[f], fm, tol), tol)
-        except NoDesignExists:
-            fplans[f] = None
-        sysf = jaw_system(model.projections[f], tol)
-        cands[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0], tol)]
+    fplans, cands = fp.facet_fence_plans(model, limits.fence_model(), tol)
 
     def plate(cap: float) -> tuple[float, int]:
         b = fp._PlateBuilder(model, limits, tol)

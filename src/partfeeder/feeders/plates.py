@@ -88,6 +88,7 @@ __all__ = [
     "MODEL",
     "SCHEMA",
     "PlateLimits",
+    "facet_fence_plans",
     "FenceSpec",
     "PlateSpec",
     "PlateDesign",
@@ -440,19 +441,10 @@ def design_plates(
     >>> d.up_to, len(d.plates) >= 1
     ('pose', True)
     """
-    from partfeeder.feeders.fences import fence_system
-    from partfeeder.planning import shortest_plan
-
     limits = limits or PlateLimits()
     model = JawModel(part, tol)
     classes = pose_classes(model)
-    fm = limits.fence_model()
-    fplans: dict[int, Any] = {}
-    for f in model.faces:
-        try:
-            fplans[f] = shortest_plan(fence_system(model.projections[f], fm, tol), tol)
-        except NoDesignExists:
-            fplans[f] = None  # no fence sequence collides this facet's rolls (within the limits)
+    fplans, _ = facet_fence_plans(model, limits.fence_model(), tol, candidates=False)
     best = _orient_plates(model, classes, fplans, limits, tol)
     if search and len(model.states) <= 400:
         try:
@@ -1457,6 +1449,32 @@ def _landed_state(model: JawModel, R0: NDArray[np.float64], slope: float, dh: fl
     return t, float(d.min())
 
 
+
+def facet_fence_plans(model: JawModel, fence_model: Any, tol: Tolerance = DEFAULT_TOLERANCE,
+                      *, candidates: bool = True
+                      ) -> tuple[dict[int, Any], dict[int, list[float]]]:
+    """Per stable facet of ``model``: the shortest fence plan of its
+    projection under ``fence_model`` (``None`` when no fence sequence
+    collides the facet's rolls within the limits; spec 5.4, the plate's
+    fences as a conveyor's, spec 3.3), and, with ``candidates``, the jaw's
+    candidate reorientations of that projection (the cells of spec 2.2.2,
+    which the measured design's greedy fence choice tries)."""
+    from partfeeder.feeders.fences import fence_system
+    from partfeeder.feeders.jaw import jaw_system
+    from partfeeder.planning import candidate_actions, shortest_plan
+
+    fplans: dict[int, Any] = {}
+    cands: dict[int, list[float]] = {}
+    for f in model.faces:
+        try:
+            fplans[f] = shortest_plan(fence_system(model.projections[f], fence_model, tol), tol)
+        except NoDesignExists:
+            fplans[f] = None
+        if candidates:
+            sysf = jaw_system(model.projections[f], tol)
+            cands[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0], tol)]
+    return fplans, cands
+
 def _greedy_fences(model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64],
                    cands: dict[int, list[float]], fplans: dict[int, Any], budget: int,
                    max_length: float = math.inf) -> None:
@@ -1652,26 +1670,13 @@ def design_plates_measured(
     """
     import dataclasses
 
-    from partfeeder.feeders.fences import fence_system
-    from partfeeder.feeders.jaw import jaw_system
-    from partfeeder.planning import candidate_actions, shortest_plan
-
     limits = limits or PlateLimits()
     if limits.max_fence > MAX_FENCE_MEASURED and limits.fence_floor < MAX_FENCE_MEASURED:
         limits = dataclasses.replace(limits, max_fence=MAX_FENCE_MEASURED)
     mu = limits.friction if mu_plate is None else mu_plate
     model = JawModel(part, tol)
     classes = pose_classes(model)
-    fm = limits.fence_model()
-    fplans: dict[int, Any] = {}
-    cands: dict[int, list[float]] = {}
-    for f in model.faces:
-        try:
-            fplans[f] = shortest_plan(fence_system(model.projections[f], fm, tol), tol)
-        except NoDesignExists:
-            fplans[f] = None
-        sysf = jaw_system(model.projections[f], tol)
-        cands[f] = [a for a, _ in candidate_actions(sysf, sysf.transitions[0], tol)]
+    fplans, cands = facet_fence_plans(model, limits.fence_model(), tol)
     ho = HandoverModel(model, mu, terminal_speed, cache_file)
     b = _PlateBuilder(model, limits, tol)
     if start is not None:
