@@ -66,7 +66,7 @@ def row_text(r: dict) -> str:
             f"{lo:5.0%}-{hi:4.0%}  {r['recommended']}")
 
 
-def measure(name: str, part: Any, drops: int, seed: int) -> dict:
+def measure(name: str, part: Any, drops: int, seed: int, population: int = 0) -> dict:
     """Design (``physical_design``) and drop one part; the result record."""
     from partfeeder.errors import NoDesignExists
     from partfeeder.feeders.plates import PlateLimits, physical_design
@@ -74,7 +74,7 @@ def measure(name: str, part: Any, drops: int, seed: int) -> dict:
     t0 = time.process_time()
     try:
         design, data = physical_design(part, PlateLimits(), drops=drops, seed=seed,
-                                       require=False)
+                                       require=False, population=population)
     except NoDesignExists as exc:
         return {"part": name, "refused": str(exc), "cpu_s": time.process_time() - t0}
     ph = data["physics"]
@@ -114,6 +114,8 @@ def main() -> None:
     ap.add_argument("--parts", default="wedge,box,L-prism,hull-0,hull-1,hull-2")
     ap.add_argument("--cache", default=None, help="hand-over cache directory")
     ap.add_argument("--out", default=None, help="directory of per-part result files (resume)")
+    ap.add_argument("--population", type=int, default=0,
+                    help="design from this many seeded drops (0: from poses under perturbations)")
     ap.add_argument("--log", default=None,
                     help="write the design's debug log (per plate and per drop check) here")
     a = ap.parse_args()
@@ -135,11 +137,12 @@ def main() -> None:
     allp = parts()
     print(HEADER, flush=True)
     for name in a.parts.split(","):
-        f = out / f"{name}-d{a.drops}-s{a.seed}.json" if out is not None else None
+        tag = f"-p{a.population}" if a.population else ""
+        f = out / f"{name}-d{a.drops}-s{a.seed}{tag}.json" if out is not None else None
         if f is not None and f.exists():
             r = json.loads(f.read_text())
         else:
-            r = measure(name, allp[name], a.drops, a.seed)
+            r = measure(name, allp[name], a.drops, a.seed, a.population)
             if f is not None:
                 f.write_text(json.dumps(r))
         print(row_text(r), flush=True)

@@ -54,10 +54,10 @@ def test_a_deterministic_transfer_is_preferred_to_a_set_valued_one() -> None:
     best = fp.choose_measured(cands, lambda x: measured[x[3]["name"]], classes, cur, n_pert=2)
     # neither is taken at once (A is set-valued, B leaves more than screened):
     # the fewest poses win, set-valued or not
-    assert best[1]["name"] == "A" and best[0][:2] == (2, True)
+    assert best[1]["name"] == "A" and best[0][:3] == (2, 0, True)
     measured["B"] = [0, 0, 2, 2, 0, 0, 0, 0]
     best = fp.choose_measured(cands, lambda x: measured[x[3]["name"]], classes, cur, n_pert=2)
-    assert best[1]["name"] == "B" and best[0][:2] == (2, False)
+    assert best[1]["name"] == "B" and best[0][:3] == (2, 0, False)
     # a deterministic candidate leaving as few poses as screened stops the search
     ran: list[str] = []
 
@@ -82,7 +82,29 @@ def test_a_set_valued_transfer_counts_by_the_union_of_its_outcomes() -> None:
     assert fp.choose_measured(cands, lambda x: None, classes, cur, n_pert=1) is None
     # nothing reduces: the best is returned, marked as not reducing
     best = fp.choose_measured(cands[2:], lambda x: [0, 2, 4], classes, cur, n_pert=1)
-    assert best[0][0] == 3 and best[0][2]
+    assert best[0][0] == 3 and best[0][3]
+
+
+def test_a_population_candidate_is_ranked_by_the_drops_outside_its_main_pose() -> None:
+    """A population design runs one drop per run: of two candidates leaving
+    two poses, the one whose drops end mostly in one pose is taken."""
+    classes = np.array([0, 0, 1, 2])  # states 0 and 1 are one pose
+    cur = (0, 1, 2, 3)
+    measured = {"A": [2] * 15 + [3] * 15, "B": [0] * 14 + [1] * 15 + [3],
+                "C": [2] * 20 + [3] * 10}
+    cands = [_candidate(1, 20, n) for n in "ABC"]
+    best = fp.choose_measured(cands, lambda x: measured[x[3]["name"]], classes, cur, n_pert=1,
+                              minority=True)
+    assert best[1]["name"] == "B" and best[0][:2] == (2, 1) and best[2] == (0, 1, 3)
+    # without ``minority`` the three are equal: the first is kept
+    best = fp.choose_measured(cands, lambda x: measured[x[3]["name"]], classes, cur, n_pert=1)
+    assert best[1]["name"] == "A"
+    # the states of the most frequent pose come first; the minority counts drops
+    assert fp._by_count(measured["B"], classes) == (1, 0, 3)
+    assert fp._by_count([3, 2, 2], classes) == (2, 3)
+    assert fp._minority(measured["B"], classes) == 1
+    assert fp._minority(measured["A"], classes) == 15
+    assert fp._minority([], classes) == 0
 
 
 def test_a_stalled_hand_over_looks_one_plate_ahead() -> None:

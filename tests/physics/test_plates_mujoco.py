@@ -179,3 +179,41 @@ def test_measured_designs_resimulate_in_mujoco() -> None:
     assert rep["verified"] == (direct["rate"] >= 0.9)
     with pytest.raises(InvalidDesign):
         resimulate({**d, "plates": [{"slope": 0.5}]}, n_random=3)
+
+
+def test_a_run_continues_from_its_checkpoint() -> None:
+    """A population design runs each plate from the states its drops reach
+    at the end of the plate before: restarting MuJoCo from a run's
+    checkpoint (rotation, position, velocity and spin in the plate frame)
+    ends where the run ended, and the checkpoint survives its list form."""
+    from partfeeder.physics.plates import (
+        CHECKPOINT_Y,
+        Checkpoint,
+        plate_exits,
+        pose_error,
+        segment_exits,
+    )
+
+    d = _design(40.0, -45.0)
+    d["plates"][0]["landing_point"] = [100.0, 470.0]
+    rng = np.random.default_rng(3)
+    starts = [_random_rotation(rng) for _ in range(3)]
+    cks: list = []
+    ends = plate_exits(d, starts, mu_plate=0.1, resting=False, checkpoints=cks)
+    assert len(cks) == 3 and all(e is not None for e in ends)
+    F = np.asarray(d["plates"][0]["frame_matrix"])
+    hull = np.asarray(d["part"]["vertices"], dtype=np.float64) - [20.0, 10.0, 5.0]
+    D = float(np.sqrt(40.0 ** 2 + 20.0 ** 2 + 10.0 ** 2))
+    for ck, R in zip(cks, ends, strict=True):
+        assert ck is not None
+        # taken near the lower edge, on the plate, the part sliding downhill
+        assert 0.5 * D < ck.position[1] <= CHECKPOINT_Y * D and 0 < ck.position[0] < 200.0
+        assert ck.velocity[1] < 0
+        assert np.allclose(ck.rotation @ ck.rotation.T, np.eye(3), atol=1e-9)
+        back = Checkpoint.from_list(ck.to_list())
+        assert np.allclose(back.to_list(), ck.to_list())
+        Rw, p, v, w = back.start(F, np.zeros(3))
+        assert np.allclose(Rw, F @ ck.rotation) and np.allclose(v, F @ ck.velocity)
+        (R2,) = segment_exits(d, [(Rw, p, v, w)], mu_plate=0.1)
+        assert R2 is not None
+        assert pose_error(R2, R, hull) < math.radians(1.0)

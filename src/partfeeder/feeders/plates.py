@@ -198,6 +198,10 @@ class FenceSpec:
     reorientation: float | None
     possible: tuple[int, ...]
     margin: float
+    #: the states MuJoCo's runs of the design's drops leave the part in after
+    #: this (a plate's last) fence, most frequent first (``None``: not
+    #: measured, or measured into ``possible``)
+    measured: tuple[int, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -237,7 +241,8 @@ class PlateDesign(FinalPose3D):
 
     @property
     def final_state(self) -> int:  # type: ignore[override]
-        return self.plates[-1].fences[-1].possible[0]
+        last = self.plates[-1].fences[-1]
+        return (last.measured or last.possible)[0]
 
     @property
     def n_fences(self) -> int:
@@ -946,6 +951,9 @@ def _layout(design: PlateDesign) -> list[dict[str, Any]]:
                 "drop": 0.0 if i == 0 else geo.drop(p.slope),
                 # the plate's own height: its rise over its length and its tip
                 "rise": L * math.sin(p.slope) + R * math.cos(p.slope),
+                # a population design: the states its drops leave this plate
+                # in, most frequent pose first (None: not measured so)
+                "measured_states": None if last.measured is None else list(last.measured),
                 "fences": fences,
             }
         )
@@ -1182,7 +1190,7 @@ class HandoverModel:
     travel: dict[str, float] = field(default_factory=dict)
     #: measured plate exits (:func:`_measure_segment`), keyed by the laid-out
     #: hand-over and plate and the starting poses
-    segments: dict[str, dict[str, list[int]] | None] = field(default_factory=dict)
+    segments: dict[str, dict[str, Any] | None] = field(default_factory=dict)
     runs: int = 0
 
     def __post_init__(self) -> None:
@@ -1421,6 +1429,165 @@ def _run_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
     return out
 
 
+#: seeded random drops that drive a population design (docs/plates.md,
+#: "Physics before printing", step 3): every plate is run from the states
+#: these drops reach at the end of the plate before
+POPULATION = 30
+#: seed of the population's drops; the check drops of
+#: :func:`physical_design` use the command's ``--seed`` (0 by default), so
+#: the design is judged on drops that did not choose it
+POPULATION_SEED = 1_000_003
+#: a population design stops when at most this many drops end outside the
+#: most frequent pose class
+POPULATION_SLACK = 1
+
+
+def _population_key(b: _PlateBuilder, pop: Sequence[Any], mu: float,
+                    terminal_speed: float) -> str:
+    """Cache key of a population run: the segment's plates (as
+    :func:`_segment_key`) and the drops' checkpoints."""
+    import hashlib
+
+    h = hashlib.sha256(_segment_key(b, [], mu, terminal_speed).encode())
+    h.update(np.round(np.asarray([c.to_list() for c in pop]), 7).tobytes())
+    return "pop-" + h.hexdigest()[:24]
+
+
+def _run_population(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
+                    pop: Sequence[Any], mu: float, terminal_speed: float,
+                    ho: HandoverModel | None = None) -> tuple[list[int], list[Any]] | None:
+    """Run the last hand-over and the new (last) plate of ``b`` in MuJoCo, as
+    the cascade lays them out, from each drop's checkpoint on the plate
+    before (:class:`partfeeder.physics.plates.Checkpoint`), and return the
+    state the new plate leaves each drop in and its checkpoint on the new
+    plate (``None`` when a run sticks, falls off or ends unstable).  Cached
+    in ``ho.segments``."""
+    from partfeeder.physics.plates import Checkpoint, segment_exits
+
+    key = _population_key(b, pop, mu, terminal_speed)
+    if ho is not None and isinstance(hit := ho.segments.get(key, 0), dict | None):
+        if hit is None:
+            return None
+        return list(hit["exits"]), [Checkpoint.from_list(c) for c in hit["checkpoints"]]
+    tmp = PlateDesign(model, b.specs(), "pose", limits, np.zeros(1, dtype=np.int64),
+                      "measured-handover")
+    lays = _layout(tmp)[-2:]
+    data = _part_data(model, lays)
+    Fp = np.asarray(lays[0]["frame_matrix"], dtype=np.float64)
+    Op = np.asarray(lays[0]["origin"], dtype=np.float64)
+    Fn = plate_frame(float(b.plates[-1]["slope"]), float(b.plates[-1]["heading"]))
+    side = b.last_side
+    cks: list[Any] = []
+    rots = segment_exits(data, [c.start(Fp, Op) for c in pop], mu_plate=mu,
+                         terminal_speed=terminal_speed, checkpoints=cks, all_or_none=True)
+    got = _settled_runs(model, rots, cks, Fn, side)
+    if ho is not None:
+        ho.runs += len(pop)
+        ho.segments[key] = None if got is None else {
+            "exits": got[0], "checkpoints": [c.to_list() for c in got[1]]}
+    return got
+
+
+def _settled_runs(model: JawModel, rots: Sequence[NDArray[np.float64] | None],
+                  cks: Sequence[Any], F: NDArray[np.float64], side: str
+                  ) -> tuple[list[int], list[Any]] | None:
+    """Each run's model state at the lower edge of the plate with frame
+    ``F`` whose last fence is on ``side``, and its checkpoint; ``None`` when
+    a run did not get there or settles on no stable facet."""
+    exits: list[int] = []
+    for R in rots:
+        t = None if R is None else model.settle(rot_z(-_beta_exit(side)) @ F.T @ R)[0]
+        if t is None:
+            return None
+        exits.append(int(t))
+    if any(c is None for c in cks):
+        return None
+    return exits, list(cks)
+
+
+def _part_data(model: JawModel, lays: list[dict[str, Any]]) -> dict[str, Any]:
+    """A plate-design object of ``lays`` for the MuJoCo runs."""
+    part = model.part
+    return {"part": {"vertices": np.asarray(part.vertices).tolist(),
+                     "faces": np.asarray(part.faces).tolist(),
+                     "center_of_mass": np.asarray(part.center_of_mass).tolist(),
+                     "units": part.units},
+            "plates": lays, "final_orientation_world": [1.0, 0.0, 0.0, 0.0]}
+
+
+def _by_count(exits: Sequence[int], classes: NDArray[np.int64]) -> tuple[int, ...]:
+    """The distinct states of ``exits``, those of the most frequent pose
+    class first (then by count, then by state)."""
+    from collections import Counter
+
+    cc = Counter(int(classes[t]) for t in exits)
+    ct = Counter(int(t) for t in exits)
+    return tuple(sorted(ct, key=lambda t: (-cc[int(classes[t])], -ct[t], t)))
+
+
+def _minority(exits: Sequence[int], classes: NDArray[np.int64]) -> int:
+    """How many of ``exits`` lie outside their most frequent pose class."""
+    from collections import Counter
+
+    if not exits:
+        return 0
+    return len(exits) - max(Counter(int(classes[t]) for t in exits).values())
+
+
+def _first_population(model: JawModel, b: _PlateBuilder, limits: PlateLimits, n: int,
+                      mu: float, terminal_speed: float, ho: HandoverModel | None = None
+                      ) -> tuple[list[int], list[Any]] | None:
+    """``n`` seeded random drops (:data:`POPULATION_SEED`) down the first
+    plate of ``b`` as laid out: the state each leaves it in and its
+    checkpoint near the plate's end (``None`` when a drop sticks, falls off
+    or ends unstable).  Cached in ``ho.segments``."""
+    import hashlib
+    import json
+
+    from partfeeder.physics.plates import Checkpoint, plate_exits
+
+    p = b.plates[0]
+    key = "pop1-" + hashlib.sha256(json.dumps(
+        [round(float(p["slope"]), 9), [[f.side, round(float(f.angle), 9), list(f.possible or ())]
+                                       for f in p["fences"]],
+         n, POPULATION_SEED, round(mu, 9), round(terminal_speed, 9),
+         [SETTLE_PUSH, FACE_RESERVE, PLATE_TIP_END, LANDING_WIDTH, APRON, TIP_RADIUS]]
+    ).encode()).hexdigest()[:24]
+    if ho is not None and isinstance(hit := ho.segments.get(key, 0), dict | None):
+        if hit is None:
+            return None
+        return list(hit["exits"]), [Checkpoint.from_list(c) for c in hit["checkpoints"]]
+    from partfeeder.physics.plates import _random_rotation
+
+    tmp = PlateDesign(model, b.specs(), "pose", limits, np.zeros(1, dtype=np.int64),
+                      "measured-handover")
+    lay = dict(_layout(tmp)[-1], origin=[0.0, 0.0, 0.0])
+    F = plate_frame(float(lay["slope"]), float(lay["heading"]))
+    rng = np.random.default_rng(POPULATION_SEED)
+    starts = [_random_rotation(rng) for _ in range(n)]
+    cks: list[Any] = []
+    rots = plate_exits(_part_data(model, [lay]), starts, mu_plate=mu,
+                       terminal_speed=terminal_speed, resting=False, checkpoints=cks)
+    got = _settled_runs(model, rots, cks, F, b.last_side)
+    if ho is not None:
+        ho.runs += n
+        ho.segments[key] = None if got is None else {
+            "exits": got[0], "checkpoints": [c.to_list() for c in got[1]]}
+    return got
+
+
+def _commit_population(b: _PlateBuilder, exits: Sequence[int],
+                       classes: NDArray[np.int64]) -> None:
+    """The states after the current plate are the population's (``exits``,
+    one per drop); the plate's layout (its fences' ``possible``) stays as
+    the runs had it, and its last fence records them as ``measured``."""
+    import dataclasses
+
+    b.current = tuple(sorted(set(int(t) for t in exits)))
+    fences = b.plates[-1]["fences"]
+    fences[-1] = dataclasses.replace(fences[-1], measured=_by_count(exits, classes))
+
+
 def _commit_measured(b: _PlateBuilder, states: tuple[int, ...]) -> None:
     """Replace the model's states after the current plate by measured ones."""
     import dataclasses
@@ -1539,7 +1706,7 @@ def _greedy_fences(model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64]
 
 def choose_measured(screened: Sequence[Any], run: Callable[[Any], list[int] | None],
                     classes: NDArray[np.int64], cur: tuple[int, ...],
-                    n_pert: int = N_PERTURBATIONS) -> Any:
+                    n_pert: int = N_PERTURBATIONS, minority: bool = False) -> Any:
     """The candidate plate a measured design takes (docs/plates.md, "Physics
     before printing", step 3).
 
@@ -1552,7 +1719,10 @@ def choose_measured(screened: Sequence[Any], run: Callable[[Any], list[int] | No
     part in after the hand-over and the plate's fences, per run: ``n_pert``
     perturbed runs per pose; ``None``: a run stuck, fell off or ended
     unstable).  A candidate is *deterministic* when every pose's perturbed
-    runs end in the same pose.  The candidates are run in order; the first
+    runs end in the same pose.  With ``minority`` (a population design: one
+    run per drop, ``n_pert`` 1) candidates leaving as many poses are ranked
+    next by how many runs end outside the most frequent pose class.  The
+    candidates are run in order; the first
     deterministic one whose measured exits hold fewer poses than ``cur`` and
     no more than screened is taken, else the one leaving the fewest (then a
     deterministic one, one that changes the states, one away from
@@ -1561,9 +1731,10 @@ def choose_measured(screened: Sequence[Any], run: Callable[[Any], list[int] | No
     then tips over deterministically is as good as any, and a set-valued
     transfer is fine as long as the union of outcomes shrinks.
 
-    Returns ``((poses, not deterministic, unchanged, near_step, slope,
-    fences), plate, measured states, slope, turn)``, or ``None`` when no
-    candidate's runs all ended on the next plate's lower edge.
+    Returns ``((poses, minority, not deterministic, unchanged, near_step,
+    slope, fences), plate, measured states, slope, turn)`` (minority 0
+    without ``minority``), or ``None`` when no candidate's runs all ended on
+    the next plate's lower edge.
     """
     n0 = n_classes(classes, cur)
     best: Any = None
@@ -1576,8 +1747,9 @@ def choose_measured(screened: Sequence[Any], run: Callable[[Any], list[int] | No
         n = n_classes(classes, meas)
         det = all(len({int(classes[t]) for t in exits[i:i + n_pert]}) == 1
                   for i in range(0, len(exits), n_pert))
-        y = ((n, not det, n >= n0 and set(meas) == set(cur), key[2], key[3], key[4]), plate,
-             meas, sl, dh)
+        mino = _minority(exits, classes) if minority else 0
+        y = ((n, mino, not det, n >= n0 and set(meas) == set(cur), key[2], key[3], key[4]),
+             plate, meas, sl, dh)
         if best is None or y[0] < best[0]:
             best = y
         if det and n < n0 and n <= key[0]:
@@ -1623,7 +1795,7 @@ def _lookahead(ran: Sequence[tuple[Any, list[int]]], classes: NDArray[np.int64],
                    math.degrees(sl), math.degrees(dh), meas,
                    nxt[0][0][0] if nxt else None)
         if nxt and nxt[0][0][0] < n:
-            return ((n, False, False, key[2], key[3], key[4]), plate, meas, sl, dh)
+            return ((n, 0, False, False, key[2], key[3], key[4]), plate, meas, sl, dh)
     return None
 
 
@@ -1638,6 +1810,7 @@ def design_plates_measured(
     tol: Tolerance = DEFAULT_TOLERANCE,
     progress: Any = None,
     start: tuple[Sequence[PlateSpec], tuple[int, ...]] | None = None,
+    population: int = 0,
 ) -> PlateDesign:
     """A plate design whose plate-to-plate transfer is measured in MuJoCo.
 
@@ -1663,6 +1836,15 @@ def design_plates_measured(
     through the cascade end in: :func:`physical_design`); the plates are kept
     and later ones are chosen by the same rule.
 
+    ``population``: when positive, a *population design*: that many seeded
+    random drops (:data:`POPULATION_SEED`) run down the first plate, and
+    every later candidate plate is run, hand-over and fences, from the
+    states those drops reach at the end of the plate before
+    (:func:`_run_population`) instead of from every pose under three
+    perturbations; the design is followed by the drops it chose, and it
+    stops when at most :data:`POPULATION_SLACK` of them end outside one
+    pose class.  Not with ``start``.
+
     Raises
     ------
     NoDesignExists
@@ -1679,6 +1861,10 @@ def design_plates_measured(
     fplans, cands = facet_fence_plans(model, limits.fence_model(), tol)
     ho = HandoverModel(model, mu, terminal_speed, cache_file)
     b = _PlateBuilder(model, limits, tol)
+    if start is not None and population:
+        raise ValueError("a population design starts at the first plate")
+    pop: list[Any] = []  # the population's checkpoints at the end of the last plate
+    pop_exits: list[int] = []  # and the states they are in
     if start is not None:
         b.plates = [{"slope": p.slope, "heading": p.heading, "fences": list(p.fences),
                      "landing_margin": p.landing_margin, "travel": p.travel}
@@ -1692,16 +1878,26 @@ def design_plates_measured(
                        MAX_PLATE_LENGTH)
         from partfeeder.physics.plates import _random_rotation
 
-        rng = np.random.default_rng(0)
-        starts = [_random_rotation(rng) for _ in range(FIRST_PLATE_DROPS)]
-        got = _measure_plate(model, b, limits, starts, False, mu, terminal_speed)
-        if got is None:
-            raise NoDesignExists(f"no plate design found for {part.name!r}: the part sticks on "
-                                 "or falls off the first plate in MuJoCo")
-        # random drops may miss rare poses: keep the model's as well
-        _log.debug("plate 1: model %d poses %s, measured %s", n_classes(classes, b.current),
-                   b.current, got)
-        _commit_measured(b, tuple(sorted(set(b.current) | set(got))))
+        if population:
+            got1 = _first_population(model, b, limits, population, mu, terminal_speed, ho)
+            if got1 is None:
+                raise NoDesignExists(f"no plate design found for {part.name!r}: the part sticks "
+                                     "on or falls off the first plate in MuJoCo")
+            pop_exits, pop = got1
+            _log.debug("plate 1: model %d poses %s, the population's %s", n_classes(
+                classes, b.current), b.current, _by_count(pop_exits, classes))
+            _commit_population(b, pop_exits, classes)
+        else:
+            rng = np.random.default_rng(0)
+            starts = [_random_rotation(rng) for _ in range(FIRST_PLATE_DROPS)]
+            got = _measure_plate(model, b, limits, starts, False, mu, terminal_speed)
+            if got is None:
+                raise NoDesignExists(f"no plate design found for {part.name!r}: the part "
+                                     "sticks on or falls off the first plate in MuJoCo")
+            # random drops may miss rare poses: keep the model's as well
+            _log.debug("plate 1: model %d poses %s, measured %s",
+                       n_classes(classes, b.current), b.current, got)
+            _commit_measured(b, tuple(sorted(set(b.current) | set(got))))
     slopes = [math.radians(s) for s in HANDOVER_SLOPES
               if limits.min_slope < math.radians(s) < limits.max_slope]
     if not slopes:
@@ -1776,7 +1972,13 @@ def design_plates_measured(
     visited: set[tuple[int, ...]] = {tuple(b.current)}
     if start is not None:  # the states the earlier plates' runs left
         visited |= {tuple(p.fences[-1].possible or ()) for p in start[0]}
-    while n_classes(classes, b.current) > 1:
+    def done() -> bool:
+        if population:
+            return _minority(pop_exits, classes) <= POPULATION_SLACK
+        return n_classes(classes, b.current) <= 1
+
+    ran_pop: dict[int, tuple[list[int], list[Any]]] = {}
+    while not done():
         if len(b.plates) >= max_plates:
             ho.save()
             raise NoDesignExists(
@@ -1793,11 +1995,17 @@ def design_plates_measured(
         ran: list[tuple[Any, list[int]]] = []
 
         def run(x: Any, reps: list[int] = reps, cur: tuple[int, ...] = cur,
-                ran: list[tuple[Any, list[int]]] = ran) -> Any:
+                ran: list[tuple[Any, list[int]]] = ran, pop: list[Any] = pop) -> Any:
             _key, sl, dh, plate, model_after = x
             b.plates.append(plate)
             b.current = model_after
-            meas = _measure_segment(model, b, limits, reps, mu, terminal_speed, ho)
+            if population:
+                got = _run_population(model, b, limits, pop, mu, terminal_speed, ho)
+                meas = None if got is None else got[0]
+                if got is not None:
+                    ran_pop[id(plate)] = got
+            else:
+                meas = _measure_segment(model, b, limits, reps, mu, terminal_speed, ho)
             b.plates.pop()
             b.current = cur
             ho.save()
@@ -1808,8 +2016,10 @@ def design_plates_measured(
                 ran.append((x, meas))
             return meas
 
-        n_run = max(MAX_CONFIRMED, CONFIRM_POSES // len(reps))
-        best = choose_measured(screened[:n_run], run, classes, cur)
+        n_run = MAX_CONFIRMED if population else max(MAX_CONFIRMED, CONFIRM_POSES // len(reps))
+        n_pert = 1 if population else N_PERTURBATIONS
+        best = choose_measured(screened[:n_run], run, classes, cur, n_pert,
+                               minority=bool(population))
         if best is not None and best[0][0] >= n0:
             # a stall: look one plate ahead.  The hand-over chosen is kept
             # when some next plate's screening reduces its exits (and no
@@ -1821,7 +2031,7 @@ def design_plates_measured(
             nxt = [] if best[2] in visited else screen_all(best[1], best[2])
             if not (nxt and nxt[0][0][0] < best[0][0]):
                 la = _lookahead([r for r in ran if tuple(sorted(set(r[1]))) != best[2]],
-                                classes, n0, screen_all,
+                                classes, n0, screen_all, n_pert,
                                 visited=frozenset(visited | {best[2]}))
                 if la is not None:
                     best = la
@@ -1837,7 +2047,11 @@ def design_plates_measured(
         _log.debug("plate %d (slope %.0f, turn %.0f, %d fences, %.1f D): measured %s",
                    len(b.plates), math.degrees(sl), math.degrees(dh), len(plate["fences"]),
                    plate_length(model, plate["fences"], float(plate["travel"])), meas)
-        _commit_measured(b, meas)
+        if population:
+            pop_exits, pop = ran_pop[id(plate)]
+            _commit_population(b, pop_exits, classes)
+        else:
+            _commit_measured(b, meas)
         visited.add(meas)
     ho.save()
     specs = tuple(
@@ -1955,6 +2169,7 @@ def physical_design(
     mesh_file: str | None = None,
     cache: bool = True,
     require: bool = True,
+    population: int = 0,
 ) -> tuple[PlateDesign, dict[str, Any]]:
     """The design the ``plates`` command prints when MuJoCo is installed:
     :func:`design_plates_measured` with ``mu_plate`` (the limits' friction is
@@ -1978,7 +2193,8 @@ def physical_design(
     why = ""
     try:
         design = design_plates_measured(part, limits, mu_plate=mu_plate,
-                                        cache_file=handover_cache_file(part) if cache else None)
+                                        cache_file=handover_cache_file(part) if cache else None,
+                                        population=population)
         model_text = MEASURED_MODEL
     except NoDesignExists as exc:
         # no measured design: check spec 5.4's design in MuJoCo instead, so
@@ -2002,7 +2218,8 @@ def physical_design(
             part, limits, mu_plate=mu_plate, start=(d.plates, states),
             cache_file=handover_cache_file(part) if cache else None)
 
-    if why:  # the spec 5.4 design: nothing measured to continue from
+    if why or population:  # the spec 5.4 design: nothing measured to continue from;
+        # a population design: its drops already chose every plate
         data, phys, _ = check(design)
         loop_notes: list[str] = []
     else:

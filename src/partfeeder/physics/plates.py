@@ -41,7 +41,7 @@ from __future__ import annotations
 import logging
 import math
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -906,14 +906,18 @@ def physics_check(data: dict[str, Any], drops: int = 30, seed: int = 0, *,
 
 def plate_exits(data: dict[str, Any], starts: list[NDArray[np.float64]], *, mu_plate: float,
                 terminal_speed: float = 0.3, resting: bool = True,
-                max_time: float | None = None) -> list[NDArray[np.float64] | None]:
+                max_time: float | None = None,
+                checkpoints: list[Checkpoint | None] | None = None
+                ) -> list[NDArray[np.float64] | None]:
     """Run the part down the single plate of ``data`` (a plate-design object
     with one plate: its fences as laid out) from each start rotation (part to
     world) at the plate's landing point, and return its rotation as its
     centre of mass reaches the plate's lower edge (``None``: stuck or fell).
 
     ``resting``: the part starts resting on the plate (a measured landing);
-    else it is dropped from just above (random initial orientations)."""
+    else it is dropped from just above (random initial orientations).
+    ``checkpoints``: when given, each run's :class:`Checkpoint` on the plate
+    (``None`` when it did not get there) is appended."""
     import mujoco
 
     scene = plate_scene_xml(data, mu_plate=mu_plate)
@@ -937,30 +941,91 @@ def plate_exits(data: dict[str, Any], starts: list[NDArray[np.float64]], *, mu_p
         d.qpos[3:7] = _quat(R0)
         mujoco.mj_forward(m, d)
         res = None
+        ck = None
         for _ in range(n):
             mujoco.mj_step(m, d)
             cp = d.xipos[bid]
             loc = F.T @ (cp - O)
             if loc[2] < -D or not np.all(np.isfinite(cp)):
                 break
+            if ck is None and loc[1] < CHECKPOINT_Y * D and loc[2] < 2 * D:
+                ck = _checkpoint(d, bid, F, O, scene.scale)
             if loc[1] < 0.5 * D and loc[2] < 2 * D:
                 res = d.xmat[bid].reshape(3, 3).copy()
                 break
         out.append(res)
+        if checkpoints is not None:
+            checkpoints.append(ck if res is not None else None)
     return out
 
 
+#: a checkpoint is taken as the centre of mass passes this many part
+#: diameters above a plate's lower edge (past the last fence's tip, before
+#: the curved plate tip): where a run down the next plate starts from
+CHECKPOINT_Y = 1.5
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """The state of the part on a plate near its lower end, in that plate's
+    frame (docs/plates.md, "Physics before printing": the design's runs of
+    the next plate start from the states of the drops, not from poses).
+
+    ``rotation`` part to plate frame, ``position`` of the centre of mass
+    from the plate's origin (part units), ``velocity`` (m/s) and ``spin``
+    (angular velocity, rad/s), both in the plate frame."""
+
+    rotation: NDArray[np.float64]
+    position: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    spin: NDArray[np.float64]
+
+    def to_list(self) -> list[float]:
+        return [*self.rotation.ravel().tolist(), *self.position.tolist(),
+                *self.velocity.tolist(), *self.spin.tolist()]
+
+    @classmethod
+    def from_list(cls, v: Any) -> Checkpoint:
+        a = np.asarray(v, dtype=np.float64)
+        return cls(a[:9].reshape(3, 3), a[9:12], a[12:15], a[15:18])
+
+    def start(self, F: NDArray[np.float64], origin: NDArray[np.float64]
+              ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64],
+                         NDArray[np.float64]]:
+        """The world start ``(rotation, position, velocity, spin)`` of
+        :func:`segment_exits` for the plate with frame ``F`` and ``origin``
+        (part units)."""
+        return (F @ self.rotation, np.asarray(origin, dtype=np.float64) + F @ self.position,
+                F @ self.velocity, F @ self.spin)
+
+
+def _checkpoint(d: Any, bid: int, F: NDArray[np.float64], O: NDArray[np.float64],
+                scale: float) -> Checkpoint:
+    R = d.xmat[bid].reshape(3, 3).copy()
+    # free joint: linear velocity in the world frame, angular in the body's
+    v = np.asarray(d.qvel[:3], dtype=np.float64).copy()
+    w = R @ np.asarray(d.qvel[3:6], dtype=np.float64)
+    return Checkpoint(F.T @ R, F.T @ (d.xipos[bid] - O) / scale, F.T @ v, F.T @ w)
+
+
 def segment_exits(data: dict[str, Any],
-                  starts: list[tuple[NDArray[np.float64], NDArray[np.float64],
-                                     NDArray[np.float64]]],
+                  starts: Sequence[tuple[Any, ...]],
                   *, mu_plate: float, terminal_speed: float = 0.3,
-                  max_time: float | None = None) -> list[NDArray[np.float64] | None]:
-    """Run the part from each start ``(rotation, position, velocity)`` (world,
-    part units; position of the centre of mass) through the plates of
-    ``data`` (laid out as in the cascade) and return its rotation as its
-    centre of mass reaches the last plate's lower edge (``None``: stuck, fell
-    or timed out).  Used with the lower end of one plate and the whole next
-    plate: one hand-over and the fences after it, as the cascade has them."""
+                  max_time: float | None = None,
+                  checkpoints: list[Checkpoint | None] | None = None,
+                  all_or_none: bool = False,
+                  ) -> list[NDArray[np.float64] | None]:
+    """Run the part from each start ``(rotation, position, velocity[,
+    spin])`` (world, part units; position of the centre of mass) through the
+    plates of ``data`` (laid out as in the cascade) and return its rotation
+    as its centre of mass reaches the last plate's lower edge (``None``:
+    stuck, fell or timed out).  Used with the lower end of one plate and the
+    whole next plate: one hand-over and the fences after it, as the cascade
+    has them.  ``checkpoints`` as in :func:`plate_exits` (on the last
+    plate).  ``all_or_none``: stop at the first run that does not get
+    there (its ``None`` is the list's last entry).  A run whose centre of
+    mass moves less than :data:`STILL_DISTANCE` diameters in
+    :data:`STILL_TIME` seconds is stuck."""
     import mujoco
 
     scene = plate_scene_xml(data, mu_plate=mu_plate)
@@ -977,22 +1042,37 @@ def segment_exits(data: dict[str, Any],
     n = int(max_time / m.opt.timestep)
     zmin = float(O[2]) - 3 * D - last["length"]
     out: list[NDArray[np.float64] | None] = []
-    for R0, p0, v0 in starts:
+    for st in starts:
+        R0, p0, v0 = (np.asarray(a, dtype=np.float64) for a in st[:3])
         mujoco.mj_resetData(m, d)
-        d.qpos[:3] = np.asarray(p0, dtype=np.float64) * scene.scale
-        d.qpos[3:7] = _quat(np.asarray(R0, dtype=np.float64))
-        d.qvel[:3] = np.asarray(v0, dtype=np.float64)
+        d.qpos[:3] = p0 * scene.scale
+        d.qpos[3:7] = _quat(R0)
+        d.qvel[:3] = v0
+        if len(st) > 3:  # the free joint's angular velocity is in the body frame
+            d.qvel[3:6] = R0.T @ np.asarray(st[3], dtype=np.float64)
         mujoco.mj_forward(m, d)
         res = None
-        for _ in range(n):
+        ck = None
+        still = int(STILL_TIME / m.opt.timestep)
+        mark = d.xipos[bid].copy()
+        for k in range(n):
             mujoco.mj_step(m, d)
             cp = d.xipos[bid]
             if cp[2] < zmin or not np.all(np.isfinite(cp)):
                 break
+            if (k + 1) % still == 0:
+                if np.linalg.norm(cp - mark) < STILL_DISTANCE * D:
+                    break  # at rest short of the edge: stuck
+                mark = cp.copy()
             loc = F.T @ (cp - O)
-            if loc[1] < 0.5 * D and -0.5 * D < loc[2] < 2 * D and 0 <= loc[0] <= last["width"]:
+            on = -0.5 * D < loc[2] < 2 * D and 0 <= loc[0] <= last["width"]
+            if ck is None and on and loc[1] < CHECKPOINT_Y * D:
+                ck = _checkpoint(d, bid, F, O, scene.scale)
+            if loc[1] < 0.5 * D and on:
                 res = d.xmat[bid].reshape(3, 3).copy()
                 break
+        if checkpoints is not None:
+            checkpoints.append(ck if res is not None else None)
         if res is None:
             where = "; ".join(
                 f"plate {k + 1} ({p['width'] / D:.2f} x {p['length'] / D:.2f} D): "
@@ -1002,4 +1082,14 @@ def segment_exits(data: dict[str, Any],
                 "segment run %d: no exit after %.2f s (max %.2f s), at %s", len(out), d.time,
                 max_time, where)
         out.append(res)
+        if res is None and all_or_none:
+            break
     return out
+
+
+#: a run of :func:`segment_exits` whose centre of mass moves less than
+#: ``STILL_DISTANCE`` part diameters in ``STILL_TIME`` seconds is stuck (the
+#: slowest sliding part, on a 20° plate with friction 0.1, covers several
+#: diameters in that time)
+STILL_TIME = 2.0
+STILL_DISTANCE = 0.05
