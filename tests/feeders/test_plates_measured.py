@@ -87,14 +87,20 @@ def test_a_set_valued_transfer_counts_by_the_union_of_its_outcomes() -> None:
 
 def test_a_population_candidate_is_ranked_by_the_drops_outside_its_main_pose() -> None:
     """A population design runs one drop per run: of two candidates leaving
-    two poses, the one whose drops end mostly in one pose is taken."""
+    two poses, the one whose drops end mostly in one pose is taken; a drop
+    whose pose is not within the success tolerance of its nearest state
+    counts as outside."""
     classes = np.array([0, 0, 1, 2])  # states 0 and 1 are one pose
     cur = (0, 1, 2, 3)
     measured = {"A": [2] * 15 + [3] * 15, "B": [0] * 14 + [1] * 15 + [3],
                 "C": [2] * 20 + [3] * 10}
+
+    def mino(x: tuple, exits: list[int]) -> int:
+        return fp._minority(exits, classes)
+
     cands = [_candidate(1, 20, n) for n in "ABC"]
     best = fp.choose_measured(cands, lambda x: measured[x[3]["name"]], classes, cur, n_pert=1,
-                              minority=True)
+                              minority=mino)
     assert best[1]["name"] == "B" and best[0][:2] == (2, 1) and best[2] == (0, 1, 3)
     # without ``minority`` the three are equal: the first is kept
     best = fp.choose_measured(cands, lambda x: measured[x[3]["name"]], classes, cur, n_pert=1)
@@ -105,6 +111,11 @@ def test_a_population_candidate_is_ranked_by_the_drops_outside_its_main_pose() -
     assert fp._minority(measured["B"], classes) == 1
     assert fp._minority(measured["A"], classes) == 15
     assert fp._minority([], classes) == 0
+    # 20 drops nearest state 2 but only 5 of them in its pose: state 3's 10 lead
+    runs = fp.PopulationRuns(measured["C"], [1.0] * 15 + [0.0] * 15, [None] * 30)
+    assert runs.in_pose() == [2] * 5 + [3] * 10
+    assert fp._minority(runs.exits, classes, runs.in_pose()) == 20
+    assert fp._by_count(runs.exits, classes, runs.in_pose()) == (3, 2)
 
 
 def test_a_stalled_hand_over_looks_one_plate_ahead() -> None:

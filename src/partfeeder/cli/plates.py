@@ -222,6 +222,10 @@ def register(app: typer.Typer) -> None:
         ] = True,
         drops: Annotated[int, typer.Option(
             help="Seeded MuJoCo drops of the check (at least 10).")] = 30,
+        population: Annotated[int | None, typer.Option(
+            help="Seeded MuJoCo drops that choose the plates: every candidate plate is run "
+            "from the states they reach (at least 10; default 30). 0: from every pose under "
+            "three perturbations.")] = None,
     ) -> None:
         """Plate-and-fence design for a polyhedral part (spec 5.4)."""
         from partfeeder.devices import get_device
@@ -232,7 +236,8 @@ def register(app: typer.Typer) -> None:
         opts = dev.parse_options(min_slope=min_slope, max_slope=max_slope, min_fence=min_angle,
                                  max_fence=max_angle, friction=friction, trials=trials,
                                  seed=seed, speed=speed,
-                                 spacing=spacing, physics=physics, drops=drops)
+                                 spacing=spacing, physics=physics, drops=drops,
+                                 population=population)
         part = _load(part_file, units, solid, chord_tolerance)
         d = dev.design(part, opts, source=str(part_file))
         design, data, ver = d.raw, d.to_json(), d.verification

@@ -35,6 +35,10 @@ class PlateOptions(FeedRateOptions):
                           "(docs/plates.md); false: spec 5.4's model only.")
     drops: int = Field(30, description="Seeded MuJoCo drops of the physics check (a count, "
                        ">= 10).")
+    population: int | None = Field(None, description="Seeded MuJoCo drops that choose the "
+                                   "plates: every candidate plate is run from the states they "
+                                   "reach (a count, >= 10; default 30); 0: from every pose "
+                                   "under three perturbations (docs/plates.md).")
 
     @field_validator("trials")
     @classmethod
@@ -48,6 +52,8 @@ class PlateOptions(FeedRateOptions):
             raise InvalidInput("slope and fence limits must be finite numbers of degrees")
         if self.drops < 10:
             raise InvalidInput(f"--drops must be at least 10, not {self.drops}")
+        if self.population is not None and (self.population < 0 or 0 < self.population < 10):
+            raise InvalidInput(f"--population must be 0 or at least 10, not {self.population}")
         return self
 
     def limits(self) -> Any:
@@ -66,10 +72,11 @@ def _build(part: Any, opts: Any, source: str | None) -> Design:
 
     limits = opts.limits()
     if opts.physics and _have_mujoco():
-        from partfeeder.feeders.plates import physical_design
+        from partfeeder.feeders.plates import POPULATION, physical_design
 
-        design, data = physical_design(part, limits, drops=opts.drops, seed=opts.seed,
-                                       mesh_file=source)
+        design, data = physical_design(
+            part, limits, drops=opts.drops, seed=opts.seed, mesh_file=source,
+            population=POPULATION if opts.population is None else opts.population)
         data = jsonable(data)
         from partfeeder.throughput import orienting_feed_rate
 

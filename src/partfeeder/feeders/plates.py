@@ -1437,9 +1437,9 @@ POPULATION = 30
 #: :func:`physical_design` use the command's ``--seed`` (0 by default), so
 #: the design is judged on drops that did not choose it
 POPULATION_SEED = 1_000_003
-#: a population design stops when at most this many drops end outside the
-#: most frequent pose class
-POPULATION_SLACK = 1
+#: a population design stops when at most one in this many of its drops
+#: (rounded down: 1 of 30, 2 of 60) ends outside the most frequent pose class
+POPULATION_SLACK = 30
 
 
 def _population_key(b: _PlateBuilder, pop: Sequence[Any], mu: float,
@@ -1450,25 +1450,22 @@ def _population_key(b: _PlateBuilder, pop: Sequence[Any], mu: float,
 
     h = hashlib.sha256(_segment_key(b, [], mu, terminal_speed).encode())
     h.update(np.round(np.asarray([c.to_list() for c in pop]), 7).tobytes())
-    return "pop-" + h.hexdigest()[:24]
+    return "pop2-" + h.hexdigest()[:24]
 
 
 def _run_population(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
                     pop: Sequence[Any], mu: float, terminal_speed: float,
-                    ho: HandoverModel | None = None) -> tuple[list[int], list[Any]] | None:
+                    ho: HandoverModel | None = None) -> PopulationRuns | None:
     """Run the last hand-over and the new (last) plate of ``b`` in MuJoCo, as
     the cascade lays them out, from each drop's checkpoint on the plate
-    before (:class:`partfeeder.physics.plates.Checkpoint`), and return the
-    state the new plate leaves each drop in and its checkpoint on the new
-    plate (``None`` when a run sticks, falls off or ends unstable).  Cached
-    in ``ho.segments``."""
-    from partfeeder.physics.plates import Checkpoint, segment_exits
+    before (:class:`partfeeder.physics.plates.Checkpoint`): where the new
+    plate leaves each drop (``None`` when a run sticks or falls off).
+    Cached in ``ho.segments``."""
+    from partfeeder.physics.plates import segment_exits
 
     key = _population_key(b, pop, mu, terminal_speed)
     if ho is not None and isinstance(hit := ho.segments.get(key, 0), dict | None):
-        if hit is None:
-            return None
-        return list(hit["exits"]), [Checkpoint.from_list(c) for c in hit["checkpoints"]]
+        return None if hit is None else PopulationRuns.from_json(hit)
     tmp = PlateDesign(model, b.specs(), "pose", limits, np.zeros(1, dtype=np.int64),
                       "measured-handover")
     lays = _layout(tmp)[-2:]
@@ -1480,29 +1477,68 @@ def _run_population(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
     cks: list[Any] = []
     rots = segment_exits(data, [c.start(Fp, Op) for c in pop], mu_plate=mu,
                          terminal_speed=terminal_speed, checkpoints=cks, all_or_none=True)
-    got = _settled_runs(model, rots, cks, Fn, side)
+    got = _population_runs(model, rots, cks, Fn, side)
     if ho is not None:
         ho.runs += len(pop)
-        ho.segments[key] = None if got is None else {
-            "exits": got[0], "checkpoints": [c.to_list() for c in got[1]]}
+        ho.segments[key] = None if got is None else got.to_json()
     return got
 
 
-def _settled_runs(model: JawModel, rots: Sequence[NDArray[np.float64] | None],
-                  cks: Sequence[Any], F: NDArray[np.float64], side: str
-                  ) -> tuple[list[int], list[Any]] | None:
-    """Each run's model state at the lower edge of the plate with frame
-    ``F`` whose last fence is on ``side``, and its checkpoint; ``None`` when
-    a run did not get there or settles on no stable facet."""
-    exits: list[int] = []
-    for R in rots:
-        t = None if R is None else model.settle(rot_z(-_beta_exit(side)) @ F.T @ R)[0]
-        if t is None:
-            return None
-        exits.append(int(t))
-    if any(c is None for c in cks):
+@dataclass(frozen=True)
+class PopulationRuns:
+    """Where a plate leaves the drops of a population design: per drop the
+    model state whose pose is nearest the part's at the plate's lower edge
+    (``exits``; the last fence's jaw frame, up to the part's symmetry:
+    :func:`partfeeder.physics.plates.pose_error`), that pose error
+    (``errors``, radians) and the drop's checkpoint near the edge
+    (``checkpoints``, where a run down the next plate starts)."""
+
+    exits: list[int]
+    errors: list[float]
+    checkpoints: list[Any]
+
+    def to_json(self) -> dict[str, Any]:
+        return {"exits": self.exits, "errors": self.errors,
+                "checkpoints": [c.to_list() for c in self.checkpoints]}
+
+    @classmethod
+    def from_json(cls, d: dict[str, Any]) -> PopulationRuns:
+        from partfeeder.physics.plates import Checkpoint
+
+        return cls(list(d["exits"]), list(d["errors"]),
+                   [Checkpoint.from_list(c) for c in d["checkpoints"]])
+
+    def in_pose(self) -> list[int]:
+        """The exits of the drops within the success tolerance of their
+        state's pose (:data:`partfeeder.physics.plates.MAX_POSE_ERROR`)."""
+        from partfeeder.physics.plates import MAX_POSE_ERROR
+
+        return [t for t, e in zip(self.exits, self.errors, strict=True) if e <= MAX_POSE_ERROR]
+
+
+def _population_runs(model: JawModel, rots: Sequence[NDArray[np.float64] | None],
+                     cks: Sequence[Any], F: NDArray[np.float64], side: str
+                     ) -> PopulationRuns | None:
+    """Each run's nearest model state at the lower edge of the plate with
+    frame ``F`` whose last fence is on ``side`` (the part's rotation in that
+    fence's jaw frame against every state's, up to its symmetry), the pose
+    error and its checkpoint; ``None`` when a run did not get there."""
+    from partfeeder.physics.plates import pose_error
+
+    if any(R is None for R in rots) or any(c is None for c in cks) or len(cks) != len(rots):
         return None
-    return exits, list(cks)
+    hull = np.asarray(model.part.hull_vertices) - np.asarray(model.part.center_of_mass)
+    poses = [model.rotation(t) for t in range(len(model.states))]
+    exits: list[int] = []
+    errors: list[float] = []
+    for R in rots:
+        assert R is not None
+        Rj = rot_z(-_beta_exit(side)) @ F.T @ R
+        e = [pose_error(Rj, P, hull) for P in poses]
+        t = int(np.argmin(e))
+        exits.append(t)
+        errors.append(float(e[t]))
+    return PopulationRuns(exits, errors, list(cks))
 
 
 def _part_data(model: JawModel, lays: list[dict[str, Any]]) -> dict[str, Any]:
@@ -1515,28 +1551,32 @@ def _part_data(model: JawModel, lays: list[dict[str, Any]]) -> dict[str, Any]:
             "plates": lays, "final_orientation_world": [1.0, 0.0, 0.0, 0.0]}
 
 
-def _by_count(exits: Sequence[int], classes: NDArray[np.int64]) -> tuple[int, ...]:
+def _by_count(exits: Sequence[int], classes: NDArray[np.int64],
+              in_pose: Sequence[int] | None = None) -> tuple[int, ...]:
     """The distinct states of ``exits``, those of the most frequent pose
-    class first (then by count, then by state)."""
+    class first (counted over ``in_pose``, default ``exits``; then by
+    count, then by state)."""
     from collections import Counter
 
-    cc = Counter(int(classes[t]) for t in exits)
+    cc = Counter(int(classes[t]) for t in (exits if in_pose is None else in_pose))
     ct = Counter(int(t) for t in exits)
     return tuple(sorted(ct, key=lambda t: (-cc[int(classes[t])], -ct[t], t)))
 
 
-def _minority(exits: Sequence[int], classes: NDArray[np.int64]) -> int:
-    """How many of ``exits`` lie outside their most frequent pose class."""
+def _minority(exits: Sequence[int], classes: NDArray[np.int64],
+              in_pose: Sequence[int] | None = None) -> int:
+    """How many of ``exits`` lie outside their most frequent pose class
+    (with ``in_pose``, the subset of ``exits`` close to their state's pose:
+    the others count as outside, whatever their state)."""
     from collections import Counter
 
-    if not exits:
-        return 0
-    return len(exits) - max(Counter(int(classes[t]) for t in exits).values())
+    cc = Counter(int(classes[t]) for t in (exits if in_pose is None else in_pose))
+    return len(exits) - (max(cc.values()) if cc else 0)
 
 
 def _first_population(model: JawModel, b: _PlateBuilder, limits: PlateLimits, n: int,
                       mu: float, terminal_speed: float, ho: HandoverModel | None = None
-                      ) -> tuple[list[int], list[Any]] | None:
+                      ) -> PopulationRuns | None:
     """``n`` seeded random drops (:data:`POPULATION_SEED`) down the first
     plate of ``b`` as laid out: the state each leaves it in and its
     checkpoint near the plate's end (``None`` when a drop sticks, falls off
@@ -1544,19 +1584,17 @@ def _first_population(model: JawModel, b: _PlateBuilder, limits: PlateLimits, n:
     import hashlib
     import json
 
-    from partfeeder.physics.plates import Checkpoint, plate_exits
+    from partfeeder.physics.plates import plate_exits
 
     p = b.plates[0]
-    key = "pop1-" + hashlib.sha256(json.dumps(
+    key = "pop1b-" + hashlib.sha256(json.dumps(
         [round(float(p["slope"]), 9), [[f.side, round(float(f.angle), 9), list(f.possible or ())]
                                        for f in p["fences"]],
          n, POPULATION_SEED, round(mu, 9), round(terminal_speed, 9),
          [SETTLE_PUSH, FACE_RESERVE, PLATE_TIP_END, LANDING_WIDTH, APRON, TIP_RADIUS]]
     ).encode()).hexdigest()[:24]
     if ho is not None and isinstance(hit := ho.segments.get(key, 0), dict | None):
-        if hit is None:
-            return None
-        return list(hit["exits"]), [Checkpoint.from_list(c) for c in hit["checkpoints"]]
+        return None if hit is None else PopulationRuns.from_json(hit)
     from partfeeder.physics.plates import _random_rotation
 
     tmp = PlateDesign(model, b.specs(), "pose", limits, np.zeros(1, dtype=np.int64),
@@ -1568,24 +1606,24 @@ def _first_population(model: JawModel, b: _PlateBuilder, limits: PlateLimits, n:
     cks: list[Any] = []
     rots = plate_exits(_part_data(model, [lay]), starts, mu_plate=mu,
                        terminal_speed=terminal_speed, resting=False, checkpoints=cks)
-    got = _settled_runs(model, rots, cks, F, b.last_side)
+    got = _population_runs(model, rots, cks, F, b.last_side)
     if ho is not None:
         ho.runs += n
-        ho.segments[key] = None if got is None else {
-            "exits": got[0], "checkpoints": [c.to_list() for c in got[1]]}
+        ho.segments[key] = None if got is None else got.to_json()
     return got
 
 
-def _commit_population(b: _PlateBuilder, exits: Sequence[int],
+def _commit_population(b: _PlateBuilder, runs: PopulationRuns,
                        classes: NDArray[np.int64]) -> None:
-    """The states after the current plate are the population's (``exits``,
+    """The states after the current plate are the population's (``runs``,
     one per drop); the plate's layout (its fences' ``possible``) stays as
     the runs had it, and its last fence records them as ``measured``."""
     import dataclasses
 
-    b.current = tuple(sorted(set(int(t) for t in exits)))
+    b.current = tuple(sorted(set(int(t) for t in runs.exits)))
     fences = b.plates[-1]["fences"]
-    fences[-1] = dataclasses.replace(fences[-1], measured=_by_count(exits, classes))
+    fences[-1] = dataclasses.replace(
+        fences[-1], measured=_by_count(runs.exits, classes, runs.in_pose()))
 
 
 def _commit_measured(b: _PlateBuilder, states: tuple[int, ...]) -> None:
@@ -1706,7 +1744,8 @@ def _greedy_fences(model: JawModel, b: _PlateBuilder, classes: NDArray[np.int64]
 
 def choose_measured(screened: Sequence[Any], run: Callable[[Any], list[int] | None],
                     classes: NDArray[np.int64], cur: tuple[int, ...],
-                    n_pert: int = N_PERTURBATIONS, minority: bool = False) -> Any:
+                    n_pert: int = N_PERTURBATIONS,
+                    minority: Callable[[Any, list[int]], int] | None = None) -> Any:
     """The candidate plate a measured design takes (docs/plates.md, "Physics
     before printing", step 3).
 
@@ -1719,9 +1758,10 @@ def choose_measured(screened: Sequence[Any], run: Callable[[Any], list[int] | No
     part in after the hand-over and the plate's fences, per run: ``n_pert``
     perturbed runs per pose; ``None``: a run stuck, fell off or ended
     unstable).  A candidate is *deterministic* when every pose's perturbed
-    runs end in the same pose.  With ``minority`` (a population design: one
-    run per drop, ``n_pert`` 1) candidates leaving as many poses are ranked
-    next by how many runs end outside the most frequent pose class.  The
+    runs end in the same pose.  With ``minority(candidate, exits)`` (a
+    population design: one run per drop, ``n_pert`` 1: how many runs end
+    outside the most frequent pose) candidates leaving as many poses are
+    ranked next by it.  The
     candidates are run in order; the first
     deterministic one whose measured exits hold fewer poses than ``cur`` and
     no more than screened is taken, else the one leaving the fewest (then a
@@ -1747,7 +1787,7 @@ def choose_measured(screened: Sequence[Any], run: Callable[[Any], list[int] | No
         n = n_classes(classes, meas)
         det = all(len({int(classes[t]) for t in exits[i:i + n_pert]}) == 1
                   for i in range(0, len(exits), n_pert))
-        mino = _minority(exits, classes) if minority else 0
+        mino = 0 if minority is None else minority(x, exits)
         y = ((n, mino, not det, n >= n0 and set(meas) == set(cur), key[2], key[3], key[4]),
              plate, meas, sl, dh)
         if best is None or y[0] < best[0]:
@@ -1842,8 +1882,8 @@ def design_plates_measured(
     states those drops reach at the end of the plate before
     (:func:`_run_population`) instead of from every pose under three
     perturbations; the design is followed by the drops it chose, and it
-    stops when at most :data:`POPULATION_SLACK` of them end outside one
-    pose class.  Not with ``start``.
+    stops when at most one in :data:`POPULATION_SLACK` of them ends outside
+    one pose class.  Not with ``start``.
 
     Raises
     ------
@@ -1863,8 +1903,8 @@ def design_plates_measured(
     b = _PlateBuilder(model, limits, tol)
     if start is not None and population:
         raise ValueError("a population design starts at the first plate")
-    pop: list[Any] = []  # the population's checkpoints at the end of the last plate
-    pop_exits: list[int] = []  # and the states they are in
+    # the population's runs down the last plate: their states and checkpoints
+    pop_runs = PopulationRuns([], [], [])
     if start is not None:
         b.plates = [{"slope": p.slope, "heading": p.heading, "fences": list(p.fences),
                      "landing_margin": p.landing_margin, "travel": p.travel}
@@ -1883,10 +1923,10 @@ def design_plates_measured(
             if got1 is None:
                 raise NoDesignExists(f"no plate design found for {part.name!r}: the part sticks "
                                      "on or falls off the first plate in MuJoCo")
-            pop_exits, pop = got1
+            pop_runs = got1
             _log.debug("plate 1: model %d poses %s, the population's %s", n_classes(
-                classes, b.current), b.current, _by_count(pop_exits, classes))
-            _commit_population(b, pop_exits, classes)
+                classes, b.current), b.current, _by_count(got1.exits, classes, got1.in_pose()))
+            _commit_population(b, got1, classes)
         else:
             rng = np.random.default_rng(0)
             starts = [_random_rotation(rng) for _ in range(FIRST_PLATE_DROPS)]
@@ -1974,10 +2014,11 @@ def design_plates_measured(
         visited |= {tuple(p.fences[-1].possible or ()) for p in start[0]}
     def done() -> bool:
         if population:
-            return _minority(pop_exits, classes) <= POPULATION_SLACK
+            n = len(pop_runs.exits)
+            return _minority(pop_runs.exits, classes, pop_runs.in_pose()) <= n // POPULATION_SLACK
         return n_classes(classes, b.current) <= 1
 
-    ran_pop: dict[int, tuple[list[int], list[Any]]] = {}
+    ran_pop: dict[int, PopulationRuns] = {}
     while not done():
         if len(b.plates) >= max_plates:
             ho.save()
@@ -1995,13 +2036,14 @@ def design_plates_measured(
         ran: list[tuple[Any, list[int]]] = []
 
         def run(x: Any, reps: list[int] = reps, cur: tuple[int, ...] = cur,
-                ran: list[tuple[Any, list[int]]] = ran, pop: list[Any] = pop) -> Any:
+                ran: list[tuple[Any, list[int]]] = ran,
+                pop: list[Any] = pop_runs.checkpoints) -> Any:
             _key, sl, dh, plate, model_after = x
             b.plates.append(plate)
             b.current = model_after
             if population:
                 got = _run_population(model, b, limits, pop, mu, terminal_speed, ho)
-                meas = None if got is None else got[0]
+                meas = None if got is None else got.exits
                 if got is not None:
                     ran_pop[id(plate)] = got
             else:
@@ -2016,10 +2058,14 @@ def design_plates_measured(
                 ran.append((x, meas))
             return meas
 
+        def _pop_minority(x: Any, exits: list[int]) -> int:
+            r = ran_pop[id(x[3])]
+            return _minority(r.exits, classes, r.in_pose())
+
         n_run = MAX_CONFIRMED if population else max(MAX_CONFIRMED, CONFIRM_POSES // len(reps))
         n_pert = 1 if population else N_PERTURBATIONS
         best = choose_measured(screened[:n_run], run, classes, cur, n_pert,
-                               minority=bool(population))
+                               minority=_pop_minority if population else None)
         if best is not None and best[0][0] >= n0:
             # a stall: look one plate ahead.  The hand-over chosen is kept
             # when some next plate's screening reduces its exits (and no
@@ -2048,8 +2094,8 @@ def design_plates_measured(
                    len(b.plates), math.degrees(sl), math.degrees(dh), len(plate["fences"]),
                    plate_length(model, plate["fences"], float(plate["travel"])), meas)
         if population:
-            pop_exits, pop = ran_pop[id(plate)]
-            _commit_population(b, pop_exits, classes)
+            pop_runs = ran_pop[id(plate)]
+            _commit_population(b, pop_runs, classes)
         else:
             _commit_measured(b, meas)
         visited.add(meas)

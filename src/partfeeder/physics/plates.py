@@ -61,6 +61,11 @@ __all__ = ["UNIT_TO_M", "PlateScene", "plate_scene_xml", "drop_once", "run_drops
 TIP_FRICTION = 0.05
 
 #: metres per unit of the part file
+#: a drop succeeds when its pose at the last plate's lower edge is within
+#: this angle (radians, :func:`pose_error`) of the predicted one
+MAX_POSE_ERROR = 0.25
+
+
 UNIT_TO_M = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "in": 0.0254, "um": 1e-6}
 
 
@@ -362,7 +367,7 @@ class Drop:
 
 
 def drop_once(scene: PlateScene, rotation: NDArray[np.float64], *, terminal_speed: float = 0.3,
-              max_time: float = 30.0, max_error: float = 0.25, record_every: int = 100,
+              max_time: float = 30.0, max_error: float = MAX_POSE_ERROR, record_every: int = 100,
               model: Any = None) -> Drop:
     """Drop the part with the given initial rotation (part to world) onto the
     first plate, upstream of its first fence, and follow it down.
@@ -493,7 +498,7 @@ def run_drops(
     mu_plate: float = 0.1,
     terminal_speed: float = 0.3,
     max_time: float | None = None,
-    max_error: float = 0.25,
+    max_error: float = MAX_POSE_ERROR,
     apron: float = 0.0,
     rotations: list[NDArray[np.float64] | None] | None = None,
 ) -> Any:
