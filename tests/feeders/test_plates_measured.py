@@ -14,6 +14,7 @@ from partfeeder.errors import NoDesignExists
 from partfeeder.feeders import plates as fp
 from partfeeder.geometry.polyhedron import box, prism
 from partfeeder.mechanics.push3d import JawModel
+from partfeeder.physics.plates import _rot
 from partfeeder.tolerance import DEFAULT_TOLERANCE
 
 
@@ -320,3 +321,28 @@ def test_the_loop_never_runs_for_a_recommended_design_or_without_a_way_on() -> N
                                         *results[d.final_state]),
         lambda d, st: relabelled, classes)
     assert best is relabelled and data["physics"]["successes"] == 48
+
+
+def test_population_runs_are_labelled_by_the_nearest_pose() -> None:
+    """A drop at a plate's edge is labelled by the state whose pose is
+    nearest its own (up to the part's symmetry), with that pose error; a
+    roll the last fence did not finish stays visibly off its state."""
+    from partfeeder.physics.plates import MAX_POSE_ERROR
+
+    model = JawModel(box(40.0, 20.0, 10.0), DEFAULT_TOLERANCE)
+    classes = fp.pose_classes(model)
+    F = fp.plate_frame(math.radians(30.0), math.radians(45.0))
+    side = "right"
+    T = F @ fp.rot_z(fp._beta_exit(side))
+    for t in range(len(model.states)):
+        R = T @ model.rotation(t)
+        runs = fp._population_runs(model, [R], [object()], F, side)
+        assert runs is not None
+        assert classes[runs.exits[0]] == classes[t] and runs.errors[0] < 1e-6
+        assert runs.in_pose() == runs.exits
+        # turned 30° about the plate normal: labelled, but not in its pose
+        off = fp._population_runs(model, [_rot(F[:, 2], math.radians(30.0)) @ R],
+                                  [object()], F, side)
+        assert off is not None and off.errors[0] > MAX_POSE_ERROR and off.in_pose() == []
+    # a run that did not get to the edge: no result
+    assert fp._population_runs(model, [None], [object()], F, side) is None

@@ -118,3 +118,20 @@ def test_pose_error_is_up_to_the_parts_own_symmetry() -> None:
     small = rotation_about([0.3, -0.2, 1.0], math.radians(5.0))
     e = pose_error(np.eye(3), small, hw)
     assert math.radians(1.0) < e <= math.radians(5.0) + 1e-9
+
+
+@pytest.mark.slow
+def test_a_population_design_of_a_box_feeds_it_in_mujoco() -> None:
+    """The default design: every plate chosen by where seeded drops go.  The
+    box's plates record the states their drops leave them in, the design
+    predicts the most frequent pose, plates keep to the length limit, and
+    other drops (the check's seed) end in the predicted pose."""
+    b = box(40.0, 20.0, 10.0)
+    design, data = fp.physical_design(b, fp.PlateLimits(), drops=10, cache=False,
+                                      population=10, require=False)
+    assert design.method == "measured-handover"
+    plates = data["plates"]
+    assert all(p["measured_states"] for p in plates)
+    assert design.final_state == plates[-1]["measured_states"][0]
+    assert max(p["length"] for p in plates) <= fp.MAX_PLATE_LENGTH * data["part_diameter"]
+    assert data["physics"]["successes"] >= 9, data["physics"]["notes"]

@@ -2051,9 +2051,10 @@ def design_plates_measured(
             b.plates.pop()
             b.current = cur
             ho.save()
-            _log.debug("  measured slope %.0f turn %.0f, %d fences: model %s, MuJoCo %s",
+            _log.debug("  measured slope %.0f turn %.0f, %d fences: model %s, MuJoCo %s%s",
                        math.degrees(sl), math.degrees(dh), len(plate["fences"]), model_after,
-                       meas)
+                       meas, "" if id(plate) not in ran_pop else
+                       f" ({len(ran_pop[id(plate)].in_pose())} in their state's pose)")
             if meas is not None:
                 ran.append((x, meas))
             return meas
