@@ -2014,14 +2014,30 @@ def design_plates_measured(
         visited |= {tuple(p.fences[-1].possible or ()) for p in start[0]}
     def done() -> bool:
         if population:
-            n = len(pop_runs.exits)
-            return _minority(pop_runs.exits, classes, pop_runs.in_pose()) <= n // POPULATION_SLACK
+            k, n = in_main_pose()
+            return n - k <= n // POPULATION_SLACK
         return n_classes(classes, b.current) <= 1
+
+    def in_main_pose() -> tuple[int, int]:
+        """The population's drops in its most frequent pose, and its size."""
+        n = len(pop_runs.exits)
+        return n - _minority(pop_runs.exits, classes, pop_runs.in_pose()), n
+
+    from partfeeder.physics.plates import REQUIRED_RATE
 
     ran_pop: dict[int, PopulationRuns] = {}
     while not done():
         if len(b.plates) >= max_plates:
             ho.save()
+            if population:
+                k, n = in_main_pose()
+                if k >= REQUIRED_RATE * n:
+                    # short of the stop rule but enough for the check of
+                    # physical_design to judge on other drops
+                    break
+                raise NoDesignExists(
+                    f"no plate design found for {part.name!r} within {max_plates} plates: "
+                    f"{k} of the {n} drops that chose the plates end in one pose")
             raise NoDesignExists(
                 f"no plate design found for {part.name!r} within {max_plates} plates: "
                 f"{n_classes(classes, b.current)} poses remain after the measured hand-overs")
@@ -2067,7 +2083,15 @@ def design_plates_measured(
         n_pert = 1 if population else N_PERTURBATIONS
         best = choose_measured(screened[:n_run], run, classes, cur, n_pert,
                                minority=_pop_minority if population else None)
-        if best is not None and best[0][0] >= n0:
+        # a population's drops also progress when fewer end outside the main pose
+        k0, size = in_main_pose()
+        m0 = size - k0 if population else 0
+
+        def stalled(best: Any, n0: int = n0, m0: int = m0) -> bool:
+            return best is not None and best[0][0] >= n0 and not (
+                population and best[0][0] == n0 and best[0][1] < m0)
+
+        if stalled(best):
             # a stall: look one plate ahead.  The hand-over chosen is kept
             # when some next plate's screening reduces its exits (and no
             # earlier plate left them: that would cycle); else the
@@ -2082,7 +2106,11 @@ def design_plates_measured(
                                 visited=frozenset(visited | {best[2]}))
                 if la is not None:
                     best = la
-        stalls += best is not None and best[0][0] >= n0
+        stalls += stalled(best)
+        if population and (best is None or stalls > 2):
+            k, n = in_main_pose()
+            if k >= REQUIRED_RATE * n:
+                break  # as at the plate limit
         if best is None or stalls > 2:
             ho.save()
             raise NoDesignExists(
@@ -2116,6 +2144,12 @@ MEASURED_MODEL = (
     "landing, settling) and the next plate's fences measured in MuJoCo from every possible "
     "pose under three perturbations, the whole cascade then dropped through in MuJoCo from "
     "random orientations"
+)
+POPULATION_MODEL = (
+    "cascade of tilted plates with fences: fences by spec 5.4's frictionless planar push, "
+    "each plate chosen by running it in MuJoCo (hand-over from the plate before and its "
+    "fences) from the states seeded random drops reach at the end of the plate before; the "
+    "whole cascade then dropped through in MuJoCo from other random orientations"
 )
 
 
@@ -2216,12 +2250,15 @@ def physical_design(
     mesh_file: str | None = None,
     cache: bool = True,
     require: bool = True,
-    population: int = 0,
+    population: int = POPULATION,
 ) -> tuple[PlateDesign, dict[str, Any]]:
     """The design the ``plates`` command prints when MuJoCo is installed:
     :func:`design_plates_measured` with ``mu_plate`` (the limits' friction is
-    raised to it), its JSON, and ``drops`` seeded MuJoCo drops through the
-    laid-out cascade (``physics``: rate and Wilson interval).
+    raised to it) and ``population`` (default :data:`POPULATION` seeded drops
+    choose the plates; 0: every pose under three perturbations, then the
+    loop of :func:`close_loop`), its JSON, and ``drops`` seeded MuJoCo drops
+    (``seed``) through the laid-out cascade (``physics``: rate and Wilson
+    interval).
 
     Raises
     ------
@@ -2242,7 +2279,7 @@ def physical_design(
         design = design_plates_measured(part, limits, mu_plate=mu_plate,
                                         cache_file=handover_cache_file(part) if cache else None,
                                         population=population)
-        model_text = MEASURED_MODEL
+        model_text = POPULATION_MODEL if population else MEASURED_MODEL
     except NoDesignExists as exc:
         # no measured design: check spec 5.4's design in MuJoCo instead, so
         # that the refusal states a measured rate
