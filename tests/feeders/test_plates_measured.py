@@ -112,8 +112,10 @@ def test_a_population_candidate_is_ranked_by_the_drops_outside_its_main_pose() -
     assert fp._minority(measured["B"], classes) == 1
     assert fp._minority(measured["A"], classes) == 15
     assert fp._minority([], classes) == 0
-    # 20 drops nearest state 2 but only 5 of them in its pose: state 3's 10 lead
-    runs = fp.PopulationRuns(measured["C"], [1.0] * 15 + [0.0] * 15, [None] * 30)
+    # 20 drops nearest state 2, 10 nearest state 3; the main physical pose
+    # holds 5 of the first and all 10 of the others
+    runs = fp.PopulationRuns(measured["C"], [1.0] * 15 + [0.0] * 15, [None] * 30,
+                             main=list(range(15, 30)))
     assert runs.in_pose() == [2] * 5 + [3] * 10
     assert fp._minority(runs.exits, classes, runs.in_pose()) == 20
     assert fp._by_count(runs.exits, classes, runs.in_pose()) == (3, 2)
@@ -340,9 +342,27 @@ def test_population_runs_are_labelled_by_the_nearest_pose() -> None:
         assert runs is not None
         assert classes[runs.exits[0]] == classes[t] and runs.errors[0] < 1e-6
         assert runs.in_pose() == runs.exits
-        # turned 30° about the plate normal: labelled, but not in its pose
+        # turned 30° about the plate normal: labelled, but far from its state
         off = fp._population_runs(model, [_rot(F[:, 2], math.radians(30.0)) @ R],
                                   [object()], F, side)
-        assert off is not None and off.errors[0] > MAX_POSE_ERROR and off.in_pose() == []
+        assert off is not None and off.errors[0] > MAX_POSE_ERROR
     # a run that did not get to the edge: no result
     assert fp._population_runs(model, [None], [object()], F, side) is None
+    # the main pose is the physical one most drops share, state or not: two
+    # drops 1° apart and 30° off state 0, one drop in state 0
+    R0 = T @ model.rotation(0)
+    tilt = [_rot(F[:, 2], math.radians(a)) @ R0 for a in (30.0, 31.0, 0.0)]
+    runs = fp._population_runs(model, tilt, [object()] * 3, F, side)
+    assert runs is not None and runs.main == [0, 1]
+    hull = np.asarray(model.part.hull_vertices) - model.part.center_of_mass
+    from partfeeder.physics.plates import pose_error
+
+    assert pose_error(runs.pose, runs.rotations[0], hull) < math.radians(1.5)
+    import dataclasses
+
+    from partfeeder.physics.plates import Checkpoint
+
+    ck = Checkpoint(np.eye(3), np.ones(3), np.zeros(3), np.zeros(3))
+    back = fp.PopulationRuns.from_json(dataclasses.replace(runs, checkpoints=[ck] * 3).to_json())
+    assert back.main == [0, 1] and np.allclose(back.pose, runs.pose)
+    assert back.checkpoints[2].to_list() == ck.to_list()

@@ -238,11 +238,23 @@ class PlateDesign(FinalPose3D):
     #: idealised hand-over of spec 5.4)
     mu_plate: float | None = None
     handover_runs: int = 0
+    #: a population design: the part's measured main pose after the last
+    #: fence (jaw frame), the prediction the drops are judged by (``None``:
+    #: the final state's pose)
+    final_pose: NDArray[np.float64] | None = field(default=None, repr=False)
 
     @property
     def final_state(self) -> int:  # type: ignore[override]
         last = self.plates[-1].fences[-1]
         return (last.measured or last.possible)[0]
+
+    @property
+    def final_rotation(self) -> NDArray[np.float64]:
+        """Orientation of the part in the last fence's jaw frame: the
+        measured main pose of a population design, else the final state's."""
+        if self.final_pose is not None:
+            return np.asarray(self.final_pose, dtype=np.float64)
+        return self.model.rotation(self.final_state)
 
     @property
     def n_fences(self) -> int:
@@ -998,6 +1010,9 @@ def plate_design_json(
             "final_face": m.faces.index(f),
             "final_roll": m.states[design.final_state].sigma,
             "final_orientation_world": quaternion_from_matrix(T @ design.final_rotation),
+            # how far the predicted pose is from the final state's (a
+            # population design predicts the pose its drops measured)
+            "final_pose_error": _pose_gap(design),
             "oriented_up_to": "part symmetry"
             if design.up_to == "pose"
             else f"{q}-fold symmetry of the final facet's projection",
@@ -1026,6 +1041,18 @@ def plate_design_json(
         }
     )
     return d
+
+
+def _pose_gap(design: PlateDesign) -> float:
+    """Radians between the design's final rotation and its final state's
+    pose, up to the part's symmetry (0 unless measured)."""
+    if design.final_pose is None:
+        return 0.0
+    from partfeeder.physics.plates import pose_error
+
+    m = design.model
+    hull = np.asarray(m.part.hull_vertices) - np.asarray(m.part.center_of_mass)
+    return float(pose_error(design.final_rotation, m.rotation(design.final_state), hull))
 
 
 def _plates_from_json(data: dict[str, Any]) -> list[PlateSpec]:
@@ -1450,7 +1477,7 @@ def _population_key(b: _PlateBuilder, pop: Sequence[Any], mu: float,
 
     h = hashlib.sha256(_segment_key(b, [], mu, terminal_speed).encode())
     h.update(np.round(np.asarray([c.to_list() for c in pop]), 7).tobytes())
-    return "pop2-" + h.hexdigest()[:24]
+    return "pop3-" + h.hexdigest()[:24]
 
 
 def _run_population(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
@@ -1486,34 +1513,65 @@ def _run_population(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
 
 @dataclass(frozen=True)
 class PopulationRuns:
-    """Where a plate leaves the drops of a population design: per drop the
-    model state whose pose is nearest the part's at the plate's lower edge
-    (``exits``; the last fence's jaw frame, up to the part's symmetry:
-    :func:`partfeeder.physics.plates.pose_error`), that pose error
-    (``errors``, radians) and the drop's checkpoint near the edge
-    (``checkpoints``, where a run down the next plate starts)."""
+    """Where a plate leaves the drops of a population design.
+
+    Per drop: the model state whose pose is nearest the part's at the
+    plate's lower edge (``exits``; the last fence's jaw frame, up to the
+    part's symmetry: :func:`partfeeder.physics.plates.pose_error`), that
+    pose error (``errors``, radians), the part's rotation there
+    (``rotations``, jaw frame) and the drop's checkpoint near the edge
+    (``checkpoints``, where a run down the next plate starts).  ``main``:
+    the drops in the most frequent physical pose (within
+    :data:`partfeeder.physics.plates.MAX_POSE_ERROR` of ``pose``, the
+    rotation of the drop with the most others within half of that), which
+    need not be a model state's: a part may rest on a facet the model calls
+    unstable, or short of the fence's stable roll."""
 
     exits: list[int]
     errors: list[float]
     checkpoints: list[Any]
+    rotations: list[NDArray[np.float64]] = field(default_factory=list)
+    main: list[int] = field(default_factory=list)
+    pose: NDArray[np.float64] | None = None
 
     def to_json(self) -> dict[str, Any]:
         return {"exits": self.exits, "errors": self.errors,
-                "checkpoints": [c.to_list() for c in self.checkpoints]}
+                "checkpoints": [c.to_list() for c in self.checkpoints],
+                "rotations": [np.asarray(R).ravel().tolist() for R in self.rotations],
+                "main": self.main,
+                "pose": None if self.pose is None else np.asarray(self.pose).ravel().tolist()}
 
     @classmethod
     def from_json(cls, d: dict[str, Any]) -> PopulationRuns:
         from partfeeder.physics.plates import Checkpoint
 
         return cls(list(d["exits"]), list(d["errors"]),
-                   [Checkpoint.from_list(c) for c in d["checkpoints"]])
+                   [Checkpoint.from_list(c) for c in d["checkpoints"]],
+                   [np.asarray(R, dtype=np.float64).reshape(3, 3) for R in d["rotations"]],
+                   list(d["main"]),
+                   None if d["pose"] is None else np.asarray(d["pose"]).reshape(3, 3))
 
     def in_pose(self) -> list[int]:
-        """The exits of the drops within the success tolerance of their
-        state's pose (:data:`partfeeder.physics.plates.MAX_POSE_ERROR`)."""
-        from partfeeder.physics.plates import MAX_POSE_ERROR
+        """The exits of the drops in the main pose."""
+        return [self.exits[i] for i in self.main]
 
-        return [t for t, e in zip(self.exits, self.errors, strict=True) if e <= MAX_POSE_ERROR]
+
+def main_pose(rotations: Sequence[NDArray[np.float64]], hull: NDArray[np.float64]
+              ) -> tuple[list[int], NDArray[np.float64] | None]:
+    """The most frequent pose of ``rotations`` (up to the part's symmetry):
+    the rotation with the most others within half the success tolerance,
+    and the indices of those within the tolerance of it."""
+    from partfeeder.physics.plates import MAX_POSE_ERROR, pose_error
+
+    n = len(rotations)
+    if n == 0:
+        return [], None
+    E = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i + 1, n):
+            E[i, j] = E[j, i] = pose_error(rotations[i], rotations[j], hull)
+    c = int(np.argmax((E <= 0.5 * MAX_POSE_ERROR).sum(axis=1)))
+    return [i for i in range(n) if E[c, i] <= MAX_POSE_ERROR], np.asarray(rotations[c])
 
 
 def _population_runs(model: JawModel, rots: Sequence[NDArray[np.float64] | None],
@@ -1522,7 +1580,8 @@ def _population_runs(model: JawModel, rots: Sequence[NDArray[np.float64] | None]
     """Each run's nearest model state at the lower edge of the plate with
     frame ``F`` whose last fence is on ``side`` (the part's rotation in that
     fence's jaw frame against every state's, up to its symmetry), the pose
-    error and its checkpoint; ``None`` when a run did not get there."""
+    error, the rotation, its checkpoint, and the main pose; ``None`` when a
+    run did not get there."""
     from partfeeder.physics.plates import pose_error
 
     if any(R is None for R in rots) or any(c is None for c in cks) or len(cks) != len(rots):
@@ -1531,6 +1590,7 @@ def _population_runs(model: JawModel, rots: Sequence[NDArray[np.float64] | None]
     poses = [model.rotation(t) for t in range(len(model.states))]
     exits: list[int] = []
     errors: list[float] = []
+    jaw: list[NDArray[np.float64]] = []
     for R in rots:
         assert R is not None
         Rj = rot_z(-_beta_exit(side)) @ F.T @ R
@@ -1538,7 +1598,9 @@ def _population_runs(model: JawModel, rots: Sequence[NDArray[np.float64] | None]
         t = int(np.argmin(e))
         exits.append(t)
         errors.append(float(e[t]))
-    return PopulationRuns(exits, errors, list(cks))
+        jaw.append(Rj)
+    main, pose = main_pose(jaw, hull)
+    return PopulationRuns(exits, errors, list(cks), jaw, main, pose)
 
 
 def _part_data(model: JawModel, lays: list[dict[str, Any]]) -> dict[str, Any]:
@@ -1587,7 +1649,7 @@ def _first_population(model: JawModel, b: _PlateBuilder, limits: PlateLimits, n:
     from partfeeder.physics.plates import plate_exits
 
     p = b.plates[0]
-    key = "pop1b-" + hashlib.sha256(json.dumps(
+    key = "pop1c-" + hashlib.sha256(json.dumps(
         [round(float(p["slope"]), 9), [[f.side, round(float(f.angle), 9), list(f.possible or ())]
                                        for f in p["fences"]],
          n, POPULATION_SEED, round(mu, 9), round(terminal_speed, 9),
@@ -2135,7 +2197,8 @@ def design_plates_measured(
         for p in b.plates
     )
     return PlateDesign(model, specs, "pose", limits, classes, "measured-handover",
-                       mu_plate=mu, handover_runs=ho.runs)
+                       mu_plate=mu, handover_runs=ho.runs,
+                       final_pose=pop_runs.pose if population else None)
 
 
 MEASURED_MODEL = (
