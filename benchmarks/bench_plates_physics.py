@@ -3,8 +3,10 @@
 Seeded, deterministic (MuJoCo 4.0.1).  For each part: the design the
 ``plates`` command prints with MuJoCo installed
 (:func:`partfeeder.feeders.plates.physical_design`: fences chosen in the exact
-model, every hand-over and every plate as laid out run in MuJoCo; the spec 5.4
-design when no measured one is found), then ``--drops`` seeded drops from
+model, every candidate plate run in MuJoCo, hand-over and fences as laid
+out, from the states ``--population`` seeded drops reach (default 30; 0:
+from every pose under three perturbations); the spec 5.4 design when no
+measured one is found), then ``--drops`` seeded drops from
 uniformly random orientations through the laid-out cascade with plate
 friction 0.1.  Prints one row per part: method, plates, fences, longest plate
 and the cascade's height (top of the first plate to the last tip) in part
@@ -16,7 +18,7 @@ Columns: ``L max/D`` the longest plate, ``H/D`` the cascade's height (top of
 the first plate to the end of the last tip) and ``H/plate`` that height per
 plate, all in part diameters; ``success`` the drops ending in the predicted
 pose (up to the part's symmetry) with the 95% Wilson interval.  Each part's
-row is written to ``--out`` (``<part>.json``) as soon as it is measured, and
+row is written to ``--out`` (``<part>-d<drops>-s<seed>[-p<population>].json``) as soon as it is measured, and
 parts already there are printed from their file, not re-run, so a run cut
 off by a time limit resumes where it stopped.
 
@@ -114,11 +116,16 @@ def main() -> None:
     ap.add_argument("--parts", default="wedge,box,L-prism,hull-0,hull-1,hull-2")
     ap.add_argument("--cache", default=None, help="hand-over cache directory")
     ap.add_argument("--out", default=None, help="directory of per-part result files (resume)")
-    ap.add_argument("--population", type=int, default=0,
-                    help="design from this many seeded drops (0: from poses under perturbations)")
+    ap.add_argument("--population", type=int, default=None,
+                    help="seeded drops that choose the plates (default: the plates command's, "
+                    "feeders.plates.POPULATION; 0: every pose under three perturbations)")
     ap.add_argument("--log", default=None,
                     help="write the design's debug log (per plate and per drop check) here")
     a = ap.parse_args()
+    if a.population is None:
+        from partfeeder.feeders.plates import POPULATION
+
+        a.population = POPULATION
     if a.log:
         import logging
 
