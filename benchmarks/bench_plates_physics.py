@@ -18,9 +18,9 @@ Columns: ``L max/D`` the longest plate, ``H/D`` the cascade's height (top of
 the first plate to the end of the last tip) and ``H/plate`` that height per
 plate, all in part diameters; ``success`` the drops ending in the predicted
 pose (up to the part's symmetry) with the 95% Wilson interval.  Each part's
-row is written to ``--out`` (``<part>-d<drops>-s<seed>[-p<population>].json``) as soon as it is measured, and
-parts already there are printed from their file, not re-run, so a run cut
-off by a time limit resumes where it stopped.
+row is written to ``--out`` (``<part>-d<drops>-s<seed>[-p<population>].json``)
+as soon as it is measured, and parts already there are printed from their
+file, not re-run, so a run cut off by a time limit resumes where it stopped.
 
     python benchmarks/bench_plates_physics.py --drops 50 --out /tmp/plates-bench
     python benchmarks/bench_plates_physics.py --parts wedge,box --drops 20
