@@ -4,7 +4,7 @@ Seeded, deterministic (MuJoCo 4.0.1).  For each part: the design the
 ``plates`` command prints with MuJoCo installed
 (:func:`partfeeder.feeders.plates.physical_design`: fences chosen in the exact
 model, every candidate plate run in MuJoCo, hand-over and fences as laid
-out, from the states ``--population`` seeded drops reach (default 30; 0:
+out, from the states ``--population`` seeded drops reach (default 60; 0:
 from every pose under three perturbations); the spec 5.4 design when no
 measured one is found), then ``--drops`` seeded drops from
 uniformly random orientations through the laid-out cascade with plate

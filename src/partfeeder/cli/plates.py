@@ -224,7 +224,7 @@ def register(app: typer.Typer) -> None:
             help="Seeded MuJoCo drops of the check (at least 10).")] = 30,
         population: Annotated[int | None, typer.Option(
             help="Seeded MuJoCo drops that choose the plates: every candidate plate is run "
-            "from the states they reach (at least 10; default 30). 0: from every pose under "
+            "from the states they reach (at least 10; default 60). 0: from every pose under "
             "three perturbations.")] = None,
     ) -> None:
         """Plate-and-fence design for a polyhedral part (spec 5.4)."""

@@ -37,7 +37,7 @@ class PlateOptions(FeedRateOptions):
                        ">= 10).")
     population: int | None = Field(None, description="Seeded MuJoCo drops that choose the "
                                    "plates: every candidate plate is run from the states they "
-                                   "reach (a count, >= 10; default 30); 0: from every pose "
+                                   "reach (a count, >= 10; default 60); 0: from every pose "
                                    "under three perturbations (docs/plates.md).")
 
     @field_validator("trials")

@@ -1459,7 +1459,7 @@ def _run_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
 #: seeded random drops that drive a population design (docs/plates.md,
 #: "Physics before printing", step 3): every plate is run from the states
 #: these drops reach at the end of the plate before
-POPULATION = 30
+POPULATION = 60
 #: seed of the population's drops; the check drops of
 #: :func:`physical_design` use the command's ``--seed`` (0 by default), so
 #: the design is judged on drops that did not choose it
