@@ -49,7 +49,8 @@ def demo_section(out: Path):  # type: ignore[no-untyped-def]
         "this design is the idealised model's, not one to build: `partfeeder plates "
         "src/partfeeder/data/example_wedge.json` (with MuJoCo) designs with hand-overs "
         "measured in MuJoCo and drops the part through before printing (docs/plates.md: "
-        "47-48/50 drops for this wedge, plates at most 19.6 D long)",
+        "every plate chosen by 60 seeded drops; 50/50 other drops for this wedge, 8 plates "
+        "at most 20.0 D long)",
     ]
     return Section(
         "Polyhedral parts: two-plane jaw and plates with fences (spec ch. 5)",
