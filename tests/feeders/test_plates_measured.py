@@ -346,11 +346,17 @@ def test_population_runs_are_labelled_by_the_nearest_pose() -> None:
         off = fp._population_runs(model, [_rot(F[:, 2], math.radians(30.0)) @ R],
                                   [object()], F, side)
         assert off is not None and off.errors[0] > MAX_POSE_ERROR
-    # a run that did not get to the edge: no result
+    # a run that did not get to the edge is lost: one in 30 may be
+    R0 = T @ model.rotation(0)
     assert fp._population_runs(model, [None], [object()], F, side) is None
+    got = fp._population_runs(model, [None] + [R0] * 29, [object()] * 30, F, side)
+    assert got is not None and got.lost == 1 and len(got.exits) == 29
+    assert fp._population_runs(model, [None] + [R0] * 29, [object()] * 30, F, side,
+                               lost=1, size=31) is None  # two of 31
+    assert fp._population_runs(model, [None, None] + [R0] * 58, [object()] * 60, F,
+                               side).lost == 2
     # the main pose is the physical one most drops share, state or not: two
     # drops 1° apart and 30° off state 0, one drop in state 0
-    R0 = T @ model.rotation(0)
     tilt = [_rot(F[:, 2], math.radians(a)) @ R0 for a in (30.0, 31.0, 0.0)]
     runs = fp._population_runs(model, tilt, [object()] * 3, F, side)
     assert runs is not None and runs.main == [0, 1]

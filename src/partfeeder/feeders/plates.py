@@ -1482,17 +1482,18 @@ def _population_key(b: _PlateBuilder, pop: Sequence[Any], mu: float,
 
 def _run_population(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
                     pop: Sequence[Any], mu: float, terminal_speed: float,
-                    ho: HandoverModel | None = None) -> PopulationRuns | None:
+                    ho: HandoverModel | None = None, lost: int = 0) -> PopulationRuns | None:
     """Run the last hand-over and the new (last) plate of ``b`` in MuJoCo, as
     the cascade lays them out, from each drop's checkpoint on the plate
     before (:class:`partfeeder.physics.plates.Checkpoint`): where the new
-    plate leaves each drop (``None`` when a run sticks or falls off).
-    Cached in ``ho.segments``."""
+    plate leaves each drop (``lost`` drops were lost before; ``None`` when
+    more runs stick or fall off than :func:`_loss_limit` allows).  Cached in
+    ``ho.segments`` (a rejected candidate is run again)."""
     from partfeeder.physics.plates import segment_exits
 
-    key = _population_key(b, pop, mu, terminal_speed)
-    if ho is not None and isinstance(hit := ho.segments.get(key, 0), dict | None):
-        return None if hit is None else PopulationRuns.from_json(hit)
+    key = _population_key(b, pop, mu, terminal_speed) + (f"-lost{lost}" if lost else "")
+    if ho is not None and (hit := ho.segments.get(key)) is not None:
+        return PopulationRuns.from_json(hit)
     tmp = PlateDesign(model, b.specs(), "pose", limits, np.zeros(1, dtype=np.int64),
                       "measured-handover")
     lays = _layout(tmp)[-2:]
@@ -1503,8 +1504,9 @@ def _run_population(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
     side = b.last_side
     cks: list[Any] = []
     rots = segment_exits(data, [c.start(Fp, Op) for c in pop], mu_plate=mu,
-                         terminal_speed=terminal_speed, checkpoints=cks, all_or_none=True)
-    got = _population_runs(model, rots, cks, Fn, side)
+                         terminal_speed=terminal_speed, checkpoints=cks,
+                         max_failures=_loss_limit(len(pop) + lost))
+    got = _population_runs(model, rots, cks, Fn, side, lost, len(pop) + lost)
     if ho is not None:
         ho.runs += len(pop)
         ho.segments[key] = None if got is None else got.to_json()
@@ -1533,13 +1535,16 @@ class PopulationRuns:
     rotations: list[NDArray[np.float64]] = field(default_factory=list)
     main: list[int] = field(default_factory=list)
     pose: NDArray[np.float64] | None = None
+    #: drops lost on the way (stuck or fallen off, this plate or earlier)
+    lost: int = 0
 
     def to_json(self) -> dict[str, Any]:
         return {"exits": self.exits, "errors": self.errors,
                 "checkpoints": [c.to_list() for c in self.checkpoints],
                 "rotations": [np.asarray(R).ravel().tolist() for R in self.rotations],
                 "main": self.main,
-                "pose": None if self.pose is None else np.asarray(self.pose).ravel().tolist()}
+                "pose": None if self.pose is None else np.asarray(self.pose).ravel().tolist(),
+                "lost": self.lost}
 
     @classmethod
     def from_json(cls, d: dict[str, Any]) -> PopulationRuns:
@@ -1549,7 +1554,8 @@ class PopulationRuns:
                    [Checkpoint.from_list(c) for c in d["checkpoints"]],
                    [np.asarray(R, dtype=np.float64).reshape(3, 3) for R in d["rotations"]],
                    list(d["main"]),
-                   None if d["pose"] is None else np.asarray(d["pose"]).reshape(3, 3))
+                   None if d["pose"] is None else np.asarray(d["pose"]).reshape(3, 3),
+                   int(d.get("lost", 0)))
 
     def in_pose(self) -> list[int]:
         """The exits of the drops in the main pose."""
@@ -1574,18 +1580,31 @@ def main_pose(rotations: Sequence[NDArray[np.float64]], hull: NDArray[np.float64
     return [i for i in range(n) if E[c, i] <= MAX_POSE_ERROR], np.asarray(rotations[c])
 
 
+def _loss_limit(size: int) -> int:
+    """How many of a population of ``size`` drops may be lost (stuck or
+    fallen off) in all: those allowed outside the main pose."""
+    return size // POPULATION_SLACK
+
+
 def _population_runs(model: JawModel, rots: Sequence[NDArray[np.float64] | None],
-                     cks: Sequence[Any], F: NDArray[np.float64], side: str
-                     ) -> PopulationRuns | None:
+                     cks: Sequence[Any], F: NDArray[np.float64], side: str,
+                     lost: int = 0, size: int | None = None) -> PopulationRuns | None:
     """Each run's nearest model state at the lower edge of the plate with
     frame ``F`` whose last fence is on ``side`` (the part's rotation in that
     fence's jaw frame against every state's, up to its symmetry), the pose
-    error, the rotation, its checkpoint, and the main pose; ``None`` when a
-    run did not get there."""
+    error, the rotation, its checkpoint, and the main pose.  Runs that did
+    not get there are lost (``lost`` before this plate, of ``size`` drops);
+    ``None`` when more are lost than :func:`_loss_limit` allows."""
     from partfeeder.physics.plates import pose_error
 
-    if any(R is None for R in rots) or any(c is None for c in cks) or len(cks) != len(rots):
+    size = len(rots) + lost if size is None else size
+    ok = [i for i, (R, c) in enumerate(zip(rots, cks, strict=False))
+          if R is not None and c is not None]
+    lost += size - lost - len(ok)
+    if lost > _loss_limit(size) or not ok:
         return None
+    rots = [rots[i] for i in ok]
+    cks = [cks[i] for i in ok]
     hull = np.asarray(model.part.hull_vertices) - np.asarray(model.part.center_of_mass)
     poses = [model.rotation(t) for t in range(len(model.states))]
     exits: list[int] = []
@@ -1600,7 +1619,7 @@ def _population_runs(model: JawModel, rots: Sequence[NDArray[np.float64] | None]
         errors.append(float(e[t]))
         jaw.append(Rj)
     main, pose = main_pose(jaw, hull)
-    return PopulationRuns(exits, errors, list(cks), jaw, main, pose)
+    return PopulationRuns(exits, errors, list(cks), jaw, main, pose, lost)
 
 
 def _part_data(model: JawModel, lays: list[dict[str, Any]]) -> dict[str, Any]:
@@ -1655,8 +1674,8 @@ def _first_population(model: JawModel, b: _PlateBuilder, limits: PlateLimits, n:
          n, POPULATION_SEED, round(mu, 9), round(terminal_speed, 9),
          [SETTLE_PUSH, FACE_RESERVE, PLATE_TIP_END, LANDING_WIDTH, APRON, TIP_RADIUS]]
     ).encode()).hexdigest()[:24]
-    if ho is not None and isinstance(hit := ho.segments.get(key, 0), dict | None):
-        return None if hit is None else PopulationRuns.from_json(hit)
+    if ho is not None and (hit := ho.segments.get(key)) is not None:
+        return PopulationRuns.from_json(hit)
     from partfeeder.physics.plates import _random_rotation
 
     tmp = PlateDesign(model, b.specs(), "pose", limits, np.zeros(1, dtype=np.int64),
@@ -1668,7 +1687,7 @@ def _first_population(model: JawModel, b: _PlateBuilder, limits: PlateLimits, n:
     cks: list[Any] = []
     rots = plate_exits(_part_data(model, [lay]), starts, mu_plate=mu,
                        terminal_speed=terminal_speed, resting=False, checkpoints=cks)
-    got = _population_runs(model, rots, cks, F, b.last_side)
+    got = _population_runs(model, rots, cks, F, b.last_side, 0, n)
     if ho is not None:
         ho.runs += n
         ho.segments[key] = None if got is None else got.to_json()
@@ -2083,7 +2102,8 @@ def design_plates_measured(
     def in_main_pose() -> tuple[int, int]:
         """The population's drops in its most frequent pose, and its size."""
         n = len(pop_runs.exits)
-        return n - _minority(pop_runs.exits, classes, pop_runs.in_pose()), n
+        k = n - _minority(pop_runs.exits, classes, pop_runs.in_pose())
+        return k, n + pop_runs.lost  # the lost drops are outside the main pose
 
     from partfeeder.physics.plates import REQUIRED_RATE
 
@@ -2115,12 +2135,12 @@ def design_plates_measured(
 
         def run(x: Any, reps: list[int] = reps, cur: tuple[int, ...] = cur,
                 ran: list[tuple[Any, list[int]]] = ran,
-                pop: list[Any] = pop_runs.checkpoints) -> Any:
+                pop: list[Any] = pop_runs.checkpoints, lost: int = pop_runs.lost) -> Any:
             _key, sl, dh, plate, model_after = x
             b.plates.append(plate)
             b.current = model_after
             if population:
-                got = _run_population(model, b, limits, pop, mu, terminal_speed, ho)
+                got = _run_population(model, b, limits, pop, mu, terminal_speed, ho, lost)
                 meas = None if got is None else got.exits
                 if got is not None:
                     ran_pop[id(plate)] = got
@@ -2139,7 +2159,7 @@ def design_plates_measured(
 
         def _pop_minority(x: Any, exits: list[int]) -> int:
             r = ran_pop[id(x[3])]
-            return _minority(r.exits, classes, r.in_pose())
+            return _minority(r.exits, classes, r.in_pose()) + r.lost
 
         n_run = MAX_CONFIRMED if population else max(MAX_CONFIRMED, CONFIRM_POSES // len(reps))
         n_pert = 1 if population else N_PERTURBATIONS

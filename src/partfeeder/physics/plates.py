@@ -1018,7 +1018,7 @@ def segment_exits(data: dict[str, Any],
                   *, mu_plate: float, terminal_speed: float = 0.3,
                   max_time: float | None = None,
                   checkpoints: list[Checkpoint | None] | None = None,
-                  all_or_none: bool = False,
+                  max_failures: int | None = None,
                   ) -> list[NDArray[np.float64] | None]:
     """Run the part from each start ``(rotation, position, velocity[,
     spin])`` (world, part units; position of the centre of mass) through the
@@ -1027,8 +1027,8 @@ def segment_exits(data: dict[str, Any],
     stuck, fell or timed out).  Used with the lower end of one plate and the
     whole next plate: one hand-over and the fences after it, as the cascade
     has them.  ``checkpoints`` as in :func:`plate_exits` (on the last
-    plate).  ``all_or_none``: stop at the first run that does not get
-    there (its ``None`` is the list's last entry).  A run whose centre of
+    plate).  ``max_failures``: stop once more runs than this did not get
+    there (the list ends with that run's ``None``).  A run whose centre of
     mass moves less than :data:`STILL_DISTANCE` diameters in
     :data:`STILL_TIME` seconds is stuck."""
     import mujoco
@@ -1087,7 +1087,7 @@ def segment_exits(data: dict[str, Any],
                 "segment run %d: no exit after %.2f s (max %.2f s), at %s", len(out), d.time,
                 max_time, where)
         out.append(res)
-        if res is None and all_or_none:
+        if max_failures is not None and sum(r is None for r in out) > max_failures:
             break
     return out
 
