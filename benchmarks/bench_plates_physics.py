@@ -45,7 +45,7 @@ def parts() -> dict[str, object]:
         "L-prism": prism([(0, 0), (50, 0), (50, 12), (12, 12), (12, 30), (0, 30)], 15.0,
                          name="L-prism-50x30x15"),
     }
-    for k in range(3):
+    for k in range(4):
         rng = np.random.default_rng(100 + k)
         x = rng.normal(size=(12, 3)) * np.array([20.0, 14.0, 9.0])
         out[f"hull-{k}"] = Polyhedron.from_mesh(x, name=f"random-hull-{k}")
@@ -113,7 +113,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--drops", type=int, default=50)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--parts", default="wedge,box,L-prism,hull-0,hull-1,hull-2")
+    ap.add_argument("--parts", default="wedge,box,L-prism,hull-0,hull-1,hull-2,hull-3")
     ap.add_argument("--cache", default=None, help="hand-over cache directory")
     ap.add_argument("--out", default=None, help="directory of per-part result files (resume)")
     ap.add_argument("--population", type=int, default=None,

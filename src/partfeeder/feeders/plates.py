@@ -242,6 +242,8 @@ class PlateDesign(FinalPose3D):
     #: fence (jaw frame), the prediction the drops are judged by (``None``:
     #: the final state's pose)
     final_pose: NDArray[np.float64] | None = field(default=None, repr=False)
+    #: how the search ended (a population design), for ``physics.notes``
+    notes: tuple[str, ...] = ()
 
     @property
     def final_state(self) -> int:  # type: ignore[override]
@@ -2105,21 +2107,18 @@ def design_plates_measured(
         k = n - _minority(pop_runs.exits, classes, pop_runs.in_pose())
         return k, n + pop_runs.lost  # the lost drops are outside the main pose
 
-    from partfeeder.physics.plates import REQUIRED_RATE
-
     ran_pop: dict[int, PopulationRuns] = {}
+    stop_note = ""
     while not done():
         if len(b.plates) >= max_plates:
             ho.save()
             if population:
+                # short of the stop rule: the check of physical_design
+                # judges it on other drops (and refuses it with that rate)
                 k, n = in_main_pose()
-                if k >= REQUIRED_RATE * n:
-                    # short of the stop rule but enough for the check of
-                    # physical_design to judge on other drops
-                    break
-                raise NoDesignExists(
-                    f"no plate design found for {part.name!r} within {max_plates} plates: "
-                    f"{k} of the {n} drops that chose the plates end in one pose")
+                stop_note = (f"the search stopped at the limit of {max_plates} plates with "
+                             f"{k} of the {n} drops that chose the plates in one pose")
+                break
             raise NoDesignExists(
                 f"no plate design found for {part.name!r} within {max_plates} plates: "
                 f"{n_classes(classes, b.current)} poses remain after the measured hand-overs")
@@ -2191,8 +2190,10 @@ def design_plates_measured(
         stalls += stalled(best)
         if population and (best is None or stalls > 2):
             k, n = in_main_pose()
-            if k >= REQUIRED_RATE * n:
-                break  # as at the plate limit
+            stop_note = (f"the search stopped after {len(b.plates)} plates (no candidate "
+                         f"plate reduced the poses) with {k} of the {n} drops that chose "
+                         "the plates in one pose")
+            break  # as at the plate limit
         if best is None or stalls > 2:
             ho.save()
             raise NoDesignExists(
@@ -2216,9 +2217,13 @@ def design_plates_measured(
                   p["landing_margin"], float(p.get("travel", 0.0)))
         for p in b.plates
     )
+    if population and not stop_note:
+        k, n = in_main_pose()
+        stop_note = f"{k} of the {n} drops that chose the plates end in the predicted pose"
     return PlateDesign(model, specs, "pose", limits, classes, "measured-handover",
                        mu_plate=mu, handover_runs=ho.runs,
-                       final_pose=pop_runs.pose if population else None)
+                       final_pose=pop_runs.pose if population else None,
+                       notes=(stop_note,) if stop_note else ())
 
 
 MEASURED_MODEL = (
@@ -2399,7 +2404,7 @@ def physical_design(
             loop_notes.append(f"the extended design re-dropped with seed {seed + 1}: "
                               f"{data['physics']['successes']}/{drops}")
         phys = data["physics"]
-    phys["notes"] = [*phys.get("notes", []), *loop_notes]
+    phys["notes"] = [*design.notes, *phys.get("notes", []), *loop_notes]
     if why:  # why no measured design was found (the spec 5.4 design was dropped)
         phys["notes"] = [f"no measured design: {why[:-2]}", *phys.get("notes", [])]
     data["model"] = model_text
