@@ -1149,7 +1149,8 @@ def resimulate_physics(data: dict[str, Any], n_random: int = 1000,
     return {
         "schema": "partfeeder/simulation@1",
         "design_schema": SCHEMA,
-        "model": f"{MEASURED_MODEL}; re-simulated: {drops} seeded MuJoCo drops "
+        "model": f"{data.get('model') or MEASURED_MODEL}; re-simulated: {drops} seeded "
+                 "MuJoCo drops "
                  f"(plate friction {mu:g}), success = predicted pose up to the part's symmetry",
         "initial_orientations": drops,
         "successes": res["successes"],
