@@ -135,3 +135,34 @@ def test_a_population_design_of_a_box_feeds_it_in_mujoco() -> None:
     assert design.final_state == plates[-1]["measured_states"][0]
     assert max(p["length"] for p in plates) <= fp.MAX_PLATE_LENGTH * data["part_diameter"]
     assert data["physics"]["successes"] >= 9, data["physics"]["notes"]
+
+
+def test_a_population_design_whose_own_drops_fall_short_is_not_recommended(monkeypatch) -> None:
+    """A population design that stopped short (its drops 85% in one pose) is
+    not recommended even when the check's other drops reach 92%."""
+    import dataclasses
+
+    import partfeeder.physics.plates as pp
+
+    b = box(40.0, 20.0, 10.0)
+    short = dataclasses.replace(fp.design_plates(b, fp.PlateLimits()), own_rate=51 / 60,
+                                notes=("the search stopped at the limit of 8 plates",))
+
+    def good(data, drops, seed, **k):
+        return {"successes": 46, "drops": drops, "rate": 46 / drops, "interval": [0.81, 0.97],
+                "recommended": True, "mu_plate": 0.1, "notes": []}
+
+    monkeypatch.setattr(fp, "design_plates_measured", lambda *a, **k: short)
+    monkeypatch.setattr(pp, "physics_check", good)
+    with pytest.raises(NoDesignExists, match=r"46/50 MuJoCo drops"):
+        fp.physical_design(b, fp.PlateLimits(), drops=50, cache=False)
+    _, data = fp.physical_design(b, fp.PlateLimits(), drops=50, cache=False, require=False)
+    ph = data["physics"]
+    assert not ph["recommended"] and data["verified"] is False
+    assert ph["notes"][0].startswith("the search stopped")
+    assert ph["notes"][-1].startswith("not recommended: only 85% of the drops that chose")
+    # reaching 90% in its own drops as well, it is recommended
+    monkeypatch.setattr(fp, "design_plates_measured",
+                        lambda *a, **k: dataclasses.replace(short, own_rate=59 / 60))
+    _, data = fp.physical_design(b, fp.PlateLimits(), drops=50, cache=False)
+    assert data["physics"]["recommended"] and data["verified"] is True

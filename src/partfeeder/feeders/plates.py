@@ -244,6 +244,8 @@ class PlateDesign(FinalPose3D):
     final_pose: NDArray[np.float64] | None = field(default=None, repr=False)
     #: how the search ended (a population design), for ``physics.notes``
     notes: tuple[str, ...] = ()
+    #: a population design: the share of its drops in the predicted pose
+    own_rate: float | None = None
 
     @property
     def final_state(self) -> int:  # type: ignore[override]
@@ -2218,13 +2220,15 @@ def design_plates_measured(
                   p["landing_margin"], float(p.get("travel", 0.0)))
         for p in b.plates
     )
+    k_main, n_pop = in_main_pose()
     if population and not stop_note:
-        k, n = in_main_pose()
-        stop_note = f"{k} of the {n} drops that chose the plates end in the predicted pose"
+        stop_note = (f"{k_main} of the {n_pop} drops that chose the plates end in the "
+                     "predicted pose")
     return PlateDesign(model, specs, "pose", limits, classes, "measured-handover",
                        mu_plate=mu, handover_runs=ho.runs,
                        final_pose=pop_runs.pose if population else None,
-                       notes=(stop_note,) if stop_note else ())
+                       notes=(stop_note,) if stop_note else (),
+                       own_rate=k_main / n_pop if population and n_pop else None)
 
 
 MEASURED_MODEL = (
@@ -2406,6 +2410,12 @@ def physical_design(
                               f"{data['physics']['successes']}/{drops}")
         phys = data["physics"]
     phys["notes"] = [*design.notes, *phys.get("notes", []), *loop_notes]
+    if design.own_rate is not None and design.own_rate < REQUIRED_RATE and phys["recommended"]:
+        # the drops that chose the plates fell short: two samples of one
+        # design, and the one that chose it is if anything the kinder
+        phys["recommended"] = False
+        phys["notes"].append(f"not recommended: only {design.own_rate:.0%} of the drops that "
+                             f"chose the plates end in one pose ({REQUIRED_RATE:.0%} needed)")
     if why:  # why no measured design was found (the spec 5.4 design was dropped)
         phys["notes"] = [f"no measured design: {why[:-2]}", *phys.get("notes", [])]
     data["model"] = model_text
