@@ -1347,12 +1347,7 @@ def _measure_plate(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
     tmp = PlateDesign(model, b.specs(), "pose", limits, np.zeros(1, dtype=np.int64),
                       "measured-handover")
     lay = dict(_layout(tmp)[-1], origin=[0.0, 0.0, 0.0])
-    part = model.part
-    data = {"part": {"vertices": np.asarray(part.vertices).tolist(),
-                     "faces": np.asarray(part.faces).tolist(),
-                     "center_of_mass": np.asarray(part.center_of_mass).tolist(),
-                     "units": part.units},
-            "plates": [lay], "final_orientation_world": [1.0, 0.0, 0.0, 0.0]}
+    data = _part_data(model, [lay])
     F = plate_frame(float(lay["slope"]), float(lay["heading"]))
     side = b.last_side
     out: set[int] = set()
@@ -1419,11 +1414,7 @@ def _run_segment(model: JawModel, b: _PlateBuilder, limits: PlateLimits,
                       "measured-handover")
     lays = _layout(tmp)[-2:]
     part = model.part
-    data = {"part": {"vertices": np.asarray(part.vertices).tolist(),
-                     "faces": np.asarray(part.faces).tolist(),
-                     "center_of_mass": np.asarray(part.center_of_mass).tolist(),
-                     "units": part.units},
-            "plates": lays, "final_orientation_world": [1.0, 0.0, 0.0, 0.0]}
+    data = _part_data(model, lays)
     prev = b.plates[-2]
     Fp = plate_frame(float(prev["slope"]), float(prev["heading"]))
     side_p = str(prev["fences"][-1].side)
